@@ -1,0 +1,1 @@
+//! 2D disk DEM engine.

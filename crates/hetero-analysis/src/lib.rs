@@ -1,0 +1,1 @@
+//! Micromechanics analysis of 2D granular packings on plain arrays.
