@@ -1,0 +1,192 @@
+//! A uniform cell grid over a point set: exact k-nearest and fixed-radius queries.
+
+/// Points bucketed into square cells by a counting sort (build O(N), sequential, so the
+/// order of points inside a cell — ascending index — never depends on threads).
+pub(crate) struct Grid<'a> {
+    points: &'a [[f64; 2]],
+    origin: [f64; 2],
+    cell: f64,
+    nx: usize,
+    ny: usize,
+    /// `start[c]..start[c + 1]` indexes `items` for cell `c = iy * nx + ix`.
+    start: Vec<usize>,
+    items: Vec<usize>,
+}
+
+impl<'a> Grid<'a> {
+    /// A grid with about `occupancy` points per cell (for k nearest, `occupancy ~ k/2`
+    /// keeps the search to two rings). The cell count is bounded by `~3N/occupancy + 1`
+    /// even for collinear or clustered points.
+    pub(crate) fn new(points: &'a [[f64; 2]], occupancy: f64) -> Self {
+        let n = points.len().max(1) as f64;
+        let (lo, hi) = crate::geometry::bounding_box(points);
+        let (wx, wy) = if points.is_empty() { (0.0, 0.0) } else { (hi[0] - lo[0], hi[1] - lo[1]) };
+        let mut cell = (wx * wy * occupancy / n).sqrt().max(wx.max(wy) * occupancy / n);
+        if !(cell > 0.0 && cell.is_finite()) {
+            cell = 1.0;
+        }
+        Self::with_cell(points, cell)
+    }
+
+    /// A grid with cells of side `cell` [m] (clamped so there are at most ~4N cells).
+    pub(crate) fn with_cell(points: &'a [[f64; 2]], cell: f64) -> Self {
+        let (lo, hi) = if points.is_empty() {
+            ([0.0; 2], [0.0; 2])
+        } else {
+            crate::geometry::bounding_box(points)
+        };
+        let n = points.len().max(1) as f64;
+        let (wx, wy) = (hi[0] - lo[0], hi[1] - lo[1]);
+        let floor = (wx * wy / (4.0 * n)).sqrt().max(wx.max(wy) / (4.0 * n));
+        let cell = if cell > floor { cell } else if floor > 0.0 { floor } else { 1.0 };
+        let nx = ((wx / cell).floor() as usize + 1).max(1);
+        let ny = ((wy / cell).floor() as usize + 1).max(1);
+        let mut grid =
+            Grid { points, origin: lo, cell, nx, ny, start: vec![0; nx * ny + 1], items: Vec::new() };
+        let cells: Vec<usize> = points.iter().map(|p| grid.cell_index(*p)).collect();
+        for &c in &cells {
+            grid.start[c + 1] += 1;
+        }
+        for c in 0..nx * ny {
+            grid.start[c + 1] += grid.start[c];
+        }
+        let mut fill = grid.start.clone();
+        grid.items = vec![0; points.len()];
+        for (i, &c) in cells.iter().enumerate() {
+            grid.items[fill[c]] = i;
+            fill[c] += 1;
+        }
+        grid
+    }
+
+    #[inline]
+    fn coord(&self, x: f64, axis: usize, n: usize) -> usize {
+        let t = ((x - self.origin[axis]) / self.cell).floor();
+        if t <= 0.0 { 0 } else { (t as usize).min(n - 1) }
+    }
+
+    #[inline]
+    fn cell_index(&self, p: [f64; 2]) -> usize {
+        self.coord(p[1], 1, self.ny) * self.nx + self.coord(p[0], 0, self.nx)
+    }
+
+    #[inline]
+    fn cell_items(&self, ix: usize, iy: usize) -> &[usize] {
+        let c = iy * self.nx + ix;
+        &self.items[self.start[c]..self.start[c + 1]]
+    }
+
+    /// The `k` points nearest to point `p` (itself excluded), ordered by
+    /// `(squared distance, index)` — so ties are broken by the smaller index, whatever
+    /// order the cells are visited in. Writes `(d2, index)` into `best` (cleared first).
+    ///
+    /// Exact: the ring search stops only when the k-th squared distance is strictly below
+    /// the squared distance to every unvisited cell (with a safety margin of 1e-9 cell
+    /// widths against rounding in the cell assignment), so a point that ties or beats the
+    /// k-th is never missed.
+    pub(crate) fn k_nearest_into(&self, p: usize, k: usize, best: &mut Vec<(f64, usize)>) {
+        best.clear();
+        let x = self.points[p];
+        let cx = self.coord(x[0], 0, self.nx) as isize;
+        let cy = self.coord(x[1], 1, self.ny) as isize;
+        let (nx, ny) = (self.nx as isize, self.ny as isize);
+        let max_ring = nx.max(ny);
+        let slack = 1e-9 * self.cell;
+        let mut r: isize = 0;
+        loop {
+            let mut visit = |ix: isize, iy: isize| {
+                if ix < 0 || iy < 0 || ix >= nx || iy >= ny {
+                    return;
+                }
+                for &j in self.cell_items(ix as usize, iy as usize) {
+                    if j == p {
+                        continue;
+                    }
+                    let q = self.points[j];
+                    let (dx, dy) = (q[0] - x[0], q[1] - x[1]);
+                    insert_best(best, k, (dx * dx + dy * dy, j));
+                }
+            };
+            if r == 0 {
+                visit(cx, cy);
+            } else {
+                for ix in cx - r..=cx + r {
+                    visit(ix, cy - r);
+                    visit(ix, cy + r);
+                }
+                for iy in cy - r + 1..cy + r {
+                    visit(cx - r, iy);
+                    visit(cx + r, iy);
+                }
+            }
+            if r >= max_ring {
+                return;
+            }
+            // Distance from x to the nearest cell outside the visited block; sides that
+            // reach the grid edge have nothing beyond them.
+            let mut bound = f64::INFINITY;
+            if cx - r > 0 {
+                bound = bound.min(x[0] - (self.origin[0] + (cx - r) as f64 * self.cell));
+            }
+            if cx + r < nx - 1 {
+                bound = bound.min(self.origin[0] + (cx + r + 1) as f64 * self.cell - x[0]);
+            }
+            if cy - r > 0 {
+                bound = bound.min(x[1] - (self.origin[1] + (cy - r) as f64 * self.cell));
+            }
+            if cy + r < ny - 1 {
+                bound = bound.min(self.origin[1] + (cy + r + 1) as f64 * self.cell - x[1]);
+            }
+            if bound == f64::INFINITY {
+                return;
+            }
+            if best.len() == k {
+                let b = (bound - slack).max(0.0);
+                if best[k - 1].0 < b * b {
+                    return;
+                }
+            }
+            r += 1;
+        }
+    }
+
+    /// Calls `f(j, d2)` for every point `j` with squared distance `d2 <= radius^2` from
+    /// `x` (including a point at `x` itself), visiting cells row by row and points in
+    /// ascending index within a cell.
+    pub(crate) fn for_each_within(&self, x: [f64; 2], radius: f64, mut f: impl FnMut(usize, f64)) {
+        let r2 = radius * radius;
+        let ix0 = self.coord(x[0] - radius, 0, self.nx);
+        let ix1 = self.coord(x[0] + radius, 0, self.nx);
+        let iy0 = self.coord(x[1] - radius, 1, self.ny);
+        let iy1 = self.coord(x[1] + radius, 1, self.ny);
+        for iy in iy0..=iy1 {
+            for ix in ix0..=ix1 {
+                for &j in self.cell_items(ix, iy) {
+                    let q = self.points[j];
+                    let (dx, dy) = (q[0] - x[0], q[1] - x[1]);
+                    let d2 = dx * dx + dy * dy;
+                    if d2 <= r2 {
+                        f(j, d2);
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Keep the `k` smallest `(d2, index)` pairs in ascending order.
+#[inline]
+fn insert_best(best: &mut Vec<(f64, usize)>, k: usize, cand: (f64, usize)) {
+    let less = |a: &(f64, usize), b: &(f64, usize)| a.0 < b.0 || (a.0 == b.0 && a.1 < b.1);
+    if best.len() == k {
+        if !less(&cand, &best[k - 1]) {
+            return;
+        }
+        best.pop();
+    }
+    let mut pos = best.len();
+    while pos > 0 && less(&cand, &best[pos - 1]) {
+        pos -= 1;
+    }
+    best.insert(pos, cand);
+}

@@ -1,0 +1,152 @@
+//! Exact k-nearest neighbours on a uniform grid, parallel over particles.
+
+use rayon::prelude::*;
+
+use super::Neighborhoods;
+use super::grid::Grid;
+use crate::error::{AnalysisError, Result};
+use crate::validate;
+
+/// The `k` nearest neighbours of every point by centre distance, exact.
+///
+/// Each row is sorted by `(squared distance, index)`: among equidistant candidates the
+/// smaller index wins, so the result is fully determined by the input and the same for
+/// any thread count. A uniform grid (about `k/2` points per cell, at least 2) is searched
+/// ring by ring until no unvisited cell can hold a point as close as the k-th; this beat a
+/// tree for the uniform packings here (see the crate README for the measurement).
+///
+/// Errors: `k == 0`, `k >= positions.len()` ([`AnalysisError::TooFewPoints`]), a
+/// non-finite coordinate, or two coincident points ([`AnalysisError::DuplicatePoint`],
+/// reporting the pair with the smallest first index).
+pub fn k_nearest(positions: &[[f64; 2]], k: usize) -> Result<Neighborhoods> {
+    validate::finite_points("positions", positions)?;
+    if k == 0 {
+        return Err(AnalysisError::InvalidParameter {
+            argument: "k",
+            reason: "at least one neighbour is needed".into(),
+        });
+    }
+    let n = positions.len();
+    if k >= n {
+        return Err(AnalysisError::TooFewPoints { argument: "k", k, n });
+    }
+    let grid = Grid::new(positions, (k as f64 / 2.0).max(2.0));
+    let mut indices = vec![0usize; n * k];
+    // Per particle: the smallest index at distance 0, if any.
+    let mut duplicate = vec![usize::MAX; n];
+    indices
+        .par_chunks_mut(k)
+        .zip(duplicate.par_iter_mut())
+        .enumerate()
+        .with_min_len(1024)
+        .for_each_init(
+            || Vec::with_capacity(k + 1),
+            |best, (p, (row, dup))| {
+                grid.k_nearest_into(p, k, best);
+                for (slot, &(d2, j)) in row.iter_mut().zip(best.iter()) {
+                    *slot = j;
+                    if d2 == 0.0 && *dup == usize::MAX {
+                        *dup = j;
+                    }
+                }
+            },
+        );
+    if let Some(first) = duplicate.iter().position(|&d| d != usize::MAX) {
+        let second = duplicate[first];
+        return Err(AnalysisError::DuplicatePoint {
+            argument: "positions",
+            first: first.min(second),
+            second: first.max(second),
+        });
+    }
+    let offsets = (0..=n).map(|i| i * k).collect();
+    Ok(Neighborhoods::from_parts_unchecked(offsets, indices))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::SplitMix64;
+
+    /// Brute force: all others sorted by (d2, index), first k.
+    fn brute(points: &[[f64; 2]], k: usize) -> Vec<Vec<usize>> {
+        (0..points.len())
+            .map(|p| {
+                let mut v: Vec<(f64, usize)> = (0..points.len())
+                    .filter(|&j| j != p)
+                    .map(|j| {
+                        let (dx, dy) = (points[j][0] - points[p][0], points[j][1] - points[p][1]);
+                        (dx * dx + dy * dy, j)
+                    })
+                    .collect();
+                v.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                v.iter().take(k).map(|x| x.1).collect()
+            })
+            .collect()
+    }
+
+    #[test]
+    fn matches_brute_force_on_random_and_clustered_points() {
+        let mut rng = SplitMix64::new(11);
+        let mut pts: Vec<[f64; 2]> =
+            (0..1500).map(|_| [rng.uniform(0.0, 3.0), rng.uniform(0.0, 1.0)]).collect();
+        // A tight cluster and a far outlier stress the cell-size choice and the ring bound.
+        pts.extend((0..200).map(|_| [10.0 + 1e-3 * rng.next_f64(), 5.0 + 1e-3 * rng.next_f64()]));
+        pts.push([-40.0, 30.0]);
+        for k in [1, 3, 6, 12] {
+            let nb = k_nearest(&pts, k).unwrap();
+            let reference = brute(&pts, k);
+            for (p, want) in reference.iter().enumerate() {
+                assert_eq!(nb.of(p), want.as_slice(), "k={k} particle {p}");
+            }
+        }
+    }
+
+    #[test]
+    fn ties_broken_by_smaller_index_on_integer_lattice() {
+        // On an integer square lattice every interior point has 4 neighbours at distance
+        // exactly 1 and 4 at sqrt(2): k = 3 and k = 6 cut through exact ties.
+        let mut pts = Vec::new();
+        for y in 0..9 {
+            for x in 0..9 {
+                pts.push([x as f64, y as f64]);
+            }
+        }
+        for k in [3, 6] {
+            let nb = k_nearest(&pts, k).unwrap();
+            let reference = brute(&pts, k);
+            for (p, want) in reference.iter().enumerate() {
+                assert_eq!(nb.of(p), want.as_slice(), "k={k} particle {p}");
+            }
+        }
+        // Particle 40 = (4,4): its unit-distance neighbours are 31, 39, 41, 49.
+        assert_eq!(k_nearest(&pts, 3).unwrap().of(40), &[31, 39, 41]);
+    }
+
+    #[test]
+    fn collinear_points_work() {
+        let pts: Vec<[f64; 2]> = (0..50).map(|i| [i as f64 * 0.1, 2.0]).collect();
+        let nb = k_nearest(&pts, 2).unwrap();
+        assert_eq!(nb.of(0), &[1, 2]);
+        assert_eq!(nb.of(10), &[9, 11]);
+    }
+
+    #[test]
+    fn bad_input() {
+        let pts = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]];
+        assert!(matches!(k_nearest(&pts, 3), Err(AnalysisError::TooFewPoints { k: 3, n: 3, .. })));
+        assert!(matches!(k_nearest(&pts, 0), Err(AnalysisError::InvalidParameter { argument: "k", .. })));
+        assert!(matches!(
+            k_nearest(&[[0.0, 0.0], [f64::NAN, 1.0], [2.0, 2.0]], 1),
+            Err(AnalysisError::NonFinite { argument: "positions", index: 1 })
+        ));
+        assert!(matches!(
+            k_nearest(&[[0.0, 0.0], [1.0, 1.0], [3.0, 0.0], [1.0, 1.0]], 1),
+            Err(AnalysisError::DuplicatePoint { argument: "positions", first: 1, second: 3 })
+        ));
+        assert!(matches!(
+            k_nearest(&[[0.0, f64::INFINITY], [1.0, 1.0]], 1),
+            Err(AnalysisError::NonFinite { argument: "positions", index: 0 })
+        ));
+    }
+}
