@@ -1,0 +1,409 @@
+//! The contact law of SPEC Eq. 2, composed of parts chosen by the scene.
+//!
+//! - normal: Hertz in the `gran/hertz/history` form `F_n = sqrt(delta R*) kn delta`,
+//!   optionally with viscous damping `- sqrt(delta R*) m_eff gamma_n v_n`;
+//! - tangential: a spring on the displacement `DeltaS_t` accumulated since the contact
+//!   formed, `F_t = - sqrt(delta R*) ks DeltaS_t`, capped by Coulomb `mu |F_n|`;
+//! - torque: `F_t` acts at the contact point, `r_i - delta/2` from each centre.
+//!
+//! [`Spec`] selects at compile time what a scene keeps: a frictionless scene's slots
+//! hold no history and no torque ([`Nothing`] is zero-sized), and the tangential code
+//! is not compiled into its loop.
+
+/// Storage of two numbers that may be absent: `[f64; 2]` or the zero-sized [`Nothing`].
+pub(crate) trait Store2: Copy + Default + Send + Sync + 'static {
+    fn get(&self) -> [f64; 2];
+    fn set(&mut self, v: [f64; 2]);
+}
+
+/// Zero-sized stand-in for data a scene does not need.
+#[derive(Clone, Copy, Default, Debug, PartialEq)]
+pub(crate) struct Nothing;
+
+impl Store2 for Nothing {
+    #[inline(always)]
+    fn get(&self) -> [f64; 2] {
+        [0.0, 0.0]
+    }
+    #[inline(always)]
+    fn set(&mut self, _: [f64; 2]) {}
+}
+
+impl Store2 for [f64; 2] {
+    #[inline(always)]
+    fn get(&self) -> [f64; 2] {
+        *self
+    }
+    #[inline(always)]
+    fn set(&mut self, v: [f64; 2]) {
+        *self = v;
+    }
+}
+
+/// The compile-time choice of contact physics.
+pub(crate) trait Spec: Send + Sync + 'static {
+    /// Tangential springs with Coulomb sliding.
+    const FRICTION: bool;
+    /// Spins enter the contact velocity and receive torques.
+    const ROTATION: bool;
+    /// Tangential history `DeltaS_t` of a pair.
+    type H: Store2;
+    /// Torques of a pair on its two particles.
+    type Q: Store2;
+}
+
+/// No friction: no history, no torque.
+pub(crate) struct Frictionless;
+impl Spec for Frictionless {
+    const FRICTION: bool = false;
+    const ROTATION: bool = false;
+    type H = Nothing;
+    type Q = Nothing;
+}
+
+/// Friction on particles that do not rotate.
+pub(crate) struct FrictionNoSpin;
+impl Spec for FrictionNoSpin {
+    const FRICTION: bool = true;
+    const ROTATION: bool = false;
+    type H = [f64; 2];
+    type Q = Nothing;
+}
+
+/// Friction with rotation: the general kernel.
+pub(crate) struct FrictionSpin;
+impl Spec for FrictionSpin {
+    const FRICTION: bool = true;
+    const ROTATION: bool = true;
+    type H = [f64; 2];
+    type Q = [f64; 2];
+}
+
+/// Per-pair state and output: force on the first particle, torques on both, history.
+#[derive(Clone, Copy, Default, Debug)]
+pub(crate) struct Slot<H: Store2, Q: Store2> {
+    /// Contact force on particle i (j gets the opposite), N.
+    pub f: [f64; 2],
+    /// Torques on i and j, N m.
+    pub q: Q,
+    /// Tangential displacement of i relative to j, m.
+    pub h: H,
+    /// Normal force magnitude, N (0 when apart).
+    pub fn_mag: f64,
+}
+
+/// Per-wall-contact state and output.
+#[derive(Clone, Copy, Default, Debug)]
+pub(crate) struct WallSlot<H: Store2> {
+    /// Force on the particle, N (the wall gets the opposite).
+    pub f: [f64; 2],
+    /// Torque on the particle, N m.
+    pub t: f64,
+    /// Tangential displacement of the particle relative to the wall, m.
+    pub h: H,
+    /// Normal force magnitude, N.
+    pub fn_mag: f64,
+}
+
+/// Coefficients the kernels read.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct LawParams {
+    pub kn: f64,
+    pub ks: f64,
+    pub mu: f64,
+    pub mu_wall: f64,
+    pub gamma_n: f64,
+}
+
+/// Kinematics of one side of a contact.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Body {
+    pub x: [f64; 2],
+    pub v: [f64; 2],
+    pub w: f64,
+    pub r: f64,
+    pub inv_m: f64,
+}
+
+/// What a kernel reports besides its slot.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct KernelOut {
+    /// Overlap divided by the smaller radius (<= 0 when apart).
+    pub ratio: f64,
+    /// Elastic energy of the normal spring, J.
+    pub elastic_n: f64,
+    /// Elastic energy of the tangential spring, J.
+    pub elastic_t: f64,
+    /// Energy dissipated by Coulomb sliding in this evaluation, J.
+    pub slip: f64,
+    /// Energy dissipated by viscous normal damping in this evaluation, J.
+    pub viscous: f64,
+    /// Whether the contact slides.
+    pub sliding: bool,
+}
+
+#[inline(always)]
+fn cross(a: [f64; 2], b: [f64; 2]) -> f64 {
+    a[0] * b[1] - a[1] * b[0]
+}
+
+/// Tangential spring with Coulomb cap. `vt` is the tangential relative velocity of
+/// the first body at the contact, `n` the normal, `kt = ks sqrt(delta R*)`.
+/// Returns the tangential force on the first body and updates `h`.
+#[inline(always)]
+fn tangential(
+    h: &mut [f64; 2],
+    vt: [f64; 2],
+    n: [f64; 2],
+    dt: f64,
+    kt: f64,
+    cap: f64,
+    out: &mut KernelOut,
+) -> [f64; 2] {
+    // Accumulate, then remove the component along the current normal (SPEC, LAMMPS).
+    let mut s = [h[0] + vt[0] * dt, h[1] + vt[1] * dt];
+    let sn = s[0] * n[0] + s[1] * n[1];
+    s[0] -= sn * n[0];
+    s[1] -= sn * n[1];
+    let mut ft = [-kt * s[0], -kt * s[1]];
+    let fs = ft[0].hypot(ft[1]);
+    if fs > cap {
+        // Sliding: scale the spring back onto the Coulomb circle.
+        let scale = if fs > 0.0 { cap / fs } else { 0.0 };
+        let before = s[0].hypot(s[1]);
+        s = [s[0] * scale, s[1] * scale];
+        ft = [ft[0] * scale, ft[1] * scale];
+        out.slip = cap * (before - s[0].hypot(s[1]));
+        out.sliding = true;
+    }
+    out.elastic_t = 0.5 * kt * (s[0] * s[0] + s[1] * s[1]);
+    *h = s;
+    ft
+}
+
+/// Disk–disk contact. `b` is already shifted to the periodic image that `a` meets.
+/// Writes the slot (zeroed when apart, which also drops the history).
+#[inline(always)]
+pub(crate) fn pair<S: Spec, const V: bool>(
+    law: &LawParams,
+    dt: f64,
+    a: &Body,
+    b: &Body,
+    slot: &mut Slot<S::H, S::Q>,
+) -> KernelOut {
+    let dx = [b.x[0] - a.x[0], b.x[1] - a.x[1]];
+    let d2 = dx[0] * dx[0] + dx[1] * dx[1];
+    let rsum = a.r + b.r;
+    let mut out = KernelOut::default();
+    if d2 >= rsum * rsum {
+        *slot = Slot::default();
+        return out;
+    }
+    let d = d2.sqrt();
+    out.ratio = (rsum - d) / a.r.min(b.r);
+    // Coincident centres have no direction; +x is used so the result stays finite.
+    let n = if d > 0.0 {
+        [dx[0] / d, dx[1] / d]
+    } else {
+        [1.0, 0.0]
+    };
+    let delta = rsum - d;
+    let rstar = a.r * b.r / rsum;
+    let sq = (delta * rstar).sqrt();
+    let mut fn_mag = law.kn * delta * sq;
+    out.elastic_n = 0.4 * fn_mag * delta;
+    let vr = [a.v[0] - b.v[0], a.v[1] - b.v[1]];
+    let vn = vr[0] * n[0] + vr[1] * n[1];
+    if V {
+        // vn > 0 is closing (i moves towards j): damping adds repulsion.
+        let meff = 1.0 / (a.inv_m + b.inv_m);
+        let c = sq * meff * law.gamma_n;
+        fn_mag += c * vn;
+        out.viscous = c * vn * vn * dt;
+    }
+    let mut f = [-fn_mag * n[0], -fn_mag * n[1]];
+    if S::FRICTION {
+        let li = a.r - 0.5 * delta;
+        let lj = b.r - 0.5 * delta;
+        let t = [-n[1], n[0]];
+        let mut vt = [vr[0] - vn * n[0], vr[1] - vn * n[1]];
+        if S::ROTATION {
+            let ws = a.w * li + b.w * lj;
+            vt = [vt[0] + ws * t[0], vt[1] + ws * t[1]];
+        }
+        let mut h = slot.h.get();
+        let ft = tangential(
+            &mut h,
+            vt,
+            n,
+            dt,
+            law.ks * sq,
+            law.mu * fn_mag.abs(),
+            &mut out,
+        );
+        slot.h.set(h);
+        f = [f[0] + ft[0], f[1] + ft[1]];
+        if S::ROTATION {
+            let s = cross(n, ft);
+            slot.q.set([li * s, lj * s]);
+        }
+    }
+    slot.f = f;
+    slot.fn_mag = fn_mag;
+    out
+}
+
+/// Disk–wall contact. The wall is the line through `p` with inward unit normal `nw`,
+/// moving at `vw`; `R* = r`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn wall<S: Spec, const V: bool>(
+    law: &LawParams,
+    dt: f64,
+    a: &Body,
+    p: [f64; 2],
+    nw: [f64; 2],
+    vw: [f64; 2],
+    slot: &mut WallSlot<S::H>,
+) -> KernelOut {
+    let dist = (a.x[0] - p[0]) * nw[0] + (a.x[1] - p[1]) * nw[1];
+    let delta = a.r - dist;
+    let mut out = KernelOut::default();
+    if delta <= 0.0 {
+        *slot = WallSlot::default();
+        return out;
+    }
+    out.ratio = delta / a.r;
+    // Normal from the particle to the wall.
+    let n = [-nw[0], -nw[1]];
+    let sq = (delta * a.r).sqrt();
+    let mut fn_mag = law.kn * delta * sq;
+    out.elastic_n = 0.4 * fn_mag * delta;
+    let vr = [a.v[0] - vw[0], a.v[1] - vw[1]];
+    let vn = vr[0] * n[0] + vr[1] * n[1];
+    if V {
+        let c = sq * law.gamma_n / a.inv_m;
+        fn_mag += c * vn;
+        out.viscous = c * vn * vn * dt;
+    }
+    let mut f = [-fn_mag * n[0], -fn_mag * n[1]];
+    slot.t = 0.0;
+    if S::FRICTION && law.mu_wall > 0.0 {
+        let l = a.r - 0.5 * delta;
+        let t = [-n[1], n[0]];
+        let mut vt = [vr[0] - vn * n[0], vr[1] - vn * n[1]];
+        if S::ROTATION {
+            let ws = a.w * l;
+            vt = [vt[0] + ws * t[0], vt[1] + ws * t[1]];
+        }
+        let mut h = slot.h.get();
+        let ft = tangential(
+            &mut h,
+            vt,
+            n,
+            dt,
+            law.ks * sq,
+            law.mu_wall * fn_mag.abs(),
+            &mut out,
+        );
+        slot.h.set(h);
+        f = [f[0] + ft[0], f[1] + ft[1]];
+        if S::ROTATION {
+            slot.t = l * cross(n, ft);
+        }
+    }
+    slot.f = f;
+    slot.fn_mag = fn_mag;
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn law() -> LawParams {
+        LawParams {
+            kn: 5e9,
+            ks: 5e8,
+            mu: 0.3,
+            mu_wall: 0.0,
+            gamma_n: 0.0,
+        }
+    }
+
+    fn body(x: [f64; 2], r: f64) -> Body {
+        Body {
+            x,
+            v: [0.0, 0.0],
+            w: 0.0,
+            r,
+            inv_m: 1.0,
+        }
+    }
+
+    #[test]
+    fn normal_force_is_eq2() {
+        let (r1, r2, delta) = (0.005, 0.003, 1e-4);
+        let a = body([0.0, 0.0], r1);
+        let b = body([r1 + r2 - delta, 0.0], r2);
+        let mut slot = Slot::<Nothing, Nothing>::default();
+        let out = pair::<Frictionless, false>(&law(), 1e-6, &a, &b, &mut slot);
+        let rstar = r1 * r2 / (r1 + r2);
+        let expected = 5e9 * delta * (delta * rstar).sqrt();
+        // Only rounding separates the two expressions: 1e-12 relative.
+        assert!(
+            (slot.f[0] + expected).abs() < 1e-12 * expected,
+            "{:?}",
+            slot.f
+        );
+        assert_eq!(slot.f[1], 0.0);
+        assert!((out.elastic_n - 0.4 * expected * delta).abs() < 1e-12 * expected * delta);
+        assert!((out.ratio - delta / r2).abs() < 1e-9);
+    }
+
+    #[test]
+    fn apart_pair_has_zero_force_and_drops_history() {
+        let a = body([0.0, 0.0], 0.005);
+        let b = body([0.0101, 0.0], 0.005);
+        let mut slot = Slot::<[f64; 2], [f64; 2]> {
+            h: [1e-5, 2e-5],
+            ..Default::default()
+        };
+        pair::<FrictionSpin, false>(&law(), 1e-6, &a, &b, &mut slot);
+        assert_eq!(slot.f, [0.0, 0.0]);
+        assert_eq!(slot.h, [0.0, 0.0]);
+    }
+
+    #[test]
+    fn coincident_centres_give_finite_forces() {
+        let a = body([1.0, 1.0], 0.005);
+        let b = body([1.0, 1.0], 0.005);
+        let mut slot = Slot::<[f64; 2], [f64; 2]>::default();
+        let out = pair::<FrictionSpin, true>(&law(), 1e-6, &a, &b, &mut slot);
+        assert!(slot.f.iter().all(|f| f.is_finite()) && slot.f[0] < 0.0);
+        assert!(slot.q.iter().all(|q| q.is_finite()));
+        assert_eq!(out.ratio, 2.0);
+    }
+
+    #[test]
+    fn tangential_force_caps_at_coulomb_and_torques_balance_lever_arms() {
+        let (r, delta) = (0.005, 1e-4);
+        let a = Body {
+            v: [0.0, 1.0],
+            ..body([0.0, 0.0], r)
+        };
+        let b = body([2.0 * r - delta, 0.0], r);
+        let mut slot = Slot::<[f64; 2], [f64; 2]>::default();
+        let dt = 1e-3; // large slip in one step: sliding
+        let out = pair::<FrictionSpin, false>(&law(), dt, &a, &b, &mut slot);
+        let fnm = slot.fn_mag;
+        assert!(out.sliding);
+        let ft = slot.f[1];
+        assert!((ft.abs() - 0.3 * fnm).abs() < 1e-12 * fnm);
+        assert!(ft < 0.0, "friction opposes the motion of i");
+        // Both torques come from the same force at the same contact point.
+        let l = r - 0.5 * delta;
+        assert!((slot.q[0] - l * ft).abs() < 1e-12 * fnm * r);
+        assert_eq!(slot.q[0], slot.q[1]);
+    }
+}

@@ -1,0 +1,870 @@
+//! One step of the engine, specialised to the scene's physics.
+//!
+//! A step: contact forces per pair into the pair buffer (parallel over pairs) ->
+//! checks -> wall forces -> gather per particle in a fixed order, local damping and
+//! central-difference integration (parallel over particles) -> walls move.
+//! Every sum runs sequentially inside chunks of fixed size whose results are combined
+//! in chunk order, so results are bitwise identical for any thread count.
+
+use rayon::prelude::*;
+
+use crate::contact::{self, Body, KernelOut, Slot, Spec, Store2, WallSlot};
+use crate::error::{DemError, Partner, Result};
+use crate::geometry::{self, NO_SHIFT, WALL_BIT};
+use crate::state::{Core, StepStats};
+
+/// Fixed chunk length of every parallel loop (independent of the thread count).
+const CHUNK: usize = 2048;
+
+/// A contact as reported to users, in scene ids.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Contact {
+    /// Particle id.
+    pub i: u32,
+    /// What it touches.
+    pub j: Partner,
+    /// Contact point (middle of the overlap), m.
+    pub point: [f64; 2],
+    /// Unit normal from i towards j (or towards the wall).
+    pub normal: [f64; 2],
+    /// Overlap, m.
+    pub overlap: f64,
+    /// Normal force magnitude, N (compression positive).
+    pub normal_force: f64,
+    /// Tangential force on i, N.
+    pub tangential_force: [f64; 2],
+    /// Total contact force on i, N.
+    pub force: [f64; 2],
+    /// Tangential displacement history of i relative to j, m.
+    pub history: [f64; 2],
+    /// Periodic image of j that i touches (offsets in box lengths).
+    pub image: [i32; 2],
+}
+
+/// Smallest time-step scales found by a scan over the contact lists.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct DtScan {
+    /// min sqrt(m/k) with overlaps predicted from closing speeds, and its particle.
+    pub predicted: (f64, usize),
+    /// min sqrt(2 m / k) with current overlaps (the stability limit), and its particle.
+    pub critical: (f64, usize),
+    /// Largest particle or wall speed, m/s.
+    pub max_speed: f64,
+}
+
+/// The contact lists and the passes over them, for one choice of physics.
+pub(crate) trait ContactEngine: Send + Sync {
+    fn rebuild(&mut self, core: &mut Core);
+    fn step(&mut self, core: &mut Core) -> Result<()>;
+    fn dt_scan(&self, core: &Core) -> DtScan;
+    fn first_excessive_overlap(&self, core: &Core) -> Option<(usize, Partner, f64)>;
+    fn contacts(&self, core: &Core) -> Vec<Contact>;
+    fn pair_count(&self) -> usize;
+    fn heap_bytes(&self) -> usize;
+}
+
+pub(crate) struct Engine<S: Spec, const V: bool> {
+    ij: Vec<[u32; 2]>,
+    shift: Vec<u8>,
+    slots: Vec<Slot<S::H, S::Q>>,
+    wp: Vec<(u32, u32)>,
+    wslots: Vec<WallSlot<S::H>>,
+    offsets: Vec<u32>,
+    entries: Vec<u32>,
+}
+
+impl<S: Spec, const V: bool> Engine<S, V> {
+    pub fn new() -> Self {
+        Engine {
+            ij: Vec::new(),
+            shift: Vec::new(),
+            slots: Vec::new(),
+            wp: Vec::new(),
+            wslots: Vec::new(),
+            offsets: vec![0],
+            entries: Vec::new(),
+        }
+    }
+}
+
+/// Sums of one chunk of a pass over contacts.
+#[derive(Default, Clone, Copy)]
+struct PassChunk {
+    contacts: u64,
+    sliding: u64,
+    sum_fn: f64,
+    max_ratio: f64,
+    elastic_n: f64,
+    elastic_t: f64,
+    slip: f64,
+    viscous: f64,
+    first_bad: Option<usize>,
+}
+
+impl PassChunk {
+    #[inline(always)]
+    fn absorb(&mut self, out: &KernelOut, fn_mag: f64, f: [f64; 2], limit: f64, index: usize) {
+        if out.ratio > 0.0 {
+            self.contacts += 1;
+            self.sum_fn += fn_mag.abs();
+            self.max_ratio = self.max_ratio.max(out.ratio);
+        }
+        self.sliding += out.sliding as u64;
+        self.elastic_n += out.elastic_n;
+        self.elastic_t += out.elastic_t;
+        self.slip += out.slip;
+        self.viscous += out.viscous;
+        if self.first_bad.is_none()
+            && (out.ratio > limit || !(f[0].is_finite() && f[1].is_finite()))
+        {
+            self.first_bad = Some(index);
+        }
+    }
+
+    /// Combines chunk results in chunk order (sequentially: the same bits for any
+    /// thread count).
+    fn fold(chunks: Vec<PassChunk>) -> PassChunk {
+        let mut t = PassChunk::default();
+        for o in chunks {
+            t.contacts += o.contacts;
+            t.sliding += o.sliding;
+            t.sum_fn += o.sum_fn;
+            t.max_ratio = t.max_ratio.max(o.max_ratio);
+            t.elastic_n += o.elastic_n;
+            t.elastic_t += o.elastic_t;
+            t.slip += o.slip;
+            t.viscous += o.viscous;
+            t.first_bad = t.first_bad.or(o.first_bad);
+        }
+        t
+    }
+}
+
+/// Sums of one chunk of the integration pass.
+#[derive(Default, Clone, Copy)]
+struct IntChunk {
+    unbalanced: f64,
+    ke_t: f64,
+    ke_r: f64,
+    damping: f64,
+    gravity_work: f64,
+    max_disp2: f64,
+    first_bad: Option<(usize, &'static str)>,
+}
+
+fn partner_rank(p: Partner) -> (u8, u32) {
+    match p {
+        Partner::Particle(j) => (0, j),
+        Partner::Wall(w) => (1, w),
+    }
+}
+
+fn key_cmp(a: (u32, Partner), b: (u32, Partner)) -> std::cmp::Ordering {
+    (a.0, partner_rank(a.1)).cmp(&(b.0, partner_rank(b.1)))
+}
+
+fn key_lt(a: (u32, Partner), b: (u32, Partner)) -> bool {
+    key_cmp(a, b) == std::cmp::Ordering::Less
+}
+
+#[inline(always)]
+fn sign(v: f64) -> f64 {
+    if v > 0.0 {
+        1.0
+    } else if v < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+#[inline(always)]
+fn body(core: &Core, i: usize, shift: [f64; 2]) -> Body {
+    let x = core.pos[i];
+    Body {
+        x: [x[0] + shift[0], x[1] + shift[1]],
+        v: core.vel[i],
+        w: core.spin[i],
+        r: core.radius[i],
+        inv_m: core.inv_mass[i],
+    }
+}
+
+impl<S: Spec, const V: bool> Engine<S, V> {
+    /// Wraps positions into the periodic box; returns the image change of each
+    /// particle (`x_new = x_old - delta * L`), or `None` when nothing is periodic.
+    fn wrap(core: &mut Core) -> Option<Vec<[i32; 2]>> {
+        if core.periodic[0].is_none() && core.periodic[1].is_none() {
+            return None;
+        }
+        let mut delta = vec![[0i32; 2]; core.n()];
+        for axis in 0..2 {
+            let Some([lo, hi]) = core.periodic[axis] else {
+                continue;
+            };
+            let len = hi - lo;
+            for (k, x) in core.pos.iter_mut().enumerate() {
+                if x[axis] >= lo && x[axis] < hi {
+                    continue;
+                }
+                let mut m = ((x[axis] - lo) / len).floor();
+                let mut c = x[axis] - m * len;
+                if c >= hi {
+                    c -= len;
+                    m += 1.0;
+                }
+                x[axis] = c;
+                delta[k][axis] = m as i32;
+                core.image[k][axis] += m as i32;
+                core.ref_pos[k][axis] -= m * len;
+            }
+        }
+        Some(delta)
+    }
+}
+
+impl<S: Spec, const V: bool> Engine<S, V> {
+    /// The error for a contact that failed the checks: overlap beyond the limit, or a
+    /// non-finite force.
+    fn bad_contact(
+        &self,
+        core: &Core,
+        i: usize,
+        partner: Partner,
+        f: [f64; 2],
+        k: usize,
+        is_wall: bool,
+    ) -> DemError {
+        if !(f[0].is_finite() && f[1].is_finite()) {
+            return DemError::NonFinite {
+                step: core.step,
+                time: core.time,
+                particle: core.id[i],
+                quantity: "contact force",
+            };
+        }
+        let ratio = if is_wall {
+            let (p, w) = self.wp[k];
+            let wall = &core.walls[w as usize];
+            let x = core.pos[p as usize];
+            let r = core.radius[p as usize];
+            (r - (x[0] - wall.point[0]) * wall.normal[0] - (x[1] - wall.point[1]) * wall.normal[1])
+                / r
+        } else {
+            let [a, b] = self.ij[k];
+            let s = geometry::shift_vector(self.shift[k], core.len);
+            let (pa, pb) = (core.pos[a as usize], core.pos[b as usize]);
+            let d = (pb[0] + s[0] - pa[0]).hypot(pb[1] + s[1] - pa[1]);
+            let (ra, rb) = (core.radius[a as usize], core.radius[b as usize]);
+            (ra + rb - d) / ra.min(rb)
+        };
+        DemError::ExcessiveOverlap {
+            step: core.step,
+            time: core.time,
+            particle: core.id[i],
+            partner,
+            ratio,
+            limit: core.limits.max_overlap_ratio,
+        }
+    }
+}
+
+impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
+    fn rebuild(&mut self, core: &mut Core) {
+        let n = core.n();
+        let delta = Self::wrap(core);
+        // Old lists, keyed for the history transfer, in old internal indices.
+        let mut old: Vec<(u32, u32, u8, [f64; 2])> = Vec::new();
+        let mut old_w: Vec<(u32, u32, [f64; 2])> = Vec::new();
+        if S::FRICTION {
+            for (k, &[i, j]) in self.ij.iter().enumerate() {
+                let h = self.slots[k].h.get();
+                if h == [0.0, 0.0] {
+                    continue;
+                }
+                let mut code = self.shift[k];
+                if let Some(d) = &delta {
+                    let (sx, sy) = geometry::shift_offsets(code);
+                    let (di, dj) = (d[i as usize], d[j as usize]);
+                    let (sx, sy) = (sx + dj[0] - di[0], sy + dj[1] - di[1]);
+                    if !(-1..=1).contains(&sx) || !(-1..=1).contains(&sy) {
+                        continue;
+                    }
+                    code = geometry::shift_code(sx, sy);
+                }
+                old.push((i, j, code, h));
+            }
+            for (k, &(p, w)) in self.wp.iter().enumerate() {
+                let h = self.wslots[k].h.get();
+                if h != [0.0, 0.0] {
+                    old_w.push((p, w, h));
+                }
+            }
+        }
+        let sort_now = core.neighbor.sort_interval > 0
+            && core.rebuilds % core.neighbor.sort_interval as u64 == 0
+            && n > 1;
+        if sort_now {
+            let mean_d = 2.0 * core.radius.iter().sum::<f64>() / n as f64;
+            let perm = geometry::morton_order(&core.pos, mean_d);
+            core.permute(&perm);
+            let mut inv = vec![0u32; n];
+            for (new, &o) in perm.iter().enumerate() {
+                inv[o as usize] = new as u32;
+            }
+            for e in old.iter_mut() {
+                let (a, b) = (inv[e.0 as usize], inv[e.1 as usize]);
+                if a < b {
+                    *e = (a, b, e.2, e.3);
+                } else {
+                    *e = (b, a, geometry::negate_shift(e.2), [-e.3[0], -e.3[1]]);
+                }
+            }
+            for e in old_w.iter_mut() {
+                e.0 = inv[e.0 as usize];
+            }
+            old.sort_unstable_by(|x, y| (x.0, x.1, x.2).cmp(&(y.0, y.1, y.2)));
+            old_w.sort_unstable_by(|x, y| (x.0, x.1).cmp(&(y.0, y.1)));
+        }
+        let pairs = geometry::disk_pairs(&core.pos, &core.radius, core.skin, core.periodic);
+        let walls: Vec<([f64; 2], [f64; 2])> =
+            core.walls.iter().map(|w| (w.point, w.normal)).collect();
+        self.wp = geometry::wall_pairs(&core.pos, &core.radius, core.skin, &walls);
+        self.ij = pairs.iter().map(|&(i, j, _)| [i, j]).collect();
+        self.shift = pairs.iter().map(|&(_, _, s)| s).collect();
+        self.slots = vec![Slot::default(); pairs.len()];
+        self.wslots = vec![WallSlot::default(); self.wp.len()];
+        if S::FRICTION {
+            // Merge-join of two sorted key lists: histories survive the rebuild.
+            let mut o = 0;
+            for (k, &(i, j, s)) in pairs.iter().enumerate() {
+                while o < old.len() && (old[o].0, old[o].1, old[o].2) < (i, j, s) {
+                    o += 1;
+                }
+                if o < old.len() && (old[o].0, old[o].1, old[o].2) == (i, j, s) {
+                    self.slots[k].h.set(old[o].3);
+                }
+            }
+            let mut o = 0;
+            for (k, &(p, w)) in self.wp.iter().enumerate() {
+                while o < old_w.len() && (old_w[o].0, old_w[o].1) < (p, w) {
+                    o += 1;
+                }
+                if o < old_w.len() && (old_w[o].0, old_w[o].1) == (p, w) {
+                    self.wslots[k].h.set(old_w[o].2);
+                }
+            }
+        }
+        let (offsets, entries) = geometry::gather_index(n, &self.ij, &self.wp);
+        self.offsets = offsets;
+        self.entries = entries;
+        core.ref_pos.clone_from(&core.pos);
+        for w in core.walls.iter_mut() {
+            w.ref_point = w.point;
+        }
+        core.rebuilds += 1;
+        core.needs_rebuild = false;
+    }
+
+    fn step(&mut self, core: &mut Core) -> Result<()> {
+        let dt = core.dt;
+        let law = core.law;
+        let limit = core.limits.max_overlap_ratio;
+        let track = core.physics.track_energy;
+        let len = core.len;
+        // 1. Contact forces at the current positions with the half-step velocities.
+        let core_ref: &Core = core;
+        let pair_sum = PassChunk::fold(
+            self.slots
+                .par_chunks_mut(CHUNK)
+                .zip(self.ij.par_chunks(CHUNK))
+                .zip(self.shift.par_chunks(CHUNK))
+                .enumerate()
+                .map(|(c, ((slots, ij), sh))| {
+                    let mut acc = PassChunk::default();
+                    for k in 0..slots.len() {
+                        let [i, j] = ij[k];
+                        let s = if sh[k] == NO_SHIFT {
+                            [0.0, 0.0]
+                        } else {
+                            geometry::shift_vector(sh[k], len)
+                        };
+                        let a = body(core_ref, i as usize, [0.0, 0.0]);
+                        let b = body(core_ref, j as usize, s);
+                        let slot = &mut slots[k];
+                        let out = contact::pair::<S, V>(&law, dt, &a, &b, slot);
+                        acc.absorb(&out, slot.fn_mag, slot.f, limit, c * CHUNK + k);
+                    }
+                    acc
+                })
+                .collect(),
+        );
+        let walls = &core_ref.walls;
+        let wall_sum = PassChunk::fold(
+            self.wslots
+                .par_chunks_mut(CHUNK)
+                .zip(self.wp.par_chunks(CHUNK))
+                .enumerate()
+                .map(|(c, (slots, wp))| {
+                    let mut acc = PassChunk::default();
+                    for k in 0..slots.len() {
+                        let (p, w) = wp[k];
+                        let wall = &walls[w as usize];
+                        let a = body(core_ref, p as usize, [0.0, 0.0]);
+                        let slot = &mut slots[k];
+                        let out = contact::wall::<S, V>(
+                            &law,
+                            dt,
+                            &a,
+                            wall.point,
+                            wall.normal,
+                            wall.velocity,
+                            slot,
+                        );
+                        acc.absorb(&out, slot.fn_mag, slot.f, limit, c * CHUNK + k);
+                    }
+                    acc
+                })
+                .collect(),
+        );
+        // 2. Checks, before anything moves.
+        if let Some(k) = pair_sum.first_bad {
+            let [i, j] = self.ij[k];
+            return Err(self.bad_contact(
+                core,
+                i as usize,
+                Partner::Particle(core.id[j as usize]),
+                self.slots[k].f,
+                k,
+                false,
+            ));
+        }
+        if let Some(k) = wall_sum.first_bad {
+            let (p, w) = self.wp[k];
+            return Err(self.bad_contact(
+                core,
+                p as usize,
+                Partner::Wall(w),
+                self.wslots[k].f,
+                k,
+                true,
+            ));
+        }
+        // 3. Forces on walls, and the work moving walls do on the particles.
+        for w in core.walls.iter_mut() {
+            w.force = [0.0, 0.0];
+            w.contacts = 0;
+        }
+        let mut wall_work = 0.0;
+        for (k, &(_, w)) in self.wp.iter().enumerate() {
+            let slot = &self.wslots[k];
+            if slot.fn_mag == 0.0 && slot.f == [0.0, 0.0] {
+                continue;
+            }
+            let wall = &mut core.walls[w as usize];
+            wall.force[0] -= slot.f[0];
+            wall.force[1] -= slot.f[1];
+            wall.contacts += 1;
+            wall_work += (slot.f[0] * wall.velocity[0] + slot.f[1] * wall.velocity[1]) * dt;
+        }
+        // 4. Gather in a fixed order, damp, integrate (central difference).
+        let dt_avg = 0.5 * (core.dt_prev + dt);
+        let alpha = core.alpha;
+        let g = core.gravity;
+        let rotation = core.physics.rotation;
+        let int_sum = {
+            let Core {
+                pos,
+                vel,
+                spin,
+                angle,
+                force,
+                torque,
+                radius: _,
+                inv_mass,
+                inv_inertia,
+                ref_pos,
+                ..
+            } = core;
+            let (inv_mass, inv_inertia, ref_pos) = (&*inv_mass, &*inv_inertia, &*ref_pos);
+            let (offsets, entries) = (&self.offsets, &self.entries);
+            let (slots, wslots) = (&self.slots, &self.wslots);
+            let chunks: Vec<IntChunk> = (
+                pos.par_chunks_mut(CHUNK),
+                vel.par_chunks_mut(CHUNK),
+                spin.par_chunks_mut(CHUNK),
+                angle.par_chunks_mut(CHUNK),
+                force.par_chunks_mut(CHUNK),
+                torque.par_chunks_mut(CHUNK),
+            )
+                .into_par_iter()
+                .enumerate()
+                .map(|(c, (pos, vel, spin, angle, force, torque))| {
+                    let mut acc = IntChunk::default();
+                    for k in 0..pos.len() {
+                        let i = c * CHUNK + k;
+                        let mut f = [0.0f64; 2];
+                        let mut t = 0.0f64;
+                        for &e in &entries[offsets[i] as usize..offsets[i + 1] as usize] {
+                            if e & WALL_BIT != 0 {
+                                let s = &wslots[(e & !WALL_BIT) as usize];
+                                f[0] += s.f[0];
+                                f[1] += s.f[1];
+                                t += s.t;
+                            } else {
+                                let s = &slots[(e >> 1) as usize];
+                                if e & 1 == 0 {
+                                    f[0] += s.f[0];
+                                    f[1] += s.f[1];
+                                    t += s.q.get()[0];
+                                } else {
+                                    f[0] -= s.f[0];
+                                    f[1] -= s.f[1];
+                                    t += s.q.get()[1];
+                                }
+                            }
+                        }
+                        let im = inv_mass[i];
+                        let m = 1.0 / im;
+                        f[0] += m * g[0];
+                        f[1] += m * g[1];
+                        force[k] = f;
+                        torque[k] = t;
+                        acc.unbalanced += f[0].hypot(f[1]);
+                        let v = vel[k];
+                        let fd = [
+                            -alpha * f[0].abs() * sign(v[0]),
+                            -alpha * f[1].abs() * sign(v[1]),
+                        ];
+                        let vn = [
+                            v[0] + (f[0] + fd[0]) * im * dt_avg,
+                            v[1] + (f[1] + fd[1]) * im * dt_avg,
+                        ];
+                        let vs = [0.5 * (v[0] + vn[0]), 0.5 * (v[1] + vn[1])];
+                        acc.ke_t += 0.5 * m * (vs[0] * vs[0] + vs[1] * vs[1]);
+                        acc.damping -= (fd[0] * vs[0] + fd[1] * vs[1]) * dt_avg;
+                        acc.gravity_work += m * (g[0] * vs[0] + g[1] * vs[1]) * dt_avg;
+                        let x = pos[k];
+                        let xn = [x[0] + vn[0] * dt, x[1] + vn[1] * dt];
+                        if !(xn[0].is_finite()
+                            && xn[1].is_finite()
+                            && vn[0].is_finite()
+                            && vn[1].is_finite())
+                        {
+                            acc.first_bad.get_or_insert((i, "position or velocity"));
+                        }
+                        vel[k] = vn;
+                        pos[k] = xn;
+                        let r0 = ref_pos[i];
+                        let d2 = (xn[0] - r0[0]).powi(2) + (xn[1] - r0[1]).powi(2);
+                        acc.max_disp2 = acc.max_disp2.max(d2);
+                        if rotation {
+                            let w = spin[k];
+                            let ii = inv_inertia[i];
+                            let wn = if S::ROTATION {
+                                let td = -alpha * t.abs() * sign(w);
+                                let wn = w + (t + td) * ii * dt_avg;
+                                let ws = 0.5 * (w + wn);
+                                acc.damping -= td * ws * dt_avg;
+                                wn
+                            } else {
+                                w
+                            };
+                            let ws = 0.5 * (w + wn);
+                            acc.ke_r += 0.5 / ii * ws * ws;
+                            spin[k] = wn;
+                            angle[k] += wn * dt;
+                        }
+                    }
+                    acc
+                })
+                .collect();
+            let mut t = IntChunk::default();
+            for o in chunks {
+                t.unbalanced += o.unbalanced;
+                t.ke_t += o.ke_t;
+                t.ke_r += o.ke_r;
+                t.damping += o.damping;
+                t.gravity_work += o.gravity_work;
+                t.max_disp2 = t.max_disp2.max(o.max_disp2);
+                t.first_bad = t.first_bad.or(o.first_bad);
+            }
+            t
+        };
+        // 5. Walls move; the list goes stale when anything moved half the skin.
+        let mut wall_disp2 = 0.0f64;
+        for w in core.walls.iter_mut() {
+            w.point[0] += w.velocity[0] * dt;
+            w.point[1] += w.velocity[1] * dt;
+            let d = [w.point[0] - w.ref_point[0], w.point[1] - w.ref_point[1]];
+            wall_disp2 = wall_disp2.max(d[0] * d[0] + d[1] * d[1]);
+        }
+        let half = 0.5 * core.skin;
+        core.needs_rebuild = int_sum.max_disp2.max(wall_disp2) > half * half;
+        core.stats = StepStats {
+            contacts: pair_sum.contacts,
+            wall_contacts: wall_sum.contacts,
+            sliding: pair_sum.sliding + wall_sum.sliding,
+            sum_normal_force: pair_sum.sum_fn + wall_sum.sum_fn,
+            sum_unbalanced_force: int_sum.unbalanced,
+            max_overlap_ratio: pair_sum.max_ratio.max(wall_sum.max_ratio),
+            kinetic_energy: int_sum.ke_t + int_sum.ke_r,
+        };
+        if track {
+            let e = &mut core.energy;
+            e.kinetic_translation = int_sum.ke_t;
+            e.kinetic_rotation = int_sum.ke_r;
+            e.elastic_normal = pair_sum.elastic_n + wall_sum.elastic_n;
+            e.elastic_tangential = pair_sum.elastic_t + wall_sum.elastic_t;
+            e.dissipated_friction += pair_sum.slip + wall_sum.slip;
+            e.dissipated_viscous += pair_sum.viscous + wall_sum.viscous;
+            e.dissipated_local_damping += int_sum.damping;
+            e.external_work += wall_work + int_sum.gravity_work;
+        }
+        if let Some((i, quantity)) = int_sum.first_bad {
+            return Err(DemError::NonFinite {
+                step: core.step,
+                time: core.time,
+                particle: core.id[i],
+                quantity,
+            });
+        }
+        Ok(())
+    }
+
+    fn dt_scan(&self, core: &Core) -> DtScan {
+        let kn = core.law.kn;
+        let n = core.n();
+        let chunks: Vec<(f64, usize, f64, usize, f64)> = (0..n.div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                let mut best = (f64::INFINITY, 0usize, f64::INFINITY, 0usize, 0.0f64);
+                for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
+                    let a = body(core, i, [0.0, 0.0]);
+                    let m = 1.0 / a.inv_m;
+                    let (mut k_pred, mut k_act) = (0.0f64, 0.0f64);
+                    let mut add = |delta: f64, closing: f64, rstar: f64, meff: f64| {
+                        let kk = kn * rstar.sqrt();
+                        let dp = delta.max(0.0);
+                        let de = if closing > 0.0 {
+                            (dp * dp * dp.sqrt() + 1.25 * meff * closing * closing / kk).powf(0.4)
+                        } else {
+                            dp
+                        };
+                        k_pred += 1.5 * kk * de.sqrt();
+                        k_act += 1.5 * kk * dp.sqrt();
+                    };
+                    for &e in &self.entries[self.offsets[i] as usize..self.offsets[i + 1] as usize]
+                    {
+                        if e & WALL_BIT != 0 {
+                            let (_, w) = self.wp[(e & !WALL_BIT) as usize];
+                            let wall = &core.walls[w as usize];
+                            let dist = (a.x[0] - wall.point[0]) * wall.normal[0]
+                                + (a.x[1] - wall.point[1]) * wall.normal[1];
+                            let closing = -((a.v[0] - wall.velocity[0]) * wall.normal[0]
+                                + (a.v[1] - wall.velocity[1]) * wall.normal[1]);
+                            add(a.r - dist, closing, a.r, m);
+                        } else {
+                            let p = (e >> 1) as usize;
+                            let [pi, pj] = self.ij[p];
+                            let s = geometry::shift_vector(self.shift[p], core.len);
+                            let (other, s) = if e & 1 == 0 {
+                                (pj as usize, s)
+                            } else {
+                                (pi as usize, [-s[0], -s[1]])
+                            };
+                            let b = body(core, other, s);
+                            let dx = [b.x[0] - a.x[0], b.x[1] - a.x[1]];
+                            let d = dx[0].hypot(dx[1]);
+                            let nrm = if d > 0.0 {
+                                [dx[0] / d, dx[1] / d]
+                            } else {
+                                [1.0, 0.0]
+                            };
+                            let closing = (a.v[0] - b.v[0]) * nrm[0] + (a.v[1] - b.v[1]) * nrm[1];
+                            let rstar = a.r * b.r / (a.r + b.r);
+                            add(a.r + b.r - d, closing, rstar, 1.0 / (a.inv_m + b.inv_m));
+                        }
+                    }
+                    let tp = (m / k_pred).sqrt();
+                    let tc = (2.0 * m / k_act).sqrt();
+                    if tp < best.0 {
+                        best.0 = tp;
+                        best.1 = i;
+                    }
+                    if tc < best.2 {
+                        best.2 = tc;
+                        best.3 = i;
+                    }
+                    best.4 = best.4.max(a.v[0].hypot(a.v[1]));
+                }
+                best
+            })
+            .collect();
+        let mut scan = DtScan {
+            predicted: (f64::INFINITY, 0),
+            critical: (f64::INFINITY, 0),
+            max_speed: 0.0,
+        };
+        for (tp, ip, tc, ic, v) in chunks {
+            if tp < scan.predicted.0 {
+                scan.predicted = (tp, ip);
+            }
+            if tc < scan.critical.0 {
+                scan.critical = (tc, ic);
+            }
+            scan.max_speed = scan.max_speed.max(v);
+        }
+        for w in &core.walls {
+            scan.max_speed = scan.max_speed.max(w.velocity[0].hypot(w.velocity[1]));
+        }
+        scan
+    }
+
+    fn first_excessive_overlap(&self, core: &Core) -> Option<(usize, Partner, f64)> {
+        let limit = core.limits.max_overlap_ratio;
+        let mut worst: Option<(u32, Partner, f64)> = None;
+        let mut consider = |i: usize, partner: Partner, ratio: f64| {
+            if ratio > limit {
+                let key = (core.id[i], partner);
+                let better = match worst {
+                    None => true,
+                    Some((wi, wp, _)) => key_lt(key, (wi, wp)),
+                };
+                if better {
+                    worst = Some((core.id[i], partner, ratio));
+                }
+            }
+        };
+        for (k, &[i, j]) in self.ij.iter().enumerate() {
+            let s = geometry::shift_vector(self.shift[k], core.len);
+            let (a, b) = (
+                body(core, i as usize, [0.0, 0.0]),
+                body(core, j as usize, s),
+            );
+            let d = (b.x[0] - a.x[0]).hypot(b.x[1] - a.x[1]);
+            let ratio = (a.r + b.r - d) / a.r.min(b.r);
+            let (ii, jj) = if core.id[i as usize] < core.id[j as usize] {
+                (i as usize, j as usize)
+            } else {
+                (j as usize, i as usize)
+            };
+            consider(ii, Partner::Particle(core.id[jj]), ratio);
+        }
+        for &(p, w) in &self.wp {
+            let wall = &core.walls[w as usize];
+            let x = core.pos[p as usize];
+            let dist =
+                (x[0] - wall.point[0]) * wall.normal[0] + (x[1] - wall.point[1]) * wall.normal[1];
+            let r = core.radius[p as usize];
+            consider(p as usize, Partner::Wall(w), (r - dist) / r);
+        }
+        worst.map(|(id, partner, ratio)| {
+            let i = core.id.iter().position(|&x| x == id).unwrap_or(0);
+            (i, partner, ratio)
+        })
+    }
+
+    fn contacts(&self, core: &Core) -> Vec<Contact> {
+        let mut out = Vec::new();
+        for (k, &[i, j]) in self.ij.iter().enumerate() {
+            let slot = &self.slots[k];
+            if slot.f == [0.0, 0.0] && slot.fn_mag == 0.0 {
+                continue;
+            }
+            let s = geometry::shift_vector(self.shift[k], core.len);
+            let (a, b) = (
+                body(core, i as usize, [0.0, 0.0]),
+                body(core, j as usize, s),
+            );
+            let dx = [b.x[0] - a.x[0], b.x[1] - a.x[1]];
+            let d = dx[0].hypot(dx[1]);
+            let n = if d > 0.0 {
+                [dx[0] / d, dx[1] / d]
+            } else {
+                [1.0, 0.0]
+            };
+            let overlap = a.r + b.r - d;
+            let l = a.r - 0.5 * overlap;
+            let ft = [
+                slot.f[0] + slot.fn_mag * n[0],
+                slot.f[1] + slot.fn_mag * n[1],
+            ];
+            let (sx, sy) = geometry::shift_offsets(self.shift[k]);
+            let c = Contact {
+                i: core.id[i as usize],
+                j: Partner::Particle(core.id[j as usize]),
+                point: [a.x[0] + l * n[0], a.x[1] + l * n[1]],
+                normal: n,
+                overlap,
+                normal_force: slot.fn_mag,
+                tangential_force: ft,
+                force: slot.f,
+                history: slot.h.get(),
+                image: [sx, sy],
+            };
+            // Report each contact from its lower id, as scene users number them.
+            let jid = core.id[j as usize];
+            if c.i < jid {
+                out.push(c);
+            } else {
+                out.push(Contact {
+                    i: jid,
+                    j: Partner::Particle(c.i),
+                    normal: [-n[0], -n[1]],
+                    tangential_force: [-ft[0], -ft[1]],
+                    force: [-slot.f[0], -slot.f[1]],
+                    history: [-c.history[0], -c.history[1]],
+                    image: [-sx, -sy],
+                    point: [c.point[0] - s[0], c.point[1] - s[1]],
+                    ..c
+                });
+            }
+        }
+        for (k, &(p, w)) in self.wp.iter().enumerate() {
+            let slot = &self.wslots[k];
+            if slot.fn_mag == 0.0 && slot.f == [0.0, 0.0] {
+                continue;
+            }
+            let wall = &core.walls[w as usize];
+            let x = core.pos[p as usize];
+            let r = core.radius[p as usize];
+            let dist =
+                (x[0] - wall.point[0]) * wall.normal[0] + (x[1] - wall.point[1]) * wall.normal[1];
+            let overlap = r - dist;
+            let n = [-wall.normal[0], -wall.normal[1]];
+            let l = r - 0.5 * overlap;
+            out.push(Contact {
+                i: core.id[p as usize],
+                j: Partner::Wall(w),
+                point: [x[0] + l * n[0], x[1] + l * n[1]],
+                normal: n,
+                overlap,
+                normal_force: slot.fn_mag,
+                tangential_force: [
+                    slot.f[0] + slot.fn_mag * n[0],
+                    slot.f[1] + slot.fn_mag * n[1],
+                ],
+                force: slot.f,
+                history: slot.h.get(),
+                image: [0, 0],
+            });
+        }
+        out.sort_by(|a, b| key_cmp((a.i, a.j), (b.i, b.j)).then(a.image.cmp(&b.image)));
+        out
+    }
+
+    fn pair_count(&self) -> usize {
+        self.ij.len()
+    }
+
+    fn heap_bytes(&self) -> usize {
+        use std::mem::size_of;
+        self.ij.capacity() * size_of::<[u32; 2]>()
+            + self.shift.capacity()
+            + self.slots.capacity() * size_of::<Slot<S::H, S::Q>>()
+            + self.wp.capacity() * size_of::<(u32, u32)>()
+            + self.wslots.capacity() * size_of::<WallSlot<S::H>>()
+            + (self.offsets.capacity() + self.entries.capacity()) * 4
+    }
+}

@@ -1,0 +1,298 @@
+//! Broadphase: the Verlet pair list with a skin, built with parry's `Bvh`; periodic
+//! images; disk–wall candidates; the per-particle gather index; Morton sorting.
+//!
+//! The list holds every pair closer than `r_i + r_j + skin`, each once with `i < j`
+//! in the engine's internal order, sorted by `(i, j, shift)`, so that it does not
+//! depend on the order in which the tree reports pairs.
+
+use parry2d_f64::bounding_volume::Aabb;
+use parry2d_f64::math::Vector;
+use parry2d_f64::partitioning::{Bvh, BvhBuildStrategy, BvhWorkspace};
+use rayon::prelude::*;
+
+/// Code of "no periodic shift" in the 3x3 shift table.
+pub(crate) const NO_SHIFT: u8 = 4;
+/// Flag of a wall pair in a gather entry.
+pub(crate) const WALL_BIT: u32 = 1 << 31;
+
+/// Shift code for image offsets `sx, sy` in {-1, 0, 1}.
+#[inline(always)]
+pub(crate) fn shift_code(sx: i32, sy: i32) -> u8 {
+    ((sx + 1) + 3 * (sy + 1)) as u8
+}
+
+/// The opposite shift: the image of i seen from j.
+#[inline(always)]
+pub(crate) fn negate_shift(code: u8) -> u8 {
+    8 - code
+}
+
+/// Offsets `(sx, sy)` of a shift code.
+#[inline(always)]
+pub(crate) fn shift_offsets(code: u8) -> (i32, i32) {
+    (code as i32 % 3 - 1, code as i32 / 3 - 1)
+}
+
+/// Translation of a shift code for periodic lengths `len` (0 on a non-periodic axis).
+#[inline(always)]
+pub(crate) fn shift_vector(code: u8, len: [f64; 2]) -> [f64; 2] {
+    let (sx, sy) = shift_offsets(code);
+    [sx as f64 * len[0], sy as f64 * len[1]]
+}
+
+/// Candidate disk pairs: `(i, j, shift)` with `i < j`, sorted, each once.
+pub(crate) fn disk_pairs(
+    pos: &[[f64; 2]],
+    radius: &[f64],
+    skin: f64,
+    periodic: [Option<[f64; 2]>; 2],
+) -> Vec<(u32, u32, u8)> {
+    let n = pos.len();
+    if n < 2 {
+        return Vec::new();
+    }
+    let rmax = radius.iter().cloned().fold(0.0, f64::max);
+    let cut = 2.0 * rmax + skin;
+    let len = [
+        periodic[0].map_or(0.0, |[lo, hi]| hi - lo),
+        periodic[1].map_or(0.0, |[lo, hi]| hi - lo),
+    ];
+    // Ghost images of particles within `cut` of a periodic side: (source, shift code).
+    let mut ghosts: Vec<(u32, u8)> = Vec::new();
+    if periodic[0].is_some() || periodic[1].is_some() {
+        for (i, x) in pos.iter().enumerate() {
+            let mut options = [[0i32; 3]; 2];
+            let mut count = [1usize; 2];
+            for axis in 0..2 {
+                if let Some([lo, hi]) = periodic[axis] {
+                    if x[axis] - lo < cut {
+                        options[axis][count[axis]] = 1;
+                        count[axis] += 1;
+                    }
+                    if hi - x[axis] < cut {
+                        options[axis][count[axis]] = -1;
+                        count[axis] += 1;
+                    }
+                }
+            }
+            for &sx in &options[0][..count[0]] {
+                for &sy in &options[1][..count[1]] {
+                    if sx != 0 || sy != 0 {
+                        ghosts.push((i as u32, shift_code(sx, sy)));
+                    }
+                }
+            }
+        }
+    }
+    let half = 0.5 * skin;
+    let leaf = |k: usize| -> (u32, u8, [f64; 2]) {
+        if k < n {
+            (k as u32, NO_SHIFT, pos[k])
+        } else {
+            let (i, code) = ghosts[k - n];
+            let s = shift_vector(code, len);
+            let x = pos[i as usize];
+            (i, code, [x[0] + s[0], x[1] + s[1]])
+        }
+    };
+    let aabbs: Vec<Aabb> = (0..n + ghosts.len())
+        .into_par_iter()
+        .map(|k| {
+            let (i, _, x) = leaf(k);
+            let e = radius[i as usize] + half;
+            Aabb::new(
+                Vector::new(x[0] - e, x[1] - e),
+                Vector::new(x[0] + e, x[1] + e),
+            )
+        })
+        .collect();
+    let bvh = Bvh::from_leaves(BvhBuildStrategy::Binned, &aabbs);
+    drop(aabbs);
+    let mut pairs: Vec<(u32, u32, u8)> = Vec::with_capacity(4 * n);
+    let mut workspace = BvhWorkspace::default();
+    bvh.traverse_bvtt_single_tree::<false>(&mut workspace, &mut |a, b| {
+        let (a, b) = (a as usize, b as usize);
+        if a >= n && b >= n {
+            return;
+        }
+        let (ia, ca, xa) = leaf(a);
+        let (ib, cb, xb) = leaf(b);
+        if ia == ib {
+            return;
+        }
+        let dx = xb[0] - xa[0];
+        let dy = xb[1] - xa[1];
+        let reach = radius[ia as usize] + radius[ib as usize] + skin;
+        if dx * dx + dy * dy >= reach * reach {
+            return;
+        }
+        let (sa, sb) = (shift_offsets(ca), shift_offsets(cb));
+        if ia < ib {
+            pairs.push((ia, ib, shift_code(sb.0 - sa.0, sb.1 - sa.1)));
+        } else {
+            pairs.push((ib, ia, shift_code(sa.0 - sb.0, sa.1 - sb.1)));
+        }
+    });
+    pairs.par_sort_unstable();
+    pairs.dedup();
+    pairs
+}
+
+/// Candidate disk–wall pairs `(particle, wall)` sorted by particle then wall.
+pub(crate) fn wall_pairs(
+    pos: &[[f64; 2]],
+    radius: &[f64],
+    skin: f64,
+    walls: &[([f64; 2], [f64; 2])],
+) -> Vec<(u32, u32)> {
+    if walls.is_empty() {
+        return Vec::new();
+    }
+    pos.par_iter()
+        .zip(radius.par_iter())
+        .enumerate()
+        .flat_map_iter(|(i, (x, &r))| {
+            walls.iter().enumerate().filter_map(move |(w, (p, n))| {
+                let dist = (x[0] - p[0]) * n[0] + (x[1] - p[1]) * n[1];
+                (dist < r + skin).then_some((i as u32, w as u32))
+            })
+        })
+        .collect()
+}
+
+/// The gather index: for each particle the entries of its pairs, in pair order.
+/// A disk-pair entry is `p << 1 | side` (side 1 when the particle is the pair's j),
+/// a wall-pair entry is `WALL_BIT | q`.
+pub(crate) fn gather_index(
+    n: usize,
+    pairs: &[[u32; 2]],
+    wall_pairs: &[(u32, u32)],
+) -> (Vec<u32>, Vec<u32>) {
+    let mut offsets = vec![0u32; n + 1];
+    for &[i, j] in pairs {
+        offsets[i as usize + 1] += 1;
+        offsets[j as usize + 1] += 1;
+    }
+    for &(i, _) in wall_pairs {
+        offsets[i as usize + 1] += 1;
+    }
+    for k in 0..n {
+        offsets[k + 1] += offsets[k];
+    }
+    let mut fill = offsets.clone();
+    let mut entries = vec![0u32; offsets[n] as usize];
+    for (p, &[i, j]) in pairs.iter().enumerate() {
+        let p = p as u32;
+        entries[fill[i as usize] as usize] = p << 1;
+        fill[i as usize] += 1;
+        entries[fill[j as usize] as usize] = (p << 1) | 1;
+        fill[j as usize] += 1;
+    }
+    for (q, &(i, _)) in wall_pairs.iter().enumerate() {
+        entries[fill[i as usize] as usize] = WALL_BIT | q as u32;
+        fill[i as usize] += 1;
+    }
+    (offsets, entries)
+}
+
+fn spread_bits(mut v: u64) -> u64 {
+    v &= 0xFFFF_FFFF;
+    v = (v | (v << 16)) & 0x0000_FFFF_0000_FFFF;
+    v = (v | (v << 8)) & 0x00FF_00FF_00FF_00FF;
+    v = (v | (v << 4)) & 0x0F0F_0F0F_0F0F_0F0F;
+    v = (v | (v << 2)) & 0x3333_3333_3333_3333;
+    v = (v | (v << 1)) & 0x5555_5555_5555_5555;
+    v
+}
+
+/// The permutation that orders particles along a Morton (Z-order) curve of cells of
+/// size `cell`: `perm[new] = old`. Ties keep the current order, so it is deterministic.
+pub(crate) fn morton_order(pos: &[[f64; 2]], cell: f64) -> Vec<u32> {
+    let (mut lo, mut hi) = ([f64::MAX; 2], [f64::MIN; 2]);
+    for x in pos {
+        for a in 0..2 {
+            lo[a] = lo[a].min(x[a]);
+            hi[a] = hi[a].max(x[a]);
+        }
+    }
+    let max_cells = u32::MAX as f64;
+    let keys: Vec<(u64, u32)> = pos
+        .par_iter()
+        .enumerate()
+        .map(|(i, x)| {
+            let cx = ((x[0] - lo[0]) / cell).floor().clamp(0.0, max_cells) as u64;
+            let cy = ((x[1] - lo[1]) / cell).floor().clamp(0.0, max_cells) as u64;
+            (spread_bits(cx) | (spread_bits(cy) << 1), i as u32)
+        })
+        .collect();
+    let mut keys = keys;
+    keys.par_sort_unstable();
+    keys.into_iter().map(|(_, i)| i).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn brute(pos: &[[f64; 2]], r: &[f64], skin: f64, len: [f64; 2]) -> Vec<(u32, u32, u8)> {
+        let mut out = Vec::new();
+        for i in 0..pos.len() {
+            for j in i + 1..pos.len() {
+                for code in 0..9u8 {
+                    let (sx, sy) = shift_offsets(code);
+                    if (sx != 0 && len[0] == 0.0) || (sy != 0 && len[1] == 0.0) {
+                        continue;
+                    }
+                    let s = shift_vector(code, len);
+                    let dx = pos[j][0] + s[0] - pos[i][0];
+                    let dy = pos[j][1] + s[1] - pos[i][1];
+                    let reach = r[i] + r[j] + skin;
+                    if dx * dx + dy * dy < reach * reach {
+                        out.push((i as u32, j as u32, code));
+                    }
+                }
+            }
+        }
+        out.sort_unstable();
+        out
+    }
+
+    #[test]
+    fn pairs_match_brute_force_with_and_without_periodicity() {
+        let mut rng = crate::rng::Rng::new(3);
+        let n = 400;
+        let pos: Vec<[f64; 2]> = (0..n)
+            .map(|_| [rng.range(0.0, 1.0), rng.range(0.0, 1.0)])
+            .collect();
+        let r: Vec<f64> = (0..n).map(|_| rng.range(0.01, 0.03)).collect();
+        let skin = 0.01;
+        assert_eq!(
+            disk_pairs(&pos, &r, skin, [None, None]),
+            brute(&pos, &r, skin, [0.0, 0.0])
+        );
+        let got = disk_pairs(&pos, &r, skin, [Some([0.0, 1.0]), Some([0.0, 1.0])]);
+        assert_eq!(got, brute(&pos, &r, skin, [1.0, 1.0]));
+        assert!(
+            got.iter().any(|p| p.2 != NO_SHIFT),
+            "the test must exercise images"
+        );
+        let got = disk_pairs(&pos, &r, skin, [Some([0.0, 1.0]), None]);
+        assert_eq!(got, brute(&pos, &r, skin, [1.0, 0.0]));
+    }
+
+    #[test]
+    fn gather_index_lists_each_pair_on_both_sides() {
+        let pairs = [[0, 1], [0, 2], [1, 2]];
+        let walls = [(2, 0)];
+        let (off, ent) = gather_index(3, &pairs, &walls);
+        assert_eq!(off, vec![0, 2, 4, 7]);
+        assert_eq!(ent, vec![0, 2, 1, 4, 3, 5, WALL_BIT]);
+    }
+
+    #[test]
+    fn morton_order_is_a_permutation() {
+        let pos = [[0.9, 0.9], [0.1, 0.1], [0.9, 0.1], [0.1, 0.9]];
+        let perm = morton_order(&pos, 0.5);
+        assert_eq!(perm, vec![1, 2, 3, 0]);
+    }
+}

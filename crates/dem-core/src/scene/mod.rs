@@ -1,0 +1,337 @@
+//! What a simulation is made of: particles, material, boundaries, damping, time step,
+//! and the physics the scene declares. Every parameter is documented with its unit,
+//! its default and the reason for it, and is validated by [`Scene::validate`].
+
+mod lattice;
+mod validate;
+
+pub use lattice::{HexLattice, hexagonal_lattice, perturb};
+
+/// Contact law coefficients and the solid's density (SPEC section 2, Eq. 2).
+///
+/// Eq. 2 is `F = sqrt(delta) sqrt(R*) (kn delta n - ks DeltaS_t)`, the form of LAMMPS
+/// `pair_style gran/hertz/history`, so `kn` and `ks` carry pressure units (Pa).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Material {
+    /// Normal coefficient of Eq. 2, Pa. Default 5e9, the paper's value.
+    pub kn: f64,
+    /// Tangential coefficient of Eq. 2, Pa. Default 5e8, the paper's value.
+    pub ks: f64,
+    /// Particle–particle Coulomb friction coefficient. Default 0.3, the paper's value.
+    pub friction: f64,
+    /// Particle–wall friction coefficient. Default 0: smooth platens, the usual choice
+    /// for biaxial tests (the paper is silent).
+    pub wall_friction: f64,
+    /// Solid density, kg/m^3. Default 2650 (quartz; the paper is silent).
+    pub density: f64,
+    /// Out-of-plane thickness of the disks, m. Default 1 m, the PFC2D and LAMMPS-2D
+    /// convention: it sets masses and turns forces per unit length into stresses.
+    pub thickness: f64,
+}
+
+impl Default for Material {
+    fn default() -> Self {
+        Material {
+            kn: 5e9,
+            ks: 5e8,
+            friction: 0.3,
+            wall_friction: 0.0,
+            density: 2650.0,
+            thickness: 1.0,
+        }
+    }
+}
+
+impl Material {
+    /// Mass of a disk of radius `r`, kg: `rho * pi * r^2 * t`.
+    pub fn mass(&self, r: f64) -> f64 {
+        self.density * std::f64::consts::PI * r * r * self.thickness
+    }
+
+    /// Moment of inertia of a disk of radius `r` about its axis, kg m^2: `m r^2 / 2`.
+    pub fn inertia(&self, r: f64) -> f64 {
+        0.5 * self.mass(r) * r * r
+    }
+}
+
+/// Damping (the paper is silent; SPEC section 2).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Damping {
+    /// Local non-viscous (Cundall) damping coefficient alpha in [0, 1):
+    /// `F_i <- F_i - alpha |F_i| sign(v_i)` per component, and the same on the moment.
+    /// Default 0.7, the PFC default for quasi-static problems.
+    pub local: f64,
+    /// Viscous normal damping gamma_n, 1/(s m^0.5) (LAMMPS `gran/hertz/history` form):
+    /// the normal force gets `- sqrt(delta R*) m_eff gamma_n v_n`. Default 0 (off).
+    pub viscous_normal: f64,
+}
+
+impl Default for Damping {
+    fn default() -> Self {
+        Damping {
+            local: 0.7,
+            viscous_normal: 0.0,
+        }
+    }
+}
+
+impl Damping {
+    /// No damping at all: an elastic scene then conserves energy.
+    pub fn none() -> Self {
+        Damping {
+            local: 0.0,
+            viscous_normal: 0.0,
+        }
+    }
+}
+
+/// How the time step is chosen.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum TimeStep {
+    /// `dt = factor * min_p sqrt(m_p / k_p)`, with `k_p` the sum of the particle's
+    /// contact tangent stiffnesses `1.5 kn sqrt(R* delta)` (SPEC section 2). Each
+    /// contact's overlap is taken as the one it reaches if its current closing kinetic
+    /// energy is absorbed elastically, so the step is ready before an impact peaks.
+    /// Before any contact exists the overlap at `reference_pressure` (Pa) is used, or,
+    /// when that is not given, an overlap of 1 % of the radius [choice].
+    Auto {
+        /// Fraction of `sqrt(m/k)`, in (0, 1]. Default 0.2 [choice]: about 20 steps per
+        /// Hertzian contact period at the peak overlap.
+        factor: f64,
+        /// Expected confining pressure, Pa, for the estimate before contacts exist.
+        reference_pressure: Option<f64>,
+    },
+    /// A fixed step, s. It is checked against the critical step every
+    /// `dt_check_interval` steps; above it the run stops with
+    /// [`crate::DemError::TimeStepTooLarge`].
+    Fixed(f64),
+}
+
+impl Default for TimeStep {
+    fn default() -> Self {
+        TimeStep::Auto {
+            factor: 0.2,
+            reference_pressure: None,
+        }
+    }
+}
+
+impl TimeStep {
+    /// Automatic step with the given factor and no reference pressure.
+    pub fn auto(factor: f64) -> Self {
+        TimeStep::Auto {
+            factor,
+            reference_pressure: None,
+        }
+    }
+}
+
+/// A rigid straight wall: the line through `point` with unit `normal` pointing into
+/// the domain (particles live on the side the normal points to). It moves at its own
+/// `velocity` and touches disks through the same contact law with `R* = r`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Wall {
+    /// A point of the wall line, m.
+    pub point: [f64; 2],
+    /// Normal pointing into the domain; normalised at validation.
+    pub normal: [f64; 2],
+    /// Velocity, m/s.
+    pub velocity: [f64; 2],
+}
+
+impl Wall {
+    /// A wall at rest.
+    pub fn new(point: [f64; 2], normal: [f64; 2]) -> Self {
+        Wall {
+            point,
+            normal,
+            velocity: [0.0, 0.0],
+        }
+    }
+
+    /// The four walls of the box `[x0, x1] x [y0, y1]`, in the order bottom, top,
+    /// left, right.
+    pub fn rectangle(x0: f64, y0: f64, x1: f64, y1: f64) -> [Wall; 4] {
+        [
+            Wall::new([x0, y0], [0.0, 1.0]),
+            Wall::new([x0, y1], [0.0, -1.0]),
+            Wall::new([x0, y0], [1.0, 0.0]),
+            Wall::new([x1, y0], [-1.0, 0.0]),
+        ]
+    }
+}
+
+/// Periodic sides: for each axis either `None` or the interval `[lo, hi)` that wraps.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Periodic {
+    /// Periodic interval along x, m.
+    pub x: Option<[f64; 2]>,
+    /// Periodic interval along y, m.
+    pub y: Option<[f64; 2]>,
+}
+
+/// The physics a scene declares. The contact loop is specialised to it: a scene
+/// without friction keeps no tangential history and computes no torque, a scene
+/// without rotation integrates no spins.
+///
+/// [`Physics::required_by`] derives the least the other parameters need; a scene may
+/// declare more (for instance friction on with `mu = 0`, which runs the general
+/// kernel), never less.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Physics {
+    /// Tangential springs with Coulomb sliding (needs `ks > 0` and `friction > 0`).
+    pub friction: bool,
+    /// Disk spins and torques.
+    pub rotation: bool,
+    /// Viscous normal damping term in the contact law.
+    pub viscous_damping: bool,
+    /// Energy bookkeeping: kinetic, elastic, dissipated and external work, checked
+    /// for growth in scenes without external work.
+    pub track_energy: bool,
+}
+
+/// Safety limits that stop a run that blows up.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limits {
+    /// Largest allowed overlap as a fraction of the smaller radius. Default 1.0
+    /// [choice]: past it a disk's centre has reached its neighbour's surface, which no
+    /// physical packing does; the paper's preset reaches about 0.1.
+    pub max_overlap_ratio: f64,
+    /// Largest relative growth of the total energy in a scene with no external work
+    /// (checked only with energy tracking). Default 0.05 [choice]: far above the
+    /// integration error at the default step (about 1e-4), far below a blow-up.
+    pub energy_growth: f64,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits {
+            max_overlap_ratio: 1.0,
+            energy_growth: 0.05,
+        }
+    }
+}
+
+/// Broadphase and time-step bookkeeping.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Neighbor {
+    /// Verlet skin, m. `None` takes 0.1 of the mean particle diameter [choice]: the
+    /// list is rebuilt when some particle (or wall) has moved half of it. LAMMPS
+    /// uses 0.001 m for SI granular scenes, the same for `r = 0.005 m`.
+    pub skin: Option<f64>,
+    /// Re-sort particles along a Morton curve every this many list rebuilds (0 never).
+    /// Default 10 [choice]: keeps neighbours close in memory at negligible cost.
+    pub sort_interval: u32,
+    /// Re-evaluate the automatic time step (or check a fixed one) every this many
+    /// steps, and at each rebuild. Default 10 [choice]; overlaps change by a few
+    /// percent in 10 steps at the default factor.
+    pub dt_check_interval: u32,
+}
+
+impl Default for Neighbor {
+    fn default() -> Self {
+        Neighbor {
+            skin: None,
+            sort_interval: 10,
+            dt_check_interval: 10,
+        }
+    }
+}
+
+/// A complete scene: everything a [`crate::Simulation`] needs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scene {
+    /// Disk centres, m.
+    pub positions: Vec<[f64; 2]>,
+    /// Disk radii, m.
+    pub radii: Vec<f64>,
+    /// Initial velocities, m/s (empty: all zero). With the central-difference scheme
+    /// these are the velocities half a step before the first force evaluation.
+    pub velocities: Vec<[f64; 2]>,
+    /// Initial spins, rad/s (empty: all zero).
+    pub spins: Vec<f64>,
+    /// Contact law and density.
+    pub material: Material,
+    /// Damping.
+    pub damping: Damping,
+    /// Time step choice.
+    pub time_step: TimeStep,
+    /// Gravity, m/s^2. Default zero (the paper's biaxial test has none).
+    pub gravity: [f64; 2],
+    /// Rigid walls.
+    pub walls: Vec<Wall>,
+    /// Periodic sides.
+    pub periodic: Periodic,
+    /// Declared physics; `None` derives it with [`Physics::required_by`] (rotation on).
+    pub physics: Option<Physics>,
+    /// Safety limits.
+    pub limits: Limits,
+    /// Broadphase and time-step bookkeeping.
+    pub neighbor: Neighbor,
+    /// Seed of every random choice the run makes; part of every output file.
+    pub seed: u64,
+}
+
+impl Default for Scene {
+    fn default() -> Self {
+        Scene {
+            positions: Vec::new(),
+            radii: Vec::new(),
+            velocities: Vec::new(),
+            spins: Vec::new(),
+            material: Material::default(),
+            damping: Damping::default(),
+            time_step: TimeStep::default(),
+            gravity: [0.0, 0.0],
+            walls: Vec::new(),
+            periodic: Periodic::default(),
+            physics: None,
+            limits: Limits::default(),
+            neighbor: Neighbor::default(),
+            seed: 1,
+        }
+    }
+}
+
+impl Physics {
+    /// The least physics the scene's parameters need, with rotation on (disks spin
+    /// under frictional torques unless the scene says otherwise) and no energy
+    /// tracking.
+    pub fn required_by(scene: &Scene) -> Physics {
+        let m = &scene.material;
+        Physics {
+            friction: m.ks > 0.0 && (m.friction > 0.0 || m.wall_friction > 0.0),
+            rotation: true,
+            viscous_damping: scene.damping.viscous_normal > 0.0,
+            track_energy: false,
+        }
+    }
+}
+
+impl Scene {
+    /// A scene of disks at `positions` with `radii` and every other parameter at its
+    /// default.
+    pub fn new(positions: Vec<[f64; 2]>, radii: Vec<f64>) -> Self {
+        Scene {
+            positions,
+            radii,
+            ..Scene::default()
+        }
+    }
+
+    /// The physics in force: the declared one, or the derived one.
+    pub fn physics(&self) -> Physics {
+        self.physics.unwrap_or_else(|| Physics::required_by(self))
+    }
+
+    /// The skin in force, m.
+    pub fn skin(&self) -> f64 {
+        self.neighbor.skin.unwrap_or_else(|| {
+            if self.radii.is_empty() {
+                0.0
+            } else {
+                0.1 * 2.0 * self.radii.iter().sum::<f64>() / self.radii.len() as f64
+            }
+        })
+    }
+}

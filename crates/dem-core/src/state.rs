@@ -1,0 +1,169 @@
+//! The simulation state as structure-of-arrays, in the engine's internal order
+//! (particles are re-sorted along a Morton curve; `id` maps back to scene order).
+
+use crate::contact::LawParams;
+use crate::scene::{Limits, Neighbor, Physics, TimeStep};
+
+/// A wall's state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WallState {
+    /// A point of the wall line, m.
+    pub point: [f64; 2],
+    /// Unit normal pointing into the domain.
+    pub normal: [f64; 2],
+    /// Velocity, m/s.
+    pub velocity: [f64; 2],
+    /// Force the particles exert on the wall at the last force evaluation, N.
+    pub force: [f64; 2],
+    /// Number of particles touching it at the last force evaluation.
+    pub contacts: u32,
+    /// Where the point was at the last list rebuild.
+    pub(crate) ref_point: [f64; 2],
+}
+
+/// Energy bookkeeping (SPEC section 2). All values in J, at the time of the last force
+/// evaluation; dissipated and external-work terms are accumulated from the start.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct EnergyBalance {
+    /// Translational kinetic energy, from the central-difference velocity at the step.
+    pub kinetic_translation: f64,
+    /// Rotational kinetic energy.
+    pub kinetic_rotation: f64,
+    /// Elastic energy of the normal springs, `2/5 K delta^(5/2)` per contact.
+    pub elastic_normal: f64,
+    /// Elastic energy of the tangential springs, `kt |DeltaS|^2 / 2` per contact.
+    pub elastic_tangential: f64,
+    /// Energy dissipated by Coulomb sliding.
+    pub dissipated_friction: f64,
+    /// Energy dissipated by local damping.
+    pub dissipated_local_damping: f64,
+    /// Energy dissipated by viscous normal damping.
+    pub dissipated_viscous: f64,
+    /// Work done on the particles by moving walls and gravity.
+    pub external_work: f64,
+}
+
+impl EnergyBalance {
+    /// Kinetic plus elastic energy.
+    pub fn mechanical(&self) -> f64 {
+        self.kinetic_translation
+            + self.kinetic_rotation
+            + self.elastic_normal
+            + self.elastic_tangential
+    }
+
+    /// Mechanical energy plus everything dissipated, minus external work: constant in
+    /// an exact integration.
+    pub fn total(&self) -> f64 {
+        self.mechanical()
+            + self.dissipated_friction
+            + self.dissipated_local_damping
+            + self.dissipated_viscous
+            - self.external_work
+    }
+}
+
+/// Figures of the last step, summed over fixed chunks so they do not depend on the
+/// thread count.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StepStats {
+    /// Touching disk–disk contacts.
+    pub contacts: u64,
+    /// Touching disk–wall contacts.
+    pub wall_contacts: u64,
+    /// Contacts (disk and wall) at the Coulomb limit.
+    pub sliding: u64,
+    /// Sum of normal force magnitudes over touching contacts, N.
+    pub sum_normal_force: f64,
+    /// Sum over particles of the magnitude of the net (unbalanced) force, N.
+    pub sum_unbalanced_force: f64,
+    /// Largest overlap / smaller radius.
+    pub max_overlap_ratio: f64,
+    /// Translational + rotational kinetic energy at the step, J.
+    pub kinetic_energy: f64,
+}
+
+impl StepStats {
+    /// Mean unbalanced force over mean contact force (0 without contacts): the usual
+    /// equilibrium measure of DEM codes.
+    pub fn unbalanced_force_ratio(&self, particles: usize) -> f64 {
+        let nc = self.contacts + self.wall_contacts;
+        if nc == 0 || particles == 0 || self.sum_normal_force == 0.0 {
+            return 0.0;
+        }
+        (self.sum_unbalanced_force / particles as f64) / (self.sum_normal_force / nc as f64)
+    }
+}
+
+/// Everything but the contact lists.
+#[derive(Debug, Clone)]
+pub(crate) struct Core {
+    pub id: Vec<u32>,
+    pub pos: Vec<[f64; 2]>,
+    /// Velocities half a step before the next force evaluation (central difference).
+    pub vel: Vec<[f64; 2]>,
+    pub spin: Vec<f64>,
+    pub angle: Vec<f64>,
+    /// Net force (contacts and gravity, before local damping) at the last evaluation.
+    pub force: Vec<[f64; 2]>,
+    pub torque: Vec<f64>,
+    pub radius: Vec<f64>,
+    pub inv_mass: Vec<f64>,
+    pub inv_inertia: Vec<f64>,
+    /// Periodic images crossed, per axis.
+    pub image: Vec<[i32; 2]>,
+    /// Positions at the last list rebuild.
+    pub ref_pos: Vec<[f64; 2]>,
+    pub walls: Vec<WallState>,
+    pub law: LawParams,
+    pub alpha: f64,
+    pub gravity: [f64; 2],
+    pub periodic: [Option<[f64; 2]>; 2],
+    pub len: [f64; 2],
+    pub skin: f64,
+    pub time_step: TimeStep,
+    pub limits: Limits,
+    pub neighbor: Neighbor,
+    pub physics: Physics,
+    pub thickness: f64,
+    pub dt: f64,
+    pub dt_prev: f64,
+    pub time: f64,
+    pub step: u64,
+    pub rebuilds: u64,
+    pub needs_rebuild: bool,
+    pub stats: StepStats,
+    pub energy: EnergyBalance,
+    pub initial_energy: Option<f64>,
+}
+
+impl Core {
+    pub fn n(&self) -> usize {
+        self.pos.len()
+    }
+
+    /// Reorders every per-particle array: `perm[new] = old`.
+    pub fn permute(&mut self, perm: &[u32]) {
+        fn apply<T: Copy>(v: &mut Vec<T>, perm: &[u32]) {
+            let old = std::mem::take(v);
+            *v = perm.iter().map(|&k| old[k as usize]).collect();
+        }
+        apply(&mut self.id, perm);
+        apply(&mut self.pos, perm);
+        apply(&mut self.vel, perm);
+        apply(&mut self.spin, perm);
+        apply(&mut self.angle, perm);
+        apply(&mut self.force, perm);
+        apply(&mut self.torque, perm);
+        apply(&mut self.radius, perm);
+        apply(&mut self.inv_mass, perm);
+        apply(&mut self.inv_inertia, perm);
+        apply(&mut self.image, perm);
+        apply(&mut self.ref_pos, perm);
+    }
+
+    /// Whether anything feeds energy into the scene.
+    pub fn has_external_input(&self) -> bool {
+        self.gravity != [0.0, 0.0] || self.walls.iter().any(|w| w.velocity != [0.0, 0.0])
+    }
+}
