@@ -18,7 +18,10 @@ pub fn outer(a: [f64; 2], b: [f64; 2]) -> Mat2 {
 /// `a + b`.
 #[inline]
 pub fn add(a: Mat2, b: Mat2) -> Mat2 {
-    [[a[0][0] + b[0][0], a[0][1] + b[0][1]], [a[1][0] + b[1][0], a[1][1] + b[1][1]]]
+    [
+        [a[0][0] + b[0][0], a[0][1] + b[0][1]],
+        [a[1][0] + b[1][0], a[1][1] + b[1][1]],
+    ]
 }
 
 /// `s * a`.
@@ -89,7 +92,11 @@ pub fn principal_stress(tension_positive: Mat2) -> Principal {
     if angle >= std::f64::consts::PI {
         angle -= std::f64::consts::PI;
     }
-    Principal { sigma1: m + r, sigma3: m - r, angle1: angle }
+    Principal {
+        sigma1: m + r,
+        sigma3: m - r,
+        angle1: angle,
+    }
 }
 
 /// A straight rigid wall: the infinite line through `point` with unit `normal`.
@@ -136,7 +143,10 @@ impl Boundary {
             Boundary::Walls(walls) => {
                 for (index, w) in walls.iter().enumerate() {
                     if !(w.point.iter().chain(&w.normal).all(|v| v.is_finite())) {
-                        return Err(AnalysisError::NonFinite { argument: "boundary", index });
+                        return Err(AnalysisError::NonFinite {
+                            argument: "boundary",
+                            index,
+                        });
                     }
                     if w.normal[0].hypot(w.normal[1]) == 0.0 {
                         return Err(AnalysisError::InvalidParameter {
@@ -156,7 +166,10 @@ impl Boundary {
         match self {
             Boundary::None => f64::INFINITY,
             Boundary::Box { min, max } => {
-                let d = (x[0] - min[0]).min(max[0] - x[0]).min(x[1] - min[1]).min(max[1] - x[1]);
+                let d = (x[0] - min[0])
+                    .min(max[0] - x[0])
+                    .min(x[1] - min[1])
+                    .min(max[1] - x[1]);
                 d.max(0.0)
             }
             Boundary::Walls(walls) => walls
@@ -203,10 +216,23 @@ mod tests {
 
     #[test]
     fn wall_distances() {
-        let b = Boundary::Box { min: [0.0, 0.0], max: [2.0, 1.0] };
+        let b = Boundary::Box {
+            min: [0.0, 0.0],
+            max: [2.0, 1.0],
+        };
         assert_eq!(b.distance([0.5, 0.25]), 0.25);
-        let w = Boundary::Walls(vec![Wall { point: [0.0, 1.0], normal: [0.0, -3.0] }]);
+        let w = Boundary::Walls(vec![Wall {
+            point: [0.0, 1.0],
+            normal: [0.0, -3.0],
+        }]);
         assert!((w.distance([5.0, 0.25]) - 0.75).abs() < 1e-15);
-        assert!(Boundary::Box { min: [0.0, 0.0], max: [0.0, 1.0] }.validate().is_err());
+        assert!(
+            Boundary::Box {
+                min: [0.0, 0.0],
+                max: [0.0, 1.0]
+            }
+            .validate()
+            .is_err()
+        );
     }
 }

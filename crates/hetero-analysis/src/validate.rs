@@ -12,13 +12,21 @@ pub(crate) fn same_len(
     if found == expected {
         Ok(())
     } else {
-        Err(AnalysisError::LengthMismatch { argument, found, expected, reference })
+        Err(AnalysisError::LengthMismatch {
+            argument,
+            found,
+            expected,
+            reference,
+        })
     }
 }
 
 /// Every coordinate finite.
 pub(crate) fn finite_points(argument: &'static str, points: &[[f64; 2]]) -> Result<()> {
-    match points.iter().position(|p| !(p[0].is_finite() && p[1].is_finite())) {
+    match points
+        .iter()
+        .position(|p| !(p[0].is_finite() && p[1].is_finite()))
+    {
         None => Ok(()),
         Some(index) => Err(AnalysisError::NonFinite { argument, index }),
     }
@@ -37,7 +45,11 @@ pub(crate) fn positive_values(argument: &'static str, values: &[f64]) -> Result<
     finite_values(argument, values)?;
     match values.iter().position(|&v| v <= 0.0) {
         None => Ok(()),
-        Some(index) => Err(AnalysisError::NonPositive { argument, index, value: values[index] }),
+        Some(index) => Err(AnalysisError::NonPositive {
+            argument,
+            index,
+            value: values[index],
+        }),
     }
 }
 
@@ -47,23 +59,34 @@ pub(crate) fn positive_scalar(argument: &'static str, value: f64) -> Result<()> 
         return Err(AnalysisError::NonFinite { argument, index: 0 });
     }
     if value <= 0.0 {
-        return Err(AnalysisError::NonPositive { argument, index: 0, value });
+        return Err(AnalysisError::NonPositive {
+            argument,
+            index: 0,
+            value,
+        });
     }
     Ok(())
 }
 
 /// A finite scalar.
 pub(crate) fn finite_scalar(argument: &'static str, value: f64) -> Result<()> {
-    if value.is_finite() { Ok(()) } else { Err(AnalysisError::NonFinite { argument, index: 0 }) }
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(AnalysisError::NonFinite { argument, index: 0 })
+    }
 }
 
 /// Every index `< len`.
 pub(crate) fn indices_below(argument: &'static str, indices: &[usize], len: usize) -> Result<()> {
     match indices.iter().position(|&i| i >= len) {
         None => Ok(()),
-        Some(index) => {
-            Err(AnalysisError::IndexOutOfRange { argument, index, value: indices[index], len })
-        }
+        Some(index) => Err(AnalysisError::IndexOutOfRange {
+            argument,
+            index,
+            value: indices[index],
+            len,
+        }),
     }
 }
 
@@ -90,6 +113,10 @@ pub(crate) fn distinct_points(argument: &'static str, points: &[[f64; 2]]) -> Re
     }
     match worst {
         None => Ok(()),
-        Some((first, second)) => Err(AnalysisError::DuplicatePoint { argument, first, second }),
+        Some((first, second)) => Err(AnalysisError::DuplicatePoint {
+            argument,
+            first,
+            second,
+        }),
     }
 }

@@ -33,7 +33,10 @@ pub fn delaunay_neighbors(positions: &[[f64; 2]]) -> Result<Neighborhoods> {
     let vertices: Vec<Vertex> = positions
         .iter()
         .enumerate()
-        .map(|(id, p)| Vertex { position: Point2::new(p[0], p[1]), id })
+        .map(|(id, p)| Vertex {
+            position: Point2::new(p[0], p[1]),
+            id,
+        })
         .collect();
     let tri = DelaunayTriangulation::<Vertex>::bulk_load_stable(vertices).map_err(|e| {
         AnalysisError::InvalidParameter {
@@ -82,7 +85,11 @@ mod tests {
         assert_eq!(nb.of(2), &[1, 3]);
         assert!(matches!(
             delaunay_neighbors(&[[0.0, 0.0], [1.0, 0.0], [0.0, 0.0]]),
-            Err(AnalysisError::DuplicatePoint { argument: "positions", first: 0, second: 2 })
+            Err(AnalysisError::DuplicatePoint {
+                argument: "positions",
+                first: 0,
+                second: 2
+            })
         ));
     }
 }

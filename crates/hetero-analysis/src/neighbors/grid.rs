@@ -20,8 +20,14 @@ impl<'a> Grid<'a> {
     pub(crate) fn new(points: &'a [[f64; 2]], occupancy: f64) -> Self {
         let n = points.len().max(1) as f64;
         let (lo, hi) = crate::geometry::bounding_box(points);
-        let (wx, wy) = if points.is_empty() { (0.0, 0.0) } else { (hi[0] - lo[0], hi[1] - lo[1]) };
-        let mut cell = (wx * wy * occupancy / n).sqrt().max(wx.max(wy) * occupancy / n);
+        let (wx, wy) = if points.is_empty() {
+            (0.0, 0.0)
+        } else {
+            (hi[0] - lo[0], hi[1] - lo[1])
+        };
+        let mut cell = (wx * wy * occupancy / n)
+            .sqrt()
+            .max(wx.max(wy) * occupancy / n);
         if !(cell > 0.0 && cell.is_finite()) {
             cell = 1.0;
         }
@@ -38,11 +44,24 @@ impl<'a> Grid<'a> {
         let n = points.len().max(1) as f64;
         let (wx, wy) = (hi[0] - lo[0], hi[1] - lo[1]);
         let floor = (wx * wy / (4.0 * n)).sqrt().max(wx.max(wy) / (4.0 * n));
-        let cell = if cell > floor { cell } else if floor > 0.0 { floor } else { 1.0 };
+        let cell = if cell > floor {
+            cell
+        } else if floor > 0.0 {
+            floor
+        } else {
+            1.0
+        };
         let nx = ((wx / cell).floor() as usize + 1).max(1);
         let ny = ((wy / cell).floor() as usize + 1).max(1);
-        let mut grid =
-            Grid { points, origin: lo, cell, nx, ny, start: vec![0; nx * ny + 1], items: Vec::new() };
+        let mut grid = Grid {
+            points,
+            origin: lo,
+            cell,
+            nx,
+            ny,
+            start: vec![0; nx * ny + 1],
+            items: Vec::new(),
+        };
         let cells: Vec<usize> = points.iter().map(|p| grid.cell_index(*p)).collect();
         for &c in &cells {
             grid.start[c + 1] += 1;

@@ -28,7 +28,11 @@ pub fn k_nearest(positions: &[[f64; 2]], k: usize) -> Result<Neighborhoods> {
     }
     let n = positions.len();
     if k >= n {
-        return Err(AnalysisError::TooFewPoints { argument: "k", k, n });
+        return Err(AnalysisError::TooFewPoints {
+            argument: "k",
+            k,
+            n,
+        });
     }
     let grid = Grid::new(positions, (k as f64 / 2.0).max(2.0));
     let mut indices = vec![0usize; n * k];
@@ -88,8 +92,9 @@ mod tests {
     #[test]
     fn matches_brute_force_on_random_and_clustered_points() {
         let mut rng = SplitMix64::new(11);
-        let mut pts: Vec<[f64; 2]> =
-            (0..1500).map(|_| [rng.uniform(0.0, 3.0), rng.uniform(0.0, 1.0)]).collect();
+        let mut pts: Vec<[f64; 2]> = (0..1500)
+            .map(|_| [rng.uniform(0.0, 3.0), rng.uniform(0.0, 1.0)])
+            .collect();
         // A tight cluster and a far outlier stress the cell-size choice and the ring bound.
         pts.extend((0..200).map(|_| [10.0 + 1e-3 * rng.next_f64(), 5.0 + 1e-3 * rng.next_f64()]));
         pts.push([-40.0, 30.0]);
@@ -134,19 +139,35 @@ mod tests {
     #[test]
     fn bad_input() {
         let pts = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]];
-        assert!(matches!(k_nearest(&pts, 3), Err(AnalysisError::TooFewPoints { k: 3, n: 3, .. })));
-        assert!(matches!(k_nearest(&pts, 0), Err(AnalysisError::InvalidParameter { argument: "k", .. })));
+        assert!(matches!(
+            k_nearest(&pts, 3),
+            Err(AnalysisError::TooFewPoints { k: 3, n: 3, .. })
+        ));
+        assert!(matches!(
+            k_nearest(&pts, 0),
+            Err(AnalysisError::InvalidParameter { argument: "k", .. })
+        ));
         assert!(matches!(
             k_nearest(&[[0.0, 0.0], [f64::NAN, 1.0], [2.0, 2.0]], 1),
-            Err(AnalysisError::NonFinite { argument: "positions", index: 1 })
+            Err(AnalysisError::NonFinite {
+                argument: "positions",
+                index: 1
+            })
         ));
         assert!(matches!(
             k_nearest(&[[0.0, 0.0], [1.0, 1.0], [3.0, 0.0], [1.0, 1.0]], 1),
-            Err(AnalysisError::DuplicatePoint { argument: "positions", first: 1, second: 3 })
+            Err(AnalysisError::DuplicatePoint {
+                argument: "positions",
+                first: 1,
+                second: 3
+            })
         ));
         assert!(matches!(
             k_nearest(&[[0.0, f64::INFINITY], [1.0, 1.0]], 1),
-            Err(AnalysisError::NonFinite { argument: "positions", index: 0 })
+            Err(AnalysisError::NonFinite {
+                argument: "positions",
+                index: 0
+            })
         ));
     }
 }

@@ -46,10 +46,16 @@ impl Neighborhoods {
         }
         validate::indices_below("indices", &indices, n_points)?;
         for i in 0..n_points {
-            if let Some(pos) = indices[offsets[i]..offsets[i + 1]].iter().position(|&j| j == i) {
+            if let Some(pos) = indices[offsets[i]..offsets[i + 1]]
+                .iter()
+                .position(|&j| j == i)
+            {
                 return Err(AnalysisError::InvalidParameter {
                     argument: "indices",
-                    reason: format!("entry {} makes particle {i} its own neighbour", offsets[i] + pos),
+                    reason: format!(
+                        "entry {} makes particle {i} its own neighbour",
+                        offsets[i] + pos
+                    ),
                 });
             }
         }
@@ -169,11 +175,19 @@ mod tests {
     fn contact_bad_input_names_argument() {
         assert!(matches!(
             contact_neighbors(3, &[[0, 1], [1, 3]]),
-            Err(AnalysisError::IndexOutOfRange { argument: "pairs", index: 1, value: 3, len: 3 })
+            Err(AnalysisError::IndexOutOfRange {
+                argument: "pairs",
+                index: 1,
+                value: 3,
+                len: 3
+            })
         ));
         assert!(matches!(
             contact_neighbors(3, &[[2, 2]]),
-            Err(AnalysisError::InvalidParameter { argument: "pairs", .. })
+            Err(AnalysisError::InvalidParameter {
+                argument: "pairs",
+                ..
+            })
         ));
     }
 
@@ -182,13 +196,20 @@ mod tests {
         assert!(Neighborhoods::from_csr(2, vec![0, 1, 2], vec![1, 0]).is_ok());
         assert!(matches!(
             Neighborhoods::from_csr(2, vec![0, 1, 2], vec![1, 5]),
-            Err(AnalysisError::IndexOutOfRange { argument: "indices", index: 1, .. })
+            Err(AnalysisError::IndexOutOfRange {
+                argument: "indices",
+                index: 1,
+                ..
+            })
         ));
         assert!(Neighborhoods::from_csr(2, vec![0, 1, 2], vec![0, 0]).is_err());
         assert!(Neighborhoods::from_csr(2, vec![0, 2, 1], vec![1, 0]).is_err());
         assert!(matches!(
             Neighborhoods::from_csr(2, vec![0, 2], vec![1, 0]),
-            Err(AnalysisError::LengthMismatch { argument: "offsets", .. })
+            Err(AnalysisError::LengthMismatch {
+                argument: "offsets",
+                ..
+            })
         ));
     }
 }

@@ -1,0 +1,331 @@
+//! Heterogeneous degrees `h_r`, `h_t` of each particle's neighbour shell (SPEC §1), boundary flags, specimen means, histograms.
+
+use std::f64::consts::TAU;
+
+use rayon::prelude::*;
+
+use crate::error::{AnalysisError, Result};
+use crate::geometry::Boundary;
+use crate::neighbors::{Neighborhoods, k_nearest};
+use crate::validate;
+
+/// Parameters of the k-nearest heterogeneity analysis.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HeterogeneityParams {
+    /// Neighbours per shell, `n` (dimensionless, >= 3). Default 6: the paper's choice, the
+    /// first shell of a hexagonal packing, for which `h_r = h_t = 0`.
+    pub n_neighbors: usize,
+    /// Width of the excluded band along walls, in mean particle diameters (>= 0).
+    /// Default 2 (SPEC §1 [choice]): a shell of 6 nearest reaches about one diameter, so
+    /// particles within two diameters of a wall have shells cut or distorted by it.
+    pub margin_diameters: f64,
+}
+
+impl Default for HeterogeneityParams {
+    fn default() -> Self {
+        Self { n_neighbors: 6, margin_diameters: 2.0 }
+    }
+}
+
+/// Per-particle heterogeneous degrees and the specimen degrees.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Heterogeneity {
+    /// `h_r = H(r)` per particle (dimensionless); NaN where the shell has < 3 neighbours.
+    pub h_r: Vec<f64>,
+    /// `h_t = H(theta)` per particle (dimensionless); NaN where the shell has < 3 neighbours.
+    pub h_t: Vec<f64>,
+    /// Centre closer to a wall than the margin: left out of the specimen means.
+    pub near_boundary: Vec<bool>,
+    /// Fewer than 3 neighbours (possible for contact neighbour sets): left out too.
+    pub incomplete: Vec<bool>,
+    /// The margin used [m] (`margin_diameters` x mean diameter).
+    pub margin: f64,
+    /// Specimen degree `mean(h_r)` over the included particles.
+    pub mean_h_r: f64,
+    /// Specimen degree `mean(h_t)` over the included particles.
+    pub mean_h_t: f64,
+    /// Number of particles included in the means.
+    pub n_included: usize,
+}
+
+impl Heterogeneity {
+    /// True when particle `i` counts in the specimen means.
+    pub fn included(&self, i: usize) -> bool {
+        !self.near_boundary[i] && !self.incomplete[i]
+    }
+
+    /// The inclusion mask (see [`Heterogeneity::included`]).
+    pub fn included_mask(&self) -> Vec<bool> {
+        (0..self.h_r.len()).map(|i| self.included(i)).collect()
+    }
+}
+
+/// `H(x) = sum_i |x_i - mean(x)| / mean(x)` (SPEC §1): a sum over the n terms, not a mean.
+/// Returns NaN for an empty slice or a zero mean.
+pub fn degree(values: &[f64]) -> f64 {
+    if values.is_empty() {
+        return f64::NAN;
+    }
+    let mean = values.iter().sum::<f64>() / values.len() as f64;
+    if mean == 0.0 {
+        return f64::NAN;
+    }
+    values.iter().map(|x| (x - mean).abs()).sum::<f64>() / mean.abs()
+}
+
+/// `(h_r, h_t)` of the shell of `centre` formed by `neighbors`.
+///
+/// `theta_i` are the angles between consecutive neighbours sorted by polar angle around the
+/// centre, the last wrapping to the first, so they sum to `2*pi` whatever the order the
+/// neighbours come in.
+pub fn shell_degrees(centre: [f64; 2], neighbors: &[[f64; 2]]) -> (f64, f64) {
+    let n = neighbors.len();
+    let mut r = Vec::with_capacity(n);
+    let mut a = Vec::with_capacity(n);
+    for q in neighbors {
+        let (dx, dy) = (q[0] - centre[0], q[1] - centre[1]);
+        r.push(dx.hypot(dy));
+        a.push(dy.atan2(dx));
+    }
+    (degree(&r), degree(&gaps(&mut a)))
+}
+
+/// Sorts the polar angles in place and returns the gaps between consecutive ones, the last
+/// wrapping round.
+fn gaps(angles: &mut [f64]) -> Vec<f64> {
+    angles.sort_unstable_by(f64::total_cmp);
+    let n = angles.len();
+    let mut t = Vec::with_capacity(n);
+    for i in 1..n {
+        t.push(angles[i] - angles[i - 1]);
+    }
+    if n > 0 {
+        t.push(TAU - (angles[n - 1] - angles[0]));
+    }
+    t
+}
+
+/// Heterogeneous degrees with the `n_neighbors` nearest neighbours (exact, ties broken by
+/// the smaller index; see [`k_nearest`]).
+///
+/// `positions` [m] and `radii` [m] describe the particles; `boundary` gives the walls for
+/// the margin flags ([`Boundary::None`] flags nothing).
+pub fn heterogeneity(
+    positions: &[[f64; 2]],
+    radii: &[f64],
+    boundary: &Boundary,
+    params: &HeterogeneityParams,
+) -> Result<Heterogeneity> {
+    if params.n_neighbors < 3 {
+        return Err(AnalysisError::InvalidParameter {
+            argument: "n_neighbors",
+            reason: format!("{} given; a shell needs at least 3", params.n_neighbors),
+        });
+    }
+    validate::same_len("radii", radii.len(), "positions", positions.len())?;
+    validate::positive_values("radii", radii)?;
+    let nb = k_nearest(positions, params.n_neighbors).map_err(|e| match e {
+        AnalysisError::TooFewPoints { k, n, .. } => {
+            AnalysisError::TooFewPoints { argument: "n_neighbors", k, n }
+        }
+        other => other,
+    })?;
+    heterogeneity_with_neighbors(positions, radii, &nb, boundary, params.margin_diameters)
+}
+
+/// Heterogeneous degrees over any neighbour sets — k nearest, contacts
+/// ([`crate::contact_neighbors`]) or Delaunay ([`crate::delaunay_neighbors`]). Shells with
+/// fewer than 3 neighbours get NaN and the `incomplete` flag.
+///
+/// `margin_diameters`: see [`HeterogeneityParams::margin_diameters`].
+pub fn heterogeneity_with_neighbors(
+    positions: &[[f64; 2]],
+    radii: &[f64],
+    neighbors: &Neighborhoods,
+    boundary: &Boundary,
+    margin_diameters: f64,
+) -> Result<Heterogeneity> {
+    let n = positions.len();
+    validate::finite_points("positions", positions)?;
+    validate::same_len("radii", radii.len(), "positions", n)?;
+    validate::positive_values("radii", radii)?;
+    validate::same_len("neighbors", neighbors.len(), "positions", n)?;
+    validate::indices_below("neighbors", neighbors.indices(), n)?;
+    boundary.validate()?;
+    if !(margin_diameters >= 0.0 && margin_diameters.is_finite()) {
+        return Err(AnalysisError::InvalidParameter {
+            argument: "margin_diameters",
+            reason: format!("{margin_diameters} must be finite and >= 0"),
+        });
+    }
+    if n == 0 {
+        return Err(AnalysisError::EmptyRegion { argument: "positions", what: "particle" });
+    }
+    let mean_d = 2.0 * radii.iter().sum::<f64>() / n as f64;
+    let margin = margin_diameters * mean_d;
+
+    let per: Vec<(f64, f64, bool, bool)> = (0..n)
+        .into_par_iter()
+        .with_min_len(512)
+        .map_init(
+            || (Vec::new(), Vec::new()),
+            |(r, a): &mut (Vec<f64>, Vec<f64>), i| {
+                let ids = neighbors.of(i);
+                let near = boundary.distance(positions[i]) < margin;
+                if ids.len() < 3 {
+                    return (f64::NAN, f64::NAN, near, true);
+                }
+                let c = positions[i];
+                r.clear();
+                a.clear();
+                for &j in ids {
+                    let (dx, dy) = (positions[j][0] - c[0], positions[j][1] - c[1]);
+                    r.push(dx.hypot(dy));
+                    a.push(dy.atan2(dx));
+                }
+                (degree(r), degree(&gaps(a)), near, false)
+            },
+        )
+        .collect();
+
+    let mut out = Heterogeneity {
+        h_r: Vec::with_capacity(n),
+        h_t: Vec::with_capacity(n),
+        near_boundary: Vec::with_capacity(n),
+        incomplete: Vec::with_capacity(n),
+        margin,
+        mean_h_r: 0.0,
+        mean_h_t: 0.0,
+        n_included: 0,
+    };
+    let (mut sr, mut st) = (0.0, 0.0);
+    for (hr, ht, near, inc) in per {
+        if !near && !inc {
+            sr += hr;
+            st += ht;
+            out.n_included += 1;
+        }
+        out.h_r.push(hr);
+        out.h_t.push(ht);
+        out.near_boundary.push(near);
+        out.incomplete.push(inc);
+    }
+    if out.n_included == 0 {
+        return Err(AnalysisError::EmptyRegion {
+            argument: "margin_diameters",
+            what: "particle with a complete shell away from the walls",
+        });
+    }
+    out.mean_h_r = sr / out.n_included as f64;
+    out.mean_h_t = st / out.n_included as f64;
+    Ok(out)
+}
+
+/// Counts of values in equal-width bins.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Histogram {
+    /// Bin edges, `bins + 1` of them, ascending.
+    pub edges: Vec<f64>,
+    /// Count per bin; bin `b` holds `edges[b] <= x < edges[b+1]`, the last bin also `x == edges[bins]`.
+    pub counts: Vec<usize>,
+    /// Values that were finite and selected but outside the range.
+    pub outside: usize,
+}
+
+/// Histogram of the finite `values` selected by `include` (all when `None`), with `bins`
+/// equal bins over `range` (default: the selected values' min..max; a single value gets a
+/// unit-wide range centred on it).
+pub fn histogram(
+    values: &[f64],
+    include: Option<&[bool]>,
+    bins: usize,
+    range: Option<(f64, f64)>,
+) -> Result<Histogram> {
+    if bins == 0 {
+        return Err(AnalysisError::InvalidParameter { argument: "bins", reason: "must be >= 1".into() });
+    }
+    if let Some(m) = include {
+        validate::same_len("include", m.len(), "values", values.len())?;
+    }
+    let selected: Vec<f64> = values
+        .iter()
+        .enumerate()
+        .filter(|&(i, v)| v.is_finite() && include.is_none_or(|m| m[i]))
+        .map(|(_, &v)| v)
+        .collect();
+    let (lo, hi) = match range {
+        Some((lo, hi)) => {
+            if !(lo.is_finite() && hi.is_finite() && hi > lo) {
+                return Err(AnalysisError::InvalidParameter {
+                    argument: "range",
+                    reason: format!("({lo}, {hi}) must be finite with hi > lo"),
+                });
+            }
+            (lo, hi)
+        }
+        None => {
+            if selected.is_empty() {
+                return Err(AnalysisError::EmptyRegion { argument: "values", what: "finite value" });
+            }
+            let lo = selected.iter().copied().fold(f64::INFINITY, f64::min);
+            let hi = selected.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            if hi > lo { (lo, hi) } else { (lo - 0.5, hi + 0.5) }
+        }
+    };
+    let width = (hi - lo) / bins as f64;
+    let edges = (0..=bins).map(|b| if b == bins { hi } else { lo + b as f64 * width }).collect();
+    let mut counts = vec![0usize; bins];
+    let mut outside = 0;
+    for v in selected {
+        if v < lo || v > hi {
+            outside += 1;
+        } else {
+            let b = (((v - lo) / width) as usize).min(bins - 1);
+            counts[b] += 1;
+        }
+    }
+    Ok(Histogram { edges, counts, outside })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn degree_is_a_sum_not_a_mean() {
+        // x = (1, 2, 3): mean 2, sum |x - 2| = 2, so H = 2/2 = 1.
+        assert_eq!(degree(&[1.0, 2.0, 3.0]), 1.0);
+        assert_eq!(degree(&[4.0, 4.0, 4.0]), 0.0);
+    }
+
+    #[test]
+    fn hand_built_shell() {
+        // Four neighbours at angles 0, 90, 180, 225 degrees and distances 1, 1, 2, 2.
+        // r: mean 1.5, sum |r - 1.5| = 4 * 0.5 = 2, h_r = 2/1.5 = 4/3.
+        // theta: gaps 90, 90, 45, 135 degrees; mean 90; sum |.| = 0 + 0 + 45 + 45 = 90,
+        // h_t = 90/90 = 1.
+        let s = std::f64::consts::FRAC_1_SQRT_2;
+        let nb = [[1.0, 0.0], [0.0, 1.0], [-2.0, 0.0], [-2.0 * s, -2.0 * s]];
+        let (hr, ht) = shell_degrees([0.0, 0.0], &nb);
+        assert!((hr - 4.0 / 3.0).abs() < 1e-15, "h_r {hr}");
+        assert!((ht - 1.0).abs() < 1e-15, "h_t {ht}");
+        // Any order of the same neighbours gives the same values.
+        let (hr2, ht2) = shell_degrees([0.0, 0.0], &[nb[3], nb[1], nb[0], nb[2]]);
+        assert!((hr2 - hr).abs() < 1e-15 && (ht2 - ht).abs() < 1e-15);
+    }
+
+    #[test]
+    fn histogram_counts_and_edges() {
+        let h = histogram(&[0.0, 0.1, 0.5, 1.0, f64::NAN, 3.0], None, 2, Some((0.0, 1.0))).unwrap();
+        assert_eq!(h.counts, vec![2, 2]);
+        assert_eq!(h.outside, 1);
+        assert_eq!(h.edges, vec![0.0, 0.5, 1.0]);
+        let m = [true, false, true, true, true, true];
+        let h = histogram(&[0.0, 0.1, 0.5, 1.0, f64::NAN, 3.0], Some(&m), 3, None).unwrap();
+        assert_eq!(h.counts.iter().sum::<usize>(), 4);
+        assert!(matches!(
+            histogram(&[1.0], None, 0, None),
+            Err(AnalysisError::InvalidParameter { argument: "bins", .. })
+        ));
+    }
+}

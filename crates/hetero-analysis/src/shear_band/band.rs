@@ -1,0 +1,269 @@
+//! The shear-band mask, its inclination and thickness, the Mohr–Coulomb comparison, and band statistics over snapshots.
+
+use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+
+use super::modes::{ModeParams, ModeReport, classify_deformation};
+use crate::error::{AnalysisError, Result};
+use crate::validate;
+
+/// How the band threshold on the maximum shear strain is set.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum BandThreshold {
+    /// `mean + k * std` of the selected finite values (population std). SPEC §3 [choice]
+    /// default `k = 2`: a Gaussian field without localisation puts 2.3 % of particles
+    /// above it, scattered; a band concentrates far more.
+    MeanPlusStd(f64),
+    /// A fixed strain value (dimensionless).
+    Absolute(f64),
+}
+
+impl Default for BandThreshold {
+    fn default() -> Self {
+        BandThreshold::MeanPlusStd(2.0)
+    }
+}
+
+/// Band mask: particles whose `max_shear` exceeds the threshold. Non-finite values
+/// (degenerate strain) and particles with `include[i] == false` are never in the band and
+/// do not enter the mean and std. Returns the mask and the threshold value used.
+pub fn band_mask(max_shear: &[f64], include: Option<&[bool]>, threshold: BandThreshold) -> Result<(Vec<bool>, f64)> {
+    if let Some(m) = include {
+        validate::same_len("include", m.len(), "max_shear", max_shear.len())?;
+    }
+    let ok = |i: usize| max_shear[i].is_finite() && include.is_none_or(|m| m[i]);
+    let t = match threshold {
+        BandThreshold::Absolute(t) => {
+            validate::finite_scalar("threshold", t)?;
+            t
+        }
+        BandThreshold::MeanPlusStd(k) => {
+            validate::finite_scalar("threshold", k)?;
+            let vals: Vec<f64> = (0..max_shear.len()).filter(|&i| ok(i)).map(|i| max_shear[i]).collect();
+            if vals.is_empty() {
+                return Err(AnalysisError::EmptyRegion { argument: "max_shear", what: "finite selected value" });
+            }
+            let n = vals.len() as f64;
+            let mean = vals.iter().sum::<f64>() / n;
+            let var = vals.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n;
+            mean + k * var.sqrt()
+        }
+    };
+    Ok(((0..max_shear.len()).map(|i| ok(i) && max_shear[i] > t).collect(), t))
+}
+
+/// Centroid, major-axis angle (rad in `[0, pi)`) and the two principal variances
+/// `(major, minor)` [m^2] of a point set (population covariance). `None` for fewer than
+/// two points.
+pub fn principal_axis(points: &[[f64; 2]]) -> Option<([f64; 2], f64, f64, f64)> {
+    if points.len() < 2 {
+        return None;
+    }
+    let n = points.len() as f64;
+    let cx = points.iter().map(|p| p[0]).sum::<f64>() / n;
+    let cy = points.iter().map(|p| p[1]).sum::<f64>() / n;
+    let (mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0);
+    for p in points {
+        let (dx, dy) = (p[0] - cx, p[1] - cy);
+        sxx += dx * dx;
+        sxy += dx * dy;
+        syy += dy * dy;
+    }
+    let (sxx, sxy, syy) = (sxx / n, sxy / n, syy / n);
+    let m = 0.5 * (sxx + syy);
+    let r = (0.5 * (sxx - syy)).hypot(sxy);
+    let mut a = 0.5 * (2.0 * sxy).atan2(sxx - syy);
+    if a < 0.0 {
+        a += PI;
+    }
+    if a >= PI {
+        a -= PI;
+    }
+    Some(([cx, cy], a, m + r, (m - r).max(0.0)))
+}
+
+/// A shear band of one snapshot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShearBand {
+    /// Particle is in the band.
+    pub mask: Vec<bool>,
+    /// Threshold on the maximum shear used.
+    pub threshold: f64,
+    /// Particles in the band.
+    pub n_band: usize,
+    /// `n_band` over the particles with a finite, selected strain.
+    pub fraction: f64,
+    /// Inclination of the band's principal axis from +x [rad], `[0, pi)`; `None` with
+    /// fewer than 3 band particles.
+    pub inclination: Option<f64>,
+    /// Thickness `sqrt(12) * std` of the band particles across the axis [m]: the width of
+    /// a uniformly filled strip with that spread. `None` with fewer than 3 band particles.
+    pub thickness: Option<f64>,
+    /// Centroid of the band particles [m]; `None` with fewer than 3.
+    pub centroid: Option<[f64; 2]>,
+}
+
+/// The band mask of `max_shear` and its geometry from `positions` [m].
+pub fn shear_band(
+    positions: &[[f64; 2]],
+    max_shear: &[f64],
+    include: Option<&[bool]>,
+    threshold: BandThreshold,
+) -> Result<ShearBand> {
+    validate::same_len("max_shear", max_shear.len(), "positions", positions.len())?;
+    validate::finite_points("positions", positions)?;
+    let (mask, t) = band_mask(max_shear, include, threshold)?;
+    let valid = (0..max_shear.len()).filter(|&i| max_shear[i].is_finite() && include.is_none_or(|m| m[i])).count();
+    let pts: Vec<[f64; 2]> = (0..positions.len()).filter(|&i| mask[i]).map(|i| positions[i]).collect();
+    let axis = if pts.len() >= 3 { principal_axis(&pts) } else { None };
+    Ok(ShearBand {
+        n_band: pts.len(),
+        fraction: pts.len() as f64 / valid.max(1) as f64,
+        threshold: t,
+        inclination: axis.map(|a| a.1),
+        thickness: axis.map(|a| (12.0 * a.3).sqrt()),
+        centroid: axis.map(|a| a.0),
+        mask,
+    })
+}
+
+/// Mobilised friction angle `phi = asin((sigma_1 - sigma_3)/(sigma_1 + sigma_3))` [rad] from
+/// compression-positive principal stresses [Pa] with `sigma_1 >= sigma_3 >= 0`,
+/// `sigma_1 > 0`.
+pub fn mobilized_friction_angle(sigma1: f64, sigma3: f64) -> Result<f64> {
+    validate::finite_scalar("sigma1", sigma1)?;
+    validate::finite_scalar("sigma3", sigma3)?;
+    if !(sigma1 > 0.0 && sigma3 >= 0.0 && sigma1 >= sigma3) {
+        return Err(AnalysisError::InvalidParameter {
+            argument: "sigma3",
+            reason: format!("need sigma1 >= sigma3 >= 0 and sigma1 > 0 (got {sigma1}, {sigma3})"),
+        });
+    }
+    Ok(((sigma1 - sigma3) / (sigma1 + sigma3)).asin())
+}
+
+/// Mohr–Coulomb band inclination `45 deg + phi/2` [rad], measured from the major principal
+/// plane (the plane on which `sigma_1` acts, normal to the `sigma_1` direction).
+pub fn mohr_coulomb_inclination(phi: f64) -> f64 {
+    FRAC_PI_4 + 0.5 * phi
+}
+
+/// Measured band inclination against Mohr–Coulomb.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MohrCoulomb {
+    /// Band angle from the major principal plane [rad], in `[0, pi/2]`.
+    pub measured: f64,
+    /// `45 deg + phi/2` [rad].
+    pub predicted: f64,
+    /// `measured - predicted` [rad].
+    pub difference: f64,
+}
+
+/// Compare a band inclination (from +x, rad) with Mohr–Coulomb, given the direction of
+/// `sigma_1` (from +x, rad; `pi/2` for vertical loading) and the friction angle `phi` [rad].
+pub fn compare_mohr_coulomb(inclination: f64, sigma1_direction: f64, phi: f64) -> MohrCoulomb {
+    let plane = sigma1_direction + FRAC_PI_2;
+    let mut a = (inclination - plane).rem_euclid(PI);
+    if a > FRAC_PI_2 {
+        a = PI - a;
+    }
+    let predicted = mohr_coulomb_inclination(phi);
+    MohrCoulomb { measured: a, predicted, difference: a - predicted }
+}
+
+/// The inputs of one snapshot for [`band_evolution`].
+#[derive(Debug, Clone, Copy)]
+pub struct BandSnapshot<'a> {
+    /// Current positions [m].
+    pub positions: &'a [[f64; 2]],
+    /// Radii [m].
+    pub radii: &'a [f64],
+    /// Maximum shear strain of each particle (e.g. from the reference state).
+    pub max_shear: &'a [f64],
+    /// Optional selection (e.g. the heterogeneity inclusion mask).
+    pub include: Option<&'a [bool]>,
+}
+
+/// Band and mode of one snapshot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SnapshotBands {
+    /// The band.
+    pub band: ShearBand,
+    /// Its connected parts and the deformation mode.
+    pub mode: ModeReport,
+}
+
+/// Band generation and growth over a sequence of snapshots: band, parts and mode of each.
+pub fn band_evolution(
+    snapshots: &[BandSnapshot<'_>],
+    threshold: BandThreshold,
+    mode_params: &ModeParams,
+) -> Result<Vec<SnapshotBands>> {
+    if snapshots.is_empty() {
+        return Err(AnalysisError::EmptyRegion { argument: "snapshots", what: "snapshot" });
+    }
+    snapshots
+        .iter()
+        .map(|s| {
+            let band = shear_band(s.positions, s.max_shear, s.include, threshold)?;
+            let mode = classify_deformation(s.positions, s.radii, &band.mask, mode_params)?;
+            Ok(SnapshotBands { band, mode })
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mask_threshold_mean_plus_two_std() {
+        // Values 0 x 99 and 10 once: mean 0.1, std sqrt(0.99) ~ 0.995, threshold ~ 2.09.
+        let mut v = vec![0.0; 99];
+        v.push(10.0);
+        let (m, t) = band_mask(&v, None, BandThreshold::default()).unwrap();
+        assert!((t - (0.1 + 2.0 * 0.99f64.sqrt())).abs() < 1e-12);
+        assert_eq!(m.iter().filter(|&&b| b).count(), 1);
+        assert!(m[99]);
+        // NaN is excluded, not propagated.
+        v[0] = f64::NAN;
+        let (m, t) = band_mask(&v, None, BandThreshold::default()).unwrap();
+        assert!(t.is_finite() && !m[0]);
+        assert!(matches!(
+            band_mask(&[f64::NAN], None, BandThreshold::default()),
+            Err(AnalysisError::EmptyRegion { argument: "max_shear", .. })
+        ));
+    }
+
+    #[test]
+    fn mohr_coulomb_angles() {
+        // sigma1 = 3, sigma3 = 1: sin(phi) = 1/2, phi = 30 deg, predicted 60 deg.
+        let phi = mobilized_friction_angle(3.0, 1.0).unwrap();
+        assert!((phi - 30f64.to_radians()).abs() < 1e-14);
+        // Vertical loading: a band at 60 deg from +x is 60 deg from the horizontal
+        // major principal plane; one at 120 deg is too.
+        for inc in [60.0f64, 120.0] {
+            let c = compare_mohr_coulomb(inc.to_radians(), FRAC_PI_2, phi);
+            assert!((c.measured - 60f64.to_radians()).abs() < 1e-14, "{inc}");
+            assert!(c.difference.abs() < 1e-14);
+        }
+        assert!(mobilized_friction_angle(1.0, 3.0).is_err());
+    }
+
+    #[test]
+    fn axis_of_a_strip() {
+        // Points on a strip of width 1 at 30 degrees, spread uniformly across it.
+        let t = 30f64.to_radians();
+        let (u, v) = ([t.cos(), t.sin()], [-t.sin(), t.cos()]);
+        let mut pts = Vec::new();
+        for i in 0..200 {
+            for j in 0..20 {
+                let (s, w) = (i as f64 * 0.1 - 10.0, (j as f64 + 0.5) / 20.0 - 0.5);
+                pts.push([s * u[0] + w * v[0], s * u[1] + w * v[1]]);
+            }
+        }
+        let (_, a, _, minor) = principal_axis(&pts).unwrap();
+        assert!((a - t).abs() < 1e-12);
+        // 20 evenly spaced samples of a unit strip: variance (1 - 1/20^2)/12.
+        assert!(((12.0 * minor).sqrt() - (1.0f64 - 1.0 / 400.0).sqrt()).abs() < 1e-12);
+    }
+}

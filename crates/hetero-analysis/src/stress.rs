@@ -1,0 +1,265 @@
+//! Love–Weber stress of regions and particles, its antisymmetric part, principal values, p and q.
+
+use std::f64::consts::PI;
+
+use rayon::prelude::*;
+
+use crate::contacts::{Contacts, Incidences};
+use crate::error::{AnalysisError, Result};
+use crate::geometry::{Mat2, Principal, ZERO2, add, outer, principal_stress, scale, skew};
+use crate::validate;
+
+/// A region of the specimen: the particles whose **centres** lie inside belong to it whole.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Region {
+    /// Every particle, with the region's area given [m^2] (e.g. the box between the walls).
+    All {
+        /// In-plane area [m^2].
+        area: f64,
+    },
+    /// A circle (centre inside when `|x - centre| <= radius`).
+    Circle {
+        /// Centre [m].
+        centre: [f64; 2],
+        /// Radius [m].
+        radius: f64,
+    },
+    /// An axis-aligned rectangle (bounds inclusive).
+    Rect {
+        /// Lower-left corner [m].
+        min: [f64; 2],
+        /// Upper-right corner [m].
+        max: [f64; 2],
+    },
+}
+
+impl Region {
+    /// In-plane area [m^2].
+    pub fn area(&self) -> f64 {
+        match *self {
+            Region::All { area } => area,
+            Region::Circle { radius, .. } => PI * radius * radius,
+            Region::Rect { min, max } => (max[0] - min[0]) * (max[1] - min[1]),
+        }
+    }
+
+    /// True when a centre at `x` belongs to the region.
+    pub fn contains(&self, x: [f64; 2]) -> bool {
+        match *self {
+            Region::All { .. } => true,
+            Region::Circle { centre, radius } => {
+                let (dx, dy) = (x[0] - centre[0], x[1] - centre[1]);
+                dx * dx + dy * dy <= radius * radius
+            }
+            Region::Rect { min, max } => x[0] >= min[0] && x[0] <= max[0] && x[1] >= min[1] && x[1] <= max[1],
+        }
+    }
+
+    pub(crate) fn validate(&self) -> Result<()> {
+        let ok = match *self {
+            Region::All { area } => area.is_finite() && area > 0.0,
+            Region::Circle { centre, radius } => {
+                centre.iter().all(|v| v.is_finite()) && radius.is_finite() && radius > 0.0
+            }
+            Region::Rect { min, max } => {
+                min.iter().chain(&max).all(|v| v.is_finite()) && max[0] > min[0] && max[1] > min[1]
+            }
+        };
+        if ok {
+            Ok(())
+        } else {
+            Err(AnalysisError::InvalidParameter {
+                argument: "region",
+                reason: format!("{self:?} must be finite with a positive area"),
+            })
+        }
+    }
+}
+
+/// The stress of a region.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RegionStress {
+    /// Love–Weber stress, **tension-positive** [Pa]; not symmetrised.
+    pub tensor: Mat2,
+    /// Antisymmetric part `(sigma_xy - sigma_yx)/2` [Pa]; zero when every particle's
+    /// torque balances.
+    pub antisymmetric: f64,
+    /// Principal values (compression-positive) and major direction of the symmetric part.
+    pub principal: Principal,
+    /// Particles counted.
+    pub n_particles: usize,
+}
+
+impl RegionStress {
+    fn from_tensor(tensor: Mat2, n_particles: usize) -> Self {
+        Self { tensor, antisymmetric: skew(tensor), principal: principal_stress(tensor), n_particles }
+    }
+    /// Mean stress `p` [Pa], compression-positive.
+    pub fn p(&self) -> f64 {
+        self.principal.p()
+    }
+    /// Deviator `q = sigma_1 - sigma_3` [Pa].
+    pub fn q(&self) -> f64 {
+        self.principal.q()
+    }
+}
+
+pub(crate) fn check_thickness(thickness: f64) -> Result<()> {
+    validate::positive_scalar("thickness", thickness)
+}
+
+/// `sum_c r_c (x) f_c` of every particle [N m], tension-positive: `r_c` from the centre to
+/// the contact point, `f_c` the force on the particle, wall contacts included. Summed in a
+/// fixed order (pair contacts by index, then wall contacts).
+pub fn particle_moment_sums(positions: &[[f64; 2]], contacts: &Contacts<'_>) -> Result<Vec<Mat2>> {
+    validate::finite_points("positions", positions)?;
+    contacts.validate(positions.len())?;
+    let inc = Incidences::new(positions.len(), contacts);
+    Ok(moment_sums(positions, &inc))
+}
+
+pub(crate) fn moment_sums(positions: &[[f64; 2]], inc: &Incidences) -> Vec<Mat2> {
+    (0..positions.len())
+        .into_par_iter()
+        .with_min_len(1024)
+        .map(|p| {
+            let x = positions[p];
+            inc.of(p).iter().fold(ZERO2, |acc, c| {
+                add(acc, outer([c.point[0] - x[0], c.point[1] - x[1]], c.force))
+            })
+        })
+        .collect()
+}
+
+/// Particle stress `sigma_p = (1/(A_p t)) sum_c r_c (x) f_c` [Pa], tension-positive, with
+/// `A_p = pi r^2` and out-of-plane `thickness` `t` [m] (1 m by the 2D convention of SPEC §0).
+pub fn particle_stress(
+    positions: &[[f64; 2]],
+    radii: &[f64],
+    contacts: &Contacts<'_>,
+    thickness: f64,
+) -> Result<Vec<Mat2>> {
+    validate::same_len("radii", radii.len(), "positions", positions.len())?;
+    validate::positive_values("radii", radii)?;
+    check_thickness(thickness)?;
+    let sums = particle_moment_sums(positions, contacts)?;
+    Ok(sums.into_iter().zip(radii).map(|(s, r)| scale(s, 1.0 / (PI * r * r * thickness))).collect())
+}
+
+/// Love–Weber stress of a region, particle-sum form:
+/// `sigma = (1/(A t)) sum_{p in region} sum_c r_c (x) f_c` [Pa], tension-positive, wall
+/// contacts included; `A` is the region's area and `t` the thickness [m].
+///
+/// Errors: invalid contacts or region, a region holding no particle.
+pub fn love_weber_stress(
+    positions: &[[f64; 2]],
+    contacts: &Contacts<'_>,
+    region: &Region,
+    thickness: f64,
+) -> Result<RegionStress> {
+    region.validate()?;
+    check_thickness(thickness)?;
+    let sums = particle_moment_sums(positions, contacts)?;
+    let mut total = ZERO2;
+    let mut count = 0;
+    for (p, s) in sums.iter().enumerate() {
+        if region.contains(positions[p]) {
+            total = add(total, *s);
+            count += 1;
+        }
+    }
+    if count == 0 {
+        return Err(AnalysisError::EmptyRegion { argument: "region", what: "particle centre" });
+    }
+    Ok(RegionStress::from_tensor(scale(total, 1.0 / (region.area() * thickness)), count))
+}
+
+/// Love–Weber stress of the whole specimen, contact-sum form: each pair contributes
+/// `(x_j - x_i) (x) f_ij` (branch vector times the force on `i`), each wall contact
+/// `(x_c - x_p) (x) f`; divided by `area * thickness`. Algebraically equal to
+/// [`love_weber_stress`] with [`Region::All`], for any forces.
+pub fn love_weber_contact_sum(
+    positions: &[[f64; 2]],
+    contacts: &Contacts<'_>,
+    area: f64,
+    thickness: f64,
+) -> Result<RegionStress> {
+    validate::finite_points("positions", positions)?;
+    contacts.validate(positions.len())?;
+    validate::positive_scalar("area", area)?;
+    check_thickness(thickness)?;
+    let mut total = ZERO2;
+    for (c, &[i, j]) in contacts.pairs.iter().enumerate() {
+        let l = [positions[j][0] - positions[i][0], positions[j][1] - positions[i][1]];
+        total = add(total, outer(l, contacts.forces[c]));
+    }
+    for (w, &p) in contacts.wall_particles.iter().enumerate() {
+        let r = [contacts.wall_points[w][0] - positions[p][0], contacts.wall_points[w][1] - positions[p][1]];
+        total = add(total, outer(r, contacts.wall_forces[w]));
+    }
+    Ok(RegionStress::from_tensor(scale(total, 1.0 / (area * thickness)), positions.len()))
+}
+
+/// Boundary (wall-force) stress `(1/(A t)) sum_walls x_c (x) f_c` [Pa], tension-positive,
+/// from the wall contacts alone. In static equilibrium (every particle's forces and
+/// torques balanced) it equals the Love–Weber stress of the whole specimen, and it does not
+/// depend on the coordinate origin because the wall forces then sum to zero.
+pub fn wall_stress(contacts: &Contacts<'_>, area: f64, thickness: f64) -> Result<RegionStress> {
+    let w = contacts.wall_particles.len();
+    validate::same_len("wall_points", contacts.wall_points.len(), "wall_particles", w)?;
+    validate::same_len("wall_forces", contacts.wall_forces.len(), "wall_particles", w)?;
+    validate::finite_points("wall_points", contacts.wall_points)?;
+    validate::finite_points("wall_forces", contacts.wall_forces)?;
+    validate::positive_scalar("area", area)?;
+    check_thickness(thickness)?;
+    if w == 0 {
+        return Err(AnalysisError::EmptyRegion { argument: "wall_particles", what: "wall contact" });
+    }
+    let total = (0..w).fold(ZERO2, |acc, k| add(acc, outer(contacts.wall_points[k], contacts.wall_forces[k])));
+    Ok(RegionStress::from_tensor(scale(total, 1.0 / (area * thickness)), 0))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two disks pressed together along x by a wall on each side: 10 N everywhere.
+    #[test]
+    fn two_disks_between_walls() {
+        let pos = [[0.5, 0.5], [1.5, 0.5]];
+        let pairs = [[0, 1]];
+        let pts = [[1.0, 0.5]];
+        let f = [[-10.0, 0.0]]; // on 0 from 1: pushes 0 to -x (compression)
+        let wp = [0, 1];
+        let wpts = [[0.0, 0.5], [2.0, 0.5]];
+        let wf = [[10.0, 0.0], [-10.0, 0.0]];
+        let c = Contacts::new(&pairs, &pts, &f).with_walls(&wp, &wpts, &wf);
+        let area = 2.0; // 2 m x 1 m box
+        let lw = love_weber_stress(&pos, &c, &Region::All { area }, 1.0).unwrap();
+        // Each disk: r = 0.5 m both sides, force 10 N inward: sum r (x) f = -10 N m (xx).
+        // Two disks: -20 N m over 2 m^2 -> sigma_xx = -10 Pa (compression 10 Pa).
+        assert!((lw.tensor[0][0] + 10.0).abs() < 1e-12);
+        assert_eq!(lw.principal.sigma1, 10.0);
+        assert!(lw.principal.angle1.abs() < 1e-15);
+        let cs = love_weber_contact_sum(&pos, &c, area, 1.0).unwrap();
+        let ws = wall_stress(&c, area, 1.0).unwrap();
+        for k in 0..2 {
+            for l in 0..2 {
+                assert!((cs.tensor[k][l] - lw.tensor[k][l]).abs() < 1e-12);
+                assert!((ws.tensor[k][l] - lw.tensor[k][l]).abs() < 1e-12);
+            }
+        }
+        assert!(matches!(
+            love_weber_stress(&pos, &c, &Region::Circle { centre: [9.0, 9.0], radius: 0.1 }, 1.0),
+            Err(AnalysisError::EmptyRegion { argument: "region", .. })
+        ));
+        assert!(matches!(
+            particle_stress(&pos, &[0.5, 0.0], &c, 1.0),
+            Err(AnalysisError::NonPositive { argument: "radii", index: 1, .. })
+        ));
+        assert!(matches!(
+            love_weber_stress(&pos, &c, &Region::All { area }, -1.0),
+            Err(AnalysisError::NonPositive { argument: "thickness", .. })
+        ));
+    }
+}
