@@ -188,6 +188,11 @@ pub struct SizeStudyParams {
     /// Mean stress `p` [Pa] of the normalisation `(p d)^2`; `None` (default) takes `p` of
     /// the Love–Weber stress of all particles over the domain area.
     pub mean_stress: Option<f64>,
+    /// Normalised `J(mu_R)/(p d)^2` at `R = d` at or below this counts as no couple stress
+    /// (no characterization size, ratio NaN). Default 1e-20: frictionless contacts leave
+    /// only the rounding of `r_c x f_c`, ~1e-16 of `|r||f|`, so `J/(p d)^2 ~ 1e-32`, while
+    /// tangential forces of 1e-6 of the normal ones already give ~(1e-6)^2 = 1e-12.
+    pub negligible_j: f64,
 }
 
 impl Default for SizeStudyParams {
@@ -202,6 +207,7 @@ impl Default for SizeStudyParams {
             thickness: 1.0,
             diameter: None,
             mean_stress: None,
+            negligible_j: 1e-20,
         }
     }
 }
@@ -218,10 +224,11 @@ pub struct SizeStudy {
     /// `<J>_R / (p d)^2` with `<J>_R = (1/A_R) sum_p A_p J(mu_p)`, the average of the
     /// invariant, averaged over centres.
     pub mean_of_j: Vec<f64>,
-    /// `j_of_mean[k] / j_of_mean[0]` (NaN everywhere when `j_of_mean[0] == 0`).
+    /// `j_of_mean[k] / j_of_mean[0]` (NaN everywhere when `j_of_mean[0]` is negligible).
     pub ratio: Vec<f64>,
     /// Smallest `R` beyond which `ratio` stays below `threshold` [m]; `None` when it never
-    /// does within the radii, or when `J(mu_R) = 0` at `R = d` (no couple stress at all).
+    /// does within the radii, or when `J(mu_R)` at `R = d` is negligible (no couple stress;
+    /// see [`SizeStudyParams::negligible_j`]).
     pub characterization_size: Option<f64>,
     /// The threshold used.
     pub threshold: f64,
@@ -414,7 +421,13 @@ pub fn couple_stress_size_study(
         j_of_mean[k] /= nc * norm;
         mean_of_j[k] /= nc * norm;
     }
-    let (ratio, characterization_size) = if j_of_mean[0] > 0.0 {
+    if !(params.negligible_j >= 0.0 && params.negligible_j.is_finite()) {
+        return Err(AnalysisError::InvalidParameter {
+            argument: "negligible_j",
+            reason: format!("{} must be finite and >= 0", params.negligible_j),
+        });
+    }
+    let (ratio, characterization_size) = if j_of_mean[0] > params.negligible_j {
         let ratio: Vec<f64> = j_of_mean.iter().map(|j| j / j_of_mean[0]).collect();
         let mut first = None;
         for k in (0..nr).rev() {
