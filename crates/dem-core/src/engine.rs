@@ -8,7 +8,7 @@
 
 use rayon::prelude::*;
 
-use crate::contact::{self, Body, KernelOut, Slot, Spec, Store2, WallSlot};
+use crate::contact::{self, Body, KernelOut, Slot, Spec, StepCtx, Store2, WallSlot};
 use crate::error::{DemError, Partner, Result};
 use crate::geometry::{self, NO_SHIFT, WALL_BIT};
 use crate::state::{Core, StepStats};
@@ -98,6 +98,7 @@ struct PassChunk {
     elastic_t: f64,
     slip: f64,
     viscous: f64,
+    coupling: f64,
     first_bad: Option<usize>,
 }
 
@@ -114,6 +115,7 @@ impl PassChunk {
         self.elastic_t += out.elastic_t;
         self.slip += out.slip;
         self.viscous += out.viscous;
+        self.coupling += out.coupling;
         if self.first_bad.is_none()
             && (out.ratio > limit || !(f[0].is_finite() && f[1].is_finite()))
         {
@@ -134,6 +136,7 @@ impl PassChunk {
             t.elastic_t += o.elastic_t;
             t.slip += o.slip;
             t.viscous += o.viscous;
+            t.coupling += o.coupling;
             t.first_bad = t.first_bad.or(o.first_bad);
         }
         t
@@ -146,6 +149,7 @@ struct IntChunk {
     unbalanced: f64,
     ke_t: f64,
     ke_r: f64,
+    ke_mean: f64,
     damping: f64,
     gravity_work: f64,
     max_disp2: f64,
@@ -372,6 +376,11 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
         let limit = core.limits.max_overlap_ratio;
         let track = core.physics.track_energy;
         let len = core.len;
+        let ctx = StepCtx {
+            dt,
+            dt_prev: core.dt_prev,
+            track,
+        };
         // 1. Contact forces at the current positions with the half-step velocities.
         let core_ref: &Core = core;
         let pair_sum = PassChunk::fold(
@@ -392,7 +401,7 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
                         let a = body(core_ref, i as usize, [0.0, 0.0]);
                         let b = body(core_ref, j as usize, s);
                         let slot = &mut slots[k];
-                        let out = contact::pair::<S, V>(&law, dt, &a, &b, slot);
+                        let out = contact::pair::<S, V>(&law, &ctx, &a, &b, slot);
                         acc.absorb(&out, slot.fn_mag, slot.f, limit, c * CHUNK + k);
                     }
                     acc
@@ -414,7 +423,7 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
                         let slot = &mut slots[k];
                         let out = contact::wall::<S, V>(
                             &law,
-                            dt,
+                            &ctx,
                             &a,
                             wall.point,
                             wall.normal,
@@ -469,6 +478,9 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
         }
         // 4. Gather in a fixed order, damp, integrate (central difference).
         let dt_avg = 0.5 * (core.dt_prev + dt);
+        if track && core.damp_impulse.len() != core.n() {
+            core.damp_impulse = vec![[0.0; 3]; core.n()];
+        }
         let alpha = core.alpha;
         let g = core.gravity;
         let rotation = core.physics.rotation;
@@ -484,8 +496,19 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
                 inv_mass,
                 inv_inertia,
                 ref_pos,
+                damp_impulse,
+                dt_avg_prev,
                 ..
             } = core;
+            let dt_avg_prev = *dt_avg_prev;
+            let n_chunks = pos.len().div_ceil(CHUNK);
+            // Damping impulses of the previous step, for the energy identity below;
+            // kept only when the scene tracks energy.
+            let impulse_chunks: Vec<&mut [[f64; 3]]> = if track {
+                damp_impulse.chunks_mut(CHUNK).collect()
+            } else {
+                (0..n_chunks).map(|_| &mut [][..]).collect()
+            };
             let (inv_mass, inv_inertia, ref_pos) = (&*inv_mass, &*inv_inertia, &*ref_pos);
             let (offsets, entries) = (&self.offsets, &self.entries);
             let (slots, wslots) = (&self.slots, &self.wslots);
@@ -496,10 +519,11 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
                 angle.par_chunks_mut(CHUNK),
                 force.par_chunks_mut(CHUNK),
                 torque.par_chunks_mut(CHUNK),
+                impulse_chunks.into_par_iter(),
             )
                 .into_par_iter()
                 .enumerate()
-                .map(|(c, (pos, vel, spin, angle, force, torque))| {
+                .map(|(c, (pos, vel, spin, angle, force, torque, impulse))| {
                     let mut acc = IntChunk::default();
                     for k in 0..pos.len() {
                         let i = c * CHUNK + k;
@@ -541,9 +565,26 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
                             v[1] + (f[1] + fd[1]) * im * dt_avg,
                         ];
                         let vs = [0.5 * (v[0] + vn[0]), 0.5 * (v[1] + vn[1])];
-                        acc.ke_t += 0.5 * m * (vs[0] * vs[0] + vs[1] * vs[1]);
-                        acc.damping -= (fd[0] * vs[0] + fd[1] * vs[1]) * dt_avg;
-                        acc.gravity_work += m * (g[0] * vs[0] + g[1] * vs[1]) * dt_avg;
+                        // The balance uses m v_(k-1/2).v_(k+1/2) / 2, the kinetic energy
+                        // whose sum with the potential leapfrog conserves exactly for
+                        // linear springs; the figure reported in `StepStats` is the
+                        // positive m |v_k|^2 / 2 with v_k the mean of the half steps.
+                        // They differ by m |a|^2 dt^2 / 8.
+                        acc.ke_t += 0.5 * m * (v[0] * vn[0] + v[1] * vn[1]);
+                        acc.ke_mean += 0.5 * m * (vs[0] * vs[0] + vs[1] * vs[1]);
+                        // Exact discrete identity of the scheme: with the kinetic energy
+                        // above, the work of a force over step k is
+                        // v_(k-1/2) . (F_k dtavg_k + F_(k-1) dtavg_(k-1)) / 2.
+                        if track {
+                            let prev = impulse[k];
+                            let now = [fd[0] * dt_avg, fd[1] * dt_avg];
+                            acc.damping -=
+                                0.5 * (v[0] * (now[0] + prev[0]) + v[1] * (now[1] + prev[1]));
+                            acc.gravity_work +=
+                                0.5 * m * (g[0] * v[0] + g[1] * v[1]) * (dt_avg + dt_avg_prev);
+                            impulse[k][0] = now[0];
+                            impulse[k][1] = now[1];
+                        }
                         let x = pos[k];
                         let xn = [x[0] + vn[0] * dt, x[1] + vn[1] * dt];
                         if !(xn[0].is_finite()
@@ -563,15 +604,18 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
                             let ii = inv_inertia[i];
                             let wn = if S::ROTATION {
                                 let td = -alpha * t.abs() * sign(w);
-                                let wn = w + (t + td) * ii * dt_avg;
-                                let ws = 0.5 * (w + wn);
-                                acc.damping -= td * ws * dt_avg;
-                                wn
+                                if track {
+                                    let now = td * dt_avg;
+                                    acc.damping -= 0.5 * w * (now + impulse[k][2]);
+                                    impulse[k][2] = now;
+                                }
+                                w + (t + td) * ii * dt_avg
                             } else {
                                 w
                             };
                             let ws = 0.5 * (w + wn);
-                            acc.ke_r += 0.5 / ii * ws * ws;
+                            acc.ke_r += 0.5 / ii * w * wn;
+                            acc.ke_mean += 0.5 / ii * ws * ws;
                             spin[k] = wn;
                             angle[k] += wn * dt;
                         }
@@ -584,6 +628,7 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
                 t.unbalanced += o.unbalanced;
                 t.ke_t += o.ke_t;
                 t.ke_r += o.ke_r;
+                t.ke_mean += o.ke_mean;
                 t.damping += o.damping;
                 t.gravity_work += o.gravity_work;
                 t.max_disp2 = t.max_disp2.max(o.max_disp2);
@@ -591,6 +636,7 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
             }
             t
         };
+        core.dt_avg_prev = dt_avg;
         // 5. Walls move; the list goes stale when anything moved half the skin.
         let mut wall_disp2 = 0.0f64;
         for w in core.walls.iter_mut() {
@@ -608,7 +654,7 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
             sum_normal_force: pair_sum.sum_fn + wall_sum.sum_fn,
             sum_unbalanced_force: int_sum.unbalanced,
             max_overlap_ratio: pair_sum.max_ratio.max(wall_sum.max_ratio),
-            kinetic_energy: int_sum.ke_t + int_sum.ke_r,
+            kinetic_energy: int_sum.ke_mean,
         };
         if track {
             let e = &mut core.energy;
@@ -620,6 +666,7 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
             e.dissipated_viscous += pair_sum.viscous + wall_sum.viscous;
             e.dissipated_local_damping += int_sum.damping;
             e.external_work += wall_work + int_sum.gravity_work;
+            e.tangential_coupling += pair_sum.coupling + wall_sum.coupling;
         }
         if let Some((i, quantity)) = int_sum.first_bad {
             return Err(DemError::NonFinite {

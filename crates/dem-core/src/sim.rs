@@ -10,6 +10,16 @@ use crate::state::{Core, EnergyBalance, StepStats, WallState};
 /// Time step used by an automatic scene with no particles, s (nothing depends on it).
 const EMPTY_SCENE_DT: f64 = 1e-3;
 
+/// The automatic step grows only when the estimate exceeds it by this factor
+/// [choice]: a 25 % gain is worth a perturbation, a fluctuation of a few percent is not.
+const DT_GROWTH: f64 = 1.25;
+
+/// The automatic step shrinks when the estimate falls below it by this factor
+/// [choice]: the effective factor then stays within 10 % of the one asked for (an
+/// overlap must grow by 46 % to move `sqrt(m/k)` by 10 %), and far below the
+/// stability limit `sqrt(2 m / k)`.
+const DT_SLACK: f64 = 1.1;
+
 /// A running 2D disk DEM simulation.
 ///
 /// The integration is the central-difference (leapfrog) form of velocity Verlet used
@@ -97,6 +107,8 @@ impl Simulation {
             image: vec![[0; 2]; n],
             ref_pos: scene.positions.clone(),
             walls,
+            damp_impulse: Vec::new(),
+            dt_avg_prev: 0.0,
             law: LawParams {
                 kn: m.kn,
                 ks: m.ks,
@@ -194,7 +206,14 @@ impl Simulation {
                     // No particle may cross more than half the skin in one step.
                     dt = dt.min(0.5 * core.skin / scan.max_speed);
                 }
-                core.dt = if dt.is_finite() { dt } else { EMPTY_SCENE_DT };
+                let dt = if dt.is_finite() { dt } else { EMPTY_SCENE_DT };
+                // Change only when the estimate leaves [dt / DT_SLACK, DT_GROWTH dt]:
+                // every change of step perturbs the central-difference scheme (it is
+                // symplectic only at constant dt), so the step does not follow each
+                // fluctuation of the overlaps.
+                if core.dt == 0.0 || dt * DT_SLACK < core.dt || dt > DT_GROWTH * core.dt {
+                    core.dt = dt;
+                }
             }
         }
         Ok(())

@@ -25,9 +25,13 @@ pub struct WallState {
 /// evaluation; dissipated and external-work terms are accumulated from the start.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct EnergyBalance {
-    /// Translational kinetic energy, from the central-difference velocity at the step.
+    /// Translational kinetic energy at the step, `m v_(k-1/2) . v_(k+1/2) / 2`: the
+    /// discrete kinetic energy whose sum with the elastic energy the central-difference
+    /// scheme conserves exactly for linear springs (Hairer, Lubich and Wanner,
+    /// Geometric Numerical Integration). It differs from `m |v_k|^2 / 2`, `v_k` the
+    /// mean of the half steps, by `m |a|^2 dt^2 / 8`.
     pub kinetic_translation: f64,
-    /// Rotational kinetic energy.
+    /// Rotational kinetic energy, in the same form.
     pub kinetic_rotation: f64,
     /// Elastic energy of the normal springs, `2/5 K delta^(5/2)` per contact.
     pub elastic_normal: f64,
@@ -41,6 +45,11 @@ pub struct EnergyBalance {
     pub dissipated_viscous: f64,
     /// Work done on the particles by moving walls and gravity.
     pub external_work: f64,
+    /// Energy the tangential springs gained without work: Eq. 2's tangential
+    /// stiffness `ks sqrt(delta R*)` changes with the overlap at fixed `DeltaS_t`, and
+    /// the history is projected onto the rotated tangent plane; neither is work of a
+    /// force, so the law is not conservative by this amount (it can have either sign).
+    pub tangential_coupling: f64,
 }
 
 impl EnergyBalance {
@@ -52,14 +61,15 @@ impl EnergyBalance {
             + self.elastic_tangential
     }
 
-    /// Mechanical energy plus everything dissipated, minus external work: constant in
-    /// an exact integration.
+    /// Mechanical energy plus everything dissipated, minus external work and the
+    /// tangential coupling term: constant in an exact integration.
     pub fn total(&self) -> f64 {
         self.mechanical()
             + self.dissipated_friction
             + self.dissipated_local_damping
             + self.dissipated_viscous
             - self.external_work
+            - self.tangential_coupling
     }
 }
 
@@ -79,7 +89,8 @@ pub struct StepStats {
     pub sum_unbalanced_force: f64,
     /// Largest overlap / smaller radius.
     pub max_overlap_ratio: f64,
-    /// Translational + rotational kinetic energy at the step, J.
+    /// Translational + rotational kinetic energy at the step, `m |v_k|^2 / 2` with
+    /// `v_k` the mean of the two half-step velocities, J.
     pub kinetic_energy: f64,
 }
 
@@ -115,6 +126,11 @@ pub(crate) struct Core {
     /// Positions at the last list rebuild.
     pub ref_pos: Vec<[f64; 2]>,
     pub walls: Vec<WallState>,
+    /// Local-damping impulses `F_d dtavg` (x, y, moment) of the previous step, for
+    /// the energy balance; empty unless the scene tracks energy.
+    pub damp_impulse: Vec<[f64; 3]>,
+    /// The mean step `(dt_(k-1) + dt_k) / 2` of the previous step, s.
+    pub dt_avg_prev: f64,
     pub law: LawParams,
     pub alpha: f64,
     pub gravity: [f64; 2],
@@ -160,6 +176,9 @@ impl Core {
         apply(&mut self.inv_inertia, perm);
         apply(&mut self.image, perm);
         apply(&mut self.ref_pos, perm);
+        if !self.damp_impulse.is_empty() {
+            apply(&mut self.damp_impulse, perm);
+        }
     }
 
     /// Whether anything feeds energy into the scene.

@@ -115,6 +115,17 @@ pub(crate) struct LawParams {
     pub gamma_n: f64,
 }
 
+/// What a kernel needs to know about the step.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct StepCtx {
+    /// This step, s.
+    pub dt: f64,
+    /// The previous step, s (positions one step back are `x - v dt_prev`).
+    pub dt_prev: f64,
+    /// Whether to compute the energy terms.
+    pub track: bool,
+}
+
 /// Kinematics of one side of a contact.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Body {
@@ -138,6 +149,10 @@ pub(crate) struct KernelOut {
     pub slip: f64,
     /// Energy dissipated by viscous normal damping in this evaluation, J.
     pub viscous: f64,
+    /// Energy the tangential spring gained without work in this evaluation, J: from its
+    /// stiffness `ks sqrt(delta R*)` changing with the overlap (Eq. 2 has no potential
+    /// for it) and from the projection onto the rotated tangent plane.
+    pub coupling: f64,
     /// Whether the contact slides.
     pub sliding: bool,
 }
@@ -148,32 +163,39 @@ fn cross(a: [f64; 2], b: [f64; 2]) -> f64 {
 }
 
 /// Tangential spring with Coulomb cap. `vt` is the tangential relative velocity of
-/// the first body at the contact, `n` the normal, `kt = ks sqrt(delta R*)`.
+/// the first body at the contact, `n` the normal, `kt = ks sqrt(delta R*)` and
+/// `kt_old` the stiffness at the previous step (for the energy terms only).
 /// Returns the tangential force on the first body and updates `h`.
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn tangential(
     h: &mut [f64; 2],
     vt: [f64; 2],
     n: [f64; 2],
-    dt: f64,
+    ctx: &StepCtx,
     kt: f64,
+    kt_old: f64,
     cap: f64,
     out: &mut KernelOut,
 ) -> [f64; 2] {
     // Accumulate, then remove the component along the current normal (SPEC, LAMMPS).
-    let mut s = [h[0] + vt[0] * dt, h[1] + vt[1] * dt];
-    let sn = s[0] * n[0] + s[1] * n[1];
-    s[0] -= sn * n[0];
-    s[1] -= sn * n[1];
+    let s1 = [h[0] + vt[0] * ctx.dt, h[1] + vt[1] * ctx.dt];
+    let sn = s1[0] * n[0] + s1[1] * n[1];
+    let mut s = [s1[0] - sn * n[0], s1[1] - sn * n[1]];
+    let s2_sq = s[0] * s[0] + s[1] * s[1];
+    if ctx.track {
+        let s1_sq = s1[0] * s1[0] + s1[1] * s1[1];
+        out.coupling = 0.5 * kt_old * (s2_sq - s1_sq) + 0.5 * (kt - kt_old) * s2_sq;
+    }
     let mut ft = [-kt * s[0], -kt * s[1]];
     let fs = ft[0].hypot(ft[1]);
     if fs > cap {
-        // Sliding: scale the spring back onto the Coulomb circle.
+        // Sliding: scale the spring back onto the Coulomb circle; the spring energy
+        // this releases is what the slider dissipates.
         let scale = if fs > 0.0 { cap / fs } else { 0.0 };
-        let before = s[0].hypot(s[1]);
         s = [s[0] * scale, s[1] * scale];
         ft = [ft[0] * scale, ft[1] * scale];
-        out.slip = cap * (before - s[0].hypot(s[1]));
+        out.slip = 0.5 * kt * s2_sq * (1.0 - scale * scale);
         out.sliding = true;
     }
     out.elastic_t = 0.5 * kt * (s[0] * s[0] + s[1] * s[1]);
@@ -186,7 +208,7 @@ fn tangential(
 #[inline(always)]
 pub(crate) fn pair<S: Spec, const V: bool>(
     law: &LawParams,
-    dt: f64,
+    ctx: &StepCtx,
     a: &Body,
     b: &Body,
     slot: &mut Slot<S::H, S::Q>,
@@ -219,10 +241,20 @@ pub(crate) fn pair<S: Spec, const V: bool>(
         let meff = 1.0 / (a.inv_m + b.inv_m);
         let c = sq * meff * law.gamma_n;
         fn_mag += c * vn;
-        out.viscous = c * vn * vn * dt;
+        out.viscous = c * vn * vn * ctx.dt;
     }
     let mut f = [-fn_mag * n[0], -fn_mag * n[1]];
     if S::FRICTION {
+        let kt_old = if ctx.track {
+            // Positions one step back are exactly x - v dt_prev in this scheme.
+            let t = ctx.dt_prev;
+            let ex = dx[0] - (b.v[0] - a.v[0]) * t;
+            let ey = dx[1] - (b.v[1] - a.v[1]) * t;
+            let delta_old = rsum - ex.hypot(ey);
+            law.ks * (delta_old.max(0.0) * rstar).sqrt()
+        } else {
+            0.0
+        };
         let li = a.r - 0.5 * delta;
         let lj = b.r - 0.5 * delta;
         let t = [-n[1], n[0]];
@@ -236,8 +268,9 @@ pub(crate) fn pair<S: Spec, const V: bool>(
             &mut h,
             vt,
             n,
-            dt,
+            ctx,
             law.ks * sq,
+            kt_old,
             law.mu * fn_mag.abs(),
             &mut out,
         );
@@ -259,7 +292,7 @@ pub(crate) fn pair<S: Spec, const V: bool>(
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn wall<S: Spec, const V: bool>(
     law: &LawParams,
-    dt: f64,
+    ctx: &StepCtx,
     a: &Body,
     p: [f64; 2],
     nw: [f64; 2],
@@ -284,11 +317,19 @@ pub(crate) fn wall<S: Spec, const V: bool>(
     if V {
         let c = sq * law.gamma_n / a.inv_m;
         fn_mag += c * vn;
-        out.viscous = c * vn * vn * dt;
+        out.viscous = c * vn * vn * ctx.dt;
     }
     let mut f = [-fn_mag * n[0], -fn_mag * n[1]];
     slot.t = 0.0;
     if S::FRICTION && law.mu_wall > 0.0 {
+        let kt_old = if ctx.track {
+            let t = ctx.dt_prev;
+            let dist_old = (a.x[0] - a.v[0] * t - p[0] + vw[0] * t) * nw[0]
+                + (a.x[1] - a.v[1] * t - p[1] + vw[1] * t) * nw[1];
+            law.ks * ((a.r - dist_old).max(0.0) * a.r).sqrt()
+        } else {
+            0.0
+        };
         let l = a.r - 0.5 * delta;
         let t = [-n[1], n[0]];
         let mut vt = [vr[0] - vn * n[0], vr[1] - vn * n[1]];
@@ -301,8 +342,9 @@ pub(crate) fn wall<S: Spec, const V: bool>(
             &mut h,
             vt,
             n,
-            dt,
+            ctx,
             law.ks * sq,
+            kt_old,
             law.mu_wall * fn_mag.abs(),
             &mut out,
         );
@@ -331,6 +373,14 @@ mod tests {
         }
     }
 
+    fn ctx(dt: f64) -> StepCtx {
+        StepCtx {
+            dt,
+            dt_prev: dt,
+            track: true,
+        }
+    }
+
     fn body(x: [f64; 2], r: f64) -> Body {
         Body {
             x,
@@ -347,7 +397,7 @@ mod tests {
         let a = body([0.0, 0.0], r1);
         let b = body([r1 + r2 - delta, 0.0], r2);
         let mut slot = Slot::<Nothing, Nothing>::default();
-        let out = pair::<Frictionless, false>(&law(), 1e-6, &a, &b, &mut slot);
+        let out = pair::<Frictionless, false>(&law(), &ctx(1e-6), &a, &b, &mut slot);
         let rstar = r1 * r2 / (r1 + r2);
         let expected = 5e9 * delta * (delta * rstar).sqrt();
         // Only rounding separates the two expressions: 1e-12 relative.
@@ -369,7 +419,7 @@ mod tests {
             h: [1e-5, 2e-5],
             ..Default::default()
         };
-        pair::<FrictionSpin, false>(&law(), 1e-6, &a, &b, &mut slot);
+        pair::<FrictionSpin, false>(&law(), &ctx(1e-6), &a, &b, &mut slot);
         assert_eq!(slot.f, [0.0, 0.0]);
         assert_eq!(slot.h, [0.0, 0.0]);
     }
@@ -379,7 +429,7 @@ mod tests {
         let a = body([1.0, 1.0], 0.005);
         let b = body([1.0, 1.0], 0.005);
         let mut slot = Slot::<[f64; 2], [f64; 2]>::default();
-        let out = pair::<FrictionSpin, true>(&law(), 1e-6, &a, &b, &mut slot);
+        let out = pair::<FrictionSpin, true>(&law(), &ctx(1e-6), &a, &b, &mut slot);
         assert!(slot.f.iter().all(|f| f.is_finite()) && slot.f[0] < 0.0);
         assert!(slot.q.iter().all(|q| q.is_finite()));
         assert_eq!(out.ratio, 2.0);
@@ -395,7 +445,7 @@ mod tests {
         let b = body([2.0 * r - delta, 0.0], r);
         let mut slot = Slot::<[f64; 2], [f64; 2]>::default();
         let dt = 1e-3; // large slip in one step: sliding
-        let out = pair::<FrictionSpin, false>(&law(), dt, &a, &b, &mut slot);
+        let out = pair::<FrictionSpin, false>(&law(), &ctx(dt), &a, &b, &mut slot);
         let fnm = slot.fn_mag;
         assert!(out.sliding);
         let ft = slot.f[1];
