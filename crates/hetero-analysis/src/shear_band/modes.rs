@@ -50,6 +50,12 @@ pub struct ModeParams {
     /// bands of a biaxial test are 60–90 degrees apart, the scatter of one band's local
     /// axes is ~10 degrees.
     pub min_separation_deg: f64,
+    /// Orientations within this angle of the x or y axis are not shear bands [degrees,
+    /// >= 0 and < 45]: they are strips along the walls of a box specimen (the flanks of a
+    /// bulge), whereas Mohr–Coulomb bands lie 45 +- phi/2 degrees from the axes, i.e. 25–35
+    /// degrees away for phi = 20–40 degrees. Default 10; 0 keeps every orientation (for
+    /// specimens whose walls are not along the axes).
+    pub axis_exclusion_deg: f64,
 }
 
 impl Default for ModeParams {
@@ -64,6 +70,7 @@ impl Default for ModeParams {
             min_oriented_fraction: 0.3,
             min_orientation_fraction: 0.2,
             min_separation_deg: 30.0,
+            axis_exclusion_deg: 10.0,
         }
     }
 }
@@ -92,7 +99,8 @@ pub struct ModeReport {
     pub parts: Vec<BandPart>,
     /// Part of each particle (`None` outside the band).
     pub part_of: Vec<Option<usize>>,
-    /// Dominant band orientations [rad, `[0, pi)`], strongest first.
+    /// Dominant band orientations [rad, `[0, pi)`], strongest first, axis-parallel ones
+    /// left out.
     pub orientations: Vec<f64>,
 }
 
@@ -111,8 +119,9 @@ fn find(parent: &mut [usize], mut x: usize) -> usize {
 /// 2. give each particle of a counted part the principal axis of its part's particles
 ///    within `local_radius`, when that neighbourhood is anisotropic;
 /// 3. histogram those local axes (10-degree bins over 180 degrees, circular) and count the
-///    dominant orientations: one is a single band, two or more are crossing bands, none
-///    is diffuse bulging.
+///    dominant orientations, leaving out those along the x and y axes (strips along the
+///    walls): one is a single band, two or more are crossing bands, none is diffuse
+///    bulging.
 pub fn classify_deformation(
     positions: &[[f64; 2]],
     radii: &[f64],
@@ -131,6 +140,12 @@ pub fn classify_deformation(
         ("min_separation_deg", params.min_separation_deg),
     ] {
         validate::positive_scalar(name, v)?;
+    }
+    if !(params.axis_exclusion_deg >= 0.0 && params.axis_exclusion_deg < 45.0) {
+        return Err(AnalysisError::InvalidParameter {
+            argument: "axis_exclusion_deg",
+            reason: format!("{} must lie in [0, 45)", params.axis_exclusion_deg),
+        });
     }
     if n == 0 {
         return Err(AnalysisError::EmptyRegion { argument: "positions", what: "particle" });
@@ -261,6 +276,11 @@ pub fn classify_deformation(
             orientations.push(ang);
         }
     }
+    let excl = params.axis_exclusion_deg.to_radians();
+    orientations.retain(|&o| {
+        let to_axis = (o.rem_euclid(PI / 2.0)).min(PI / 2.0 - o.rem_euclid(PI / 2.0));
+        to_axis >= excl
+    });
     let mode = match orientations.len() {
         0 => DeformationMode::DiffuseBulging,
         1 => DeformationMode::SingleBand,
