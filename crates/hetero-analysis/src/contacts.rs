@@ -28,7 +28,12 @@ pub struct Contacts<'a> {
 impl<'a> Contacts<'a> {
     /// Particle–particle contacts only.
     pub fn new(pairs: &'a [[usize; 2]], points: &'a [[f64; 2]], forces: &'a [[f64; 2]]) -> Self {
-        Self { pairs, points, forces, ..Default::default() }
+        Self {
+            pairs,
+            points,
+            forces,
+            ..Default::default()
+        }
     }
 
     /// The same contacts plus wall contacts.
@@ -38,7 +43,12 @@ impl<'a> Contacts<'a> {
         wall_points: &'a [[f64; 2]],
         wall_forces: &'a [[f64; 2]],
     ) -> Self {
-        Self { wall_particles, wall_points, wall_forces, ..self }
+        Self {
+            wall_particles,
+            wall_points,
+            wall_forces,
+            ..self
+        }
     }
 
     /// Check lengths, indices `< n_particles`, no self-contact, finite points and forces.
@@ -107,18 +117,33 @@ impl Incidences {
             offsets[i + 1] += offsets[i];
         }
         let mut fill = offsets.clone();
-        let blank = Incidence { point: [0.0; 2], force: [0.0; 2], other: None };
+        let blank = Incidence {
+            point: [0.0; 2],
+            force: [0.0; 2],
+            other: None,
+        };
         let mut items = vec![blank; offsets[n]];
         for (c, &[i, j]) in contacts.pairs.iter().enumerate() {
             let (pt, f) = (contacts.points[c], contacts.forces[c]);
-            items[fill[i]] = Incidence { point: pt, force: f, other: Some(j) };
+            items[fill[i]] = Incidence {
+                point: pt,
+                force: f,
+                other: Some(j),
+            };
             fill[i] += 1;
-            items[fill[j]] = Incidence { point: pt, force: [-f[0], -f[1]], other: Some(i) };
+            items[fill[j]] = Incidence {
+                point: pt,
+                force: [-f[0], -f[1]],
+                other: Some(i),
+            };
             fill[j] += 1;
         }
         for (w, &p) in contacts.wall_particles.iter().enumerate() {
-            items[fill[p]] =
-                Incidence { point: contacts.wall_points[w], force: contacts.wall_forces[w], other: None };
+            items[fill[p]] = Incidence {
+                point: contacts.wall_points[w],
+                force: contacts.wall_forces[w],
+                other: None,
+            };
             fill[p] += 1;
         }
         Self { offsets, items }
@@ -141,21 +166,38 @@ mod tests {
         assert!(Contacts::new(&pairs, &pts, &f).validate(3).is_ok());
         assert!(matches!(
             Contacts::new(&pairs, &pts, &f).validate(2),
-            Err(AnalysisError::IndexOutOfRange { argument: "pairs", index: 1, value: 2, len: 2 })
+            Err(AnalysisError::IndexOutOfRange {
+                argument: "pairs",
+                index: 1,
+                value: 2,
+                len: 2
+            })
         ));
         assert!(matches!(
             Contacts::new(&pairs, &pts[..1], &f).validate(3),
-            Err(AnalysisError::LengthMismatch { argument: "points", found: 1, expected: 2, .. })
+            Err(AnalysisError::LengthMismatch {
+                argument: "points",
+                found: 1,
+                expected: 2,
+                ..
+            })
         ));
         let bad = [[0.0, f64::NAN], [0.0; 2]];
         assert!(matches!(
             Contacts::new(&pairs, &pts, &bad).validate(3),
-            Err(AnalysisError::NonFinite { argument: "forces", index: 0 })
+            Err(AnalysisError::NonFinite {
+                argument: "forces",
+                index: 0
+            })
         ));
         let c = Contacts::new(&pairs, &pts, &f).with_walls(&[5], &[[0.0; 2]], &[[0.0; 2]]);
         assert!(matches!(
             c.validate(3),
-            Err(AnalysisError::IndexOutOfRange { argument: "wall_particles", index: 0, .. })
+            Err(AnalysisError::IndexOutOfRange {
+                argument: "wall_particles",
+                index: 0,
+                ..
+            })
         ));
     }
 

@@ -29,7 +29,12 @@ fn couple_sums(positions: &[[f64; 2]], inc: &Incidences) -> Vec<[f64; 2]> {
         .collect()
 }
 
-fn check_particles(positions: &[[f64; 2]], radii: &[f64], contacts: &Contacts<'_>, thickness: f64) -> Result<()> {
+fn check_particles(
+    positions: &[[f64; 2]],
+    radii: &[f64],
+    contacts: &Contacts<'_>,
+    thickness: f64,
+) -> Result<()> {
     validate::finite_points("positions", positions)?;
     validate::same_len("radii", radii.len(), "positions", positions.len())?;
     validate::positive_values("radii", radii)?;
@@ -88,7 +93,10 @@ pub fn region_couple_stress(
         }
     }
     let a = region.area() * thickness;
-    Ok(RegionCoupleStress { mu: [mu[0] / a, mu[1] / a], stress })
+    Ok(RegionCoupleStress {
+        mu: [mu[0] / a, mu[1] / a],
+        stress,
+    })
 }
 
 /// Region couple stress with arms measured from a common `origin` [m]:
@@ -124,7 +132,10 @@ pub fn region_couple_stress_about(
         }
     }
     if count == 0 {
-        return Err(AnalysisError::EmptyRegion { argument: "region", what: "particle centre" });
+        return Err(AnalysisError::EmptyRegion {
+            argument: "region",
+            what: "particle centre",
+        });
     }
     let a = region.area() * thickness;
     Ok([mu[0] / a, mu[1] / a])
@@ -277,10 +288,16 @@ pub fn couple_stress_size_study(
     boundary.validate()?;
     let n = positions.len();
     if n == 0 {
-        return Err(AnalysisError::EmptyRegion { argument: "positions", what: "particle" });
+        return Err(AnalysisError::EmptyRegion {
+            argument: "positions",
+            what: "particle",
+        });
     }
     if params.n_radii < 2 {
-        return Err(AnalysisError::InvalidParameter { argument: "n_radii", reason: "must be >= 2".into() });
+        return Err(AnalysisError::InvalidParameter {
+            argument: "n_radii",
+            reason: "must be >= 2".into(),
+        });
     }
     if !(params.threshold > 0.0 && params.threshold < 1.0) {
         return Err(AnalysisError::InvalidParameter {
@@ -303,12 +320,15 @@ pub fn couple_stress_size_study(
         }
         None => {
             let area = (hi[0] - lo[0]) * (hi[1] - lo[1]);
-            let s = love_weber_stress(positions, contacts, &Region::All { area }, params.thickness)?;
+            let s =
+                love_weber_stress(positions, contacts, &Region::All { area }, params.thickness)?;
             let p = s.p();
-            if !(p > 0.0) {
+            if p.is_nan() || p <= 0.0 {
                 return Err(AnalysisError::InvalidParameter {
                     argument: "mean_stress",
-                    reason: format!("the specimen's mean stress is {p} Pa (not compressive); pass it explicitly"),
+                    reason: format!(
+                        "the specimen's mean stress is {p} Pa (not compressive); pass it explicitly"
+                    ),
                 });
             }
             p
@@ -317,14 +337,20 @@ pub fn couple_stress_size_study(
     let centres = match &params.centres {
         Some(c) => {
             if c.is_empty() {
-                return Err(AnalysisError::EmptyRegion { argument: "centres", what: "centre" });
+                return Err(AnalysisError::EmptyRegion {
+                    argument: "centres",
+                    what: "centre",
+                });
             }
             validate::finite_points("centres", c)?;
             c.clone()
         }
         None => {
             if params.n_centres == 0 {
-                return Err(AnalysisError::InvalidParameter { argument: "n_centres", reason: "must be >= 1".into() });
+                return Err(AnalysisError::InvalidParameter {
+                    argument: "n_centres",
+                    reason: "must be >= 1".into(),
+                });
             }
             let f = params.centre_fraction;
             if !(f > 0.0 && f < 1.0) {
@@ -337,7 +363,12 @@ pub fn couple_stress_size_study(
             let c = [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])];
             let h = [0.5 * f * (hi[0] - lo[0]), 0.5 * f * (hi[1] - lo[1])];
             (0..params.n_centres)
-                .map(|_| [rng.uniform(c[0] - h[0], c[0] + h[0]), rng.uniform(c[1] - h[1], c[1] + h[1])])
+                .map(|_| {
+                    [
+                        rng.uniform(c[0] - h[0], c[0] + h[0]),
+                        rng.uniform(c[1] - h[1], c[1] + h[1]),
+                    ]
+                })
                 .collect()
         }
     };
@@ -345,16 +376,29 @@ pub fn couple_stress_size_study(
         Boundary::None => Boundary::Box { min: lo, max: hi },
         b => b.clone(),
     };
-    let r_max = centres.iter().map(|&c| domain.distance(c)).fold(f64::INFINITY, f64::min);
-    if !(r_max > d) {
+    let r_max = centres
+        .iter()
+        .map(|&c| domain.distance(c))
+        .fold(f64::INFINITY, f64::min);
+    if r_max.is_nan() || r_max <= d {
         return Err(AnalysisError::InvalidParameter {
             argument: "centres",
-            reason: format!("the largest circle fitting around every centre ({r_max} m) is not larger than d = {d} m"),
+            reason: format!(
+                "the largest circle fitting around every centre ({r_max} m) is not larger than d = {d} m"
+            ),
         });
     }
     let nr = params.n_radii;
     let dr = (r_max - d) / (nr - 1) as f64;
-    let rad: Vec<f64> = (0..nr).map(|k| if k == nr - 1 { r_max } else { d + k as f64 * dr }).collect();
+    let rad: Vec<f64> = (0..nr)
+        .map(|k| {
+            if k == nr - 1 {
+                r_max
+            } else {
+                d + k as f64 * dr
+            }
+        })
+        .collect();
 
     let inc = Incidences::new(n, contacts);
     // A_p mu_p = sum r M / t, and A_p J(mu_p) for each particle.
@@ -379,7 +423,11 @@ pub fn couple_stress_size_study(
             grid.for_each_within(c, r_max, |q, d2| {
                 let dist = d2.sqrt();
                 // Smallest k with rad[k] >= dist.
-                let mut k = if dist <= d { 0 } else { (((dist - d) / dr).ceil() as usize).min(nr - 1) };
+                let mut k = if dist <= d {
+                    0
+                } else {
+                    (((dist - d) / dr).ceil() as usize).min(nr - 1)
+                };
                 while k > 0 && rad[k - 1] >= dist {
                     k -= 1;
                 }

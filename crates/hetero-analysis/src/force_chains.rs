@@ -27,11 +27,17 @@ pub fn strong_network(positions: &[[f64; 2]], contacts: &Contacts<'_>) -> Result
     validate::finite_points("positions", positions)?;
     contacts.validate(positions.len())?;
     if contacts.pairs.is_empty() {
-        return Err(AnalysisError::EmptyRegion { argument: "pairs", what: "contact" });
+        return Err(AnalysisError::EmptyRegion {
+            argument: "pairs",
+            what: "contact",
+        });
     }
     let mut normal_force = Vec::with_capacity(contacts.pairs.len());
     for (c, &[i, j]) in contacts.pairs.iter().enumerate() {
-        let l = [positions[j][0] - positions[i][0], positions[j][1] - positions[i][1]];
+        let l = [
+            positions[j][0] - positions[i][0],
+            positions[j][1] - positions[i][1],
+        ];
         let len = l[0].hypot(l[1]);
         if len == 0.0 {
             return Err(AnalysisError::DuplicatePoint {
@@ -46,7 +52,12 @@ pub fn strong_network(positions: &[[f64; 2]], contacts: &Contacts<'_>) -> Result
     let mean = normal_force.iter().sum::<f64>() / normal_force.len() as f64;
     let strong: Vec<bool> = normal_force.iter().map(|&f| f > mean).collect();
     let n_strong = strong.iter().filter(|&&s| s).count();
-    Ok(ContactNetwork { normal_force, mean_normal_force: mean, strong, n_strong })
+    Ok(ContactNetwork {
+        normal_force,
+        mean_normal_force: mean,
+        strong,
+        n_strong,
+    })
 }
 
 /// Parameters of the force-chain search.
@@ -65,7 +76,11 @@ pub struct ForceChainParams {
 
 impl Default for ForceChainParams {
     fn default() -> Self {
-        Self { max_angle_deg: 45.0, min_particles: 3, thickness: 1.0 }
+        Self {
+            max_angle_deg: 45.0,
+            min_particles: 3,
+            thickness: 1.0,
+        }
     }
 }
 
@@ -138,7 +153,10 @@ pub fn force_chains(
         });
     }
     if n == 0 {
-        return Err(AnalysisError::EmptyRegion { argument: "positions", what: "particle" });
+        return Err(AnalysisError::EmptyRegion {
+            argument: "positions",
+            what: "particle",
+        });
     }
     let inc = Incidences::new(n, contacts);
     let sums = moment_sums(positions, &inc);
@@ -146,7 +164,10 @@ pub fn force_chains(
     let mut major_direction = Vec::with_capacity(n);
     let mut e = Vec::with_capacity(n);
     for (p, s) in sums.iter().enumerate() {
-        let pr = principal_stress(scale(*s, 1.0 / (std::f64::consts::PI * radii[p] * radii[p] * params.thickness)));
+        let pr = principal_stress(scale(
+            *s,
+            1.0 / (std::f64::consts::PI * radii[p] * radii[p] * params.thickness),
+        ));
         major_stress.push(pr.sigma1);
         major_direction.push(pr.angle1);
         e.push(pr.direction1());
@@ -167,7 +188,10 @@ pub fn force_chains(
                 if !candidate[q] || out.iter().any(|l| l.0 == q) {
                     continue;
                 }
-                let b = [positions[q][0] - positions[p][0], positions[q][1] - positions[p][1]];
+                let b = [
+                    positions[q][0] - positions[p][0],
+                    positions[q][1] - positions[p][1],
+                ];
                 let len = b[0].hypot(b[1]);
                 if len == 0.0 {
                     continue;
@@ -214,7 +238,11 @@ pub fn force_chains(
                 let Some((_, q, b)) = best else { break };
                 stamp[q] = s_idx;
                 path.push(q);
-                let s = if b[0] * e[q][0] + b[1] * e[q][1] >= 0.0 { 1.0 } else { -1.0 };
+                let s = if b[0] * e[q][0] + b[1] * e[q][1] >= 0.0 {
+                    1.0
+                } else {
+                    -1.0
+                };
                 d = [s * e[q][0], s * e[q][1]];
                 cur = q;
             }
@@ -234,7 +262,10 @@ pub fn force_chains(
             let (a, b) = (positions[w[0]], positions[w[1]]);
             length += (b[0] - a[0]).hypot(b[1] - a[1]);
         }
-        let (a, b) = (positions[particles[0]], positions[*particles.last().unwrap_or(&seed)]);
+        let (a, b) = (
+            positions[particles[0]],
+            positions[*particles.last().unwrap_or(&seed)],
+        );
         let mut orientation = (b[1] - a[1]).atan2(b[0] - a[0]);
         if orientation < 0.0 {
             orientation += std::f64::consts::PI;
@@ -245,7 +276,11 @@ pub fn force_chains(
         for &p in &particles {
             chain_of[p] = Some(id);
         }
-        chains.push(ForceChain { particles, length, orientation });
+        chains.push(ForceChain {
+            particles,
+            length,
+            orientation,
+        });
     }
     let in_chains = chain_of.iter().filter(|c| c.is_some()).count();
     Ok(ForceChains {

@@ -23,7 +23,10 @@ pub struct HeterogeneityParams {
 
 impl Default for HeterogeneityParams {
     fn default() -> Self {
-        Self { n_neighbors: 6, margin_diameters: 2.0 }
+        Self {
+            n_neighbors: 6,
+            margin_diameters: 2.0,
+        }
     }
 }
 
@@ -125,9 +128,11 @@ pub fn heterogeneity(
     validate::same_len("radii", radii.len(), "positions", positions.len())?;
     validate::positive_values("radii", radii)?;
     let nb = k_nearest(positions, params.n_neighbors).map_err(|e| match e {
-        AnalysisError::TooFewPoints { k, n, .. } => {
-            AnalysisError::TooFewPoints { argument: "n_neighbors", k, n }
-        }
+        AnalysisError::TooFewPoints { k, n, .. } => AnalysisError::TooFewPoints {
+            argument: "n_neighbors",
+            k,
+            n,
+        },
         other => other,
     })?;
     heterogeneity_with_neighbors(positions, radii, &nb, boundary, params.margin_diameters)
@@ -159,7 +164,10 @@ pub fn heterogeneity_with_neighbors(
         });
     }
     if n == 0 {
-        return Err(AnalysisError::EmptyRegion { argument: "positions", what: "particle" });
+        return Err(AnalysisError::EmptyRegion {
+            argument: "positions",
+            what: "particle",
+        });
     }
     let mean_d = 2.0 * radii.iter().sum::<f64>() / n as f64;
     let margin = margin_diameters * mean_d;
@@ -242,7 +250,10 @@ pub fn histogram(
     range: Option<(f64, f64)>,
 ) -> Result<Histogram> {
     if bins == 0 {
-        return Err(AnalysisError::InvalidParameter { argument: "bins", reason: "must be >= 1".into() });
+        return Err(AnalysisError::InvalidParameter {
+            argument: "bins",
+            reason: "must be >= 1".into(),
+        });
     }
     if let Some(m) = include {
         validate::same_len("include", m.len(), "values", values.len())?;
@@ -265,15 +276,24 @@ pub fn histogram(
         }
         None => {
             if selected.is_empty() {
-                return Err(AnalysisError::EmptyRegion { argument: "values", what: "finite value" });
+                return Err(AnalysisError::EmptyRegion {
+                    argument: "values",
+                    what: "finite value",
+                });
             }
             let lo = selected.iter().copied().fold(f64::INFINITY, f64::min);
             let hi = selected.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-            if hi > lo { (lo, hi) } else { (lo - 0.5, hi + 0.5) }
+            if hi > lo {
+                (lo, hi)
+            } else {
+                (lo - 0.5, hi + 0.5)
+            }
         }
     };
     let width = (hi - lo) / bins as f64;
-    let edges = (0..=bins).map(|b| if b == bins { hi } else { lo + b as f64 * width }).collect();
+    let edges = (0..=bins)
+        .map(|b| if b == bins { hi } else { lo + b as f64 * width })
+        .collect();
     let mut counts = vec![0usize; bins];
     let mut outside = 0;
     for v in selected {
@@ -284,7 +304,11 @@ pub fn histogram(
             counts[b] += 1;
         }
     }
-    Ok(Histogram { edges, counts, outside })
+    Ok(Histogram {
+        edges,
+        counts,
+        outside,
+    })
 }
 
 #[cfg(test)]
@@ -316,7 +340,13 @@ mod tests {
 
     #[test]
     fn histogram_counts_and_edges() {
-        let h = histogram(&[0.0, 0.1, 0.5, 1.0, f64::NAN, 3.0], None, 2, Some((0.0, 1.0))).unwrap();
+        let h = histogram(
+            &[0.0, 0.1, 0.5, 1.0, f64::NAN, 3.0],
+            None,
+            2,
+            Some((0.0, 1.0)),
+        )
+        .unwrap();
         assert_eq!(h.counts, vec![2, 2]);
         assert_eq!(h.outside, 1);
         assert_eq!(h.edges, vec![0.0, 0.5, 1.0]);
@@ -325,7 +355,10 @@ mod tests {
         assert_eq!(h.counts.iter().sum::<usize>(), 4);
         assert!(matches!(
             histogram(&[1.0], None, 0, None),
-            Err(AnalysisError::InvalidParameter { argument: "bins", .. })
+            Err(AnalysisError::InvalidParameter {
+                argument: "bins",
+                ..
+            })
         ));
     }
 }

@@ -26,32 +26,41 @@ mod strain;
 mod stress;
 mod validate;
 
+pub use contacts::Contacts;
+pub use couple_stress::{
+    CoupleInvariants, RegionCoupleStress, SizeStudy, SizeStudyParams, couple_invariants,
+    couple_stress_size_study, particle_couple_stress, region_couple_stress,
+    region_couple_stress_about,
+};
 pub use error::{AnalysisError, Result};
+pub use force_chains::{
+    ContactNetwork, ForceChain, ForceChainParams, ForceChains, force_chains, strong_network,
+};
 pub use geometry::{
     Boundary, Mat2, Principal, Wall, ZERO2, add, outer, principal_stress, scale, skew, sym,
     to_compression_positive,
 };
-pub use neighbors::{Neighborhoods, contact_neighbors, delaunay_neighbors, k_nearest};
-pub use rng::SplitMix64;
-pub use contacts::Contacts;
-pub use couple_stress::{
-    CoupleInvariants, RegionCoupleStress, SizeStudy, SizeStudyParams, couple_invariants,
-    couple_stress_size_study, particle_couple_stress, region_couple_stress, region_couple_stress_about,
-};
-pub use force_chains::{ContactNetwork, ForceChain, ForceChainParams, ForceChains, force_chains, strong_network};
 pub use heterogeneity::{
-    Heterogeneity, HeterogeneityParams, Histogram, degree, heterogeneity, heterogeneity_with_neighbors,
-    histogram, shell_degrees,
+    Heterogeneity, HeterogeneityParams, Histogram, degree, heterogeneity,
+    heterogeneity_with_neighbors, histogram, shell_degrees,
 };
-pub use peak::{LinearFit, Peak, PeakParams, Peaks, find_peaks, linear_fit, local_maxima, moving_average};
+pub use neighbors::{Neighborhoods, contact_neighbors, delaunay_neighbors, k_nearest};
+pub use peak::{
+    LinearFit, Peak, PeakParams, Peaks, find_peaks, linear_fit, local_maxima, moving_average,
+};
+pub use rng::SplitMix64;
 pub use shear_band::{
-    BandPart, BandSnapshot, BandThreshold, CellGrid, CoarseField, Consistency, Correlation, DeformationMode,
-    ModeParams, ModeReport, MohrCoulomb, ShearBand, SnapshotBands, band_evolution, band_mask, classify_deformation,
-    coarse_grain, compare_mohr_coulomb, correlation, heterogeneity_strain_consistency, mobilized_friction_angle,
-    mohr_coulomb_inclination, principal_axis, shear_band,
+    BandPart, BandSnapshot, BandThreshold, CellGrid, CoarseField, Consistency, Correlation,
+    DeformationMode, ModeParams, ModeReport, MohrCoulomb, ShearBand, SnapshotBands, band_evolution,
+    band_mask, classify_deformation, coarse_grain, compare_mohr_coulomb, correlation,
+    heterogeneity_strain_consistency, mobilized_friction_angle, mohr_coulomb_inclination,
+    principal_axis, shear_band,
 };
-pub use strain::{LocalStrain, ParticleStrain, StrainParams, best_fit_deformation, incremental_strain, particle_strain};
+pub use strain::{
+    LocalStrain, ParticleStrain, StrainParams, best_fit_deformation, incremental_strain,
+    particle_strain,
+};
 pub use stress::{
-    Region, RegionStress, love_weber_contact_sum, love_weber_stress, particle_moment_sums, particle_stress,
-    wall_stress,
+    Region, RegionStress, love_weber_contact_sum, love_weber_stress, particle_moment_sums,
+    particle_stress, wall_stress,
 };

@@ -6,8 +6,8 @@ use crate::validate;
 /// Parameters of the peak search.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PeakParams {
-    /// Width of the centred moving average applied before the search, in samples (odd,
-    /// >= 1; near the ends the window shrinks symmetrically). Default 1: no smoothing — the
+    /// Width of the centred moving average applied before the search, in samples (odd and
+    /// at least 1; near the ends the window shrinks symmetrically). Default 1: no smoothing — the
     /// prominence threshold alone rejects noise, and smoothing shifts and lowers peaks.
     pub smoothing_window: usize,
     /// Minimum prominence of the first peak as a fraction of `max(q)`, in [0, 1).
@@ -18,7 +18,10 @@ pub struct PeakParams {
 
 impl Default for PeakParams {
     fn default() -> Self {
-        Self { smoothing_window: 1, prominence_fraction: 0.02 }
+        Self {
+            smoothing_window: 1,
+            prominence_fraction: 0.02,
+        }
     }
 }
 
@@ -119,32 +122,57 @@ pub fn find_peaks(strain: &[f64], q: &[f64], params: &PeakParams) -> Result<Peak
         });
     }
     let w = params.smoothing_window;
-    if w == 0 || w % 2 == 0 {
+    if w == 0 || w.is_multiple_of(2) {
         return Err(AnalysisError::InvalidParameter {
             argument: "smoothing_window",
             reason: format!("{w} must be odd and >= 1"),
         });
     }
     let f = params.prominence_fraction;
-    if !(f >= 0.0 && f < 1.0) {
+    if !(0.0..1.0).contains(&f) {
         return Err(AnalysisError::InvalidParameter {
             argument: "prominence_fraction",
             reason: format!("{f} must lie in [0, 1)"),
         });
     }
-    let (gi, gmax) = q.iter().enumerate().fold((0, f64::NEG_INFINITY), |b, (i, &v)| if v > b.1 { (i, v) } else { b });
-    if !(gmax > 0.0) {
-        return Err(AnalysisError::InvalidParameter { argument: "q", reason: format!("max(q) = {gmax} must be > 0") });
+    let (gi, gmax) =
+        q.iter().enumerate().fold(
+            (0, f64::NEG_INFINITY),
+            |b, (i, &v)| if v > b.1 { (i, v) } else { b },
+        );
+    if gmax.is_nan() || gmax <= 0.0 {
+        return Err(AnalysisError::InvalidParameter {
+            argument: "q",
+            reason: format!("max(q) = {gmax} must be > 0"),
+        });
     }
-    let y = if w > 1 { moving_average(q, w) } else { q.to_vec() };
+    let y = if w > 1 {
+        moving_average(q, w)
+    } else {
+        q.to_vec()
+    };
     let min_prominence = f * gmax;
     let first = local_maxima(&y)
         .into_iter()
         .find(|&(_, prom)| prom >= min_prominence)
-        .map(|(index, prominence)| Peak { index, strain: strain[index], stress: q[index], prominence });
+        .map(|(index, prominence)| Peak {
+            index,
+            strain: strain[index],
+            stress: q[index],
+            prominence,
+        });
     let before_min = q[..=gi].iter().copied().fold(f64::INFINITY, f64::min);
-    let global = Peak { index: gi, strain: strain[gi], stress: gmax, prominence: gmax - before_min };
-    Ok(Peaks { first, global, min_prominence })
+    let global = Peak {
+        index: gi,
+        strain: strain[gi],
+        stress: gmax,
+        prominence: gmax - before_min,
+    };
+    Ok(Peaks {
+        first,
+        global,
+        min_prominence,
+    })
 }
 
 /// An ordinary least-squares line `y = a + b x`.
@@ -184,16 +212,30 @@ pub fn linear_fit(x: &[f64], y: &[f64]) -> Result<LinearFit> {
     let sxy: f64 = x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
     let syy: f64 = y.iter().map(|v| (v - my).powi(2)).sum();
     if sxx == 0.0 {
-        return Err(AnalysisError::ZeroVariance { argument: "x", count: n });
+        return Err(AnalysisError::ZeroVariance {
+            argument: "x",
+            count: n,
+        });
     }
     let slope = sxy / sxx;
     let intercept = my - slope * mx;
-    let ss_res: f64 = x.iter().zip(y).map(|(a, b)| (b - intercept - slope * a).powi(2)).sum();
+    let ss_res: f64 = x
+        .iter()
+        .zip(y)
+        .map(|(a, b)| (b - intercept - slope * a).powi(2))
+        .sum();
     let r_squared = if syy > 0.0 { 1.0 - ss_res / syy } else { 1.0 };
     let s2 = ss_res / (nf - 2.0);
     let slope_se = (s2 / sxx).sqrt();
     let intercept_se = (s2 * (1.0 / nf + mx * mx / sxx)).sqrt();
-    Ok(LinearFit { intercept, slope, r_squared, intercept_se, slope_se, n })
+    Ok(LinearFit {
+        intercept,
+        slope,
+        r_squared,
+        intercept_se,
+        slope_se,
+        n,
+    })
 }
 
 #[cfg(test)]
@@ -226,14 +268,34 @@ mod tests {
             let first = p.first.expect("first peak");
             // The bump sits at 0.02; noise of +-0.005 on a peak of curvature
             // 0.2*2/0.008^2 moves the sampled maximum by well under 0.005 in strain.
-            assert!((first.strain - 0.02).abs() < 0.005, "seed {seed}: first at {}", first.strain);
-            assert!((p.global.strain - 0.12).abs() < 0.01, "seed {seed}: global at {}", p.global.strain);
+            assert!(
+                (first.strain - 0.02).abs() < 0.005,
+                "seed {seed}: first at {}",
+                first.strain
+            );
+            assert!(
+                (p.global.strain - 0.12).abs() < 0.01,
+                "seed {seed}: global at {}",
+                p.global.strain
+            );
             // The noise makes many local maxima; the threshold is what skips them.
             let maxima = local_maxima(&q);
-            assert!(maxima.len() > 20, "seed {seed}: only {} maxima", maxima.len());
+            assert!(
+                maxima.len() > 20,
+                "seed {seed}: only {} maxima",
+                maxima.len()
+            );
             assert!(maxima.iter().filter(|m| m.1 >= p.min_prominence).count() < maxima.len() / 5);
             // Smoothing keeps the same first peak.
-            let sm = find_peaks(&eps, &q, &PeakParams { smoothing_window: 5, ..Default::default() }).unwrap();
+            let sm = find_peaks(
+                &eps,
+                &q,
+                &PeakParams {
+                    smoothing_window: 5,
+                    ..Default::default()
+                },
+            )
+            .unwrap();
             assert!((sm.first.unwrap().strain - 0.02).abs() < 0.005);
         }
     }
@@ -262,13 +324,31 @@ mod tests {
         // reported SE within 20 % of that.
         let mut rng = SplitMix64::new(3);
         let x: Vec<f64> = (0..200).map(|_| rng.next_f64()).collect();
-        let y: Vec<f64> = x.iter().map(|v| -1.0 + 0.5 * v + 0.05 * rng.normal()).collect();
+        let y: Vec<f64> = x
+            .iter()
+            .map(|v| -1.0 + 0.5 * v + 0.05 * rng.normal())
+            .collect();
         let f = linear_fit(&x, &y).unwrap();
-        assert!((f.slope - 0.5).abs() < 4.0 * f.slope_se, "slope {} se {}", f.slope, f.slope_se);
-        assert!((f.slope_se / 0.01225 - 1.0).abs() < 0.2, "se {}", f.slope_se);
+        assert!(
+            (f.slope - 0.5).abs() < 4.0 * f.slope_se,
+            "slope {} se {}",
+            f.slope,
+            f.slope_se
+        );
+        assert!(
+            (f.slope_se / 0.01225 - 1.0).abs() < 0.2,
+            "se {}",
+            f.slope_se
+        );
         assert!((f.intercept + 1.0).abs() < 4.0 * f.intercept_se);
-        assert!(matches!(linear_fit(&[1.0, 1.0, 1.0], &[1.0, 2.0, 3.0]), Err(AnalysisError::ZeroVariance { argument: "x", .. })));
-        assert!(matches!(linear_fit(&[1.0, 2.0], &[1.0, 2.0]), Err(AnalysisError::InvalidParameter { argument: "x", .. })));
+        assert!(matches!(
+            linear_fit(&[1.0, 1.0, 1.0], &[1.0, 2.0, 3.0]),
+            Err(AnalysisError::ZeroVariance { argument: "x", .. })
+        ));
+        assert!(matches!(
+            linear_fit(&[1.0, 2.0], &[1.0, 2.0]),
+            Err(AnalysisError::InvalidParameter { argument: "x", .. })
+        ));
     }
 
     #[test]
@@ -278,16 +358,36 @@ mod tests {
             Err(AnalysisError::LengthMismatch { argument: "q", .. })
         ));
         assert!(matches!(
-            find_peaks(&[0.0, 1.0, 2.0], &[0.0, f64::NAN, 1.0], &PeakParams::default()),
-            Err(AnalysisError::NonFinite { argument: "q", index: 1 })
+            find_peaks(
+                &[0.0, 1.0, 2.0],
+                &[0.0, f64::NAN, 1.0],
+                &PeakParams::default()
+            ),
+            Err(AnalysisError::NonFinite {
+                argument: "q",
+                index: 1
+            })
         ));
         assert!(matches!(
             find_peaks(&[0.0, 2.0, 1.0], &[0.0, 1.0, 0.0], &PeakParams::default()),
-            Err(AnalysisError::InvalidParameter { argument: "strain", .. })
+            Err(AnalysisError::InvalidParameter {
+                argument: "strain",
+                ..
+            })
         ));
         assert!(matches!(
-            find_peaks(&[0.0, 1.0, 2.0], &[0.0, 1.0, 0.0], &PeakParams { smoothing_window: 2, ..Default::default() }),
-            Err(AnalysisError::InvalidParameter { argument: "smoothing_window", .. })
+            find_peaks(
+                &[0.0, 1.0, 2.0],
+                &[0.0, 1.0, 0.0],
+                &PeakParams {
+                    smoothing_window: 2,
+                    ..Default::default()
+                }
+            ),
+            Err(AnalysisError::InvalidParameter {
+                argument: "smoothing_window",
+                ..
+            })
         ));
     }
 }

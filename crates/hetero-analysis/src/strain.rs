@@ -20,7 +20,9 @@ pub struct StrainParams {
 
 impl Default for StrainParams {
     fn default() -> Self {
-        Self { degeneracy_tolerance: 1e-10 }
+        Self {
+            degeneracy_tolerance: 1e-10,
+        }
     }
 }
 
@@ -85,7 +87,11 @@ pub struct LocalStrain {
 /// Best-fit `F` and `D2min` from reference branch vectors `b0` and current ones `b`
 /// (same length). `None` when the neighbourhood is degenerate (see
 /// [`StrainParams::degeneracy_tolerance`]).
-pub fn best_fit_deformation(b0: &[[f64; 2]], b: &[[f64; 2]], tolerance: f64) -> Option<LocalStrain> {
+pub fn best_fit_deformation(
+    b0: &[[f64; 2]],
+    b: &[[f64; 2]],
+    tolerance: f64,
+) -> Option<LocalStrain> {
     if b0.len() < 2 || b0.len() != b.len() {
         return None;
     }
@@ -102,12 +108,15 @@ pub fn best_fit_deformation(b0: &[[f64; 2]], b: &[[f64; 2]], tolerance: f64) -> 
     }
     let det = a00 * a11 - a01 * a01;
     let tr = a00 + a11;
-    if !(det > tolerance * tr * tr) || !det.is_finite() {
+    if !det.is_finite() || det <= tolerance * tr * tr {
         return None;
     }
     // A^-1 = [[a11, -a01], [-a01, a00]] / det; F = C A^-1.
     let (i00, i01, i11) = (a11 / det, -a01 / det, a00 / det);
-    let f = [[c00 * i00 + c01 * i01, c00 * i01 + c01 * i11], [c10 * i00 + c11 * i01, c10 * i01 + c11 * i11]];
+    let f = [
+        [c00 * i00 + c01 * i01, c00 * i01 + c01 * i11],
+        [c10 * i00 + c11 * i01, c10 * i01 + c11 * i11],
+    ];
     let mut d2min = 0.0;
     for (p, q) in b0.iter().zip(b) {
         let rx = q[0] - (f[0][0] * p[0] + f[0][1] * p[1]);
@@ -150,7 +159,10 @@ fn measures(local: Option<LocalStrain>) -> Measures {
     let c00 = f[0][0] * f[0][0] + f[1][0] * f[1][0];
     let c01 = f[0][0] * f[0][1] + f[1][0] * f[1][1];
     let c11 = f[0][1] * f[0][1] + f[1][1] * f[1][1];
-    let gl = [[0.5 * (c00 - 1.0), 0.5 * c01], [0.5 * c01, 0.5 * (c11 - 1.0)]];
+    let gl = [
+        [0.5 * (c00 - 1.0), 0.5 * c01],
+        [0.5 * c01, 0.5 * (c11 - 1.0)],
+    ];
     Measures {
         f,
         eps,
@@ -180,7 +192,7 @@ pub fn particle_strain(
     validate::finite_points("current", current)?;
     validate::indices_below("neighbors", neighbors.indices(), n)?;
     let tol = params.degeneracy_tolerance;
-    if !(tol >= 0.0 && tol < 0.25) {
+    if !(0.0..0.25).contains(&tol) {
         return Err(AnalysisError::InvalidParameter {
             argument: "degeneracy_tolerance",
             reason: format!("{tol} must lie in [0, 0.25)"),
@@ -239,9 +251,11 @@ pub fn incremental_strain(
         .windows(2)
         .map(|w| {
             let nb = k_nearest(w[0], n_neighbors).map_err(|e| match e {
-                AnalysisError::TooFewPoints { k, n, .. } => {
-                    AnalysisError::TooFewPoints { argument: "n_neighbors", k, n }
-                }
+                AnalysisError::TooFewPoints { k, n, .. } => AnalysisError::TooFewPoints {
+                    argument: "n_neighbors",
+                    k,
+                    n,
+                },
                 other => other,
             })?;
             particle_strain(w[0], w[1], &nb, params)
@@ -259,26 +273,44 @@ mod tests {
         let f = [[1.1, 0.2], [-0.05, 0.9]];
         let b: Vec<[f64; 2]> = b0
             .iter()
-            .map(|p| [f[0][0] * p[0] + f[0][1] * p[1], f[1][0] * p[0] + f[1][1] * p[1]])
+            .map(|p| {
+                [
+                    f[0][0] * p[0] + f[0][1] * p[1],
+                    f[1][0] * p[0] + f[1][1] * p[1],
+                ]
+            })
             .collect();
         let got = best_fit_deformation(&b0, &b, 1e-10).unwrap();
-        for i in 0..2 {
-            for j in 0..2 {
-                assert!((got.f[i][j] - f[i][j]).abs() < 1e-14);
+        for (row, want) in got.f.iter().zip(&f) {
+            for (g, w) in row.iter().zip(want) {
+                assert!((g - w).abs() < 1e-14);
             }
         }
         assert!(got.d2min < 1e-28);
         // Two neighbours on a line through the centre, and a single neighbour: degenerate.
-        assert!(best_fit_deformation(&[[1.0, 1.0], [-2.0, -2.0]], &[[1.0, 1.0], [-2.0, -2.0]], 1e-10).is_none());
+        assert!(
+            best_fit_deformation(
+                &[[1.0, 1.0], [-2.0, -2.0]],
+                &[[1.0, 1.0], [-2.0, -2.0]],
+                1e-10
+            )
+            .is_none()
+        );
         assert!(best_fit_deformation(&[[1.0, 0.0]], &[[1.0, 0.0]], 1e-10).is_none());
     }
 
     #[test]
     fn measures_of_pure_shear_and_rotation() {
-        let m = measures(Some(LocalStrain { f: [[1.01, 0.0], [0.0, 0.99]], d2min: 0.0 }));
+        let m = measures(Some(LocalStrain {
+            f: [[1.01, 0.0], [0.0, 0.99]],
+            d2min: 0.0,
+        }));
         assert!((m.shear - 0.02).abs() < 1e-15 && m.vol.abs() < 1e-15);
         let t: f64 = 0.3;
-        let m = measures(Some(LocalStrain { f: [[t.cos(), -t.sin()], [t.sin(), t.cos()]], d2min: 0.0 }));
+        let m = measures(Some(LocalStrain {
+            f: [[t.cos(), -t.sin()], [t.sin(), t.cos()]],
+            d2min: 0.0,
+        }));
         assert!((m.rot - t).abs() < 1e-15);
         // Green–Lagrange of a rigid rotation is zero.
         assert!(m.gl.iter().flatten().all(|v| v.abs() < 1e-15));

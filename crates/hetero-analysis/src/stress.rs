@@ -51,7 +51,9 @@ impl Region {
                 let (dx, dy) = (x[0] - centre[0], x[1] - centre[1]);
                 dx * dx + dy * dy <= radius * radius
             }
-            Region::Rect { min, max } => x[0] >= min[0] && x[0] <= max[0] && x[1] >= min[1] && x[1] <= max[1],
+            Region::Rect { min, max } => {
+                x[0] >= min[0] && x[0] <= max[0] && x[1] >= min[1] && x[1] <= max[1]
+            }
         }
     }
 
@@ -92,7 +94,12 @@ pub struct RegionStress {
 
 impl RegionStress {
     fn from_tensor(tensor: Mat2, n_particles: usize) -> Self {
-        Self { tensor, antisymmetric: skew(tensor), principal: principal_stress(tensor), n_particles }
+        Self {
+            tensor,
+            antisymmetric: skew(tensor),
+            principal: principal_stress(tensor),
+            n_particles,
+        }
     }
     /// Mean stress `p` [Pa], compression-positive.
     pub fn p(&self) -> f64 {
@@ -143,7 +150,11 @@ pub fn particle_stress(
     validate::positive_values("radii", radii)?;
     check_thickness(thickness)?;
     let sums = particle_moment_sums(positions, contacts)?;
-    Ok(sums.into_iter().zip(radii).map(|(s, r)| scale(s, 1.0 / (PI * r * r * thickness))).collect())
+    Ok(sums
+        .into_iter()
+        .zip(radii)
+        .map(|(s, r)| scale(s, 1.0 / (PI * r * r * thickness)))
+        .collect())
 }
 
 /// Love–Weber stress of a region, particle-sum form:
@@ -169,9 +180,15 @@ pub fn love_weber_stress(
         }
     }
     if count == 0 {
-        return Err(AnalysisError::EmptyRegion { argument: "region", what: "particle centre" });
+        return Err(AnalysisError::EmptyRegion {
+            argument: "region",
+            what: "particle centre",
+        });
     }
-    Ok(RegionStress::from_tensor(scale(total, 1.0 / (region.area() * thickness)), count))
+    Ok(RegionStress::from_tensor(
+        scale(total, 1.0 / (region.area() * thickness)),
+        count,
+    ))
 }
 
 /// Love–Weber stress of the whole specimen, contact-sum form: each pair contributes
@@ -190,14 +207,23 @@ pub fn love_weber_contact_sum(
     check_thickness(thickness)?;
     let mut total = ZERO2;
     for (c, &[i, j]) in contacts.pairs.iter().enumerate() {
-        let l = [positions[j][0] - positions[i][0], positions[j][1] - positions[i][1]];
+        let l = [
+            positions[j][0] - positions[i][0],
+            positions[j][1] - positions[i][1],
+        ];
         total = add(total, outer(l, contacts.forces[c]));
     }
     for (w, &p) in contacts.wall_particles.iter().enumerate() {
-        let r = [contacts.wall_points[w][0] - positions[p][0], contacts.wall_points[w][1] - positions[p][1]];
+        let r = [
+            contacts.wall_points[w][0] - positions[p][0],
+            contacts.wall_points[w][1] - positions[p][1],
+        ];
         total = add(total, outer(r, contacts.wall_forces[w]));
     }
-    Ok(RegionStress::from_tensor(scale(total, 1.0 / (area * thickness)), positions.len()))
+    Ok(RegionStress::from_tensor(
+        scale(total, 1.0 / (area * thickness)),
+        positions.len(),
+    ))
 }
 
 /// Boundary (wall-force) stress `(1/(A t)) sum_walls x_c (x) f_c` [Pa], tension-positive,
@@ -206,17 +232,35 @@ pub fn love_weber_contact_sum(
 /// depend on the coordinate origin because the wall forces then sum to zero.
 pub fn wall_stress(contacts: &Contacts<'_>, area: f64, thickness: f64) -> Result<RegionStress> {
     let w = contacts.wall_particles.len();
-    validate::same_len("wall_points", contacts.wall_points.len(), "wall_particles", w)?;
-    validate::same_len("wall_forces", contacts.wall_forces.len(), "wall_particles", w)?;
+    validate::same_len(
+        "wall_points",
+        contacts.wall_points.len(),
+        "wall_particles",
+        w,
+    )?;
+    validate::same_len(
+        "wall_forces",
+        contacts.wall_forces.len(),
+        "wall_particles",
+        w,
+    )?;
     validate::finite_points("wall_points", contacts.wall_points)?;
     validate::finite_points("wall_forces", contacts.wall_forces)?;
     validate::positive_scalar("area", area)?;
     check_thickness(thickness)?;
     if w == 0 {
-        return Err(AnalysisError::EmptyRegion { argument: "wall_particles", what: "wall contact" });
+        return Err(AnalysisError::EmptyRegion {
+            argument: "wall_particles",
+            what: "wall contact",
+        });
     }
-    let total = (0..w).fold(ZERO2, |acc, k| add(acc, outer(contacts.wall_points[k], contacts.wall_forces[k])));
-    Ok(RegionStress::from_tensor(scale(total, 1.0 / (area * thickness)), 0))
+    let total = (0..w).fold(ZERO2, |acc, k| {
+        add(acc, outer(contacts.wall_points[k], contacts.wall_forces[k]))
+    });
+    Ok(RegionStress::from_tensor(
+        scale(total, 1.0 / (area * thickness)),
+        0,
+    ))
 }
 
 #[cfg(test)]
@@ -250,16 +294,34 @@ mod tests {
             }
         }
         assert!(matches!(
-            love_weber_stress(&pos, &c, &Region::Circle { centre: [9.0, 9.0], radius: 0.1 }, 1.0),
-            Err(AnalysisError::EmptyRegion { argument: "region", .. })
+            love_weber_stress(
+                &pos,
+                &c,
+                &Region::Circle {
+                    centre: [9.0, 9.0],
+                    radius: 0.1
+                },
+                1.0
+            ),
+            Err(AnalysisError::EmptyRegion {
+                argument: "region",
+                ..
+            })
         ));
         assert!(matches!(
             particle_stress(&pos, &[0.5, 0.0], &c, 1.0),
-            Err(AnalysisError::NonPositive { argument: "radii", index: 1, .. })
+            Err(AnalysisError::NonPositive {
+                argument: "radii",
+                index: 1,
+                ..
+            })
         ));
         assert!(matches!(
             love_weber_stress(&pos, &c, &Region::All { area }, -1.0),
-            Err(AnalysisError::NonPositive { argument: "thickness", .. })
+            Err(AnalysisError::NonPositive {
+                argument: "thickness",
+                ..
+            })
         ));
     }
 }

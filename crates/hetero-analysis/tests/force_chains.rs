@@ -22,24 +22,38 @@ impl Scene {
         for k in 0..40 {
             pos.push([100.0 + (k % 8) as f64 * 3.0, 100.0 + (k / 8) as f64 * 3.0]);
         }
-        Scene { pos, pairs: vec![], points: vec![], forces: vec![], wp: vec![], wpts: vec![], wf: vec![] }
+        Scene {
+            pos,
+            pairs: vec![],
+            points: vec![],
+            forces: vec![],
+            wp: vec![],
+            wpts: vec![],
+            wf: vec![],
+        }
     }
     fn link(&mut self, i: usize, j: usize, f: f64) {
-        let (dx, dy) = (self.pos[j][0] - self.pos[i][0], self.pos[j][1] - self.pos[i][1]);
+        let (dx, dy) = (
+            self.pos[j][0] - self.pos[i][0],
+            self.pos[j][1] - self.pos[i][1],
+        );
         let l = dx.hypot(dy);
         let n = [dx / l, dy / l];
         self.pairs.push([i, j]);
-        self.points.push([self.pos[i][0] + 0.5 * n[0], self.pos[i][1] + 0.5 * n[1]]);
+        self.points
+            .push([self.pos[i][0] + 0.5 * n[0], self.pos[i][1] + 0.5 * n[1]]);
         self.forces.push([-f * n[0], -f * n[1]]);
     }
     /// Wall contact on particle `p` on the side `-dir`, pushing along `dir`.
     fn wall(&mut self, p: usize, dir: [f64; 2], f: f64) {
         self.wp.push(p);
-        self.wpts.push([self.pos[p][0] - 0.5 * dir[0], self.pos[p][1] - 0.5 * dir[1]]);
+        self.wpts
+            .push([self.pos[p][0] - 0.5 * dir[0], self.pos[p][1] - 0.5 * dir[1]]);
         self.wf.push([f * dir[0], f * dir[1]]);
     }
     fn contacts(&self) -> Contacts<'_> {
-        Contacts::new(&self.pairs, &self.points, &self.forces).with_walls(&self.wp, &self.wpts, &self.wf)
+        Contacts::new(&self.pairs, &self.points, &self.forces)
+            .with_walls(&self.wp, &self.wpts, &self.wf)
     }
     fn radii(&self) -> Vec<f64> {
         vec![0.5; self.pos.len()]
@@ -55,7 +69,13 @@ fn straight_loaded_column_is_one_chain() {
     }
     s.wall(0, [0.0, 1.0], 10.0);
     s.wall(n - 1, [0.0, -1.0], 10.0);
-    let fc = force_chains(&s.pos, &s.radii(), &s.contacts(), &ForceChainParams::default()).unwrap();
+    let fc = force_chains(
+        &s.pos,
+        &s.radii(),
+        &s.contacts(),
+        &ForceChainParams::default(),
+    )
+    .unwrap();
     assert_eq!(fc.chains.len(), 1);
     let c = &fc.chains[0];
     let mut ids = c.particles.clone();
@@ -86,12 +106,21 @@ fn sixty_degree_deflection_is_accepted() {
     }
     s.wall(0, [0.0, 1.0], 10.0);
     s.wall(5, [-t.cos(), -t.sin()], 10.0);
-    let fc = force_chains(&s.pos, &s.radii(), &s.contacts(), &ForceChainParams::default()).unwrap();
+    let fc = force_chains(
+        &s.pos,
+        &s.radii(),
+        &s.contacts(),
+        &ForceChainParams::default(),
+    )
+    .unwrap();
     assert_eq!(fc.chains.len(), 1, "{:?}", fc.chains);
     assert_eq!(fc.chains[0].particles.len(), 6);
     assert!((fc.major_direction[2] - 120f64.to_radians()).abs() < 1e-12);
     // With a 25-degree cone the 30-degree offset at the bend is rejected: two pieces.
-    let narrow = ForceChainParams { max_angle_deg: 25.0, ..Default::default() };
+    let narrow = ForceChainParams {
+        max_angle_deg: 25.0,
+        ..Default::default()
+    };
     let fc = force_chains(&s.pos, &s.radii(), &s.contacts(), &narrow).unwrap();
     assert!(fc.chains.iter().all(|c| c.particles.len() < 6));
 }
@@ -110,12 +139,22 @@ fn hairpin_is_rejected() {
     }
     s.wall(0, [0.0, 1.0], 10.0);
     s.wall(8, [0.0, 1.0], 10.0);
-    let fc = force_chains(&s.pos, &s.radii(), &s.contacts(), &ForceChainParams::default()).unwrap();
+    let fc = force_chains(
+        &s.pos,
+        &s.radii(),
+        &s.contacts(),
+        &ForceChainParams::default(),
+    )
+    .unwrap();
     assert!(!fc.chains.is_empty());
     for c in &fc.chains {
         let left = c.particles.iter().any(|&q| q < 4);
         let right = c.particles.iter().any(|&q| (5..9).contains(&q));
-        assert!(!(left && right), "a chain spans the hairpin: {:?}", c.particles);
+        assert!(
+            !(left && right),
+            "a chain spans the hairpin: {:?}",
+            c.particles
+        );
     }
     // Each leg is a chain of its own.
     assert_eq!(fc.chains.len(), 2);
@@ -125,7 +164,13 @@ fn hairpin_is_rejected() {
 #[test]
 fn chains_shorter_than_three_are_dropped() {
     // A loaded pair and a loaded triple, far apart.
-    let mut s = Scene::new(vec![[0.0, 0.0], [0.0, 1.0], [10.0, 0.0], [10.0, 1.0], [10.0, 2.0]]);
+    let mut s = Scene::new(vec![
+        [0.0, 0.0],
+        [0.0, 1.0],
+        [10.0, 0.0],
+        [10.0, 1.0],
+        [10.0, 2.0],
+    ]);
     s.link(0, 1, 10.0);
     s.wall(0, [0.0, 1.0], 10.0);
     s.wall(1, [0.0, -1.0], 10.0);
@@ -133,12 +178,27 @@ fn chains_shorter_than_three_are_dropped() {
     s.link(3, 4, 10.0);
     s.wall(2, [0.0, 1.0], 10.0);
     s.wall(4, [0.0, -1.0], 10.0);
-    let fc = force_chains(&s.pos, &s.radii(), &s.contacts(), &ForceChainParams::default()).unwrap();
+    let fc = force_chains(
+        &s.pos,
+        &s.radii(),
+        &s.contacts(),
+        &ForceChainParams::default(),
+    )
+    .unwrap();
     assert_eq!(fc.chains.len(), 1);
     assert_eq!(fc.chains[0].particles.len(), 3);
     assert!(fc.candidate[0] && fc.candidate[1] && fc.chain_of[0].is_none());
-    let two = ForceChainParams { min_particles: 2, ..Default::default() };
-    assert_eq!(force_chains(&s.pos, &s.radii(), &s.contacts(), &two).unwrap().chains.len(), 2);
+    let two = ForceChainParams {
+        min_particles: 2,
+        ..Default::default()
+    };
+    assert_eq!(
+        force_chains(&s.pos, &s.radii(), &s.contacts(), &two)
+            .unwrap()
+            .chains
+            .len(),
+        2
+    );
 }
 
 #[test]
@@ -161,17 +221,43 @@ fn force_chain_bad_input() {
     let r = s.radii();
     assert!(matches!(
         force_chains(&s.pos, &r[..3], &s.contacts(), &ForceChainParams::default()).unwrap_err(),
-        AnalysisError::LengthMismatch { argument: "radii", .. }
+        AnalysisError::LengthMismatch {
+            argument: "radii",
+            ..
+        }
     ));
     assert!(matches!(
-        force_chains(&s.pos, &r, &s.contacts(), &ForceChainParams { max_angle_deg: 95.0, ..Default::default() }).unwrap_err(),
-        AnalysisError::InvalidParameter { argument: "max_angle_deg", .. }
+        force_chains(
+            &s.pos,
+            &r,
+            &s.contacts(),
+            &ForceChainParams {
+                max_angle_deg: 95.0,
+                ..Default::default()
+            }
+        )
+        .unwrap_err(),
+        AnalysisError::InvalidParameter {
+            argument: "max_angle_deg",
+            ..
+        }
     ));
     s.pairs[0] = [0, 99];
     assert!(matches!(
         force_chains(&s.pos, &r, &s.contacts(), &ForceChainParams::default()).unwrap_err(),
-        AnalysisError::IndexOutOfRange { argument: "pairs", index: 0, value: 99, .. }
+        AnalysisError::IndexOutOfRange {
+            argument: "pairs",
+            index: 0,
+            value: 99,
+            ..
+        }
     ));
     let empty = Contacts::default();
-    assert!(matches!(strong_network(&s.pos, &empty).unwrap_err(), AnalysisError::EmptyRegion { argument: "pairs", .. }));
+    assert!(matches!(
+        strong_network(&s.pos, &empty).unwrap_err(),
+        AnalysisError::EmptyRegion {
+            argument: "pairs",
+            ..
+        }
+    ));
 }

@@ -4,8 +4,8 @@ mod common;
 
 use common::*;
 use hetero_analysis::{
-    AnalysisError, Boundary, Wall, HeterogeneityParams, contact_neighbors, delaunay_neighbors, heterogeneity,
-    heterogeneity_with_neighbors, histogram,
+    AnalysisError, Boundary, HeterogeneityParams, Wall, contact_neighbors, delaunay_neighbors,
+    heterogeneity, heterogeneity_with_neighbors, histogram,
 };
 
 /// The four edge lines of a lattice spanning `[0, w] x [0, h]` in its own frame, rotated by
@@ -15,10 +15,22 @@ fn lattice_walls(w: f64, h: f64, angle: f64, offset: [f64; 2]) -> Boundary {
     let map = |x: f64, y: f64| [offset[0] + c * x - s * y, offset[1] + s * x + c * y];
     let (ex, ey) = ([c, s], [-s, c]);
     Boundary::Walls(vec![
-        Wall { point: map(0.0, 0.0), normal: ex },
-        Wall { point: map(w, 0.0), normal: ex },
-        Wall { point: map(0.0, 0.0), normal: ey },
-        Wall { point: map(0.0, h), normal: ey },
+        Wall {
+            point: map(0.0, 0.0),
+            normal: ex,
+        },
+        Wall {
+            point: map(w, 0.0),
+            normal: ex,
+        },
+        Wall {
+            point: map(0.0, 0.0),
+            normal: ey,
+        },
+        Wall {
+            point: map(0.0, h),
+            normal: ey,
+        },
     ])
 }
 
@@ -29,7 +41,10 @@ fn lattice_walls(w: f64, h: f64, angle: f64, offset: [f64; 2]) -> Boundary {
 #[test]
 fn hexagonal_lattice_is_zero_for_any_tie_order_and_rotation() {
     let a = 0.01;
-    for (k, angle_deg) in [0.0f64, 7.3, 30.0, 45.0, 90.0, 173.0].into_iter().enumerate() {
+    for (k, angle_deg) in [0.0f64, 7.3, 30.0, 45.0, 90.0, 173.0]
+        .into_iter()
+        .enumerate()
+    {
         let angle = angle_deg.to_radians();
         let offset = [1.0, -2.0];
         let base = hex_lattice(30, 30, a, angle, offset);
@@ -41,16 +56,34 @@ fn hexagonal_lattice_is_zero_for_any_tie_order_and_rotation() {
             // the edge cuts.
             let b = lattice_walls(29.5 * a, 29.0 * a * 3f64.sqrt() / 2.0, angle, offset);
             let h = heterogeneity(&pos, &radii, &b, &HeterogeneityParams::default()).unwrap();
-            assert!(h.n_included > 300, "angle {angle_deg}: {} included", h.n_included);
+            assert!(
+                h.n_included > 300,
+                "angle {angle_deg}: {} included",
+                h.n_included
+            );
             for i in 0..pos.len() {
                 if h.included(i) {
-                    assert!(h.h_r[i].abs() < 1e-12, "angle {angle_deg} seed {seed} h_r {}", h.h_r[i]);
-                    assert!(h.h_t[i].abs() < 1e-12, "angle {angle_deg} seed {seed} h_t {}", h.h_t[i]);
+                    assert!(
+                        h.h_r[i].abs() < 1e-12,
+                        "angle {angle_deg} seed {seed} h_r {}",
+                        h.h_r[i]
+                    );
+                    assert!(
+                        h.h_t[i].abs() < 1e-12,
+                        "angle {angle_deg} seed {seed} h_t {}",
+                        h.h_t[i]
+                    );
                 }
             }
             assert!(h.mean_h_r < 1e-12 && h.mean_h_t < 1e-12);
             // Without walls the edge particles count: their truncated shells are not zero.
-            let free = heterogeneity(&pos, &radii, &Boundary::None, &HeterogeneityParams::default()).unwrap();
+            let free = heterogeneity(
+                &pos,
+                &radii,
+                &Boundary::None,
+                &HeterogeneityParams::default(),
+            )
+            .unwrap();
             assert!(free.mean_h_r > 1e-3 && free.n_included == pos.len());
         }
     }
@@ -74,17 +107,29 @@ fn square_lattice_with_four_neighbours_is_zero() {
         let pos = square_lattice(25, 25, 1.0, angle, [3.0, 4.0]);
         let radii = vec![0.5; pos.len()];
         let walls = lattice_walls(24.0, 24.0, angle, [3.0, 4.0]);
-        let p = HeterogeneityParams { n_neighbors: 4, ..Default::default() };
+        let p = HeterogeneityParams {
+            n_neighbors: 4,
+            ..Default::default()
+        };
         let h = heterogeneity(&pos, &radii, &walls, &p).unwrap();
         assert!(h.n_included > 200);
-        assert!(h.mean_h_r < 1e-12 && h.mean_h_t < 1e-12, "{} {}", h.mean_h_r, h.mean_h_t);
+        assert!(
+            h.mean_h_r < 1e-12 && h.mean_h_t < 1e-12,
+            "{} {}",
+            h.mean_h_r,
+            h.mean_h_t
+        );
         // With six neighbours the square lattice is heterogeneous: 4 at a, 2 of 4 at
         // sqrt(2) a. r: mean (4 + 2 sqrt 2)/6, and H(r) follows by hand.
         let h6 = heterogeneity(&pos, &radii, &walls, &HeterogeneityParams::default()).unwrap();
         let s2 = 2f64.sqrt();
         let m = (4.0 + 2.0 * s2) / 6.0;
         let want = (4.0 * (m - 1.0) + 2.0 * (s2 - m)) / m;
-        assert!((h6.mean_h_r - want).abs() < 1e-12, "{} vs {want}", h6.mean_h_r);
+        assert!(
+            (h6.mean_h_r - want).abs() < 1e-12,
+            "{} vs {want}",
+            h6.mean_h_r
+        );
     }
 }
 
@@ -104,7 +149,13 @@ fn contact_and_delaunay_sets_on_hexagonal_lattice() {
     // A particle with two contacts is flagged incomplete and left out, not averaged as NaN.
     let short = contact_neighbors(pos.len(), &pairs[..2]).unwrap();
     let r = heterogeneity_with_neighbors(&pos, &radii, &short, &Boundary::None, 2.0);
-    assert!(matches!(r, Err(AnalysisError::EmptyRegion { argument: "margin_diameters", .. })));
+    assert!(matches!(
+        r,
+        Err(AnalysisError::EmptyRegion {
+            argument: "margin_diameters",
+            ..
+        })
+    ));
 }
 
 /// Random points: the k nearest by brute force (sorted by distance, then index) and `H`
@@ -113,22 +164,40 @@ fn contact_and_delaunay_sets_on_hexagonal_lattice() {
 #[test]
 fn random_points_match_brute_force_reference() {
     let mut rng = hetero_analysis::SplitMix64::new(99);
-    let pos: Vec<[f64; 2]> = (0..800).map(|_| [rng.uniform(0.0, 2.0), rng.uniform(0.0, 1.0)]).collect();
+    let pos: Vec<[f64; 2]> = (0..800)
+        .map(|_| [rng.uniform(0.0, 2.0), rng.uniform(0.0, 1.0)])
+        .collect();
     let radii = vec![0.01; pos.len()];
     for n in [3usize, 6, 9] {
-        let params = HeterogeneityParams { n_neighbors: n, margin_diameters: 0.0 };
+        let params = HeterogeneityParams {
+            n_neighbors: n,
+            margin_diameters: 0.0,
+        };
         let h = heterogeneity(&pos, &radii, &Boundary::None, &params).unwrap();
         let nb = hetero_analysis::k_nearest(&pos, n).unwrap();
         for p in 0..pos.len() {
             let mut all: Vec<(f64, usize)> = (0..pos.len())
                 .filter(|&j| j != p)
-                .map(|j| ((pos[j][0] - pos[p][0]).powi(2) + (pos[j][1] - pos[p][1]).powi(2), j))
+                .map(|j| {
+                    (
+                        (pos[j][0] - pos[p][0]).powi(2) + (pos[j][1] - pos[p][1]).powi(2),
+                        j,
+                    )
+                })
                 .collect();
             all.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
             let ids: Vec<usize> = all[..n].iter().map(|x| x.1).collect();
             assert_eq!(nb.of(p), ids.as_slice());
-            let r: Vec<f64> = ids.iter().map(|&j| ((pos[j][0] - pos[p][0]).powi(2) + (pos[j][1] - pos[p][1]).powi(2)).sqrt()).collect();
-            let mut ang: Vec<f64> = ids.iter().map(|&j| (pos[j][1] - pos[p][1]).atan2(pos[j][0] - pos[p][0])).collect();
+            let r: Vec<f64> = ids
+                .iter()
+                .map(|&j| {
+                    ((pos[j][0] - pos[p][0]).powi(2) + (pos[j][1] - pos[p][1]).powi(2)).sqrt()
+                })
+                .collect();
+            let mut ang: Vec<f64> = ids
+                .iter()
+                .map(|&j| (pos[j][1] - pos[p][1]).atan2(pos[j][0] - pos[p][0]))
+                .collect();
             ang.sort_by(f64::total_cmp);
             let mut th: Vec<f64> = ang.windows(2).map(|w| w[1] - w[0]).collect();
             th.push(std::f64::consts::TAU + ang[0] - ang[n - 1]);
@@ -151,40 +220,109 @@ fn bad_input_names_the_argument() {
     let radii = vec![0.5; pos.len()];
     let p = HeterogeneityParams::default();
     let e = heterogeneity(&pos, &radii[..3], &Boundary::None, &p).unwrap_err();
-    assert!(matches!(e, AnalysisError::LengthMismatch { argument: "radii", found: 3, expected: 25, .. }));
+    assert!(matches!(
+        e,
+        AnalysisError::LengthMismatch {
+            argument: "radii",
+            found: 3,
+            expected: 25,
+            ..
+        }
+    ));
     let mut bad = pos.clone();
     bad[7][1] = f64::NAN;
-    assert_eq!(heterogeneity(&bad, &radii, &Boundary::None, &p).unwrap_err(), AnalysisError::NonFinite { argument: "positions", index: 7 });
+    assert_eq!(
+        heterogeneity(&bad, &radii, &Boundary::None, &p).unwrap_err(),
+        AnalysisError::NonFinite {
+            argument: "positions",
+            index: 7
+        }
+    );
     bad[7][1] = f64::NEG_INFINITY;
-    assert_eq!(heterogeneity(&bad, &radii, &Boundary::None, &p).unwrap_err(), AnalysisError::NonFinite { argument: "positions", index: 7 });
+    assert_eq!(
+        heterogeneity(&bad, &radii, &Boundary::None, &p).unwrap_err(),
+        AnalysisError::NonFinite {
+            argument: "positions",
+            index: 7
+        }
+    );
     let mut r0 = radii.clone();
     r0[4] = 0.0;
-    assert!(matches!(heterogeneity(&pos, &r0, &Boundary::None, &p).unwrap_err(), AnalysisError::NonPositive { argument: "radii", index: 4, .. }));
+    assert!(matches!(
+        heterogeneity(&pos, &r0, &Boundary::None, &p).unwrap_err(),
+        AnalysisError::NonPositive {
+            argument: "radii",
+            index: 4,
+            ..
+        }
+    ));
     r0[4] = -1.0;
-    assert!(matches!(heterogeneity(&pos, &r0, &Boundary::None, &p).unwrap_err(), AnalysisError::NonPositive { argument: "radii", index: 4, .. }));
+    assert!(matches!(
+        heterogeneity(&pos, &r0, &Boundary::None, &p).unwrap_err(),
+        AnalysisError::NonPositive {
+            argument: "radii",
+            index: 4,
+            ..
+        }
+    ));
     let few = &pos[..6];
     assert_eq!(
         heterogeneity(few, &radii[..6], &Boundary::None, &p).unwrap_err(),
-        AnalysisError::TooFewPoints { argument: "n_neighbors", k: 6, n: 6 }
+        AnalysisError::TooFewPoints {
+            argument: "n_neighbors",
+            k: 6,
+            n: 6
+        }
     );
     assert!(matches!(
-        heterogeneity(&pos, &radii, &Boundary::None, &HeterogeneityParams { n_neighbors: 2, ..p }).unwrap_err(),
-        AnalysisError::InvalidParameter { argument: "n_neighbors", .. }
+        heterogeneity(
+            &pos,
+            &radii,
+            &Boundary::None,
+            &HeterogeneityParams {
+                n_neighbors: 2,
+                ..p
+            }
+        )
+        .unwrap_err(),
+        AnalysisError::InvalidParameter {
+            argument: "n_neighbors",
+            ..
+        }
     ));
     let mut dup = pos.clone();
     dup[20] = dup[3];
     assert_eq!(
         heterogeneity(&dup, &radii, &Boundary::None, &p).unwrap_err(),
-        AnalysisError::DuplicatePoint { argument: "positions", first: 3, second: 20 }
+        AnalysisError::DuplicatePoint {
+            argument: "positions",
+            first: 3,
+            second: 20
+        }
     );
     // Every particle within the margin of the walls: an empty region, not a NaN mean.
     let (lo, hi) = bbox(&pos);
     assert!(matches!(
         heterogeneity(&pos, &radii, &Boundary::Box { min: lo, max: hi }, &p).unwrap_err(),
-        AnalysisError::EmptyRegion { argument: "margin_diameters", .. }
+        AnalysisError::EmptyRegion {
+            argument: "margin_diameters",
+            ..
+        }
     ));
     assert!(matches!(
-        heterogeneity(&pos, &radii, &Boundary::None, &HeterogeneityParams { margin_diameters: f64::NAN, ..p }).unwrap_err(),
-        AnalysisError::InvalidParameter { argument: "margin_diameters", .. }
+        heterogeneity(
+            &pos,
+            &radii,
+            &Boundary::None,
+            &HeterogeneityParams {
+                margin_diameters: f64::NAN,
+                ..p
+            }
+        )
+        .unwrap_err(),
+        AnalysisError::InvalidParameter {
+            argument: "margin_diameters",
+            ..
+        }
     ));
 }

@@ -4,8 +4,8 @@ mod common;
 
 use common::*;
 use hetero_analysis::{
-    AnalysisError, Contacts, Region, SplitMix64, love_weber_contact_sum, love_weber_stress, particle_stress,
-    wall_stress,
+    AnalysisError, Contacts, Region, SplitMix64, love_weber_contact_sum, love_weber_stress,
+    particle_stress, wall_stress,
 };
 
 /// Random forces on a random contact network (not in equilibrium): the two forms are the
@@ -20,20 +20,38 @@ fn particle_sum_equals_contact_sum_for_any_forces() {
         .iter()
         .map(|&[i, j]| {
             let t = rng.uniform(0.3, 0.7);
-            [pos[i][0] + t * (pos[j][0] - pos[i][0]), pos[i][1] + t * (pos[j][1] - pos[i][1])]
+            [
+                pos[i][0] + t * (pos[j][0] - pos[i][0]),
+                pos[i][1] + t * (pos[j][1] - pos[i][1]),
+            ]
         })
         .collect();
-    let forces: Vec<[f64; 2]> = pairs.iter().map(|_| [rng.uniform(-5.0, 5.0), rng.uniform(-5.0, 5.0)]).collect();
+    let forces: Vec<[f64; 2]> = pairs
+        .iter()
+        .map(|_| [rng.uniform(-5.0, 5.0), rng.uniform(-5.0, 5.0)])
+        .collect();
     let wp: Vec<usize> = (0..30).collect();
     let wpts: Vec<[f64; 2]> = wp.iter().map(|&p| [pos[p][0], pos[p][1] - 0.5]).collect();
-    let wf: Vec<[f64; 2]> = wp.iter().map(|_| [rng.uniform(-1.0, 1.0), rng.uniform(0.0, 3.0)]).collect();
+    let wf: Vec<[f64; 2]> = wp
+        .iter()
+        .map(|_| [rng.uniform(-1.0, 1.0), rng.uniform(0.0, 3.0)])
+        .collect();
     let c = Contacts::new(&pairs, &points, &forces).with_walls(&wp, &wpts, &wf);
     let area = 700.0;
     let a = love_weber_stress(&pos, &c, &Region::All { area }, 1.0).unwrap();
     let b = love_weber_contact_sum(&pos, &c, area, 1.0).unwrap();
-    let scale = a.tensor.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+    let scale = a
+        .tensor
+        .iter()
+        .flatten()
+        .fold(0.0f64, |m, v| m.max(v.abs()));
     assert!(scale > 1e-3);
-    assert!(max_diff(a.tensor, b.tensor) < 1e-12 * scale.max(1.0), "{:?} vs {:?}", a.tensor, b.tensor);
+    assert!(
+        max_diff(a.tensor, b.tensor) < 1e-12 * scale.max(1.0),
+        "{:?} vs {:?}",
+        a.tensor,
+        b.tensor
+    );
     // Random tangential parts make the tensor non-symmetric.
     assert!(a.antisymmetric.abs() > 1e-6);
     // Particle stresses weighted by particle area sum to the same total.
@@ -100,16 +118,29 @@ fn equilibrium_love_weber_equals_wall_stress() {
     let lw = love_weber_stress(&pos, &c, &Region::All { area }, 1.0).unwrap();
     let ws = wall_stress(&c, area, 1.0).unwrap();
     let want = [[-fx / d, 0.0], [0.0, -fy / d]];
-    assert!(max_diff(lw.tensor, want) < 1e-12 * fy / d, "{:?}", lw.tensor);
-    assert!(max_diff(ws.tensor, want) < 1e-12 * fy / d, "{:?}", ws.tensor);
+    assert!(
+        max_diff(lw.tensor, want) < 1e-12 * fy / d,
+        "{:?}",
+        lw.tensor
+    );
+    assert!(
+        max_diff(ws.tensor, want) < 1e-12 * fy / d,
+        "{:?}",
+        ws.tensor
+    );
     assert!(lw.antisymmetric.abs() < 1e-12 * fy / d);
     // Reported compression-positive: sigma_1 = fy/d along y, p and q.
-    assert!((lw.principal.sigma1 - fy / d).abs() < 1e-9 && (lw.principal.sigma3 - fx / d).abs() < 1e-9);
+    assert!(
+        (lw.principal.sigma1 - fy / d).abs() < 1e-9 && (lw.principal.sigma3 - fx / d).abs() < 1e-9
+    );
     assert!((lw.principal.angle1 - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
     assert!((lw.p() - 0.5 * (fx + fy) / d).abs() < 1e-9 && (lw.q() - (fy - fx) / d).abs() < 1e-9);
     // A sub-region whose area is exactly the d x d cells of the 6 x 6 particles inside it
     // has the same stress: the field is uniform.
-    let inner = Region::Rect { min: [3.0 * d, 3.0 * d], max: [9.0 * d, 9.0 * d] };
+    let inner = Region::Rect {
+        min: [3.0 * d, 3.0 * d],
+        max: [9.0 * d, 9.0 * d],
+    };
     let sub = love_weber_stress(&pos, &c, &inner, 1.0).unwrap();
     assert_eq!(sub.n_particles, 36);
     assert!(max_diff(sub.tensor, want) < 1e-12 * fy / d);
@@ -131,23 +162,52 @@ fn stress_bad_input() {
     let c = Contacts::new(&pairs, &pts, &f);
     assert!(matches!(
         love_weber_stress(&pos[..1], &c, &Region::All { area: 1.0 }, 1.0).unwrap_err(),
-        AnalysisError::IndexOutOfRange { argument: "pairs", index: 0, value: 1, len: 1 }
+        AnalysisError::IndexOutOfRange {
+            argument: "pairs",
+            index: 0,
+            value: 1,
+            len: 1
+        }
     ));
     assert!(matches!(
         love_weber_stress(&pos, &c, &Region::All { area: 0.0 }, 1.0).unwrap_err(),
-        AnalysisError::InvalidParameter { argument: "region", .. }
+        AnalysisError::InvalidParameter {
+            argument: "region",
+            ..
+        }
     ));
     assert!(matches!(
         love_weber_contact_sum(&pos, &c, -2.0, 1.0).unwrap_err(),
-        AnalysisError::NonPositive { argument: "area", .. }
+        AnalysisError::NonPositive {
+            argument: "area",
+            ..
+        }
     ));
     assert!(matches!(
-        love_weber_stress(&[[0.0, f64::NAN], [1.0, 0.0]], &c, &Region::All { area: 1.0 }, 1.0).unwrap_err(),
-        AnalysisError::NonFinite { argument: "positions", index: 0 }
+        love_weber_stress(
+            &[[0.0, f64::NAN], [1.0, 0.0]],
+            &c,
+            &Region::All { area: 1.0 },
+            1.0
+        )
+        .unwrap_err(),
+        AnalysisError::NonFinite {
+            argument: "positions",
+            index: 0
+        }
     ));
-    assert!(matches!(wall_stress(&c, 1.0, 1.0).unwrap_err(), AnalysisError::EmptyRegion { argument: "wall_particles", .. }));
+    assert!(matches!(
+        wall_stress(&c, 1.0, 1.0).unwrap_err(),
+        AnalysisError::EmptyRegion {
+            argument: "wall_particles",
+            ..
+        }
+    ));
     assert!(matches!(
         particle_stress(&pos, &[1.0], &c, 1.0).unwrap_err(),
-        AnalysisError::LengthMismatch { argument: "radii", .. }
+        AnalysisError::LengthMismatch {
+            argument: "radii",
+            ..
+        }
     ));
 }

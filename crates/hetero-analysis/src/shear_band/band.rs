@@ -26,7 +26,11 @@ impl Default for BandThreshold {
 /// Band mask: particles whose `max_shear` exceeds the threshold. Non-finite values
 /// (degenerate strain) and particles with `include[i] == false` are never in the band and
 /// do not enter the mean and std. Returns the mask and the threshold value used.
-pub fn band_mask(max_shear: &[f64], include: Option<&[bool]>, threshold: BandThreshold) -> Result<(Vec<bool>, f64)> {
+pub fn band_mask(
+    max_shear: &[f64],
+    include: Option<&[bool]>,
+    threshold: BandThreshold,
+) -> Result<(Vec<bool>, f64)> {
     if let Some(m) = include {
         validate::same_len("include", m.len(), "max_shear", max_shear.len())?;
     }
@@ -38,9 +42,15 @@ pub fn band_mask(max_shear: &[f64], include: Option<&[bool]>, threshold: BandThr
         }
         BandThreshold::MeanPlusStd(k) => {
             validate::finite_scalar("threshold", k)?;
-            let vals: Vec<f64> = (0..max_shear.len()).filter(|&i| ok(i)).map(|i| max_shear[i]).collect();
+            let vals: Vec<f64> = (0..max_shear.len())
+                .filter(|&i| ok(i))
+                .map(|i| max_shear[i])
+                .collect();
             if vals.is_empty() {
-                return Err(AnalysisError::EmptyRegion { argument: "max_shear", what: "finite selected value" });
+                return Err(AnalysisError::EmptyRegion {
+                    argument: "max_shear",
+                    what: "finite selected value",
+                });
             }
             let n = vals.len() as f64;
             let mean = vals.iter().sum::<f64>() / n;
@@ -48,7 +58,12 @@ pub fn band_mask(max_shear: &[f64], include: Option<&[bool]>, threshold: BandThr
             mean + k * var.sqrt()
         }
     };
-    Ok(((0..max_shear.len()).map(|i| ok(i) && max_shear[i] > t).collect(), t))
+    Ok((
+        (0..max_shear.len())
+            .map(|i| ok(i) && max_shear[i] > t)
+            .collect(),
+        t,
+    ))
 }
 
 /// Centroid, major-axis angle (rad in `[0, pi)`) and the two principal variances
@@ -112,9 +127,18 @@ pub fn shear_band(
     validate::same_len("max_shear", max_shear.len(), "positions", positions.len())?;
     validate::finite_points("positions", positions)?;
     let (mask, t) = band_mask(max_shear, include, threshold)?;
-    let valid = (0..max_shear.len()).filter(|&i| max_shear[i].is_finite() && include.is_none_or(|m| m[i])).count();
-    let pts: Vec<[f64; 2]> = (0..positions.len()).filter(|&i| mask[i]).map(|i| positions[i]).collect();
-    let axis = if pts.len() >= 3 { principal_axis(&pts) } else { None };
+    let valid = (0..max_shear.len())
+        .filter(|&i| max_shear[i].is_finite() && include.is_none_or(|m| m[i]))
+        .count();
+    let pts: Vec<[f64; 2]> = (0..positions.len())
+        .filter(|&i| mask[i])
+        .map(|i| positions[i])
+        .collect();
+    let axis = if pts.len() >= 3 {
+        principal_axis(&pts)
+    } else {
+        None
+    };
     Ok(ShearBand {
         n_band: pts.len(),
         fraction: pts.len() as f64 / valid.max(1) as f64,
@@ -167,7 +191,11 @@ pub fn compare_mohr_coulomb(inclination: f64, sigma1_direction: f64, phi: f64) -
         a = PI - a;
     }
     let predicted = mohr_coulomb_inclination(phi);
-    MohrCoulomb { measured: a, predicted, difference: a - predicted }
+    MohrCoulomb {
+        measured: a,
+        predicted,
+        difference: a - predicted,
+    }
 }
 
 /// The inputs of one snapshot for [`band_evolution`].
@@ -199,7 +227,10 @@ pub fn band_evolution(
     mode_params: &ModeParams,
 ) -> Result<Vec<SnapshotBands>> {
     if snapshots.is_empty() {
-        return Err(AnalysisError::EmptyRegion { argument: "snapshots", what: "snapshot" });
+        return Err(AnalysisError::EmptyRegion {
+            argument: "snapshots",
+            what: "snapshot",
+        });
     }
     snapshots
         .iter()
@@ -230,7 +261,10 @@ mod tests {
         assert!(t.is_finite() && !m[0]);
         assert!(matches!(
             band_mask(&[f64::NAN], None, BandThreshold::default()),
-            Err(AnalysisError::EmptyRegion { argument: "max_shear", .. })
+            Err(AnalysisError::EmptyRegion {
+                argument: "max_shear",
+                ..
+            })
         ));
     }
 

@@ -26,10 +26,16 @@ fn pearson_of(a: &[f64], b: &[f64], arg_a: &'static str, arg_b: &'static str) ->
         sbb += dy * dy;
     }
     if saa == 0.0 {
-        return Err(AnalysisError::ZeroVariance { argument: arg_a, count: a.len() });
+        return Err(AnalysisError::ZeroVariance {
+            argument: arg_a,
+            count: a.len(),
+        });
     }
     if sbb == 0.0 {
-        return Err(AnalysisError::ZeroVariance { argument: arg_b, count: b.len() });
+        return Err(AnalysisError::ZeroVariance {
+            argument: arg_b,
+            count: b.len(),
+        });
     }
     Ok((sab / (saa.sqrt() * sbb.sqrt())).clamp(-1.0, 1.0))
 }
@@ -64,13 +70,20 @@ pub fn correlation(a: &[f64], b: &[f64], include: Option<&[bool]>) -> Result<Cor
         .filter(|&i| a[i].is_finite() && b[i].is_finite() && include.is_none_or(|m| m[i]))
         .collect();
     if idx.len() < 3 {
-        return Err(AnalysisError::EmptyRegion { argument: "include", what: "set of 3 finite pairs" });
+        return Err(AnalysisError::EmptyRegion {
+            argument: "include",
+            what: "set of 3 finite pairs",
+        });
     }
     let x: Vec<f64> = idx.iter().map(|&i| a[i]).collect();
     let y: Vec<f64> = idx.iter().map(|&i| b[i]).collect();
     let pearson = pearson_of(&x, &y, "a", "b")?;
     let spearman = pearson_of(&ranks(&x), &ranks(&y), "a", "b")?;
-    Ok(Correlation { pearson, spearman, n: idx.len() })
+    Ok(Correlation {
+        pearson,
+        spearman,
+        n: idx.len(),
+    })
 }
 
 /// A rectangular grid of `nx` x `ny` equal cells over `[min, max]`.
@@ -94,12 +107,22 @@ impl CellGrid {
     pub fn with_cell_size(min: [f64; 2], max: [f64; 2], cell: f64) -> Self {
         let nx = (((max[0] - min[0]) / cell).round() as usize).max(1);
         let ny = (((max[1] - min[1]) / cell).round() as usize).max(1);
-        Self { min, max, nx, ny, min_count: 3 }
+        Self {
+            min,
+            max,
+            nx,
+            ny,
+            min_count: 3,
+        }
     }
 
     fn validate(&self) -> Result<()> {
         validate::finite_points("grid", &[self.min, self.max])?;
-        if !(self.max[0] > self.min[0] && self.max[1] > self.min[1]) || self.nx == 0 || self.ny == 0 || self.min_count == 0 {
+        if !(self.max[0] > self.min[0] && self.max[1] > self.min[1])
+            || self.nx == 0
+            || self.ny == 0
+            || self.min_count == 0
+        {
             return Err(AnalysisError::InvalidParameter {
                 argument: "grid",
                 reason: format!("{self:?}: need max > min, nx, ny, min_count >= 1"),
@@ -156,7 +179,13 @@ pub fn coarse_grain(
     let mean = sum
         .iter()
         .zip(&count)
-        .map(|(s, &c)| if c >= grid.min_count { s / c as f64 } else { f64::NAN })
+        .map(|(s, &c)| {
+            if c >= grid.min_count {
+                s / c as f64
+            } else {
+                f64::NAN
+            }
+        })
         .collect();
     Ok(CoarseField { mean, count })
 }
@@ -180,26 +209,46 @@ pub fn heterogeneity_strain_consistency(
     include: Option<&[bool]>,
     grid: &CellGrid,
 ) -> Result<Consistency> {
-    validate::same_len("heterogeneity", heterogeneity.len(), "positions", positions.len())?;
+    validate::same_len(
+        "heterogeneity",
+        heterogeneity.len(),
+        "positions",
+        positions.len(),
+    )?;
     validate::same_len("strain", strain.len(), "positions", positions.len())?;
-    let per_particle = correlation(heterogeneity, strain, include).map_err(|e| rename(e, "heterogeneity", "strain"))?;
+    let per_particle = correlation(heterogeneity, strain, include)
+        .map_err(|e| rename(e, "heterogeneity", "strain"))?;
     // Both fields averaged over the same particles.
     let both: Vec<bool> = (0..positions.len())
-        .map(|i| heterogeneity[i].is_finite() && strain[i].is_finite() && include.is_none_or(|m| m[i]))
+        .map(|i| {
+            heterogeneity[i].is_finite() && strain[i].is_finite() && include.is_none_or(|m| m[i])
+        })
         .collect();
     let ch = coarse_grain(positions, heterogeneity, Some(&both), grid)?;
     let cs = coarse_grain(positions, strain, Some(&both), grid)?;
     let coarse = correlation(&ch.mean, &cs.mean, None).map_err(|e| match e {
-        AnalysisError::EmptyRegion { .. } => AnalysisError::EmptyRegion { argument: "grid", what: "set of 3 filled cells" },
+        AnalysisError::EmptyRegion { .. } => AnalysisError::EmptyRegion {
+            argument: "grid",
+            what: "set of 3 filled cells",
+        },
         other => rename(other, "heterogeneity", "strain"),
     })?;
-    Ok(Consistency { per_particle, coarse })
+    Ok(Consistency {
+        per_particle,
+        coarse,
+    })
 }
 
 fn rename(e: AnalysisError, a: &'static str, b: &'static str) -> AnalysisError {
     match e {
-        AnalysisError::ZeroVariance { argument: "a", count } => AnalysisError::ZeroVariance { argument: a, count },
-        AnalysisError::ZeroVariance { argument: "b", count } => AnalysisError::ZeroVariance { argument: b, count },
+        AnalysisError::ZeroVariance {
+            argument: "a",
+            count,
+        } => AnalysisError::ZeroVariance { argument: a, count },
+        AnalysisError::ZeroVariance {
+            argument: "b",
+            count,
+        } => AnalysisError::ZeroVariance { argument: b, count },
         other => other,
     }
 }

@@ -6,7 +6,11 @@ mod modes;
 
 pub use band::{
     BandSnapshot, BandThreshold, MohrCoulomb, ShearBand, SnapshotBands, band_evolution, band_mask,
-    compare_mohr_coulomb, mobilized_friction_angle, mohr_coulomb_inclination, principal_axis, shear_band,
+    compare_mohr_coulomb, mobilized_friction_angle, mohr_coulomb_inclination, principal_axis,
+    shear_band,
 };
-pub use consistency::{CellGrid, CoarseField, Consistency, Correlation, coarse_grain, correlation, heterogeneity_strain_consistency};
+pub use consistency::{
+    CellGrid, CoarseField, Consistency, Correlation, coarse_grain, correlation,
+    heterogeneity_strain_consistency,
+};
 pub use modes::{BandPart, DeformationMode, ModeParams, ModeReport, classify_deformation};

@@ -50,8 +50,8 @@ pub struct ModeParams {
     /// bands of a biaxial test are 60–90 degrees apart, the scatter of one band's local
     /// axes is ~10 degrees.
     pub min_separation_deg: f64,
-    /// Orientations within this angle of the x or y axis are not shear bands [degrees,
-    /// >= 0 and < 45]: they are strips along the walls of a box specimen (the flanks of a
+    /// Orientations within this angle of the x or y axis are not shear bands [degrees, in
+    /// `[0, 45)`]: they are strips along the walls of a box specimen (the flanks of a
     /// bulge), whereas Mohr–Coulomb bands lie 45 +- phi/2 degrees from the axes, i.e. 25–35
     /// degrees away for phi = 20–40 degrees. Default 10; 0 keeps every orientation (for
     /// specimens whose walls are not along the axes).
@@ -148,7 +148,10 @@ pub fn classify_deformation(
         });
     }
     if n == 0 {
-        return Err(AnalysisError::EmptyRegion { argument: "positions", what: "particle" });
+        return Err(AnalysisError::EmptyRegion {
+            argument: "positions",
+            what: "particle",
+        });
     }
     let d = 2.0 * radii.iter().sum::<f64>() / n as f64;
     let band: Vec<usize> = (0..n).filter(|&i| mask[i]).collect();
@@ -159,8 +162,8 @@ pub fn classify_deformation(
     let link = params.link_distance * d;
     let grid = Grid::with_cell(&bpos, link);
     let mut parent: Vec<usize> = (0..nb).collect();
-    for a in 0..nb {
-        grid.for_each_within(bpos[a], link, |b, _| {
+    for (a, &xa) in bpos.iter().enumerate() {
+        grid.for_each_within(xa, link, |b, _| {
             if b > a {
                 let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
                 if ra != rb {
@@ -179,7 +182,10 @@ pub fn classify_deformation(
         }
         members[label[r]].push(a);
     }
-    let min_size = params.min_part_particles.max((params.min_part_fraction * nb as f64).ceil() as usize).max(3);
+    let min_size = params
+        .min_part_particles
+        .max((params.min_part_fraction * nb as f64).ceil() as usize)
+        .max(3);
     let mut part_of = vec![None; n];
     let mut part_local = vec![usize::MAX; nb];
     let mut parts = Vec::with_capacity(members.len());
@@ -200,11 +206,20 @@ pub fn classify_deformation(
             particles: m.iter().map(|&a| band[a]).collect(),
             centroid,
             orientation,
-            elongation: if minor > 0.0 { (major / minor).sqrt() } else { f64::INFINITY },
+            elongation: if minor > 0.0 {
+                (major / minor).sqrt()
+            } else {
+                f64::INFINITY
+            },
             counted,
         });
     }
-    let diffuse = |parts, part_of| ModeReport { mode: DeformationMode::DiffuseBulging, parts, part_of, orientations: vec![] };
+    let diffuse = |parts, part_of| ModeReport {
+        mode: DeformationMode::DiffuseBulging,
+        parts,
+        part_of,
+        orientations: vec![],
+    };
     if nb < min_size || (counted_particles as f64) < params.min_connected_fraction * nb as f64 {
         return Ok(diffuse(parts, part_of));
     }
@@ -214,12 +229,12 @@ pub fn classify_deformation(
     let lgrid = Grid::with_cell(&bpos, local);
     let mut angles = Vec::new();
     let mut scratch = Vec::new();
-    for a in 0..nb {
+    for (a, &xa) in bpos.iter().enumerate() {
         if !parts[part_local[a]].counted {
             continue;
         }
         scratch.clear();
-        lgrid.for_each_within(bpos[a], local, |b, _| {
+        lgrid.for_each_within(xa, local, |b, _| {
             if part_local[b] == part_local[a] {
                 scratch.push(bpos[b]);
             }
@@ -286,5 +301,10 @@ pub fn classify_deformation(
         1 => DeformationMode::SingleBand,
         _ => DeformationMode::CrossingBands,
     };
-    Ok(ModeReport { mode, parts, part_of, orientations })
+    Ok(ModeReport {
+        mode,
+        parts,
+        part_of,
+        orientations,
+    })
 }

@@ -46,7 +46,10 @@ pub fn permutation(n: usize, seed: u64) -> Vec<usize> {
 /// Each point moved by a uniform random offset in `[-amp, amp]^2`.
 pub fn jitter(points: &[[f64; 2]], amp: f64, seed: u64) -> Vec<[f64; 2]> {
     let mut rng = SplitMix64::new(seed);
-    points.iter().map(|p| [p[0] + rng.uniform(-amp, amp), p[1] + rng.uniform(-amp, amp)]).collect()
+    points
+        .iter()
+        .map(|p| [p[0] + rng.uniform(-amp, amp), p[1] + rng.uniform(-amp, amp)])
+        .collect()
 }
 
 /// Pairs of points closer than `cutoff` (brute force), `i < j`, in lexicographic order.
@@ -85,7 +88,12 @@ pub fn pairs_within_fast(points: &[[f64; 2]], cutoff: f64) -> Vec<[usize; 2]> {
 pub fn midpoints(points: &[[f64; 2]], pairs: &[[usize; 2]]) -> Vec<[f64; 2]> {
     pairs
         .iter()
-        .map(|&[i, j]| [0.5 * (points[i][0] + points[j][0]), 0.5 * (points[i][1] + points[j][1])])
+        .map(|&[i, j]| {
+            [
+                0.5 * (points[i][0] + points[j][0]),
+                0.5 * (points[i][1] + points[j][1]),
+            ]
+        })
         .collect()
 }
 
