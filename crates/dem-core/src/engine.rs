@@ -306,7 +306,9 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
             }
         }
         let sort_now = core.neighbor.sort_interval > 0
-            && core.rebuilds % core.neighbor.sort_interval as u64 == 0
+            && core
+                .rebuilds
+                .is_multiple_of(core.neighbor.sort_interval as u64)
             && n > 1;
         if sort_now {
             let mean_d = 2.0 * core.radius.iter().sum::<f64>() / n as f64;
@@ -327,8 +329,8 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
             for e in old_w.iter_mut() {
                 e.0 = inv[e.0 as usize];
             }
-            old.sort_unstable_by(|x, y| (x.0, x.1, x.2).cmp(&(y.0, y.1, y.2)));
-            old_w.sort_unstable_by(|x, y| (x.0, x.1).cmp(&(y.0, y.1)));
+            old.sort_unstable_by_key(|x| (x.0, x.1, x.2));
+            old_w.sort_unstable_by_key(|x| (x.0, x.1));
         }
         let pairs = geometry::disk_pairs(&core.pos, &core.radius, core.skin, core.periodic);
         let walls: Vec<([f64; 2], [f64; 2])> =
@@ -497,10 +499,10 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
                 inv_inertia,
                 ref_pos,
                 damp_impulse,
-                dt_avg_prev,
+                dt_prev,
                 ..
             } = core;
-            let dt_avg_prev = *dt_avg_prev;
+            let dt_prev = *dt_prev;
             let n_chunks = pos.len().div_ceil(CHUNK);
             // Damping impulses of the previous step, for the energy identity below;
             // kept only when the scene tracks energy.
@@ -565,23 +567,29 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
                             v[1] + (f[1] + fd[1]) * im * dt_avg,
                         ];
                         let vs = [0.5 * (v[0] + vn[0]), 0.5 * (v[1] + vn[1])];
-                        // The balance uses m v_(k-1/2).v_(k+1/2) / 2, the kinetic energy
+                        // The balance uses m v_in.v_(k+1/2) / 2, the kinetic energy
                         // whose sum with the potential leapfrog conserves exactly for
                         // linear springs; the figure reported in `StepStats` is the
                         // positive m |v_k|^2 / 2 with v_k the mean of the half steps.
                         // They differ by m |a|^2 dt^2 / 8.
-                        acc.ke_t += 0.5 * m * (v[0] * vn[0] + v[1] * vn[1]);
+                        // v_in = v_(k+1/2) - a_k dt_k is v_(k-1/2) at constant step, and
+                        // the virtual v_(-1/2) of the half-kick start.
+                        let vin = [
+                            vn[0] - (f[0] + fd[0]) * im * dt,
+                            vn[1] - (f[1] + fd[1]) * im * dt,
+                        ];
+                        acc.ke_t += 0.5 * m * (vin[0] * vn[0] + vin[1] * vn[1]);
                         acc.ke_mean += 0.5 * m * (vs[0] * vs[0] + vs[1] * vs[1]);
                         // Exact discrete identity of the scheme: with the kinetic energy
                         // above, the work of a force over step k is
-                        // v_(k-1/2) . (F_k dtavg_k + F_(k-1) dtavg_(k-1)) / 2.
+                        // v_in . (F_k dt_k + F_(k-1) dt_(k-1)) / 2.
                         if track {
                             let prev = impulse[k];
-                            let now = [fd[0] * dt_avg, fd[1] * dt_avg];
+                            let now = [fd[0] * dt, fd[1] * dt];
                             acc.damping -=
-                                0.5 * (v[0] * (now[0] + prev[0]) + v[1] * (now[1] + prev[1]));
+                                0.5 * (vin[0] * (now[0] + prev[0]) + vin[1] * (now[1] + prev[1]));
                             acc.gravity_work +=
-                                0.5 * m * (g[0] * v[0] + g[1] * v[1]) * (dt_avg + dt_avg_prev);
+                                0.5 * m * (g[0] * vin[0] + g[1] * vin[1]) * (dt + dt_prev);
                             impulse[k][0] = now[0];
                             impulse[k][1] = now[1];
                         }
@@ -602,19 +610,21 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
                         if rotation {
                             let w = spin[k];
                             let ii = inv_inertia[i];
-                            let wn = if S::ROTATION {
+                            let (wn, w_in) = if S::ROTATION {
                                 let td = -alpha * t.abs() * sign(w);
+                                let wn = w + (t + td) * ii * dt_avg;
+                                let w_in = wn - (t + td) * ii * dt;
                                 if track {
-                                    let now = td * dt_avg;
-                                    acc.damping -= 0.5 * w * (now + impulse[k][2]);
+                                    let now = td * dt;
+                                    acc.damping -= 0.5 * w_in * (now + impulse[k][2]);
                                     impulse[k][2] = now;
                                 }
-                                w + (t + td) * ii * dt_avg
+                                (wn, w_in)
                             } else {
-                                w
+                                (w, w)
                             };
                             let ws = 0.5 * (w + wn);
-                            acc.ke_r += 0.5 / ii * w * wn;
+                            acc.ke_r += 0.5 / ii * w_in * wn;
                             acc.ke_mean += 0.5 / ii * ws * ws;
                             spin[k] = wn;
                             angle[k] += wn * dt;
@@ -636,7 +646,6 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
             }
             t
         };
-        core.dt_avg_prev = dt_avg;
         // 5. Walls move; the list goes stale when anything moved half the skin.
         let mut wall_disp2 = 0.0f64;
         for w in core.walls.iter_mut() {

@@ -25,7 +25,8 @@ const DT_SLACK: f64 = 1.1;
 /// The integration is the central-difference (leapfrog) form of velocity Verlet used
 /// by PFC: forces at step k come from positions `x_k` and velocities `v_(k-1/2)`,
 /// then `v_(k+1/2) = v_(k-1/2) + a_k dt` and `x_(k+1) = x_k + v_(k+1/2) dt`.
-/// [`Simulation::velocities`] are the half-step velocities. When a step fails its
+/// The scene's velocities are those at t = 0 (the first kick is half a step);
+/// [`Simulation::velocities`] are the half-step velocities `v_(k-1/2)` after k steps. When a step fails its
 /// checks (see [`DemError`]) it returns before anything moves, so positions and
 /// velocities are those before the failing step (the failed force evaluation has
 /// updated the contact histories and forces); every later call returns the same error.
@@ -108,7 +109,6 @@ impl Simulation {
             ref_pos: scene.positions.clone(),
             walls,
             damp_impulse: Vec::new(),
-            dt_avg_prev: 0.0,
             law: LawParams {
                 kn: m.kn,
                 ks: m.ks,
@@ -158,7 +158,9 @@ impl Simulation {
             });
         }
         sim.update_dt()?;
-        sim.core.dt_prev = sim.core.dt;
+        // dt_prev = 0 makes the first kick a half kick, v_(1/2) = v_0 + a_0 dt / 2:
+        // the scene's velocities are those at t = 0 (the velocity-Verlet start).
+        sim.core.dt_prev = 0.0;
         Ok(sim)
     }
 
@@ -238,7 +240,11 @@ impl Simulation {
             rebuilt = true;
         }
         if self.core.step > 0
-            && (rebuilt || self.core.step % self.core.neighbor.dt_check_interval as u64 == 0)
+            && (rebuilt
+                || self
+                    .core
+                    .step
+                    .is_multiple_of(self.core.neighbor.dt_check_interval as u64))
         {
             self.update_dt()?;
         }
@@ -449,15 +455,5 @@ impl Simulation {
     /// Every touching contact (disk–disk and disk–wall), sorted by `(i, partner)`.
     pub fn contacts(&self) -> Vec<Contact> {
         self.engine.contacts(&self.core)
-    }
-
-    /// Raw internal-order state for zero-copy consumers: ids, positions, velocities.
-    pub fn internal_state(&self) -> (&[u32], &[[f64; 2]], &[[f64; 2]], &[f64]) {
-        (
-            &self.core.id,
-            &self.core.pos,
-            &self.core.vel,
-            &self.core.spin,
-        )
     }
 }

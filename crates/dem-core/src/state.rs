@@ -126,11 +126,9 @@ pub(crate) struct Core {
     /// Positions at the last list rebuild.
     pub ref_pos: Vec<[f64; 2]>,
     pub walls: Vec<WallState>,
-    /// Local-damping impulses `F_d dtavg` (x, y, moment) of the previous step, for
-    /// the energy balance; empty unless the scene tracks energy.
+    /// Local-damping impulses `F_d dt` (x, y, moment) of the previous step, for the
+    /// energy balance; empty unless the scene tracks energy.
     pub damp_impulse: Vec<[f64; 3]>,
-    /// The mean step `(dt_(k-1) + dt_k) / 2` of the previous step, s.
-    pub dt_avg_prev: f64,
     pub law: LawParams,
     pub alpha: f64,
     pub gravity: [f64; 2],

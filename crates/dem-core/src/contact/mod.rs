@@ -184,8 +184,12 @@ fn tangential(
     let mut s = [s1[0] - sn * n[0], s1[1] - sn * n[1]];
     let s2_sq = s[0] * s[0] + s[1] * s[1];
     if ctx.track {
+        // Against the work v_in . (F_k dt + F_(k-1) dt) / 2 the scheme books, a spring
+        // whose stiffness goes from kt_old to kt gains (kt - kt_old) S_new . S_old / 2
+        // exactly; the projection removes kt_old |s1 - s2|^2 / 2 more.
         let s1_sq = s1[0] * s1[0] + s1[1] * s1[1];
-        out.coupling = 0.5 * kt_old * (s2_sq - s1_sq) + 0.5 * (kt - kt_old) * s2_sq;
+        out.coupling =
+            0.5 * kt_old * (s2_sq - s1_sq) + 0.5 * (kt - kt_old) * (s[0] * h[0] + s[1] * h[1]);
     }
     let mut ft = [-kt * s[0], -kt * s[1]];
     let fs = ft[0].hypot(ft[1]);
@@ -218,6 +222,19 @@ pub(crate) fn pair<S: Spec, const V: bool>(
     let rsum = a.r + b.r;
     let mut out = KernelOut::default();
     if d2 >= rsum * rsum {
+        if S::FRICTION && ctx.track {
+            // The contact opened: the spring energy it still held is released
+            // without work (its stiffness dropped to zero at fixed DeltaS_t).
+            let h = slot.h.get();
+            if h != [0.0, 0.0] {
+                let t = ctx.dt_prev;
+                let ex = dx[0] - (b.v[0] - a.v[0]) * t;
+                let ey = dx[1] - (b.v[1] - a.v[1]) * t;
+                let delta_old = (rsum - ex.hypot(ey)).max(0.0);
+                let kt_old = law.ks * (delta_old * a.r * b.r / rsum).sqrt();
+                out.coupling = -0.5 * kt_old * (h[0] * h[0] + h[1] * h[1]);
+            }
+        }
         *slot = Slot::default();
         return out;
     }
@@ -303,6 +320,16 @@ pub(crate) fn wall<S: Spec, const V: bool>(
     let delta = a.r - dist;
     let mut out = KernelOut::default();
     if delta <= 0.0 {
+        if S::FRICTION && ctx.track {
+            let h = slot.h.get();
+            if h != [0.0, 0.0] {
+                let t = ctx.dt_prev;
+                let dist_old = (a.x[0] - a.v[0] * t - p[0] + vw[0] * t) * nw[0]
+                    + (a.x[1] - a.v[1] * t - p[1] + vw[1] * t) * nw[1];
+                let kt_old = law.ks * ((a.r - dist_old).max(0.0) * a.r).sqrt();
+                out.coupling = -0.5 * kt_old * (h[0] * h[0] + h[1] * h[1]);
+            }
+        }
         *slot = WallSlot::default();
         return out;
     }

@@ -245,8 +245,7 @@ pub struct Scene {
     pub positions: Vec<[f64; 2]>,
     /// Disk radii, m.
     pub radii: Vec<f64>,
-    /// Initial velocities, m/s (empty: all zero). With the central-difference scheme
-    /// these are the velocities half a step before the first force evaluation.
+    /// Initial velocities at t = 0, m/s (empty: all zero).
     pub velocities: Vec<[f64; 2]>,
     /// Initial spins, rad/s (empty: all zero).
     pub spins: Vec<f64>,

@@ -1,0 +1,57 @@
+//! Results are bitwise identical for 1, 2 and 4 threads: forces are computed per
+//! pair into a buffer and gathered per particle in a fixed order, and every sum runs
+//! over fixed chunks combined in order.
+
+mod common;
+
+use common::dense_periodic;
+use dem_core::{Material, Simulation, Wall};
+
+/// Everything the run produces that must not depend on the thread count.
+type Outcome = (Vec<[f64; 2]>, Vec<[f64; 2]>, Vec<f64>, f64, u64, [f64; 2]);
+
+fn run(threads: usize) -> Outcome {
+    // 60 x 60 = 3600 disks: several chunks of the parallel loops.
+    let mut scene = dense_periodic(60, 60, 0.0099, 2e-4, 0.2, 21);
+    scene.material = Material::default();
+    scene.periodic.y = None;
+    let ys: Vec<f64> = scene.positions.iter().map(|p| p[1]).collect();
+    let (lo, hi) = (
+        ys.iter().cloned().fold(f64::MAX, f64::min),
+        ys.iter().cloned().fold(f64::MIN, f64::max),
+    );
+    let mut top = Wall::new([0.0, hi + 0.005], [0.0, -1.0]);
+    top.velocity = [0.0, -0.05];
+    scene.walls = vec![Wall::new([0.0, lo - 0.005], [0.0, 1.0]), top];
+    let mut physics = scene.physics();
+    physics.track_energy = true;
+    scene.physics = Some(physics);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let mut sim = Simulation::new(scene).unwrap();
+        sim.run(1000).unwrap();
+        assert!(
+            sim.rebuilds() > 2,
+            "rebuilds and re-sorting must be exercised"
+        );
+        let e = sim.energy().unwrap().total();
+        (
+            sim.positions(),
+            sim.velocities(),
+            sim.spins(),
+            e,
+            sim.stats().contacts,
+            sim.walls()[0].force,
+        )
+    })
+}
+
+#[test]
+fn bitwise_equal_for_1_2_4_threads() {
+    let one = run(1);
+    assert_eq!(one, run(2));
+    assert_eq!(one, run(4));
+}
