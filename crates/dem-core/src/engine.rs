@@ -14,7 +14,7 @@ use crate::geometry::{self, NO_SHIFT, WALL_BIT};
 use crate::state::{Core, StepStats};
 
 /// Fixed chunk length of every parallel loop (independent of the thread count).
-const CHUNK: usize = 2048;
+const CHUNK: usize = 512;
 
 /// A contact as reported to users, in scene ids.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -1,0 +1,107 @@
+//! The `granhet` command.
+
+use clap::{Parser, Subcommand};
+use granhet::demo::{DemoParams, run_demo};
+
+#[derive(Parser)]
+#[command(
+    name = "granhet",
+    version,
+    about = "2D DEM of granular assemblies and their heterogeneity"
+)]
+struct Cli {
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long, global = true)]
+    threads: Option<usize>,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Disks rain into a box and settle; prints throughput and checks that the floor
+    /// carries the weight.
+    Demo {
+        /// Number of disks.
+        #[arg(long, default_value_t = 3000)]
+        particles: usize,
+        /// Seed of the initial arrangement.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Largest number of steps.
+        #[arg(long, default_value_t = 400_000)]
+        max_steps: u64,
+    },
+}
+
+fn main() -> std::process::ExitCode {
+    let cli = Cli::parse();
+    if let Some(t) = cli.threads {
+        if let Err(e) = rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build_global()
+        {
+            eprintln!("error: cannot start {t} threads: {e}");
+            return std::process::ExitCode::FAILURE;
+        }
+    }
+    match cli.command {
+        Command::Demo {
+            particles,
+            seed,
+            max_steps,
+        } => {
+            let p = DemoParams {
+                particles,
+                seed,
+                max_steps,
+            };
+            println!("granhet demo: {particles} disks settling in a box (seed {seed})");
+            let result = run_demo(&p, |sim| {
+                if sim.step_count() % 20_000 == 0 {
+                    let st = sim.stats();
+                    println!(
+                        "  step {:>7}  t = {:.4} s  unbalanced ratio {:.2e}  contacts {}",
+                        sim.step_count(),
+                        sim.time(),
+                        st.unbalanced_force_ratio(sim.len()),
+                        st.contacts + st.wall_contacts
+                    );
+                }
+            });
+            match result {
+                Ok(r) => {
+                    println!(
+                        "steps {}  simulated {:.4} s  wall clock {:.2} s",
+                        r.steps, r.time, r.wall_seconds
+                    );
+                    println!("throughput {:.3e} particle-steps/s", r.throughput);
+                    println!(
+                        "floor force {:.4} N vs weight {:.4} N ({:+.3} %)",
+                        r.floor_force,
+                        r.weight,
+                        100.0 * (r.floor_force / r.weight - 1.0)
+                    );
+                    println!(
+                        "unbalanced ratio {:.2e}, coordination {:.3}",
+                        r.unbalanced_ratio, r.coordination
+                    );
+                    let e = r.energy;
+                    println!(
+                        "energy: kinetic {:.3e} J, elastic {:.3e} J, dissipated {:.3e} J, gravity work {:.3e} J, balance error {:.2e}",
+                        e.kinetic_translation + e.kinetic_rotation,
+                        e.elastic_normal + e.elastic_tangential,
+                        e.dissipated_friction + e.dissipated_local_damping + e.dissipated_viscous,
+                        e.external_work,
+                        e.total() / e.external_work.abs().max(f64::MIN_POSITIVE)
+                    );
+                    std::process::ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    std::process::ExitCode::FAILURE
+                }
+            }
+        }
+    }
+}
