@@ -10,6 +10,9 @@ fn base() -> Scene {
     Scene::new(vec![[0.0, 0.0], [0.02, 0.0]], vec![R, R])
 }
 
+/// A field name and the change to a valid scene that breaks it.
+type Case = (&'static str, Box<dyn Fn(&mut Scene)>);
+
 fn err(scene: Scene) -> DemError {
     Simulation::new(scene).expect_err("the scene must be rejected")
 }
@@ -26,7 +29,7 @@ fn field_of(e: &DemError) -> &'static str {
 
 #[test]
 fn material_parameters_out_of_range_name_their_field() {
-    let cases: Vec<(&str, Box<dyn Fn(&mut Scene)>)> = vec![
+    let cases: Vec<Case> = vec![
         ("material.kn", Box::new(|s| s.material.kn = -1.0)),
         ("material.kn", Box::new(|s| s.material.kn = f64::NAN)),
         ("material.ks", Box::new(|s| s.material.ks = -5e8)),
