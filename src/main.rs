@@ -36,14 +36,13 @@ enum Command {
 
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
-    if let Some(t) = cli.threads {
-        if let Err(e) = rayon::ThreadPoolBuilder::new()
+    if let Some(t) = cli.threads
+        && let Err(e) = rayon::ThreadPoolBuilder::new()
             .num_threads(t)
             .build_global()
-        {
-            eprintln!("error: cannot start {t} threads: {e}");
-            return std::process::ExitCode::FAILURE;
-        }
+    {
+        eprintln!("error: cannot start {t} threads: {e}");
+        return std::process::ExitCode::FAILURE;
     }
     match cli.command {
         Command::Demo {
