@@ -6,7 +6,7 @@ use rayon::prelude::*;
 
 use crate::error::{AnalysisError, Result};
 use crate::geometry::Boundary;
-use crate::neighbors::{Neighborhoods, k_nearest};
+use crate::neighbors::{Neighborhoods, knn_map};
 use crate::validate;
 
 /// Parameters of the k-nearest heterogeneity analysis.
@@ -82,15 +82,14 @@ pub fn degree(values: &[f64]) -> f64 {
 /// centre, the last wrapping to the first, so they sum to `2*pi` whatever the order the
 /// neighbours come in.
 pub fn shell_degrees(centre: [f64; 2], neighbors: &[[f64; 2]]) -> (f64, f64) {
-    let n = neighbors.len();
-    let mut r = Vec::with_capacity(n);
-    let mut a = Vec::with_capacity(n);
-    for q in neighbors {
-        let (dx, dy) = (q[0] - centre[0], q[1] - centre[1]);
-        r.push(dx.hypot(dy));
-        a.push(dy.atan2(dx));
-    }
-    (degree(&r), degree(&gaps(&mut a)))
+    let (mut r, mut a) = (Vec::new(), Vec::new());
+    shell_from_offsets(
+        neighbors
+            .iter()
+            .map(|q| [q[0] - centre[0], q[1] - centre[1]]),
+        &mut r,
+        &mut a,
+    )
 }
 
 /// Sorts the polar angles in place and returns the gaps between consecutive ones, the last
@@ -108,8 +107,50 @@ fn gaps(angles: &mut [f64]) -> Vec<f64> {
     t
 }
 
+/// `(h_r, h_t)` from the offsets `q - centre` of a shell's neighbours, using the scratch
+/// buffers `r` and `a`. Shared by every neighbour-set path so they agree bit for bit.
+fn shell_from_offsets(
+    offsets: impl Iterator<Item = [f64; 2]>,
+    r: &mut Vec<f64>,
+    a: &mut Vec<f64>,
+) -> (f64, f64) {
+    r.clear();
+    a.clear();
+    for [dx, dy] in offsets {
+        r.push((dx * dx + dy * dy).sqrt());
+        a.push(dy.atan2(dx));
+    }
+    (degree(r), degree(&gaps(a)))
+}
+
+thread_local! {
+    /// Per-thread scratch for the fused k-nearest path (no allocation per particle).
+    static SCRATCH: std::cell::RefCell<(Vec<f64>, Vec<f64>)> =
+        const { std::cell::RefCell::new((Vec::new(), Vec::new())) };
+}
+
+fn check_common(radii: &[f64], n: usize, boundary: &Boundary, margin_diameters: f64) -> Result<()> {
+    validate::same_len("radii", radii.len(), "positions", n)?;
+    validate::positive_values("radii", radii)?;
+    boundary.validate()?;
+    if !(margin_diameters >= 0.0 && margin_diameters.is_finite()) {
+        return Err(AnalysisError::InvalidParameter {
+            argument: "margin_diameters",
+            reason: format!("{margin_diameters} must be finite and >= 0"),
+        });
+    }
+    if n == 0 {
+        return Err(AnalysisError::EmptyRegion {
+            argument: "positions",
+            what: "particle",
+        });
+    }
+    Ok(())
+}
+
 /// Heterogeneous degrees with the `n_neighbors` nearest neighbours (exact, ties broken by
-/// the smaller index; see [`k_nearest`]).
+/// the smaller index; see [`crate::k_nearest`]). The shells are evaluated inside the neighbour
+/// search, in cell order, so the 10^6-particle case stays in cache.
 ///
 /// `positions` [m] and `radii` [m] describe the particles; `boundary` gives the walls for
 /// the margin flags ([`Boundary::None`] flags nothing).
@@ -125,22 +166,18 @@ pub fn heterogeneity(
             reason: format!("{} given; a shell needs at least 3", params.n_neighbors),
         });
     }
-    validate::same_len("radii", radii.len(), "positions", positions.len())?;
-    validate::positive_values("radii", radii)?;
-    let nb = k_nearest(positions, params.n_neighbors).map_err(|e| match e {
-        AnalysisError::TooFewPoints { k, n, .. } => AnalysisError::TooFewPoints {
-            argument: "n_neighbors",
-            k,
-            n,
-        },
-        other => other,
+    check_common(radii, positions.len(), boundary, params.margin_diameters)?;
+    let (_, shells) = knn_map(positions, params.n_neighbors, "n_neighbors", |best| {
+        SCRATCH.with_borrow_mut(|(r, a)| shell_from_offsets(best.iter().map(|c| c.2), r, a))
     })?;
-    heterogeneity_with_neighbors(positions, radii, &nb, boundary, params.margin_diameters)
+    let per = shells.into_iter().map(|(hr, ht)| (hr, ht, false)).collect();
+    assemble(positions, radii, boundary, params.margin_diameters, per)
 }
 
 /// Heterogeneous degrees over any neighbour sets — k nearest, contacts
 /// ([`crate::contact_neighbors`]) or Delaunay ([`crate::delaunay_neighbors`]). Shells with
-/// fewer than 3 neighbours get NaN and the `incomplete` flag.
+/// fewer than 3 neighbours get NaN and the `incomplete` flag. With `k_nearest` rows it
+/// gives the same values as [`heterogeneity`], bit for bit.
 ///
 /// `margin_diameters`: see [`HeterogeneityParams::margin_diameters`].
 pub fn heterogeneity_with_neighbors(
@@ -152,50 +189,43 @@ pub fn heterogeneity_with_neighbors(
 ) -> Result<Heterogeneity> {
     let n = positions.len();
     validate::finite_points("positions", positions)?;
-    validate::same_len("radii", radii.len(), "positions", n)?;
-    validate::positive_values("radii", radii)?;
+    check_common(radii, n, boundary, margin_diameters)?;
     validate::same_len("neighbors", neighbors.len(), "positions", n)?;
     validate::indices_below("neighbors", neighbors.indices(), n)?;
-    boundary.validate()?;
-    if !(margin_diameters >= 0.0 && margin_diameters.is_finite()) {
-        return Err(AnalysisError::InvalidParameter {
-            argument: "margin_diameters",
-            reason: format!("{margin_diameters} must be finite and >= 0"),
-        });
-    }
-    if n == 0 {
-        return Err(AnalysisError::EmptyRegion {
-            argument: "positions",
-            what: "particle",
-        });
-    }
-    let mean_d = 2.0 * radii.iter().sum::<f64>() / n as f64;
-    let margin = margin_diameters * mean_d;
-
-    let per: Vec<(f64, f64, bool, bool)> = (0..n)
+    let per: Vec<(f64, f64, bool)> = (0..n)
         .into_par_iter()
         .with_min_len(512)
         .map_init(
             || (Vec::new(), Vec::new()),
             |(r, a): &mut (Vec<f64>, Vec<f64>), i| {
                 let ids = neighbors.of(i);
-                let near = boundary.distance(positions[i]) < margin;
                 if ids.len() < 3 {
-                    return (f64::NAN, f64::NAN, near, true);
+                    return (f64::NAN, f64::NAN, true);
                 }
                 let c = positions[i];
-                r.clear();
-                a.clear();
-                for &j in ids {
-                    let (dx, dy) = (positions[j][0] - c[0], positions[j][1] - c[1]);
-                    r.push(dx.hypot(dy));
-                    a.push(dy.atan2(dx));
-                }
-                (degree(r), degree(&gaps(a)), near, false)
+                let offsets = ids
+                    .iter()
+                    .map(|&j| [positions[j][0] - c[0], positions[j][1] - c[1]]);
+                let (hr, ht) = shell_from_offsets(offsets, r, a);
+                (hr, ht, false)
             },
         )
         .collect();
+    assemble(positions, radii, boundary, margin_diameters, per)
+}
 
+/// Boundary flags and specimen means from per-particle `(h_r, h_t, incomplete)`.
+/// Errors when no particle is left to average.
+fn assemble(
+    positions: &[[f64; 2]],
+    radii: &[f64],
+    boundary: &Boundary,
+    margin_diameters: f64,
+    per: Vec<(f64, f64, bool)>,
+) -> Result<Heterogeneity> {
+    let n = positions.len();
+    let mean_d = 2.0 * radii.iter().sum::<f64>() / n as f64;
+    let margin = margin_diameters * mean_d;
     let mut out = Heterogeneity {
         h_r: Vec::with_capacity(n),
         h_t: Vec::with_capacity(n),
@@ -207,7 +237,8 @@ pub fn heterogeneity_with_neighbors(
         n_included: 0,
     };
     let (mut sr, mut st) = (0.0, 0.0);
-    for (hr, ht, near, inc) in per {
+    for (i, (hr, ht, inc)) in per.into_iter().enumerate() {
+        let near = boundary.distance(positions[i]) < margin;
         if !near && !inc {
             sr += hr;
             st += ht;

@@ -175,6 +175,9 @@ fn random_points_match_brute_force_reference() {
         };
         let h = heterogeneity(&pos, &radii, &Boundary::None, &params).unwrap();
         let nb = hetero_analysis::k_nearest(&pos, n).unwrap();
+        // The generic neighbour-set path gives the fused k-nearest path's values exactly.
+        let g = heterogeneity_with_neighbors(&pos, &radii, &nb, &Boundary::None, 0.0).unwrap();
+        assert_eq!(g, h);
         for p in 0..pos.len() {
             let mut all: Vec<(f64, usize)> = (0..pos.len())
                 .filter(|&j| j != p)

@@ -1,9 +1,7 @@
 //! Exact k-nearest neighbours on a uniform grid, parallel over particles.
 
-use rayon::prelude::*;
-
 use super::Neighborhoods;
-use super::grid::Grid;
+use super::grid::{Candidate, Grid};
 use crate::error::{AnalysisError, Result};
 use crate::validate;
 
@@ -12,49 +10,53 @@ use crate::validate;
 /// Each row is sorted by `(squared distance, index)`: among equidistant candidates the
 /// smaller index wins, so the result is fully determined by the input and the same for
 /// any thread count. A uniform grid (about `k/2` points per cell, at least 2) is searched
-/// ring by ring until no unvisited cell can hold a point as close as the k-th; this beat a
-/// tree for the uniform packings here (see the crate README for the measurement).
+/// cell by cell (the 3x3 block first, rings beyond only when needed) until no unvisited
+/// cell can hold a point as close as the k-th.
 ///
 /// Errors: `k == 0`, `k >= positions.len()` ([`AnalysisError::TooFewPoints`]), a
 /// non-finite coordinate, or two coincident points ([`AnalysisError::DuplicatePoint`],
 /// reporting the pair with the smallest first index).
 pub fn k_nearest(positions: &[[f64; 2]], k: usize) -> Result<Neighborhoods> {
+    Ok(knn_map(positions, k, "k", |_| ())?.0)
+}
+
+/// [`k_nearest`] that also maps each particle's sorted candidates (squared distance,
+/// index, offset to the neighbour) through `f` while they are in cache. `k_argument` names
+/// the parameter that sets `k` in errors.
+pub(crate) fn knn_map<T: Send + Clone + Default>(
+    positions: &[[f64; 2]],
+    k: usize,
+    k_argument: &'static str,
+    f: impl Fn(&[Candidate]) -> T + Sync,
+) -> Result<(Neighborhoods, Vec<T>)> {
     validate::finite_points("positions", positions)?;
     if k == 0 {
         return Err(AnalysisError::InvalidParameter {
-            argument: "k",
+            argument: k_argument,
             reason: "at least one neighbour is needed".into(),
         });
     }
     let n = positions.len();
     if k >= n {
         return Err(AnalysisError::TooFewPoints {
-            argument: "k",
+            argument: k_argument,
             k,
             n,
         });
     }
     let grid = Grid::new(positions, (k as f64 / 2.0).max(2.0));
+    // Queries run in cell order (cache-friendly); rows are then scattered back to the
+    // particles' own order. Each row depends only on the input, never on the schedule.
+    let order = grid.cell_order();
+    let (rows, extra) = grid.knn_in_cell_order(k, f);
     let mut indices = vec![0usize; n * k];
-    // Per particle: the smallest index at distance 0, if any.
     let mut duplicate = vec![usize::MAX; n];
-    indices
-        .par_chunks_mut(k)
-        .zip(duplicate.par_iter_mut())
-        .enumerate()
-        .with_min_len(1024)
-        .for_each_init(
-            || Vec::with_capacity(k + 1),
-            |best, (p, (row, dup))| {
-                grid.k_nearest_into(p, k, best);
-                for (slot, &(d2, j)) in row.iter_mut().zip(best.iter()) {
-                    *slot = j;
-                    if d2 == 0.0 && *dup == usize::MAX {
-                        *dup = j;
-                    }
-                }
-            },
-        );
+    let mut values = vec![T::default(); n];
+    for (s, (&p, (dup, value))) in order.iter().zip(extra).enumerate() {
+        indices[p * k..(p + 1) * k].copy_from_slice(&rows[s * k..(s + 1) * k]);
+        duplicate[p] = dup;
+        values[p] = value;
+    }
     if let Some(first) = duplicate.iter().position(|&d| d != usize::MAX) {
         let second = duplicate[first];
         return Err(AnalysisError::DuplicatePoint {
@@ -64,7 +66,10 @@ pub fn k_nearest(positions: &[[f64; 2]], k: usize) -> Result<Neighborhoods> {
         });
     }
     let offsets = (0..=n).map(|i| i * k).collect();
-    Ok(Neighborhoods::from_parts_unchecked(offsets, indices))
+    Ok((
+        Neighborhoods::from_parts_unchecked(offsets, indices),
+        values,
+    ))
 }
 
 #[cfg(test)]

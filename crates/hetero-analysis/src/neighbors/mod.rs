@@ -6,6 +6,7 @@ mod knn;
 
 pub use delaunay::delaunay_neighbors;
 pub use knn::k_nearest;
+pub(crate) use knn::knn_map;
 
 use crate::error::{AnalysisError, Result};
 use crate::validate;
