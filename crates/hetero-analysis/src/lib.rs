@@ -11,6 +11,27 @@
 //! stresses divide by the out-of-plane thickness `t` (1 m by convention). Parallel loops
 //! use rayon and write per-item results or reduce over fixed chunks in a fixed order, so
 //! every result is bitwise identical for any thread count.
+//!
+//! ```
+//! use hetero_analysis::{Boundary, HeterogeneityParams, heterogeneity};
+//!
+//! // A 20 x 20 hexagonal packing of disks of diameter 0.01 m between walls.
+//! let d = 0.01;
+//! let mut positions = Vec::new();
+//! for j in 0..20 {
+//!     for i in 0..20 {
+//!         let shift = if j % 2 == 1 { 0.5 * d } else { 0.0 };
+//!         positions.push([d + i as f64 * d + shift, d + j as f64 * d * 3f64.sqrt() / 2.0]);
+//!     }
+//! }
+//! let radii = vec![0.5 * d; positions.len()];
+//! let walls = Boundary::Box { min: [0.5 * d, 0.5 * d], max: [21.0 * d, 17.5 * d] };
+//! let h = heterogeneity(&positions, &radii, &walls, &HeterogeneityParams::default())?;
+//! // The perfect lattice away from the walls has no heterogeneity.
+//! assert!(h.mean_h_r < 1e-12 && h.mean_h_t < 1e-12);
+//! assert!(h.n_included > 100 && h.n_included < positions.len());
+//! # Ok::<(), hetero_analysis::AnalysisError>(())
+//! ```
 
 mod contacts;
 mod couple_stress;

@@ -25,12 +25,16 @@ pub struct ModeParams {
     /// band particles nearly touch (spacing ~1 d) even where the mask has gaps, while the
     /// ~2 % of scattered particles above the threshold in a diffuse field lie ~7 d apart.
     pub link_distance: f64,
-    /// A part counts when it holds at least this many particles. Default 10.
+    /// A part counts when it holds at least this many particles. Default 10: a band
+    /// segment a few diameters long and wide already holds more, while chance clusters of
+    /// above-threshold particles in a noisy field rarely reach it.
     pub min_part_particles: usize,
-    /// ... and at least this fraction of the band particles. Default 0.05.
+    /// ... and at least this fraction of the band particles. Default 0.05: in a localised
+    /// field specks much smaller than the band are noise, not another band.
     pub min_part_fraction: f64,
     /// The field is diffuse when the counted parts hold less than this fraction of the
-    /// band particles. Default 0.5.
+    /// band particles. Default 0.5: a band gathers most of the mask into long parts, while
+    /// the mask of a noisy uniform field stays mostly in specks.
     pub min_connected_fraction: f64,
     /// Radius of the neighbourhood (same part) whose principal axis gives a particle's
     /// local band orientation [d]. Default 5: several diameters along a band of a few
@@ -41,10 +45,13 @@ pub struct ModeParams {
     /// neighbourhood gives ~1.
     pub min_anisotropy: f64,
     /// The field is diffuse when fewer than this fraction of the counted parts' particles
-    /// are oriented. Default 0.3.
+    /// are oriented. Default 0.3: along a band most neighbourhoods are elongated (only the
+    /// ends and a crossing are not), while blobs give almost none.
     pub min_oriented_fraction: f64,
     /// A dominant orientation holds at least this fraction of the oriented particles
-    /// (within +-10 degrees of its peak). Default 0.2.
+    /// (within +-15 degrees of its peak bin's centre). Default 0.2: each of two crossing
+    /// bands holds about half, so 0.2 tolerates one band being much shorter, while the
+    /// scatter of a single band's local axes spreads over few bins.
     pub min_orientation_fraction: f64,
     /// Dominant orientations closer than this are one [degrees]. Default 30: conjugate
     /// bands of a biaxial test are 60–90 degrees apart, the scatter of one band's local
