@@ -1,0 +1,53 @@
+//! The one mapping from Rust errors to Python exceptions, all under `GranhetError`.
+//! The same tree is declared in `python/pygranhet/_native.pyi`.
+
+use dem_core::DemError;
+use pyo3::exceptions::PyException;
+use pyo3::prelude::*;
+
+pyo3::create_exception!(
+    _native,
+    GranhetError,
+    PyException,
+    "Base class of every error granhet raises from Rust."
+);
+pyo3::create_exception!(
+    _native,
+    SceneError,
+    GranhetError,
+    "A scene parameter, particle or wall is invalid; nothing was run."
+);
+pyo3::create_exception!(
+    _native,
+    SimulationError,
+    GranhetError,
+    "A running simulation blew up (overlap beyond the limit, non-finite value, time step above critical, energy growth); the message says where and when."
+);
+
+/// Adds the exception classes to the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("GranhetError", py.get_type::<GranhetError>())?;
+    m.add("SceneError", py.get_type::<SceneError>())?;
+    m.add("SimulationError", py.get_type::<SimulationError>())?;
+    Ok(())
+}
+
+/// Maps an engine error to its Python exception, keeping the engine's message.
+pub fn to_py(e: DemError) -> PyErr {
+    let msg = e.to_string();
+    match e {
+        DemError::ExcessiveOverlap { .. }
+        | DemError::NonFinite { .. }
+        | DemError::TimeStepTooLarge { .. }
+        | DemError::EnergyGrowth { .. } => SimulationError::new_err(msg),
+        DemError::InvalidParameter { .. }
+        | DemError::InvalidParticle { .. }
+        | DemError::LengthMismatch { .. }
+        | DemError::InvalidWall { .. }
+        | DemError::WallsCross { .. }
+        | DemError::ParticleOutsideWall { .. }
+        | DemError::ParticleOutsideBox { .. }
+        | DemError::IndexOutOfRange { .. } => SceneError::new_err(msg),
+    }
+}

@@ -1,0 +1,16 @@
+//! The `pygranhet._native` extension module: registration only; conversion lives in
+//! `sim.rs`, the error mapping in `errors.rs`.
+
+use pyo3::prelude::*;
+
+mod errors;
+mod sim;
+
+/// The native module.
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    errors::register(m)?;
+    m.add_class::<sim::Simulation>()?;
+    Ok(())
+}

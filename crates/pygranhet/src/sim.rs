@@ -1,0 +1,220 @@
+//! `Simulation`: a dem-core simulation behind a Python class. Arrays come in as
+//! read-only float64 views and go out as new NumPy arrays that own Rust buffers (no
+//! second copy). Long runs release the GIL and check for Ctrl-C between batches.
+
+use dem_core::{Damping, Material, Periodic, Physics, Scene, TimeStep, Wall};
+use ndarray::Array2;
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::errors::to_py;
+
+/// A wall as Python passes it: a point and the inward normal.
+type PyWall = ((f64, f64), (f64, f64));
+
+/// Steps run between two checks for Ctrl-C.
+const SIGNAL_BATCH: u64 = 500;
+
+fn rows2(name: &str, a: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<[f64; 2]>> {
+    let v = a.as_array();
+    if v.ncols() != 2 {
+        return Err(PyValueError::new_err(format!(
+            "`{name}` must have shape (N, 2), got {:?}",
+            v.shape()
+        )));
+    }
+    Ok(v.rows().into_iter().map(|r| [r[0], r[1]]).collect())
+}
+
+fn to_array2<'py>(py: Python<'py>, v: Vec<[f64; 2]>) -> Bound<'py, PyArray2<f64>> {
+    let n = v.len();
+    let flat: Vec<f64> = v.into_iter().flatten().collect();
+    Array2::from_shape_vec((n, 2), flat)
+        .expect("n x 2 elements")
+        .into_pyarray(py)
+}
+
+/// A 2D disk DEM simulation (see `pygranhet.Simulation` for the documented API).
+#[pyclass(module = "pygranhet._native")]
+pub struct Simulation {
+    inner: dem_core::Simulation,
+}
+
+#[pymethods]
+impl Simulation {
+    #[new]
+    #[pyo3(signature = (
+        positions, radii, *, velocities=None, kn=5e9, ks=5e8, friction=0.3,
+        wall_friction=0.0, density=2650.0, thickness=1.0, local_damping=0.7,
+        viscous_damping=0.0, dt=None, dt_factor=0.2, gravity=(0.0, 0.0),
+        periodic_x=None, periodic_y=None, walls=None, rotation=true,
+        track_energy=false, seed=1
+    ))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        positions: PyReadonlyArray2<'_, f64>,
+        radii: PyReadonlyArray1<'_, f64>,
+        velocities: Option<PyReadonlyArray2<'_, f64>>,
+        kn: f64,
+        ks: f64,
+        friction: f64,
+        wall_friction: f64,
+        density: f64,
+        thickness: f64,
+        local_damping: f64,
+        viscous_damping: f64,
+        dt: Option<f64>,
+        dt_factor: f64,
+        gravity: (f64, f64),
+        periodic_x: Option<(f64, f64)>,
+        periodic_y: Option<(f64, f64)>,
+        walls: Option<Vec<PyWall>>,
+        rotation: bool,
+        track_energy: bool,
+        seed: u64,
+    ) -> PyResult<Self> {
+        let mut scene = Scene::new(rows2("positions", &positions)?, radii.as_array().to_vec());
+        if let Some(v) = velocities {
+            scene.velocities = rows2("velocities", &v)?;
+        }
+        scene.material = Material {
+            kn,
+            ks,
+            friction,
+            wall_friction,
+            density,
+            thickness,
+        };
+        scene.damping = Damping {
+            local: local_damping,
+            viscous_normal: viscous_damping,
+        };
+        scene.time_step = match dt {
+            Some(dt) => TimeStep::Fixed(dt),
+            None => TimeStep::auto(dt_factor),
+        };
+        scene.gravity = [gravity.0, gravity.1];
+        scene.periodic = Periodic {
+            x: periodic_x.map(|(a, b)| [a, b]),
+            y: periodic_y.map(|(a, b)| [a, b]),
+        };
+        scene.walls = walls
+            .unwrap_or_default()
+            .into_iter()
+            .map(|(p, n)| Wall::new([p.0, p.1], [n.0, n.1]))
+            .collect();
+        let mut physics = Physics::required_by(&scene);
+        physics.rotation = rotation;
+        physics.track_energy = track_energy;
+        scene.physics = Some(physics);
+        scene.seed = seed;
+        let inner = dem_core::Simulation::new(scene).map_err(to_py)?;
+        Ok(Simulation { inner })
+    }
+
+    /// Runs `steps` steps with the GIL released; Ctrl-C stops at the next batch
+    /// boundary with the state of the steps done so far kept.
+    fn run(&mut self, py: Python<'_>, steps: u64) -> PyResult<()> {
+        let mut left = steps;
+        while left > 0 {
+            let batch = left.min(SIGNAL_BATCH);
+            let sim = &mut self.inner;
+            py.detach(|| sim.run(batch)).map_err(to_py)?;
+            left -= batch;
+            py.check_signals()?;
+        }
+        Ok(())
+    }
+
+    /// Number of particles.
+    fn __len__(&self) -> usize {
+        self.inner.len()
+    }
+
+    #[getter]
+    fn step_count(&self) -> u64 {
+        self.inner.step_count()
+    }
+
+    #[getter]
+    fn time(&self) -> f64 {
+        self.inner.time()
+    }
+
+    #[getter]
+    fn dt(&self) -> f64 {
+        self.inner.dt()
+    }
+
+    #[getter]
+    fn positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        to_array2(py, self.inner.positions())
+    }
+
+    #[getter]
+    fn velocities<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        to_array2(py, self.inner.velocities())
+    }
+
+    #[getter]
+    fn forces<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        to_array2(py, self.inner.forces())
+    }
+
+    #[getter]
+    fn radii<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.inner.radii().into_pyarray(py)
+    }
+
+    #[getter]
+    fn spins<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.inner.spins().into_pyarray(py)
+    }
+
+    /// Figures of the last step.
+    fn stats<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let s = self.inner.stats();
+        let d = PyDict::new(py);
+        d.set_item("contacts", s.contacts)?;
+        d.set_item("wall_contacts", s.wall_contacts)?;
+        d.set_item("sliding", s.sliding)?;
+        d.set_item("sum_normal_force", s.sum_normal_force)?;
+        d.set_item("max_overlap_ratio", s.max_overlap_ratio)?;
+        d.set_item("kinetic_energy", s.kinetic_energy)?;
+        d.set_item(
+            "unbalanced_force_ratio",
+            s.unbalanced_force_ratio(self.inner.len()),
+        )?;
+        Ok(d)
+    }
+
+    /// The energy balance, or None when the scene does not track energy.
+    fn energy<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some(e) = self.inner.energy() else {
+            return Ok(None);
+        };
+        let d = PyDict::new(py);
+        d.set_item("kinetic_translation", e.kinetic_translation)?;
+        d.set_item("kinetic_rotation", e.kinetic_rotation)?;
+        d.set_item("elastic_normal", e.elastic_normal)?;
+        d.set_item("elastic_tangential", e.elastic_tangential)?;
+        d.set_item("dissipated_friction", e.dissipated_friction)?;
+        d.set_item("dissipated_local_damping", e.dissipated_local_damping)?;
+        d.set_item("dissipated_viscous", e.dissipated_viscous)?;
+        d.set_item("external_work", e.external_work)?;
+        d.set_item("tangential_coupling", e.tangential_coupling)?;
+        d.set_item("total", e.total())?;
+        Ok(Some(d))
+    }
+
+    /// Forces the particles exert on each wall, N, shape (n_walls, 2).
+    fn wall_forces<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        to_array2(py, self.inner.walls().iter().map(|w| w.force).collect())
+    }
+
+    fn __repr__(&self) -> String {
+        format!("{:?}", self.inner)
+    }
+}

@@ -1,0 +1,57 @@
+"""Stubs of the native module; checked against the built module by mypy stubtest."""
+
+import numpy as np
+from numpy.typing import NDArray
+
+__version__: str
+
+class GranhetError(Exception): ...
+class SceneError(GranhetError): ...
+class SimulationError(GranhetError): ...
+
+class Simulation:
+    def __new__(
+        cls,
+        positions: NDArray[np.float64],
+        radii: NDArray[np.float64],
+        *,
+        velocities: NDArray[np.float64] | None = None,
+        kn: float = 5e9,
+        ks: float = 5e8,
+        friction: float = 0.3,
+        wall_friction: float = 0.0,
+        density: float = 2650.0,
+        thickness: float = 1.0,
+        local_damping: float = 0.7,
+        viscous_damping: float = 0.0,
+        dt: float | None = None,
+        dt_factor: float = 0.2,
+        gravity: tuple[float, float] = (0.0, 0.0),
+        periodic_x: tuple[float, float] | None = None,
+        periodic_y: tuple[float, float] | None = None,
+        walls: list[tuple[tuple[float, float], tuple[float, float]]] | None = None,
+        rotation: bool = True,
+        track_energy: bool = False,
+        seed: int = 1,
+    ) -> Simulation: ...
+    def run(self, steps: int) -> None: ...
+    def __len__(self) -> int: ...
+    @property
+    def step_count(self) -> int: ...
+    @property
+    def time(self) -> float: ...
+    @property
+    def dt(self) -> float: ...
+    @property
+    def positions(self) -> NDArray[np.float64]: ...
+    @property
+    def velocities(self) -> NDArray[np.float64]: ...
+    @property
+    def forces(self) -> NDArray[np.float64]: ...
+    @property
+    def radii(self) -> NDArray[np.float64]: ...
+    @property
+    def spins(self) -> NDArray[np.float64]: ...
+    def stats(self) -> dict[str, float]: ...
+    def energy(self) -> dict[str, float] | None: ...
+    def wall_forces(self) -> NDArray[np.float64]: ...

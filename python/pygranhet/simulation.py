@@ -1,0 +1,206 @@
+"""The DEM simulation: a thin, validating wrapper over the native engine."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from pygranhet import _native
+
+Wall = tuple[tuple[float, float], tuple[float, float]]
+
+
+def _points(name: str, value: ArrayLike) -> NDArray[np.float64]:
+    arr = np.asarray(value)
+    if arr.dtype.kind not in "fiu":
+        raise TypeError(f"`{name}` must be numeric, got dtype {arr.dtype}")
+    arr = np.ascontiguousarray(arr, dtype=np.float64)
+    if arr.ndim != 2 or arr.shape[1] != 2:
+        raise ValueError(f"`{name}` must have shape (N, 2), got {arr.shape}")
+    return arr
+
+
+class Simulation:
+    """A 2D disk DEM simulation under SPEC Eq. 2 (Hertzian contacts with tangential
+    history, the LAMMPS ``gran/hertz/history`` form).
+
+    Parameters
+    ----------
+    positions : array_like, shape (N, 2)
+        Disk centres, m.
+    radii : array_like, shape (N,)
+        Disk radii, m.
+    velocities : array_like, shape (N, 2), optional
+        Velocities at t = 0, m/s.
+    kn, ks : float
+        Coefficients of Eq. 2, Pa (defaults 5e9 and 5e8, the paper's).
+    friction, wall_friction : float
+        Coulomb coefficients disk–disk (0.3) and disk–wall (0).
+    density, thickness : float
+        kg/m^3 (2650) and m (1).
+    local_damping : float
+        Cundall local damping coefficient in [0, 1) (0.7).
+    viscous_damping : float
+        Viscous normal damping gamma_n (0: off).
+    dt : float, optional
+        A fixed time step, s; by default the step is ``dt_factor * min sqrt(m/k)``.
+    dt_factor : float
+        Fraction of the critical estimate, in (0, 1] (0.2).
+    gravity : (float, float)
+        m/s^2.
+    periodic_x, periodic_y : (float, float), optional
+        Periodic intervals.
+    walls : sequence of ((x, y), (nx, ny)), optional
+        Rigid walls: a point and the normal pointing into the domain.
+    rotation : bool
+        Whether disks spin.
+    track_energy : bool
+        Keep the energy balance (see :meth:`energy`).
+    seed : int
+        Seed of every random choice.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import pygranhet
+    >>> sim = pygranhet.Simulation([[0.0, 0.0], [0.0099, 0.0]], [0.005, 0.005],
+    ...                            friction=0.0, local_damping=0.0)
+    >>> sim.run(200)
+    >>> bool(sim.positions[1, 0] - sim.positions[0, 0] > 0.01)
+    True
+    """
+
+    def __init__(
+        self,
+        positions: ArrayLike,
+        radii: ArrayLike,
+        *,
+        velocities: ArrayLike | None = None,
+        kn: float = 5e9,
+        ks: float = 5e8,
+        friction: float = 0.3,
+        wall_friction: float = 0.0,
+        density: float = 2650.0,
+        thickness: float = 1.0,
+        local_damping: float = 0.7,
+        viscous_damping: float = 0.0,
+        dt: float | None = None,
+        dt_factor: float = 0.2,
+        gravity: tuple[float, float] = (0.0, 0.0),
+        periodic_x: tuple[float, float] | None = None,
+        periodic_y: tuple[float, float] | None = None,
+        walls: Sequence[Wall] | None = None,
+        rotation: bool = True,
+        track_energy: bool = False,
+        seed: int = 1,
+    ) -> None:
+        pos = _points("positions", positions)
+        rad = np.ascontiguousarray(np.asarray(radii, dtype=np.float64))
+        if rad.ndim != 1 or rad.shape[0] != pos.shape[0]:
+            raise ValueError(
+                f"`radii` must have shape ({pos.shape[0]},) to match `positions`, got {rad.shape}"
+            )
+        vel = None if velocities is None else _points("velocities", velocities)
+        if vel is not None and vel.shape != pos.shape:
+            raise ValueError(f"`velocities` must have shape {pos.shape}, got {vel.shape}")
+        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+            raise TypeError(f"`seed` must be a non-negative int, got {seed!r}")
+        self._params = {
+            "kn": kn,
+            "ks": ks,
+            "friction": friction,
+            "local_damping": local_damping,
+            "dt": dt,
+            "seed": seed,
+        }
+        self._native = _native.Simulation(
+            pos,
+            rad,
+            velocities=vel,
+            kn=float(kn),
+            ks=float(ks),
+            friction=float(friction),
+            wall_friction=float(wall_friction),
+            density=float(density),
+            thickness=float(thickness),
+            local_damping=float(local_damping),
+            viscous_damping=float(viscous_damping),
+            dt=None if dt is None else float(dt),
+            dt_factor=float(dt_factor),
+            gravity=(float(gravity[0]), float(gravity[1])),
+            periodic_x=periodic_x,
+            periodic_y=periodic_y,
+            walls=list(walls) if walls is not None else None,
+            rotation=bool(rotation),
+            track_energy=bool(track_energy),
+            seed=seed,
+        )
+
+    def run(self, steps: int) -> None:
+        """Advance ``steps`` steps with the GIL released; Ctrl-C stops the run within
+        500 steps, keeping the state reached."""
+        if isinstance(steps, bool) or not isinstance(steps, int) or steps < 0:
+            raise ValueError(f"`steps` must be a non-negative int, got {steps!r}")
+        self._native.run(steps)
+
+    def __len__(self) -> int:
+        return len(self._native)
+
+    @property
+    def step_count(self) -> int:
+        """Steps taken."""
+        return self._native.step_count
+
+    @property
+    def time(self) -> float:
+        """Simulated time, s."""
+        return self._native.time
+
+    @property
+    def dt(self) -> float:
+        """Time step of the next step, s."""
+        return self._native.dt
+
+    @property
+    def positions(self) -> NDArray[np.float64]:
+        """Disk centres by particle id, shape (N, 2), m."""
+        return self._native.positions
+
+    @property
+    def velocities(self) -> NDArray[np.float64]:
+        """Half-step velocities by id, shape (N, 2), m/s."""
+        return self._native.velocities
+
+    @property
+    def forces(self) -> NDArray[np.float64]:
+        """Net contact and body forces at the last step, shape (N, 2), N."""
+        return self._native.forces
+
+    @property
+    def radii(self) -> NDArray[np.float64]:
+        """Radii by id, m."""
+        return self._native.radii
+
+    @property
+    def spins(self) -> NDArray[np.float64]:
+        """Half-step spins by id, rad/s."""
+        return self._native.spins
+
+    def stats(self) -> dict[str, float]:
+        """Figures of the last step: contacts, sliding contacts, unbalanced-force
+        ratio, kinetic energy, largest overlap ratio."""
+        return self._native.stats()
+
+    def energy(self) -> dict[str, float] | None:
+        """The energy balance (J), or None unless ``track_energy`` was set."""
+        return self._native.energy()
+
+    def wall_forces(self) -> NDArray[np.float64]:
+        """Forces the particles exert on each wall, shape (n_walls, 2), N."""
+        return self._native.wall_forces()
+
+    def __repr__(self) -> str:
+        p = ", ".join(f"{k}={v!r}" for k, v in self._params.items())
+        return f"Simulation(n={len(self)}, {p})"

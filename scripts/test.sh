@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# Every test: formatting and lints, the Rust tests (unit, integration, doc), the
+# Python extension built and its pytest suite. This is what CI runs.
+source "$(dirname "${BASH_SOURCE[0]}")/env.sh"
+echo "== formatting and lints"
+cargo fmt --all -- --check
+cargo clippy --workspace --all-targets --release -- -D warnings
+ruff check python tests/python
+ruff format --check python tests/python
+echo "== Rust tests"
+cargo test --release
+echo "== Python extension and tests"
+cargo build --release --bin granhet
+maturin develop --release --quiet
+GRANHET_BIN="$ROOT/target/release/granhet" python -m pytest -q tests/python
