@@ -78,6 +78,48 @@ mod tests {
         assert_eq!(nb.of(2), &[1, 3, 4]);
     }
 
+    /// Brute force on random points: `a`-`b` is a Delaunay edge iff some circle through
+    /// both holds no other point. With centres `m + t n` (`m` the midpoint, `n` normal to
+    /// `a b`), a point `p` at `s = n . (p - m)` lies inside for `t > tau_p` (`s > 0`) or
+    /// `t < tau_p` (`s < 0`), `tau_p = (|p - m|^2 - |a - m|^2) / (2 s)`; an empty circle
+    /// exists iff `max_{s<0} tau <= min_{s>0} tau`. Random points are in general
+    /// position, so no pair sits on the boundary of the criterion.
+    #[test]
+    fn matches_empty_circle_brute_force() {
+        let mut rng = crate::rng::SplitMix64::new(17);
+        let pts: Vec<[f64; 2]> = (0..150).map(|_| [rng.next_f64(), rng.next_f64()]).collect();
+        let nb = delaunay_neighbors(&pts).unwrap();
+        for a in 0..pts.len() {
+            let mut want = Vec::new();
+            for b in 0..pts.len() {
+                if a == b {
+                    continue;
+                }
+                let m = [0.5 * (pts[a][0] + pts[b][0]), 0.5 * (pts[a][1] + pts[b][1])];
+                let n = [-(pts[b][1] - pts[a][1]), pts[b][0] - pts[a][0]];
+                let ra = (pts[a][0] - m[0]).powi(2) + (pts[a][1] - m[1]).powi(2);
+                let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+                for (p, q) in pts.iter().enumerate() {
+                    if p == a || p == b {
+                        continue;
+                    }
+                    let d = [q[0] - m[0], q[1] - m[1]];
+                    let s = n[0] * d[0] + n[1] * d[1];
+                    let tau = (d[0] * d[0] + d[1] * d[1] - ra) / (2.0 * s);
+                    if s > 0.0 {
+                        hi = hi.min(tau);
+                    } else {
+                        lo = lo.max(tau);
+                    }
+                }
+                if lo <= hi {
+                    want.push(b);
+                }
+            }
+            assert_eq!(nb.of(a), want.as_slice(), "point {a}");
+        }
+    }
+
     #[test]
     fn collinear_and_duplicates() {
         let pts: Vec<[f64; 2]> = (0..5).map(|i| [i as f64, 0.0]).collect();
