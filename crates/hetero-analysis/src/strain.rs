@@ -179,6 +179,8 @@ fn measures(local: Option<LocalStrain>) -> Measures {
 /// the neighbour ids `neighbors` chosen in the reference (e.g. `k_nearest(reference, 6)`
 /// or the reference contacts). Degenerate particles get NaN in every field and the flag;
 /// they never make the call fail.
+/// Coincident particles are not an error here: a zero branch vector adds nothing to the
+/// fit (a shell left without two independent directions is degenerate).
 pub fn particle_strain(
     reference: &[[f64; 2]],
     current: &[[f64; 2]],
