@@ -237,8 +237,9 @@ fn a_blow_up_stops_where_and_when_with_the_state_before_it() {
 
 #[test]
 fn energy_growth_without_input_is_detected() {
-    // A fixed step just under the stability limit of the initial overlaps, with
-    // contacts stiffening as the lattice vibrates: the integration gains energy.
+    // A fixed step 6.5 times the automatic one (factor 1.3, just under the critical
+    // sqrt(2 m/k) of the initial overlaps): as the agitated lattice vibrates the
+    // integration gains energy, by 5 % within about 750 steps.
     let scene = dense_periodic(10, 10, 0.0099, 2e-4, 0.5, 3);
     let probe = Simulation::new(scene.clone()).unwrap();
     let mut scene = scene;
@@ -249,13 +250,19 @@ fn energy_growth_without_input_is_detected() {
     scene.physics = Some(physics);
     let mut sim = Simulation::new(scene).unwrap();
     let err = sim.run(20_000).unwrap_err();
-    assert!(
-        matches!(
-            err,
-            DemError::EnergyGrowth { .. } | DemError::ExcessiveOverlap { .. }
-        ),
-        "{err}"
-    );
+    match err {
+        DemError::EnergyGrowth {
+            step,
+            energy,
+            initial,
+            tolerance,
+            ..
+        } => {
+            assert!(energy > initial * (1.0 + tolerance));
+            assert_eq!(step + 1, sim.step_count());
+        }
+        other => panic!("expected EnergyGrowth, got {other}"),
+    }
     assert!(sim.positions().iter().flatten().all(|x| x.is_finite()));
 }
 
