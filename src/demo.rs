@@ -37,6 +37,9 @@ pub struct DemoReport {
     pub coordination: f64,
     /// Energy balance at the end.
     pub energy: dem_core::EnergyBalance,
+    /// Drift of the balance (kinetic + elastic + dissipated - work done) from the
+    /// first step to the end, relative to the work of gravity.
+    pub balance_error: f64,
 }
 
 /// Builds the demo scene: disks of radius 4–6 mm on a jittered grid in a box 0.5 m
@@ -100,6 +103,8 @@ pub fn run_demo(
     let weight: f64 = scene.radii.iter().map(|&r| material.mass(r) * 9.81).sum();
     let mut sim = Simulation::new(scene)?;
     let start = std::time::Instant::now();
+    sim.step()?;
+    let e0 = sim.energy().map_or(0.0, |e| e.total());
     while sim.step_count() < p.max_steps {
         sim.run(1000)?;
         progress(&sim);
@@ -110,6 +115,7 @@ pub fn run_demo(
     }
     let wall_seconds = start.elapsed().as_secs_f64();
     let st = sim.stats();
+    let energy = sim.energy().unwrap_or_default();
     Ok(DemoReport {
         steps: sim.step_count(),
         time: sim.time(),
@@ -119,6 +125,7 @@ pub fn run_demo(
         floor_force: -sim.walls()[0].force[1],
         unbalanced_ratio: st.unbalanced_force_ratio(sim.len()),
         coordination: (2 * st.contacts + st.wall_contacts) as f64 / sim.len() as f64,
-        energy: sim.energy().unwrap_or_default(),
+        balance_error: (energy.total() - e0) / energy.external_work.abs().max(f64::MIN_POSITIVE),
+        energy,
     })
 }

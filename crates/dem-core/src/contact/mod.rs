@@ -194,12 +194,20 @@ fn tangential(
     let mut ft = [-kt * s[0], -kt * s[1]];
     let fs = ft[0].hypot(ft[1]);
     if fs > cap {
-        // Sliding: scale the spring back onto the Coulomb circle; the spring energy
-        // this releases is what the slider dissipates.
+        // Sliding: scale the spring back onto the Coulomb circle.
         let scale = if fs > 0.0 { cap / fs } else { 0.0 };
+        let s2 = s;
         s = [s[0] * scale, s[1] * scale];
         ft = [ft[0] * scale, ft[1] * scale];
-        out.slip = 0.5 * kt * s2_sq * (1.0 - scale * scale);
+        if ctx.track {
+            // What the scheme's work identity leaves to the slider: with s3 = scale s2,
+            // kt (1 - scale) s2 . (s3 + s_old) / 2 (for steady sliding, cap times the
+            // slip length; zero when mu = 0, as no force did work).
+            out.slip = 0.5
+                * kt
+                * (1.0 - scale)
+                * (s2[0] * (s[0] + h[0]) + s2[1] * (s[1] + h[1]));
+        }
         out.sliding = true;
     }
     out.elastic_t = 0.5 * kt * (s[0] * s[0] + s[1] * s[1]);
@@ -232,7 +240,17 @@ pub(crate) fn pair<S: Spec, const V: bool>(
                 let ey = dx[1] - (b.v[1] - a.v[1]) * t;
                 let delta_old = (rsum - ex.hypot(ey)).max(0.0);
                 let kt_old = law.ks * (delta_old * a.r * b.r / rsum).sqrt();
-                out.coupling = -0.5 * kt_old * (h[0] * h[0] + h[1] * h[1]);
+                // Against the work identity: the spring held kt_old |h|^2 / 2 and the
+                // last force -kt_old h still acts over this step's slip vt dt.
+                let d = d2.sqrt();
+                let n = [dx[0] / d, dx[1] / d];
+                let vr = [a.v[0] - b.v[0], a.v[1] - b.v[1]];
+                let vn = vr[0] * n[0] + vr[1] * n[1];
+                let ws = if S::ROTATION { a.w * a.r + b.w * b.r } else { 0.0 };
+                let vt = [vr[0] - vn * n[0] - ws * n[1], vr[1] - vn * n[1] + ws * n[0]];
+                out.coupling = -0.5
+                    * kt_old
+                    * (h[0] * h[0] + h[1] * h[1] + (h[0] * vt[0] + h[1] * vt[1]) * ctx.dt);
             }
         }
         *slot = Slot::default();
@@ -327,7 +345,14 @@ pub(crate) fn wall<S: Spec, const V: bool>(
                 let dist_old = (a.x[0] - a.v[0] * t - p[0] + vw[0] * t) * nw[0]
                     + (a.x[1] - a.v[1] * t - p[1] + vw[1] * t) * nw[1];
                 let kt_old = law.ks * ((a.r - dist_old).max(0.0) * a.r).sqrt();
-                out.coupling = -0.5 * kt_old * (h[0] * h[0] + h[1] * h[1]);
+                let n = [-nw[0], -nw[1]];
+                let vr = [a.v[0] - vw[0], a.v[1] - vw[1]];
+                let vn = vr[0] * n[0] + vr[1] * n[1];
+                let ws = if S::ROTATION { a.w * a.r } else { 0.0 };
+                let vt = [vr[0] - vn * n[0] - ws * n[1], vr[1] - vn * n[1] + ws * n[0]];
+                out.coupling = -0.5
+                    * kt_old
+                    * (h[0] * h[0] + h[1] * h[1] + (h[0] * vt[0] + h[1] * vt[1]) * ctx.dt);
             }
         }
         *slot = WallSlot::default();

@@ -1,0 +1,87 @@
+//! Memory footprint and throughput of the engine on the dense periodic packing of the
+//! step bench: bytes per particle held by the state and contact lists, peak resident
+//! memory per particle (VmHWM of this process, Linux), pairs per particle, and
+//! particle-steps per second over a run.
+//!
+//! `cargo run --release -p dem-core --example footprint -- 100000 frictional 200`
+
+use dem_core::rng::Rng;
+use dem_core::{
+    Damping, Material, Periodic, Physics, Scene, Simulation, TimeStep, hexagonal_lattice,
+    perturb,
+};
+
+fn peak_rss_bytes() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let n: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(100_000);
+    let frictional = args.get(2).is_none_or(|s| s != "frictionless");
+    let steps: u64 = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(200);
+    let side = (n as f64).sqrt().round() as usize;
+    let side = side + side % 2;
+    let lat = hexagonal_lattice(side, side, 0.0099, [0.0, 0.0]);
+    let mut rng = Rng::new(1);
+    let mut pos = lat.positions;
+    perturb(&mut pos, 2e-4, &mut rng);
+    let [x0, y0, x1, y1] = lat.bounds;
+    for p in pos.iter_mut() {
+        p[0] = (p[0] - x0).rem_euclid(x1 - x0) + x0;
+        p[1] = (p[1] - y0).rem_euclid(y1 - y0) + y0;
+    }
+    let n = pos.len();
+    let rss_before = peak_rss_bytes().unwrap_or(0);
+    let mut material = Material::default();
+    if !frictional {
+        material.friction = 0.0;
+    }
+    let scene = Scene {
+        radii: vec![0.005; n],
+        positions: pos,
+        material,
+        damping: Damping::none(),
+        time_step: TimeStep::Fixed(1e-6),
+        periodic: Periodic {
+            x: Some([x0, x1]),
+            y: Some([y0, y1]),
+        },
+        physics: Some(Physics {
+            friction: frictional,
+            rotation: frictional,
+            viscous_damping: false,
+            track_energy: false,
+        }),
+        ..Scene::default()
+    };
+    let mut sim = Simulation::new(scene).expect("valid scene");
+    let start = std::time::Instant::now();
+    sim.run(steps).expect("stable run");
+    let secs = start.elapsed().as_secs_f64();
+    let rss = peak_rss_bytes().unwrap_or(0);
+    println!(
+        "n {n}  {}  threads {}",
+        if frictional { "frictional" } else { "frictionless" },
+        rayon::current_num_threads()
+    );
+    println!(
+        "pairs/particle {:.2}  contacts/particle {:.2}",
+        sim.pair_count() as f64 / n as f64,
+        2.0 * sim.stats().contacts as f64 / n as f64
+    );
+    println!(
+        "state+lists {:.0} B/particle  peak RSS {:.0} B/particle (process total {:.1} MiB, before the scene {:.1} MiB)",
+        sim.heap_bytes() as f64 / n as f64,
+        rss as f64 / n as f64,
+        rss as f64 / 1048576.0,
+        rss_before as f64 / 1048576.0
+    );
+    println!(
+        "{steps} steps in {secs:.3} s: {:.3e} particle-steps/s",
+        n as f64 * steps as f64 / secs
+    );
+}
