@@ -7,8 +7,7 @@
 
 use dem_core::rng::Rng;
 use dem_core::{
-    Damping, Material, Periodic, Physics, Scene, Simulation, TimeStep, hexagonal_lattice,
-    perturb,
+    Damping, Material, Periodic, Physics, Scene, Simulation, TimeStep, hexagonal_lattice, perturb,
 };
 
 fn peak_rss_bytes() -> Option<u64> {
@@ -65,7 +64,11 @@ fn main() {
     let rss = peak_rss_bytes().unwrap_or(0);
     println!(
         "n {n}  {}  threads {}",
-        if frictional { "frictional" } else { "frictionless" },
+        if frictional {
+            "frictional"
+        } else {
+            "frictionless"
+        },
         rayon::current_num_threads()
     );
     println!(

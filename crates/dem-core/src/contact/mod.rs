@@ -203,10 +203,7 @@ fn tangential(
             // What the scheme's work identity leaves to the slider: with s3 = scale s2,
             // kt (1 - scale) s2 . (s3 + s_old) / 2 (for steady sliding, cap times the
             // slip length; zero when mu = 0, as no force did work).
-            out.slip = 0.5
-                * kt
-                * (1.0 - scale)
-                * (s2[0] * (s[0] + h[0]) + s2[1] * (s[1] + h[1]));
+            out.slip = 0.5 * kt * (1.0 - scale) * (s2[0] * (s[0] + h[0]) + s2[1] * (s[1] + h[1]));
         }
         out.sliding = true;
     }
@@ -246,7 +243,11 @@ pub(crate) fn pair<S: Spec, const V: bool>(
                 let n = [dx[0] / d, dx[1] / d];
                 let vr = [a.v[0] - b.v[0], a.v[1] - b.v[1]];
                 let vn = vr[0] * n[0] + vr[1] * n[1];
-                let ws = if S::ROTATION { a.w * a.r + b.w * b.r } else { 0.0 };
+                let ws = if S::ROTATION {
+                    a.w * a.r + b.w * b.r
+                } else {
+                    0.0
+                };
                 let vt = [vr[0] - vn * n[0] - ws * n[1], vr[1] - vn * n[1] + ws * n[0]];
                 out.coupling = -0.5
                     * kt_old
