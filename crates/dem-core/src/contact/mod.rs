@@ -192,7 +192,9 @@ fn tangential(
             0.5 * kt_old * (s2_sq - s1_sq) + 0.5 * (kt - kt_old) * (s[0] * h[0] + s[1] * h[1]);
     }
     let mut ft = [-kt * s[0], -kt * s[1]];
-    let fs = ft[0].hypot(ft[1]);
+    // sqrt of the sum of squares, not hypot: forces are far from overflow, and libm
+    // hypot was a quarter of the step time.
+    let fs = (ft[0] * ft[0] + ft[1] * ft[1]).sqrt();
     if fs > cap {
         // Sliding: scale the spring back onto the Coulomb circle.
         let scale = if fs > 0.0 { cap / fs } else { 0.0 };
