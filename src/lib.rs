@@ -5,4 +5,5 @@
 pub use dem_core as dem;
 pub use hetero_analysis as analysis;
 
+pub mod biaxial;
 pub mod demo;

@@ -1,6 +1,11 @@
 //! The `granhet` command.
 
+use std::path::PathBuf;
+
 use clap::{Parser, Subcommand};
+use granhet::biaxial::{Overrides, apply, default_output, run_new, run_resume};
+use granhet::dem::io;
+use granhet::dem::protocol::BiaxialConfig;
 use granhet::demo::{DemoParams, run_demo};
 
 #[derive(Parser)]
@@ -19,6 +24,25 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// The paper's biaxial test (1.0 m x 0.67 m, r 0.005 m, kn 5e9, ks 5e8, mu 0.3,
+    /// 300 kPa, to 15 % axial strain) into an HDF5 file with an XDMF sidecar.
+    Biaxial {
+        #[command(flatten)]
+        common: RunArgs,
+    },
+    /// A biaxial experiment described by a TOML scene (see examples/*.toml).
+    Run {
+        /// The scene file.
+        scene: PathBuf,
+        #[command(flatten)]
+        common: RunArgs,
+    },
+    /// Continues an interrupted run from its last checkpoint (the `.h5` name or its
+    /// `.h5.part` file); the result is bitwise identical to an uninterrupted run.
+    Resume {
+        /// The run's file.
+        file: PathBuf,
+    },
     /// Disks rain into a box and settle; prints throughput and checks that the floor
     /// carries the weight.
     Demo {
@@ -34,6 +58,41 @@ enum Command {
     },
 }
 
+/// Options shared by `biaxial` and `run`.
+#[derive(clap::Args)]
+struct RunArgs {
+    /// Seed of the specimen (overrides the scene's).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Axial strain rate, 1/s (default: inertial number 1e-3 at the confining stress).
+    #[arg(long)]
+    rate: Option<f64>,
+    /// Output HDF5 file (default biaxial-seed<seed>.h5).
+    #[arg(long, short)]
+    output: Option<PathBuf>,
+    /// Overwrite an existing output.
+    #[arg(long)]
+    force: bool,
+}
+
+fn run_experiment(cfg: BiaxialConfig, a: RunArgs) -> std::process::ExitCode {
+    let cfg = apply(
+        cfg,
+        &Overrides {
+            seed: a.seed,
+            rate: a.rate,
+        },
+    );
+    let output = a.output.unwrap_or_else(|| default_output(&cfg));
+    match run_new(cfg, &output, a.force) {
+        Ok(_) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     if let Some(t) = cli.threads
@@ -45,6 +104,21 @@ fn main() -> std::process::ExitCode {
         return std::process::ExitCode::FAILURE;
     }
     match cli.command {
+        Command::Biaxial { common } => run_experiment(BiaxialConfig::default(), common),
+        Command::Run { scene, common } => match io::load_scene(&scene) {
+            Ok(cfg) => run_experiment(cfg, common),
+            Err(e) => {
+                eprintln!("error: {e}");
+                std::process::ExitCode::FAILURE
+            }
+        },
+        Command::Resume { file } => match run_resume(&file) {
+            Ok(_) => std::process::ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("error: {e}");
+                std::process::ExitCode::FAILURE
+            }
+        },
         Command::Demo {
             particles,
             seed,

@@ -55,12 +55,48 @@ pub(crate) struct DtScan {
 /// The contact lists and the passes over them, for one choice of physics.
 pub(crate) trait ContactEngine: Send + Sync {
     fn rebuild(&mut self, core: &mut Core);
+    /// The Verlet lists and their slots, for a checkpoint.
+    fn export_lists(&self) -> ListState;
+    /// Restores lists taken with [`ContactEngine::export_lists`] for `n` particles
+    /// (indices already checked against `n`).
+    fn import_lists(&mut self, lists: &ListState, n: usize);
     fn step(&mut self, core: &mut Core) -> Result<()>;
     fn dt_scan(&self, core: &Core) -> DtScan;
     fn first_excessive_overlap(&self, core: &Core) -> Option<(usize, Partner, f64)>;
     fn contacts(&self, core: &Core) -> Vec<Contact>;
     fn pair_count(&self) -> usize;
     fn heap_bytes(&self) -> usize;
+}
+
+/// The Verlet lists of an engine and the per-pair state they carry, in the engine's
+/// internal particle order (a checkpoint stores them with the `id` map, so each
+/// history is keyed by its two particles and the periodic image). Restoring the list
+/// itself, not only the histories, keeps the pair order, hence every force sum, bit
+/// for bit.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ListState {
+    /// Disk pairs `[i, j]`, internal indices, `i < j` at the time of the rebuild.
+    pub pairs: Vec<[u32; 2]>,
+    /// Periodic image code of `j` per pair (4 = no shift).
+    pub pair_shift: Vec<u8>,
+    /// Contact force on `i`, N.
+    pub pair_force: Vec<[f64; 2]>,
+    /// Torques on `i` and `j`, N m (zero without rotation).
+    pub pair_torque: Vec<[f64; 2]>,
+    /// Tangential history of `i` relative to `j`, m (zero without friction).
+    pub pair_history: Vec<[f64; 2]>,
+    /// Normal force magnitude, N.
+    pub pair_normal_force: Vec<f64>,
+    /// Disk–wall pairs `[particle, wall]`.
+    pub wall_pairs: Vec<[u32; 2]>,
+    /// Force on the particle, N.
+    pub wall_force: Vec<[f64; 2]>,
+    /// Torque on the particle, N m.
+    pub wall_torque: Vec<f64>,
+    /// Tangential history of the particle relative to the wall, m.
+    pub wall_history: Vec<[f64; 2]>,
+    /// Normal force magnitude, N.
+    pub wall_normal_force: Vec<f64>,
 }
 
 pub(crate) struct Engine<S: Spec, const V: bool> {
@@ -372,6 +408,55 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
         core.needs_rebuild = false;
     }
 
+    fn export_lists(&self) -> ListState {
+        ListState {
+            pairs: self.ij.clone(),
+            pair_shift: self.shift.clone(),
+            pair_force: self.slots.iter().map(|s| s.f).collect(),
+            pair_torque: self.slots.iter().map(|s| s.q.get()).collect(),
+            pair_history: self.slots.iter().map(|s| s.h.get()).collect(),
+            pair_normal_force: self.slots.iter().map(|s| s.fn_mag).collect(),
+            wall_pairs: self.wp.iter().map(|&(p, w)| [p, w]).collect(),
+            wall_force: self.wslots.iter().map(|s| s.f).collect(),
+            wall_torque: self.wslots.iter().map(|s| s.t).collect(),
+            wall_history: self.wslots.iter().map(|s| s.h.get()).collect(),
+            wall_normal_force: self.wslots.iter().map(|s| s.fn_mag).collect(),
+        }
+    }
+
+    fn import_lists(&mut self, l: &ListState, n: usize) {
+        self.ij.clone_from(&l.pairs);
+        self.shift.clone_from(&l.pair_shift);
+        self.slots = (0..l.pairs.len())
+            .map(|k| {
+                let mut s = Slot::<S::H, S::Q> {
+                    f: l.pair_force[k],
+                    fn_mag: l.pair_normal_force[k],
+                    ..Default::default()
+                };
+                s.q.set(l.pair_torque[k]);
+                s.h.set(l.pair_history[k]);
+                s
+            })
+            .collect();
+        self.wp = l.wall_pairs.iter().map(|&[p, w]| (p, w)).collect();
+        self.wslots = (0..l.wall_pairs.len())
+            .map(|k| {
+                let mut s = WallSlot::<S::H> {
+                    f: l.wall_force[k],
+                    t: l.wall_torque[k],
+                    fn_mag: l.wall_normal_force[k],
+                    ..Default::default()
+                };
+                s.h.set(l.wall_history[k]);
+                s
+            })
+            .collect();
+        let (offsets, entries) = geometry::gather_index(n, &self.ij, &self.wp);
+        self.offsets = offsets;
+        self.entries = entries;
+    }
+
     fn step(&mut self, core: &mut Core) -> Result<()> {
         let dt = core.dt;
         let law = core.law;
@@ -465,17 +550,22 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
         for w in core.walls.iter_mut() {
             w.force = [0.0, 0.0];
             w.contacts = 0;
+            w.stiffness = 0.0;
         }
         let mut wall_work = 0.0;
-        for (k, &(_, w)) in self.wp.iter().enumerate() {
+        for (k, &(p, w)) in self.wp.iter().enumerate() {
             let slot = &self.wslots[k];
             if slot.fn_mag == 0.0 && slot.f == [0.0, 0.0] {
                 continue;
             }
+            let r = core.radius[p as usize];
             let wall = &mut core.walls[w as usize];
             wall.force[0] -= slot.f[0];
             wall.force[1] -= slot.f[1];
             wall.contacts += 1;
+            // 1.5 kn sqrt(r delta) with delta from F_n = kn sqrt(r) delta^1.5.
+            let kk = law.kn * r.sqrt();
+            wall.stiffness += 1.5 * kk.powf(2.0 / 3.0) * slot.fn_mag.max(0.0).cbrt();
             wall_work += (slot.f[0] * wall.velocity[0] + slot.f[1] * wall.velocity[1]) * dt;
         }
         // 4. Gather in a fixed order, damp, integrate (central difference).
@@ -556,7 +646,7 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
                         f[1] += m * g[1];
                         force[k] = f;
                         torque[k] = t;
-                        acc.unbalanced += f[0].hypot(f[1]);
+                        acc.unbalanced += (f[0] * f[0] + f[1] * f[1]).sqrt();
                         let v = vel[k];
                         let fd = [
                             -alpha * f[0].abs() * sign(v[0]),
@@ -731,7 +821,7 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
                             };
                             let b = body(core, other, s);
                             let dx = [b.x[0] - a.x[0], b.x[1] - a.x[1]];
-                            let d = dx[0].hypot(dx[1]);
+                            let d = (dx[0] * dx[0] + dx[1] * dx[1]).sqrt();
                             let nrm = if d > 0.0 {
                                 [dx[0] / d, dx[1] / d]
                             } else {
@@ -752,7 +842,7 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
                         best.2 = tc;
                         best.3 = i;
                     }
-                    best.4 = best.4.max(a.v[0].hypot(a.v[1]));
+                    best.4 = best.4.max((a.v[0] * a.v[0] + a.v[1] * a.v[1]).sqrt());
                 }
                 best
             })
@@ -834,7 +924,7 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
                 body(core, j as usize, s),
             );
             let dx = [b.x[0] - a.x[0], b.x[1] - a.x[1]];
-            let d = dx[0].hypot(dx[1]);
+            let d = (dx[0] * dx[0] + dx[1] * dx[1]).sqrt();
             let n = if d > 0.0 {
                 [dx[0] / d, dx[1] / d]
             } else {

@@ -13,19 +13,22 @@
 //! ```
 
 mod contact;
+pub mod control;
 mod engine;
 mod error;
 mod geometry;
+pub mod io;
+pub mod protocol;
 pub mod rng;
 pub mod scene;
 mod sim;
 mod state;
 
-pub use engine::Contact;
+pub use engine::{Contact, ListState};
 pub use error::{DemError, Partner, Result};
 pub use scene::{
     Damping, Limits, Material, Neighbor, Periodic, Physics, Scene, TimeStep, Wall,
     hexagonal_lattice, perturb,
 };
-pub use sim::Simulation;
+pub use sim::{SimState, Simulation};
 pub use state::{EnergyBalance, StepStats, WallState};

@@ -2,9 +2,9 @@
 //! steps, chooses and checks the time step, and answers questions about the state.
 
 use crate::contact::{FrictionNoSpin, FrictionSpin, Frictionless, LawParams};
-use crate::engine::{Contact, ContactEngine, Engine};
-use crate::error::{DemError, Result};
-use crate::scene::{Scene, TimeStep};
+use crate::engine::{Contact, ContactEngine, Engine, ListState};
+use crate::error::{DemError, Partner, Result};
+use crate::scene::{Limits, Neighbor, Physics, Scene, TimeStep};
 use crate::state::{Core, EnergyBalance, StepStats, WallState};
 
 /// Time step used by an automatic scene with no particles, s (nothing depends on it).
@@ -81,6 +81,7 @@ impl Simulation {
                     velocity: w.velocity,
                     force: [0.0, 0.0],
                     contacts: 0,
+                    stiffness: 0.0,
                     ref_point: w.point,
                 }
             })
@@ -456,4 +457,424 @@ impl Simulation {
     pub fn contacts(&self) -> Vec<Contact> {
         self.engine.contacts(&self.core)
     }
+}
+
+/// The complete state of a [`Simulation`], for checkpoints: a simulation rebuilt from
+/// it with [`Simulation::from_state`] continues bit for bit as the original would.
+///
+/// Per-particle arrays are in the engine's internal order (`id[k]` is the scene index
+/// of internal particle `k`); the Verlet lists refer to internal indices. Nothing here
+/// is derived data that the restore could recompute differently.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimState {
+    /// Scene index of each internal particle.
+    pub id: Vec<u32>,
+    /// Positions, m.
+    pub pos: Vec<[f64; 2]>,
+    /// Half-step velocities, m/s.
+    pub vel: Vec<[f64; 2]>,
+    /// Half-step spins, rad/s.
+    pub spin: Vec<f64>,
+    /// Rotation angles, rad.
+    pub angle: Vec<f64>,
+    /// Net forces of the last evaluation, N.
+    pub force: Vec<[f64; 2]>,
+    /// Net torques of the last evaluation, N m.
+    pub torque: Vec<f64>,
+    /// Radii, m.
+    pub radius: Vec<f64>,
+    /// Inverse masses, 1/kg.
+    pub inv_mass: Vec<f64>,
+    /// Inverse moments of inertia, 1/(kg m^2).
+    pub inv_inertia: Vec<f64>,
+    /// Periodic images crossed.
+    pub image: Vec<[i32; 2]>,
+    /// Positions at the last list rebuild, m.
+    pub ref_pos: Vec<[f64; 2]>,
+    /// Walls.
+    pub walls: Vec<WallState>,
+    /// Wall points at the last list rebuild, m.
+    pub wall_ref_points: Vec<[f64; 2]>,
+    /// Local-damping impulses of the previous step (empty without energy tracking).
+    pub damp_impulse: Vec<[f64; 3]>,
+    /// Contact coefficients in force: `[kn, ks, friction, wall_friction, gamma_n]`.
+    pub law: [f64; 5],
+    /// Local damping coefficient.
+    pub local_damping: f64,
+    /// Gravity, m/s^2.
+    pub gravity: [f64; 2],
+    /// Periodic intervals.
+    pub periodic: [Option<[f64; 2]>; 2],
+    /// Verlet skin, m.
+    pub skin: f64,
+    /// Time-step choice.
+    pub time_step: TimeStep,
+    /// Safety limits.
+    pub limits: Limits,
+    /// Broadphase bookkeeping.
+    pub neighbor: Neighbor,
+    /// Physics in force.
+    pub physics: Physics,
+    /// Out-of-plane thickness, m.
+    pub thickness: f64,
+    /// Time step of the next step, s.
+    pub dt: f64,
+    /// Time step of the last step, s.
+    pub dt_prev: f64,
+    /// Simulated time, s.
+    pub time: f64,
+    /// Steps taken.
+    pub step: u64,
+    /// List rebuilds so far (it times the Morton re-sorts).
+    pub rebuilds: u64,
+    /// Whether the next step starts with a list rebuild.
+    pub needs_rebuild: bool,
+    /// Figures of the last step.
+    pub stats: StepStats,
+    /// Energy bookkeeping.
+    pub energy: EnergyBalance,
+    /// Total energy at the first step, when tracked.
+    pub initial_energy: Option<f64>,
+    /// The scene's seed.
+    pub seed: u64,
+    /// Whether walls moved or gravity acted when the simulation was built.
+    pub external_input_at_start: bool,
+    /// The Verlet lists with their contact forces and histories.
+    pub lists: ListState,
+}
+
+impl Simulation {
+    /// The complete state, for a checkpoint.
+    pub fn state(&self) -> SimState {
+        let c = &self.core;
+        SimState {
+            id: c.id.clone(),
+            pos: c.pos.clone(),
+            vel: c.vel.clone(),
+            spin: c.spin.clone(),
+            angle: c.angle.clone(),
+            force: c.force.clone(),
+            torque: c.torque.clone(),
+            radius: c.radius.clone(),
+            inv_mass: c.inv_mass.clone(),
+            inv_inertia: c.inv_inertia.clone(),
+            image: c.image.clone(),
+            ref_pos: c.ref_pos.clone(),
+            walls: c.walls.clone(),
+            wall_ref_points: c.walls.iter().map(|w| w.ref_point).collect(),
+            damp_impulse: c.damp_impulse.clone(),
+            law: [c.law.kn, c.law.ks, c.law.mu, c.law.mu_wall, c.law.gamma_n],
+            local_damping: c.alpha,
+            gravity: c.gravity,
+            periodic: c.periodic,
+            skin: c.skin,
+            time_step: c.time_step,
+            limits: c.limits,
+            neighbor: c.neighbor,
+            physics: c.physics,
+            thickness: c.thickness,
+            dt: c.dt,
+            dt_prev: c.dt_prev,
+            time: c.time,
+            step: c.step,
+            rebuilds: c.rebuilds,
+            needs_rebuild: c.needs_rebuild,
+            stats: c.stats,
+            energy: c.energy,
+            initial_energy: c.initial_energy,
+            seed: self.seed,
+            external_input_at_start: self.n_walls_moving_at_start,
+            lists: self.engine.export_lists(),
+        }
+    }
+
+    /// Rebuilds a simulation from a state taken with [`Simulation::state`]. Array
+    /// lengths and list indices are checked; the values are trusted as the engine
+    /// wrote them.
+    pub fn from_state(s: SimState) -> Result<Self> {
+        let n = s.id.len();
+        if s.wall_ref_points.len() != s.walls.len() {
+            return Err(DemError::LengthMismatch {
+                field: "wall_ref_points",
+                got: s.wall_ref_points.len(),
+                expected: s.walls.len(),
+            });
+        }
+        let per_particle: [(&'static str, usize); 12] = [
+            ("pos", s.pos.len()),
+            ("vel", s.vel.len()),
+            ("spin", s.spin.len()),
+            ("angle", s.angle.len()),
+            ("force", s.force.len()),
+            ("torque", s.torque.len()),
+            ("radius", s.radius.len()),
+            ("inv_mass", s.inv_mass.len()),
+            ("inv_inertia", s.inv_inertia.len()),
+            ("image", s.image.len()),
+            ("ref_pos", s.ref_pos.len()),
+            (
+                "damp_impulse",
+                if s.damp_impulse.is_empty() {
+                    n
+                } else {
+                    s.damp_impulse.len()
+                },
+            ),
+        ];
+        for (field, got) in per_particle {
+            if got != n {
+                return Err(DemError::LengthMismatch {
+                    field,
+                    got,
+                    expected: n,
+                });
+            }
+        }
+        let mut seen = vec![false; n];
+        for &i in &s.id {
+            if (i as usize) >= n || seen[i as usize] {
+                return Err(DemError::InvalidParameter {
+                    field: "state.id",
+                    value: i.to_string(),
+                    reason: "ids must be a permutation of 0..n",
+                });
+            }
+            seen[i as usize] = true;
+        }
+        let l = &s.lists;
+        let np = l.pairs.len();
+        let nw = l.wall_pairs.len();
+        for (field, got, expected) in [
+            ("lists.pair_shift", l.pair_shift.len(), np),
+            ("lists.pair_force", l.pair_force.len(), np),
+            ("lists.pair_torque", l.pair_torque.len(), np),
+            ("lists.pair_history", l.pair_history.len(), np),
+            ("lists.pair_normal_force", l.pair_normal_force.len(), np),
+            ("lists.wall_force", l.wall_force.len(), nw),
+            ("lists.wall_torque", l.wall_torque.len(), nw),
+            ("lists.wall_history", l.wall_history.len(), nw),
+            ("lists.wall_normal_force", l.wall_normal_force.len(), nw),
+        ] {
+            if got != expected {
+                return Err(DemError::LengthMismatch {
+                    field,
+                    got,
+                    expected,
+                });
+            }
+        }
+        let bad_pair = l
+            .pairs
+            .iter()
+            .any(|&[i, j]| i as usize >= n || j as usize >= n);
+        let bad_wall = l
+            .wall_pairs
+            .iter()
+            .any(|&[p, w]| p as usize >= n || w as usize >= s.walls.len());
+        if bad_pair || bad_wall || l.pair_shift.iter().any(|&c| c > 8) {
+            return Err(DemError::InvalidParameter {
+                field: "state.lists",
+                value: format!("{np} pairs, {nw} wall pairs"),
+                reason: "a pair refers to a particle or wall that does not exist",
+            });
+        }
+        let mut walls = s.walls.clone();
+        for (w, r) in walls.iter_mut().zip(&s.wall_ref_points) {
+            w.ref_point = *r;
+        }
+        let periodic = s.periodic;
+        let core = Core {
+            id: s.id,
+            pos: s.pos,
+            vel: s.vel,
+            spin: s.spin,
+            angle: s.angle,
+            force: s.force,
+            torque: s.torque,
+            radius: s.radius,
+            inv_mass: s.inv_mass,
+            inv_inertia: s.inv_inertia,
+            image: s.image,
+            ref_pos: s.ref_pos,
+            walls,
+            damp_impulse: s.damp_impulse,
+            law: LawParams {
+                kn: s.law[0],
+                ks: s.law[1],
+                mu: s.law[2],
+                mu_wall: s.law[3],
+                gamma_n: s.law[4],
+            },
+            alpha: s.local_damping,
+            gravity: s.gravity,
+            periodic,
+            len: [
+                periodic[0].map_or(0.0, |[lo, hi]| hi - lo),
+                periodic[1].map_or(0.0, |[lo, hi]| hi - lo),
+            ],
+            skin: s.skin,
+            time_step: s.time_step,
+            limits: s.limits,
+            neighbor: s.neighbor,
+            physics: s.physics,
+            thickness: s.thickness,
+            dt: s.dt,
+            dt_prev: s.dt_prev,
+            time: s.time,
+            step: s.step,
+            rebuilds: s.rebuilds,
+            needs_rebuild: s.needs_rebuild,
+            stats: s.stats,
+            energy: s.energy,
+            initial_energy: s.initial_energy,
+        };
+        let p = s.physics;
+        let mut engine = engine_for(p.friction, p.rotation, p.viscous_damping);
+        engine.import_lists(&s.lists, n);
+        Ok(Simulation {
+            core,
+            engine,
+            failed: None,
+            seed: s.seed,
+            n_walls_moving_at_start: s.external_input_at_start,
+        })
+    }
+
+    /// Sets the particle–particle friction coefficient from the next step on (for
+    /// instance the test friction after a low-friction generation). Histories are
+    /// kept; the new Coulomb limit applies at the next force evaluation.
+    pub fn set_friction(&mut self, friction: f64) -> Result<()> {
+        if !(friction.is_finite() && friction >= 0.0) {
+            return Err(DemError::InvalidParameter {
+                field: "material.friction",
+                value: friction.to_string(),
+                reason: "must be finite and >= 0",
+            });
+        }
+        if friction > 0.0 && !self.core.physics.friction {
+            return Err(DemError::InvalidParameter {
+                field: "material.friction",
+                value: friction.to_string(),
+                reason: "the scene was built without friction physics (declare physics.friction)",
+            });
+        }
+        self.core.law.mu = friction;
+        Ok(())
+    }
+
+    /// The particle–particle friction coefficient in force.
+    pub fn friction(&self) -> f64 {
+        self.core.law.mu
+    }
+
+    /// Multiplies every radius by `factor` (radius expansion of specimen generation);
+    /// masses follow as `factor^2` and moments of inertia as `factor^4` (constant
+    /// density). The Verlet list is rebuilt before the next step, which also
+    /// re-evaluates the automatic time step; the skin is unchanged.
+    pub fn scale_radii(&mut self, factor: f64) -> Result<()> {
+        if !(factor.is_finite() && factor > 0.0) {
+            return Err(DemError::InvalidParameter {
+                field: "radius factor",
+                value: factor.to_string(),
+                reason: "must be finite and > 0",
+            });
+        }
+        let c = &mut self.core;
+        let (f2, f4) = (factor * factor, factor * factor * factor * factor);
+        for k in 0..c.n() {
+            c.radius[k] *= factor;
+            c.inv_mass[k] /= f2;
+            c.inv_inertia[k] /= f4;
+        }
+        c.needs_rebuild = true;
+        Ok(())
+    }
+
+    /// The Love–Weber stress of the particles in `region = [x0, y0, x1, y1]`,
+    /// tension positive, Pa: `sigma = (1 / (A t)) sum_p w_p sum_c (x_c - x_p) (x) f_c`,
+    /// the sum over every contact c of particle p (walls included) with contact point
+    /// `x_c` and force `f_c` on p, `A` the region's area, `t` the thickness, and `w_p`
+    /// the fraction of p's disk inside the region [choice: disks cut by the region's
+    /// edges count by area, so the estimate does not jump as centres cross them; the
+    /// fraction is the product of the two axis-wise segment fractions, exact on edges
+    /// and within a sliver's area at corners]. Entry `[a][b]` is `sum (x_c - x_p)_a
+    /// f_b`; it is symmetric when every particle is torque-balanced.
+    pub fn love_weber_stress(&self, region: [f64; 4]) -> Result<[[f64; 2]; 2]> {
+        let [x0, y0, x1, y1] = region;
+        if !(region.iter().all(|v| v.is_finite()) && x1 > x0 && y1 > y0) {
+            return Err(DemError::InvalidParameter {
+                field: "region",
+                value: format!("{region:?}"),
+                reason: "must be finite with x1 > x0 and y1 > y0",
+            });
+        }
+        let c = &self.core;
+        let n = c.n();
+        // Weight by internal index.
+        let weight: Vec<f64> = (0..n)
+            .map(|k| {
+                let [x, y] = c.pos[k];
+                let r = c.radius[k];
+                inside_fraction(x - x0, x1 - x, r) * inside_fraction(y - y0, y1 - y, r)
+            })
+            .collect();
+        let mut by_id = vec![0usize; n];
+        for (k, &id) in c.id.iter().enumerate() {
+            by_id[id as usize] = k;
+        }
+        let mut s = [[0.0f64; 2]; 2];
+        let mut add = |k: usize, centre: [f64; 2], point: [f64; 2], f: [f64; 2]| {
+            let w = weight[k];
+            if w == 0.0 {
+                return;
+            }
+            let arm = [point[0] - centre[0], point[1] - centre[1]];
+            for a in 0..2 {
+                for b in 0..2 {
+                    s[a][b] += w * arm[a] * f[b];
+                }
+            }
+        };
+        for ct in self.engine.contacts(c) {
+            let ki = by_id[ct.i as usize];
+            add(ki, c.pos[ki], ct.point, ct.force);
+            if let Partner::Particle(j) = ct.j {
+                let kj = by_id[j as usize];
+                let xj = c.pos[kj];
+                // The contact point seen from j's own (unshifted) frame.
+                let shift = [ct.image[0] as f64 * c.len[0], ct.image[1] as f64 * c.len[1]];
+                let point = [ct.point[0] - shift[0], ct.point[1] - shift[1]];
+                add(kj, xj, point, [-ct.force[0], -ct.force[1]]);
+            }
+        }
+        let vol = (x1 - x0) * (y1 - y0) * c.thickness;
+        Ok([
+            [s[0][0] / vol, s[0][1] / vol],
+            [s[1][0] / vol, s[1][1] / vol],
+        ])
+    }
+}
+
+/// Fraction of a disk of radius `r` between two parallel lines at signed distances
+/// `a` (below) and `b` (above) from its centre, positive inside.
+fn inside_fraction(a: f64, b: f64, r: f64) -> f64 {
+    // Fraction of the disk on the far side of a chord at distance d >= 0.
+    fn cap(d: f64, r: f64) -> f64 {
+        if d >= r {
+            return 0.0;
+        }
+        let u = d / r;
+        (u.acos() - u * (1.0 - u * u).sqrt()) / std::f64::consts::PI
+    }
+    let out_a = if a >= 0.0 {
+        cap(a, r)
+    } else {
+        1.0 - cap(-a, r)
+    };
+    let out_b = if b >= 0.0 {
+        cap(b, r)
+    } else {
+        1.0 - cap(-b, r)
+    };
+    (1.0 - out_a - out_b).max(0.0)
 }

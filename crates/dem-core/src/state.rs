@@ -17,6 +17,9 @@ pub struct WallState {
     pub force: [f64; 2],
     /// Number of particles touching it at the last force evaluation.
     pub contacts: u32,
+    /// Sum of the normal tangent stiffnesses `dF/d delta = 1.5 kn sqrt(r delta)` of
+    /// its contacts at the last force evaluation, N/m (what a servo's gain needs).
+    pub stiffness: f64,
     /// Where the point was at the last list rebuild.
     pub(crate) ref_point: [f64; 2],
 }

@@ -1,0 +1,168 @@
+//! Files: experiments as TOML scenes, the HDF5 file of a run (time series, snapshots,
+//! checkpoints) with its XDMF sidecar, and the checkpoint state as named arrays.
+
+mod file;
+mod run;
+pub mod state;
+mod xdmf;
+
+pub use file::{
+    FORMAT, FORMAT_VERSION, RunFile, RunWriter, SnapshotInfo, partial_path, phase_name,
+};
+pub use run::{RunSummary, Tick, drive, reopen, start};
+pub use xdmf::write_sidecar;
+
+use crate::protocol::{BiaxialConfig, ProtocolError};
+
+/// Errors of scenes and files.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum IoError {
+    /// A scene file is malformed, has an unknown key, a wrong type or a bad value.
+    #[error("{source_name}{}{}: {message}", line.map(|l| format!(", line {l}")).unwrap_or_default(), key.as_ref().map(|k| format!(", key `{k}`")).unwrap_or_default())]
+    Scene {
+        /// The file (or `<preset>`).
+        source_name: String,
+        /// 1-based line of the offending key, when known.
+        line: Option<usize>,
+        /// Dotted key, when known.
+        key: Option<String>,
+        /// What is wrong.
+        message: String,
+    },
+    /// The output exists and overwriting was not asked for.
+    #[error("{path} exists; refusing to overwrite it (use --force)")]
+    Exists {
+        /// The path.
+        path: String,
+    },
+    /// A file cannot be created, renamed or found.
+    #[error("cannot write {path}: {message}")]
+    Create {
+        /// The path.
+        path: String,
+        /// The system's message.
+        message: String,
+    },
+    /// The HDF5 library failed.
+    #[error("HDF5 error in {path}: {message}")]
+    Hdf5 {
+        /// The file.
+        path: String,
+        /// The library's message.
+        message: String,
+    },
+    /// A checkpoint is incomplete or inconsistent.
+    #[error("bad checkpoint: {0}")]
+    Checkpoint(String),
+    /// A file to resume holds no checkpoint.
+    #[error("{path} holds no checkpoint to resume from")]
+    NoCheckpoint {
+        /// The path.
+        path: String,
+    },
+    /// Resume was asked for a run that is complete.
+    #[error("{path} is a complete run; there is nothing to resume")]
+    Complete {
+        /// The path.
+        path: String,
+    },
+    /// The experiment failed.
+    #[error(transparent)]
+    Protocol(#[from] ProtocolError),
+}
+
+/// 1-based line of byte `offset` in `text`.
+fn line_of(text: &str, offset: usize) -> usize {
+    text[..offset.min(text.len())].matches('\n').count() + 1
+}
+
+/// The innermost dotted key whose key or value span contains `offset`.
+fn key_at(table: &toml::de::DeTable<'_>, offset: usize, prefix: &str) -> Option<String> {
+    for (k, v) in table.iter() {
+        let name = if prefix.is_empty() {
+            k.get_ref().to_string()
+        } else {
+            format!("{prefix}.{}", k.get_ref())
+        };
+        let (ks, vs) = (k.span(), v.span());
+        let inside = ks.contains(&offset) || vs.contains(&offset);
+        if let Some(t) = v.get_ref().as_table()
+            && let Some(inner) = key_at(t, offset, &name)
+        {
+            return Some(inner);
+        }
+        if inside {
+            return Some(name);
+        }
+    }
+    None
+}
+
+/// Span start of the dotted `key`.
+fn key_span(table: &toml::de::DeTable<'_>, key: &str) -> Option<usize> {
+    let mut t = table;
+    let parts: Vec<&str> = key.split('.').collect();
+    for (n, part) in parts.iter().enumerate() {
+        let (k, v) = t.iter().find(|(k, _)| k.get_ref() == part)?;
+        if n + 1 == parts.len() {
+            return Some(k.span().start);
+        }
+        t = v.get_ref().as_table()?;
+    }
+    None
+}
+
+/// Parses and validates a scene. `source_name` names it in errors. An unknown key, a
+/// wrong type or an out-of-range value is an error naming the key and its line.
+pub fn parse_scene(text: &str, source_name: &str) -> Result<BiaxialConfig, IoError> {
+    let scene_err = |line, key, message| IoError::Scene {
+        source_name: source_name.to_string(),
+        line,
+        key,
+        message,
+    };
+    let doc = toml::de::DeTable::parse(text).map_err(|e| {
+        let line = e.span().map(|s| line_of(text, s.start));
+        scene_err(line, None, e.message().to_string())
+    })?;
+    let cfg: BiaxialConfig = toml::from_str(text).map_err(|e| {
+        let (line, key) = match e.span() {
+            Some(s) => (
+                Some(line_of(text, s.start)),
+                key_at(doc.get_ref(), s.start, ""),
+            ),
+            None => (None, None),
+        };
+        scene_err(line, key, e.message().to_string())
+    })?;
+    cfg.validate().map_err(|e| {
+        let key = match &e {
+            ProtocolError::InvalidParameter { field, .. } => Some(field.to_string()),
+            _ => None,
+        };
+        let line = key
+            .as_deref()
+            .and_then(|k| key_span(doc.get_ref(), k))
+            .map(|o| line_of(text, o));
+        scene_err(line, key, e.to_string())
+    })?;
+    Ok(cfg)
+}
+
+/// Reads and parses a scene file.
+pub fn load_scene(path: &std::path::Path) -> Result<BiaxialConfig, IoError> {
+    let text = std::fs::read_to_string(path).map_err(|e| IoError::Scene {
+        source_name: path.display().to_string(),
+        line: None,
+        key: None,
+        message: e.to_string(),
+    })?;
+    parse_scene(&text, &path.display().to_string())
+}
+
+/// The scene as TOML text (what a run's file stores; it parses back to the same
+/// configuration, floats included).
+pub fn scene_to_toml(cfg: &BiaxialConfig) -> String {
+    // Serialising plain structs of numbers, strings and arrays cannot fail.
+    toml::to_string(cfg).unwrap_or_default()
+}

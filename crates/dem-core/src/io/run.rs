@@ -1,0 +1,136 @@
+//! Running an experiment into its file: time-series rows every
+//! `output.record_interval` steps and at each phase change, snapshots when due (and
+//! one of the generated specimen), a checkpoint at the start and every
+//! `output.checkpoint_interval` steps, the final checkpoint, rename and sidecar at the
+//! end. A resumed run passes through exactly the same sequence from its checkpoint.
+
+use std::path::{Path, PathBuf};
+
+use crate::protocol::{Biaxial, Phase};
+
+use super::{IoError, RunFile, RunWriter, parse_scene, scene_to_toml};
+
+/// What [`drive`] reports to its observer after each step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tick {
+    /// A checkpoint was written at this step (its index).
+    pub checkpoint: Option<usize>,
+}
+
+/// Summary of a finished run, read back from its file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunSummary {
+    /// The HDF5 file.
+    pub path: PathBuf,
+    /// The XDMF sidecar.
+    pub sidecar: PathBuf,
+    /// Steps of the whole run.
+    pub steps: u64,
+    /// Particles.
+    pub particles: usize,
+    /// Largest recorded deviator during shearing, Pa.
+    pub peak_q: f64,
+    /// Axial strain at it.
+    pub peak_strain: f64,
+    /// Volumetric strain at the end (compression positive).
+    pub final_volumetric_strain: f64,
+    /// Axial strain at the end.
+    pub final_axial_strain: f64,
+}
+
+/// Starts a new run of `cfg` into `path`: the file is created before any work, so an
+/// existing output (without `force`) or an unwritable place fails first.
+pub fn start(
+    cfg: crate::protocol::BiaxialConfig,
+    path: &Path,
+    force: bool,
+) -> Result<(Biaxial, RunWriter), IoError> {
+    cfg.validate()?;
+    let toml = scene_to_toml(&cfg);
+    let mut writer = RunWriter::create(path, &toml, cfg.seed, force)?;
+    let b = match Biaxial::new(cfg) {
+        Ok(b) => b,
+        Err(e) => {
+            let _ = std::fs::remove_file(writer.partial());
+            return Err(e.into());
+        }
+    };
+    writer.push_row(b.row()?);
+    writer.checkpoint(&b.state())?;
+    Ok((b, writer))
+}
+
+/// Reopens an interrupted run (its final name or its `.part` file).
+pub fn reopen(path: &Path) -> Result<(Biaxial, RunWriter), IoError> {
+    let (writer, toml, state) = RunWriter::resume(path)?;
+    let cfg = parse_scene(&toml, "scene stored in the file")?;
+    let b = Biaxial::resume(cfg, state)?;
+    Ok((b, writer))
+}
+
+/// Runs to the end, calling `observe` after every step.
+pub fn drive(
+    mut b: Biaxial,
+    mut w: RunWriter,
+    mut observe: impl FnMut(&Biaxial, Tick),
+) -> Result<RunSummary, IoError> {
+    let record = b.config().output.record_interval;
+    let every = b.config().output.checkpoint_interval;
+    loop {
+        let p = b.advance()?;
+        let step = b.simulation().step_count();
+        if p.phase_changed && b.phase() == Phase::Consolidate {
+            w.push_snapshot("generated".into(), b.snapshot());
+        }
+        if let Some(k) = p.snapshot {
+            let e = b.config().output.snapshot_strains[k];
+            w.push_snapshot(format!("axial strain {e}"), b.snapshot());
+        }
+        if p.phase_changed || step.is_multiple_of(record) {
+            w.push_row(b.row()?);
+        }
+        if p.done {
+            let n = b.simulation().len();
+            let path = w.path().to_path_buf();
+            let sidecar = w.finish(&b.state())?;
+            observe(&b, Tick { checkpoint: None });
+            return summarize(&path, sidecar, n);
+        }
+        let mut tick = Tick { checkpoint: None };
+        if step.is_multiple_of(every) {
+            w.checkpoint(&b.state())?;
+            tick.checkpoint = Some(w.checkpoints() - 1);
+        }
+        observe(&b, tick);
+    }
+}
+
+fn summarize(path: &Path, sidecar: PathBuf, particles: usize) -> Result<RunSummary, IoError> {
+    let f = RunFile::read(path)?;
+    let col = |n: &str| f.timeseries.get(n).cloned().unwrap_or_default();
+    let (phase, q, ea, ev, step) = (
+        col("phase"),
+        col("q"),
+        col("axial_strain"),
+        col("volumetric_strain"),
+        col("step"),
+    );
+    let shear = Phase::Shear.code() as f64;
+    let done = Phase::Done.code() as f64;
+    let mut peak = (f64::NAN, f64::NAN);
+    for k in 0..q.len() {
+        if (phase[k] == shear || phase[k] == done) && (peak.0.is_nan() || q[k] > peak.0) {
+            peak = (q[k], ea[k]);
+        }
+    }
+    Ok(RunSummary {
+        path: path.to_path_buf(),
+        sidecar,
+        steps: step.last().map_or(0, |&s| s as u64),
+        particles,
+        peak_q: peak.0,
+        peak_strain: peak.1,
+        final_volumetric_strain: ev.last().copied().unwrap_or(f64::NAN),
+        final_axial_strain: ea.last().copied().unwrap_or(f64::NAN),
+    })
+}

@@ -1,0 +1,499 @@
+//! A [`ProtocolState`] as a list of named arrays (the datasets of a checkpoint) and
+//! back, exactly: every float is stored as the same `f64`, every integer as `i64`
+//! (unsigned 64-bit values by their bit pattern). An `Option` is an array of length
+//! 0 or 1 (or of its width).
+
+use std::collections::BTreeMap;
+
+use crate::protocol::{Phase, ProtocolState, Reference};
+use crate::scene::{Limits, Neighbor, Physics, TimeStep};
+use crate::state::{EnergyBalance, StepStats, WallState};
+use crate::{ListState, SimState};
+
+use super::IoError;
+
+/// The values of one array.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Values {
+    /// Floats.
+    F64(Vec<f64>),
+    /// Integers.
+    I64(Vec<i64>),
+}
+
+/// A named array of `rows x cols` values, row-major.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NamedArray {
+    /// Dataset name.
+    pub name: &'static str,
+    /// Columns (1 for a vector).
+    pub cols: usize,
+    /// The values.
+    pub values: Values,
+}
+
+fn f(name: &'static str, cols: usize, v: Vec<f64>) -> NamedArray {
+    NamedArray {
+        name,
+        cols,
+        values: Values::F64(v),
+    }
+}
+
+fn i(name: &'static str, cols: usize, v: Vec<i64>) -> NamedArray {
+    NamedArray {
+        name,
+        cols,
+        values: Values::I64(v),
+    }
+}
+
+fn flat2(v: &[[f64; 2]]) -> Vec<f64> {
+    v.iter().flatten().copied().collect()
+}
+
+fn opt(v: Option<f64>) -> Vec<f64> {
+    v.into_iter().collect()
+}
+
+/// The arrays of a checkpoint.
+pub fn to_arrays(p: &ProtocolState) -> Vec<NamedArray> {
+    let s = &p.sim;
+    let l = &s.lists;
+    let (ts_kind, ts_a, ts_ref) = match s.time_step {
+        TimeStep::Auto {
+            factor,
+            reference_pressure,
+        } => (0, factor, reference_pressure),
+        TimeStep::Fixed(dt) => (1, dt, None),
+    };
+    let st = &s.stats;
+    let e = &s.energy;
+    vec![
+        i("id", 1, s.id.iter().map(|&x| x as i64).collect()),
+        f("pos", 2, flat2(&s.pos)),
+        f("vel", 2, flat2(&s.vel)),
+        f("spin", 1, s.spin.clone()),
+        f("angle", 1, s.angle.clone()),
+        f("force", 2, flat2(&s.force)),
+        f("torque", 1, s.torque.clone()),
+        f("radius", 1, s.radius.clone()),
+        f("inv_mass", 1, s.inv_mass.clone()),
+        f("inv_inertia", 1, s.inv_inertia.clone()),
+        i(
+            "image",
+            2,
+            s.image.iter().flatten().map(|&x| x as i64).collect(),
+        ),
+        f("ref_pos", 2, flat2(&s.ref_pos)),
+        f(
+            "wall_point",
+            2,
+            s.walls.iter().flat_map(|w| w.point).collect(),
+        ),
+        f(
+            "wall_normal",
+            2,
+            s.walls.iter().flat_map(|w| w.normal).collect(),
+        ),
+        f(
+            "wall_velocity",
+            2,
+            s.walls.iter().flat_map(|w| w.velocity).collect(),
+        ),
+        f(
+            "wall_force",
+            2,
+            s.walls.iter().flat_map(|w| w.force).collect(),
+        ),
+        i(
+            "wall_contacts",
+            1,
+            s.walls.iter().map(|w| w.contacts as i64).collect(),
+        ),
+        f(
+            "wall_stiffness",
+            1,
+            s.walls.iter().map(|w| w.stiffness).collect(),
+        ),
+        f("wall_ref_point", 2, flat2(&s.wall_ref_points)),
+        f(
+            "damp_impulse",
+            3,
+            s.damp_impulse.iter().flatten().copied().collect(),
+        ),
+        f("law", 1, s.law.to_vec()),
+        f("local_damping", 1, vec![s.local_damping]),
+        f("gravity", 1, s.gravity.to_vec()),
+        f(
+            "periodic_x",
+            1,
+            s.periodic[0].map_or(vec![], |v| v.to_vec()),
+        ),
+        f(
+            "periodic_y",
+            1,
+            s.periodic[1].map_or(vec![], |v| v.to_vec()),
+        ),
+        f("skin", 1, vec![s.skin]),
+        i("time_step_kind", 1, vec![ts_kind]),
+        f("time_step_value", 1, vec![ts_a]),
+        f("time_step_reference_pressure", 1, opt(ts_ref)),
+        f(
+            "limits",
+            1,
+            vec![s.limits.max_overlap_ratio, s.limits.energy_growth],
+        ),
+        f("neighbor_skin", 1, opt(s.neighbor.skin)),
+        i(
+            "neighbor_intervals",
+            1,
+            vec![
+                s.neighbor.sort_interval as i64,
+                s.neighbor.dt_check_interval as i64,
+            ],
+        ),
+        i(
+            "physics",
+            1,
+            vec![
+                s.physics.friction as i64,
+                s.physics.rotation as i64,
+                s.physics.viscous_damping as i64,
+                s.physics.track_energy as i64,
+            ],
+        ),
+        f("thickness", 1, vec![s.thickness]),
+        f("clock", 1, vec![s.dt, s.dt_prev, s.time]),
+        i(
+            "counters",
+            1,
+            vec![
+                s.step as i64,
+                s.rebuilds as i64,
+                s.needs_rebuild as i64,
+                s.seed as i64,
+                s.external_input_at_start as i64,
+            ],
+        ),
+        i(
+            "stats_counts",
+            1,
+            vec![
+                st.contacts as i64,
+                st.wall_contacts as i64,
+                st.sliding as i64,
+            ],
+        ),
+        f(
+            "stats_values",
+            1,
+            vec![
+                st.sum_normal_force,
+                st.sum_unbalanced_force,
+                st.max_overlap_ratio,
+                st.kinetic_energy,
+            ],
+        ),
+        f(
+            "energy",
+            1,
+            vec![
+                e.kinetic_translation,
+                e.kinetic_rotation,
+                e.elastic_normal,
+                e.elastic_tangential,
+                e.dissipated_friction,
+                e.dissipated_local_damping,
+                e.dissipated_viscous,
+                e.external_work,
+                e.tangential_coupling,
+            ],
+        ),
+        f("initial_energy", 1, opt(s.initial_energy)),
+        i(
+            "pairs",
+            2,
+            l.pairs.iter().flatten().map(|&x| x as i64).collect(),
+        ),
+        i(
+            "pair_shift",
+            1,
+            l.pair_shift.iter().map(|&x| x as i64).collect(),
+        ),
+        f("pair_force", 2, flat2(&l.pair_force)),
+        f("pair_torque", 2, flat2(&l.pair_torque)),
+        f("pair_history", 2, flat2(&l.pair_history)),
+        f("pair_normal_force", 1, l.pair_normal_force.clone()),
+        i(
+            "wall_pairs",
+            2,
+            l.wall_pairs.iter().flatten().map(|&x| x as i64).collect(),
+        ),
+        f("wall_pair_force", 2, flat2(&l.wall_force)),
+        f("wall_pair_torque", 1, l.wall_torque.clone()),
+        f("wall_pair_history", 2, flat2(&l.wall_history)),
+        f("wall_pair_normal_force", 1, l.wall_normal_force.clone()),
+        i(
+            "protocol",
+            1,
+            vec![
+                p.phase.code(),
+                p.phase_steps as i64,
+                p.stage as i64,
+                p.next_snapshot as i64,
+            ],
+        ),
+        f("stage_factor", 1, vec![p.stage_factor]),
+        f(
+            "reference",
+            1,
+            p.reference
+                .map_or(vec![], |r| vec![r.height, r.width, r.step as f64, r.time]),
+        ),
+        i("rng", 1, p.rng.iter().map(|&x| x as i64).collect()),
+    ]
+}
+
+/// Looks arrays up by name, checking their kind.
+struct Lookup {
+    map: BTreeMap<String, Values>,
+}
+
+impl Lookup {
+    fn get(&self, name: &'static str) -> Result<&Values, IoError> {
+        self.map
+            .get(name)
+            .ok_or_else(|| IoError::Checkpoint(format!("dataset `{name}` is missing")))
+    }
+
+    fn f(&self, name: &'static str) -> Result<Vec<f64>, IoError> {
+        match self.get(name)? {
+            Values::F64(v) => Ok(v.clone()),
+            _ => Err(IoError::Checkpoint(format!("dataset `{name}` is not f64"))),
+        }
+    }
+
+    fn i(&self, name: &'static str) -> Result<Vec<i64>, IoError> {
+        match self.get(name)? {
+            Values::I64(v) => Ok(v.clone()),
+            _ => Err(IoError::Checkpoint(format!("dataset `{name}` is not i64"))),
+        }
+    }
+
+    fn fixed<const N: usize>(&self, name: &'static str) -> Result<[f64; N], IoError> {
+        self.f(name)?
+            .try_into()
+            .map_err(|_| IoError::Checkpoint(format!("dataset `{name}` must hold {N} values")))
+    }
+
+    fn fixed_i<const N: usize>(&self, name: &'static str) -> Result<[i64; N], IoError> {
+        self.i(name)?
+            .try_into()
+            .map_err(|_| IoError::Checkpoint(format!("dataset `{name}` must hold {N} values")))
+    }
+
+    fn option(&self, name: &'static str) -> Result<Option<f64>, IoError> {
+        let v = self.f(name)?;
+        match v.len() {
+            0 => Ok(None),
+            1 => Ok(Some(v[0])),
+            _ => Err(IoError::Checkpoint(format!(
+                "dataset `{name}` must hold 0 or 1 values"
+            ))),
+        }
+    }
+
+    fn pair_option(&self, name: &'static str) -> Result<Option<[f64; 2]>, IoError> {
+        let v = self.f(name)?;
+        match v.len() {
+            0 => Ok(None),
+            2 => Ok(Some([v[0], v[1]])),
+            _ => Err(IoError::Checkpoint(format!(
+                "dataset `{name}` must hold 0 or 2 values"
+            ))),
+        }
+    }
+}
+
+fn pairs_f(v: Vec<f64>) -> Vec<[f64; 2]> {
+    v.chunks_exact(2).map(|c| [c[0], c[1]]).collect()
+}
+
+fn pairs_u32(v: Vec<i64>) -> Vec<[u32; 2]> {
+    v.chunks_exact(2)
+        .map(|c| [c[0] as u32, c[1] as u32])
+        .collect()
+}
+
+/// Rebuilds the state from the arrays of [`to_arrays`], by name (widths are implied
+/// by the names; flattened values are accepted).
+pub fn from_arrays(map: BTreeMap<String, Values>) -> Result<ProtocolState, IoError> {
+    let lk = Lookup { map };
+    let wp = pairs_f(lk.f("wall_point")?);
+    let wn = pairs_f(lk.f("wall_normal")?);
+    let wv = pairs_f(lk.f("wall_velocity")?);
+    let wf = pairs_f(lk.f("wall_force")?);
+    let wc = lk.i("wall_contacts")?;
+    let wk = lk.f("wall_stiffness")?;
+    let nwall = wp.len();
+    if [wn.len(), wv.len(), wf.len(), wc.len(), wk.len()]
+        .iter()
+        .any(|&k| k != nwall)
+    {
+        return Err(IoError::Checkpoint(
+            "wall datasets have different lengths".into(),
+        ));
+    }
+    let walls = (0..nwall)
+        .map(|k| {
+            let mut w = WallState {
+                point: wp[k],
+                normal: wn[k],
+                velocity: wv[k],
+                force: wf[k],
+                contacts: wc[k] as u32,
+                stiffness: wk[k],
+                ref_point: [0.0, 0.0],
+            };
+            w.ref_point = w.point;
+            w
+        })
+        .collect();
+    let ts_kind = lk.fixed_i::<1>("time_step_kind")?[0];
+    let ts_value = lk.fixed::<1>("time_step_value")?[0];
+    let time_step = match ts_kind {
+        0 => TimeStep::Auto {
+            factor: ts_value,
+            reference_pressure: lk.option("time_step_reference_pressure")?,
+        },
+        1 => TimeStep::Fixed(ts_value),
+        k => {
+            return Err(IoError::Checkpoint(format!("unknown time-step kind {k}")));
+        }
+    };
+    let limits = lk.fixed::<2>("limits")?;
+    let intervals = lk.fixed_i::<2>("neighbor_intervals")?;
+    let phys = lk.fixed_i::<4>("physics")?;
+    let clock = lk.fixed::<3>("clock")?;
+    let counters = lk.fixed_i::<5>("counters")?;
+    let sc = lk.fixed_i::<3>("stats_counts")?;
+    let sv = lk.fixed::<4>("stats_values")?;
+    let en = lk.fixed::<9>("energy")?;
+    let sim = SimState {
+        id: lk.i("id")?.into_iter().map(|x| x as u32).collect(),
+        pos: pairs_f(lk.f("pos")?),
+        vel: pairs_f(lk.f("vel")?),
+        spin: lk.f("spin")?,
+        angle: lk.f("angle")?,
+        force: pairs_f(lk.f("force")?),
+        torque: lk.f("torque")?,
+        radius: lk.f("radius")?,
+        inv_mass: lk.f("inv_mass")?,
+        inv_inertia: lk.f("inv_inertia")?,
+        image: lk
+            .i("image")?
+            .chunks_exact(2)
+            .map(|c| [c[0] as i32, c[1] as i32])
+            .collect(),
+        ref_pos: pairs_f(lk.f("ref_pos")?),
+        walls,
+        wall_ref_points: pairs_f(lk.f("wall_ref_point")?),
+        damp_impulse: lk
+            .f("damp_impulse")?
+            .chunks_exact(3)
+            .map(|c| [c[0], c[1], c[2]])
+            .collect(),
+        law: lk.fixed::<5>("law")?,
+        local_damping: lk.fixed::<1>("local_damping")?[0],
+        gravity: lk.fixed::<2>("gravity")?,
+        periodic: [lk.pair_option("periodic_x")?, lk.pair_option("periodic_y")?],
+        skin: lk.fixed::<1>("skin")?[0],
+        time_step,
+        limits: Limits {
+            max_overlap_ratio: limits[0],
+            energy_growth: limits[1],
+        },
+        neighbor: Neighbor {
+            skin: lk.option("neighbor_skin")?,
+            sort_interval: intervals[0] as u32,
+            dt_check_interval: intervals[1] as u32,
+        },
+        physics: Physics {
+            friction: phys[0] != 0,
+            rotation: phys[1] != 0,
+            viscous_damping: phys[2] != 0,
+            track_energy: phys[3] != 0,
+        },
+        thickness: lk.fixed::<1>("thickness")?[0],
+        dt: clock[0],
+        dt_prev: clock[1],
+        time: clock[2],
+        step: counters[0] as u64,
+        rebuilds: counters[1] as u64,
+        needs_rebuild: counters[2] != 0,
+        seed: counters[3] as u64,
+        external_input_at_start: counters[4] != 0,
+        stats: StepStats {
+            contacts: sc[0] as u64,
+            wall_contacts: sc[1] as u64,
+            sliding: sc[2] as u64,
+            sum_normal_force: sv[0],
+            sum_unbalanced_force: sv[1],
+            max_overlap_ratio: sv[2],
+            kinetic_energy: sv[3],
+        },
+        energy: EnergyBalance {
+            kinetic_translation: en[0],
+            kinetic_rotation: en[1],
+            elastic_normal: en[2],
+            elastic_tangential: en[3],
+            dissipated_friction: en[4],
+            dissipated_local_damping: en[5],
+            dissipated_viscous: en[6],
+            external_work: en[7],
+            tangential_coupling: en[8],
+        },
+        initial_energy: lk.option("initial_energy")?,
+        lists: ListState {
+            pairs: pairs_u32(lk.i("pairs")?),
+            pair_shift: lk.i("pair_shift")?.into_iter().map(|x| x as u8).collect(),
+            pair_force: pairs_f(lk.f("pair_force")?),
+            pair_torque: pairs_f(lk.f("pair_torque")?),
+            pair_history: pairs_f(lk.f("pair_history")?),
+            pair_normal_force: lk.f("pair_normal_force")?,
+            wall_pairs: pairs_u32(lk.i("wall_pairs")?),
+            wall_force: pairs_f(lk.f("wall_pair_force")?),
+            wall_torque: lk.f("wall_pair_torque")?,
+            wall_history: pairs_f(lk.f("wall_pair_history")?),
+            wall_normal_force: lk.f("wall_pair_normal_force")?,
+        },
+    };
+    let proto = lk.fixed_i::<4>("protocol")?;
+    let reference = match lk.f("reference")?.as_slice() {
+        [] => None,
+        [h, w, step, time] => Some(Reference {
+            height: *h,
+            width: *w,
+            step: *step as u64,
+            time: *time,
+        }),
+        _ => {
+            return Err(IoError::Checkpoint(
+                "dataset `reference` must hold 0 or 4 values".into(),
+            ));
+        }
+    };
+    let rng = lk.fixed_i::<4>("rng")?;
+    Ok(ProtocolState {
+        sim,
+        phase: Phase::from_code(proto[0])
+            .ok_or_else(|| IoError::Checkpoint(format!("unknown phase code {}", proto[0])))?,
+        phase_steps: proto[1] as u64,
+        stage: proto[2] as u32,
+        stage_factor: lk.fixed::<1>("stage_factor")?[0],
+        reference,
+        next_snapshot: proto[3] as usize,
+        rng: rng.map(|x| x as u64),
+    })
+}

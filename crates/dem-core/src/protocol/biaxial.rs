@@ -1,0 +1,632 @@
+//! The biaxial experiment as a state machine, one DEM step per call of
+//! [`Biaxial::advance`]: radius expansion, cycling to equilibrium, isotropic
+//! consolidation by servo, the test friction and re-equilibration (the reference
+//! state), then shearing at constant platen speed with servo-held lateral walls.
+
+use crate::control::{WallServo, wall_stress};
+use crate::rng::Rng;
+use crate::scene::{Damping, Material, Neighbor, Physics, Scene, TimeStep, Wall};
+use crate::{Contact, SimState, Simulation, WallState};
+
+use super::ProtocolError;
+use super::config::BiaxialConfig;
+use super::specimen;
+
+/// Wall indices of the specimen box (the order of [`Wall::rectangle`]).
+pub const BOTTOM: usize = 0;
+/// Top platen.
+pub const TOP: usize = 1;
+/// Left lateral wall.
+pub const LEFT: usize = 2;
+/// Right lateral wall.
+pub const RIGHT: usize = 3;
+
+/// Where the experiment is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Phase {
+    /// Radius expansion in stages (random specimens).
+    Expand,
+    /// Cycling at the generation friction until equilibrium.
+    Settle,
+    /// Isotropic consolidation: all four walls servo-held at the confining stress.
+    Consolidate,
+    /// Test friction set; re-equilibration under the same servos.
+    Equilibrate,
+    /// Platens at constant speed, lateral walls servo-held.
+    Shear,
+    /// Final axial strain reached.
+    Done,
+}
+
+impl Phase {
+    /// The integer code stored in files (0 to 5 in the order above).
+    pub fn code(self) -> i64 {
+        self as i64
+    }
+
+    /// The phase of a code.
+    pub fn from_code(code: i64) -> Option<Phase> {
+        [
+            Phase::Expand,
+            Phase::Settle,
+            Phase::Consolidate,
+            Phase::Equilibrate,
+            Phase::Shear,
+            Phase::Done,
+        ]
+        .get(usize::try_from(code).ok()?)
+        .copied()
+    }
+
+    /// Lower-case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Phase::Expand => "expand",
+            Phase::Settle => "settle",
+            Phase::Consolidate => "consolidate",
+            Phase::Equilibrate => "equilibrate",
+            Phase::Shear => "shear",
+            Phase::Done => "done",
+        }
+    }
+}
+
+/// The reference (consolidated, test-friction, equilibrated) state's geometry.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Reference {
+    /// Specimen height H0 (platen distance), m.
+    pub height: f64,
+    /// Specimen width W0 (lateral wall distance), m.
+    pub width: f64,
+    /// Step at which it was reached.
+    pub step: u64,
+    /// Time at which it was reached, s.
+    pub time: f64,
+}
+
+/// Names of the time-series columns, in [`Biaxial::row`] order. Stresses are
+/// compression positive, Pa; strains compression positive, relative to the reference
+/// state (NaN before it); the interior stress is the Love–Weber stress of the
+/// particles inside the specimen less `test.interior_margin` at each side.
+pub const COLUMNS: [&str; 26] = [
+    "step",
+    "time",
+    "phase",
+    "dt",
+    "width",
+    "height",
+    "axial_strain",
+    "lateral_strain",
+    "volumetric_strain",
+    "stress_bottom",
+    "stress_top",
+    "stress_left",
+    "stress_right",
+    "sigma_axial",
+    "sigma_lateral",
+    "q",
+    "p",
+    "interior_xx",
+    "interior_yy",
+    "interior_xy",
+    "interior_yx",
+    "coordination",
+    "unbalanced_ratio",
+    "kinetic_energy",
+    "sliding_fraction",
+    "inertial_number",
+];
+
+/// One time-series row, in [`COLUMNS`] order.
+pub type Row = [f64; 26];
+
+/// What a step did besides stepping.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Progress {
+    /// The phase changed at this step.
+    pub phase_changed: bool,
+    /// A snapshot is due now, at this axial strain (the index into
+    /// `output.snapshot_strains`).
+    pub snapshot: Option<usize>,
+    /// The experiment is complete.
+    pub done: bool,
+}
+
+/// A snapshot: particles by id, walls and every contact.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Snapshot {
+    /// Step.
+    pub step: u64,
+    /// Time, s.
+    pub time: f64,
+    /// Phase.
+    pub phase: Phase,
+    /// Axial strain (NaN before the reference state).
+    pub axial_strain: f64,
+    /// Centres, m.
+    pub positions: Vec<[f64; 2]>,
+    /// Half-step velocities, m/s.
+    pub velocities: Vec<[f64; 2]>,
+    /// Half-step spins, rad/s.
+    pub spins: Vec<f64>,
+    /// Rotation angles, rad.
+    pub angles: Vec<f64>,
+    /// Radii, m.
+    pub radii: Vec<f64>,
+    /// Walls.
+    pub walls: Vec<WallState>,
+    /// Wall stresses (bottom, top, left, right), compression positive, Pa.
+    pub wall_stress: [f64; 4],
+    /// Every touching contact.
+    pub contacts: Vec<Contact>,
+}
+
+/// Everything a resumed experiment needs besides its configuration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ProtocolState {
+    /// The simulation.
+    pub sim: SimState,
+    /// Phase.
+    pub phase: Phase,
+    /// Steps taken in the current phase (or expansion stage).
+    pub phase_steps: u64,
+    /// Expansion stages completed.
+    pub stage: u32,
+    /// Radius multiplier of each expansion stage.
+    pub stage_factor: f64,
+    /// The reference state, once reached.
+    pub reference: Option<Reference>,
+    /// Index of the next snapshot strain.
+    pub next_snapshot: usize,
+    /// State of the experiment's random generator after placement.
+    pub rng: [u64; 4],
+}
+
+/// A running biaxial experiment.
+#[derive(Debug)]
+pub struct Biaxial {
+    cfg: BiaxialConfig,
+    sim: Simulation,
+    phase: Phase,
+    phase_steps: u64,
+    stage: u32,
+    stage_factor: f64,
+    reference: Option<Reference>,
+    next_snapshot: usize,
+    rng: Rng,
+    servo: WallServo,
+}
+
+impl Biaxial {
+    /// Validates the configuration, places the specimen and builds the simulation.
+    pub fn new(cfg: BiaxialConfig) -> Result<Self, ProtocolError> {
+        cfg.validate()?;
+        let mut rng = Rng::new(cfg.seed);
+        let placed = specimen::place(&cfg.specimen, &mut rng)?;
+        let s = &cfg.specimen;
+        let m = &cfg.material;
+        let mean_r = cfg.mean_radius();
+        let friction_physics =
+            m.ks > 0.0 && (s.friction > 0.0 || m.friction > 0.0 || m.wall_friction > 0.0);
+        let scene = Scene {
+            positions: placed.positions,
+            radii: placed.radii,
+            material: Material {
+                kn: m.kn,
+                ks: m.ks,
+                friction: s.friction,
+                wall_friction: m.wall_friction,
+                density: m.density,
+                thickness: m.thickness,
+            },
+            damping: Damping {
+                local: m.local_damping,
+                viscous_normal: m.viscous_damping,
+            },
+            time_step: TimeStep::Auto {
+                factor: m.time_step_factor,
+                reference_pressure: Some(cfg.test.confining_stress),
+            },
+            walls: Wall::rectangle(0.0, 0.0, s.width, s.height).to_vec(),
+            physics: Some(Physics {
+                friction: friction_physics,
+                rotation: true,
+                viscous_damping: m.viscous_damping > 0.0,
+                track_energy: false,
+            }),
+            neighbor: Neighbor {
+                // 0.1 of the final mean diameter (the engine's default rule, applied
+                // to the radii after expansion).
+                skin: Some(0.2 * mean_r),
+                ..Neighbor::default()
+            },
+            seed: cfg.seed,
+            ..Scene::default()
+        };
+        let sim = Simulation::new(scene)?;
+        let (phase, stage_factor) = match s.kind {
+            super::SpecimenKind::Random => (
+                Phase::Expand,
+                placed.expansion.powf(1.0 / s.expansion_stages as f64),
+            ),
+            super::SpecimenKind::Hexagonal => (Phase::Settle, 1.0),
+        };
+        let servo = WallServo {
+            alpha: cfg.test.servo_alpha,
+            max_speed: cfg
+                .test
+                .servo_max_speed
+                .unwrap_or(cfg.strain_rate() * s.height),
+        };
+        Ok(Biaxial {
+            cfg,
+            sim,
+            phase,
+            phase_steps: 0,
+            stage: 0,
+            stage_factor,
+            reference: None,
+            next_snapshot: 0,
+            rng,
+            servo,
+        })
+    }
+
+    /// Continues an experiment from a state taken with [`Biaxial::state`].
+    pub fn resume(cfg: BiaxialConfig, state: ProtocolState) -> Result<Self, ProtocolError> {
+        cfg.validate()?;
+        let sim = Simulation::from_state(state.sim)?;
+        if sim.walls().len() != 4 {
+            return Err(ProtocolError::InvalidParameter {
+                field: "checkpoint.walls",
+                value: sim.walls().len().to_string(),
+                reason: "a biaxial specimen has four walls",
+            });
+        }
+        let servo = WallServo {
+            alpha: cfg.test.servo_alpha,
+            max_speed: cfg
+                .test
+                .servo_max_speed
+                .unwrap_or(cfg.strain_rate() * cfg.specimen.height),
+        };
+        Ok(Biaxial {
+            cfg,
+            sim,
+            phase: state.phase,
+            phase_steps: state.phase_steps,
+            stage: state.stage,
+            stage_factor: state.stage_factor,
+            reference: state.reference,
+            next_snapshot: state.next_snapshot,
+            rng: Rng::from_state(state.rng),
+            servo,
+        })
+    }
+
+    /// The full state, for a checkpoint.
+    pub fn state(&self) -> ProtocolState {
+        ProtocolState {
+            sim: self.sim.state(),
+            phase: self.phase,
+            phase_steps: self.phase_steps,
+            stage: self.stage,
+            stage_factor: self.stage_factor,
+            reference: self.reference,
+            next_snapshot: self.next_snapshot,
+            rng: self.rng.state(),
+        }
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &BiaxialConfig {
+        &self.cfg
+    }
+
+    /// The simulation.
+    pub fn simulation(&self) -> &Simulation {
+        &self.sim
+    }
+
+    /// The phase.
+    pub fn phase(&self) -> Phase {
+        self.phase
+    }
+
+    /// The reference state, once reached.
+    pub fn reference(&self) -> Option<Reference> {
+        self.reference
+    }
+
+    /// Whether the experiment is complete.
+    pub fn is_done(&self) -> bool {
+        self.phase == Phase::Done
+    }
+
+    /// The axial strain rate of the shearing, 1/s.
+    pub fn strain_rate(&self) -> f64 {
+        self.cfg.strain_rate()
+    }
+
+    /// Current specimen width (lateral wall distance) and height (platen distance), m.
+    pub fn size(&self) -> (f64, f64) {
+        let w = self.sim.walls();
+        (
+            w[RIGHT].point[0] - w[LEFT].point[0],
+            w[TOP].point[1] - w[BOTTOM].point[1],
+        )
+    }
+
+    /// Wall stresses (bottom, top, left, right), compression positive, Pa.
+    pub fn wall_stresses(&self) -> [f64; 4] {
+        let (wd, ht) = self.size();
+        let t = self.cfg.material.thickness;
+        let w = self.sim.walls();
+        [
+            wall_stress(&w[BOTTOM], wd * t),
+            wall_stress(&w[TOP], wd * t),
+            wall_stress(&w[LEFT], ht * t),
+            wall_stress(&w[RIGHT], ht * t),
+        ]
+    }
+
+    /// Axial strain `(H0 - H) / H0`, compression positive (NaN before the reference).
+    pub fn axial_strain(&self) -> f64 {
+        self.reference
+            .map_or(f64::NAN, |r| (r.height - self.size().1) / r.height)
+    }
+
+    /// Deviator `q = sigma_axial - sigma_lateral`, Pa.
+    pub fn deviator(&self) -> f64 {
+        let s = self.wall_stresses();
+        0.5 * (s[0] + s[1]) - 0.5 * (s[2] + s[3])
+    }
+
+    /// The interior region `[x0, y0, x1, y1]` of the Love–Weber stress.
+    pub fn interior(&self) -> [f64; 4] {
+        let w = self.sim.walls();
+        let (x0, x1) = (w[LEFT].point[0], w[RIGHT].point[0]);
+        let (y0, y1) = (w[BOTTOM].point[1], w[TOP].point[1]);
+        let f = self.cfg.test.interior_margin;
+        let (mx, my) = (f * (x1 - x0), f * (y1 - y0));
+        [x0 + mx, y0 + my, x1 - mx, y1 - my]
+    }
+
+    /// Interior Love–Weber stress, compression positive, Pa (`-sigma` of
+    /// [`Simulation::love_weber_stress`]).
+    pub fn interior_stress(&self) -> Result<[[f64; 2]; 2], ProtocolError> {
+        let s = self.sim.love_weber_stress(self.interior())?;
+        Ok([[-s[0][0], -s[0][1]], [-s[1][0], -s[1][1]]])
+    }
+
+    fn servo_walls(&mut self, which: &[usize]) -> Result<(), ProtocolError> {
+        let target = self.cfg.test.confining_stress;
+        let (wd, ht) = self.size();
+        let t = self.cfg.material.thickness;
+        let dt = self.sim.dt();
+        for &k in which {
+            let area = if k == BOTTOM || k == TOP { wd } else { ht } * t;
+            let wall = self.sim.walls()[k];
+            let measured = wall_stress(&wall, area);
+            let v = self.servo.wall_velocity(&wall, measured, target, area, dt);
+            self.sim.set_wall_velocity(k, v)?;
+        }
+        Ok(())
+    }
+
+    fn consolidated(&self) -> bool {
+        let target = self.cfg.test.confining_stress;
+        let tol = self.cfg.test.stress_tolerance;
+        self.wall_stresses()
+            .iter()
+            .all(|s| (s - target).abs() <= tol * target)
+            && self.equilibrium()
+    }
+
+    fn equilibrium(&self) -> bool {
+        let st = self.sim.stats();
+        st.contacts > 0
+            && st.unbalanced_force_ratio(self.sim.len()) < self.cfg.test.equilibrium_ratio
+    }
+
+    fn check_due(&self) -> bool {
+        self.phase_steps
+            .is_multiple_of(self.cfg.test.check_interval)
+    }
+
+    fn give_up(&self) -> Result<(), ProtocolError> {
+        if self.phase_steps >= self.cfg.test.max_phase_steps {
+            return Err(ProtocolError::NotInEquilibrium {
+                phase: self.phase.name(),
+                steps: self.phase_steps,
+                ratio: self.sim.stats().unbalanced_force_ratio(self.sim.len()),
+                stresses: self.wall_stresses(),
+            });
+        }
+        Ok(())
+    }
+
+    /// One DEM step and whatever phase change it completes.
+    pub fn advance(&mut self) -> Result<Progress, ProtocolError> {
+        let mut p = Progress::default();
+        match self.phase {
+            Phase::Done => {
+                p.done = true;
+                return Ok(p);
+            }
+            Phase::Expand => {
+                if self.phase_steps == 0 {
+                    self.sim.scale_radii(self.stage_factor)?;
+                }
+                self.sim.step()?;
+                self.phase_steps += 1;
+                if self.phase_steps >= self.cfg.specimen.stage_steps.max(1) {
+                    self.stage += 1;
+                    self.phase_steps = 0;
+                    if self.stage == self.cfg.specimen.expansion_stages {
+                        self.phase = Phase::Settle;
+                        p.phase_changed = true;
+                    }
+                }
+            }
+            Phase::Settle => {
+                self.sim.step()?;
+                self.phase_steps += 1;
+                if self.check_due() && self.equilibrium() {
+                    self.phase = Phase::Consolidate;
+                    self.phase_steps = 0;
+                    p.phase_changed = true;
+                } else {
+                    self.give_up()?;
+                }
+            }
+            Phase::Consolidate | Phase::Equilibrate => {
+                self.servo_walls(&[BOTTOM, TOP, LEFT, RIGHT])?;
+                self.sim.step()?;
+                self.phase_steps += 1;
+                if self.check_due() && self.consolidated() {
+                    p.phase_changed = true;
+                    self.phase_steps = 0;
+                    if self.phase == Phase::Consolidate {
+                        self.sim.set_friction(self.cfg.material.friction)?;
+                        self.phase = Phase::Equilibrate;
+                    } else {
+                        self.start_shear()?;
+                        if self.snapshot_due() {
+                            p.snapshot = Some(self.next_snapshot);
+                            self.next_snapshot += 1;
+                        }
+                    }
+                } else {
+                    self.give_up()?;
+                }
+            }
+            Phase::Shear => {
+                self.servo_walls(&[LEFT, RIGHT])?;
+                self.sim.step()?;
+                self.phase_steps += 1;
+                if self.snapshot_due() {
+                    p.snapshot = Some(self.next_snapshot);
+                    self.next_snapshot += 1;
+                }
+                if self.axial_strain() >= self.cfg.test.final_strain {
+                    for k in 0..4 {
+                        self.sim.set_wall_velocity(k, [0.0, 0.0])?;
+                    }
+                    self.phase = Phase::Done;
+                    p.phase_changed = true;
+                    p.done = true;
+                }
+            }
+        }
+        Ok(p)
+    }
+
+    fn snapshot_due(&self) -> bool {
+        self.cfg
+            .output
+            .snapshot_strains
+            .get(self.next_snapshot)
+            .is_some_and(|&e| self.axial_strain() >= e)
+    }
+
+    fn start_shear(&mut self) -> Result<(), ProtocolError> {
+        let (w, h) = self.size();
+        self.reference = Some(Reference {
+            height: h,
+            width: w,
+            step: self.sim.step_count(),
+            time: self.sim.time(),
+        });
+        // Axial strain rate 2 v / H0: each platen moves at v = rate H0 / 2.
+        let v = 0.5 * self.cfg.strain_rate() * h;
+        self.sim.set_wall_velocity(BOTTOM, [0.0, v])?;
+        self.sim.set_wall_velocity(TOP, [0.0, -v])?;
+        self.phase = Phase::Shear;
+        Ok(())
+    }
+
+    /// The time-series row of the current state, in [`COLUMNS`] order.
+    pub fn row(&self) -> Result<Row, ProtocolError> {
+        let sim = &self.sim;
+        let st = sim.stats();
+        let n = sim.len();
+        let (w, h) = self.size();
+        let s = self.wall_stresses();
+        let (sa, sl) = (0.5 * (s[0] + s[1]), 0.5 * (s[2] + s[3]));
+        let p_mean = 0.5 * (sa + sl);
+        let (ea, el, ev) = match self.reference {
+            Some(r) => (
+                (r.height - h) / r.height,
+                (r.width - w) / r.width,
+                1.0 - (w * h) / (r.width * r.height),
+            ),
+            None => (f64::NAN, f64::NAN, f64::NAN),
+        };
+        let li = self.interior_stress()?;
+        let nc = st.contacts + st.wall_contacts;
+        let inertial = if self.phase == Phase::Shear && p_mean > 0.0 {
+            self.cfg.strain_rate()
+                * 2.0
+                * self.cfg.mean_radius()
+                * (self.cfg.material.density / p_mean).sqrt()
+        } else {
+            f64::NAN
+        };
+        Ok([
+            sim.step_count() as f64,
+            sim.time(),
+            self.phase.code() as f64,
+            sim.dt(),
+            w,
+            h,
+            ea,
+            el,
+            ev,
+            s[0],
+            s[1],
+            s[2],
+            s[3],
+            sa,
+            sl,
+            sa - sl,
+            p_mean,
+            li[0][0],
+            li[1][1],
+            li[0][1],
+            li[1][0],
+            if n == 0 {
+                0.0
+            } else {
+                (2 * st.contacts + st.wall_contacts) as f64 / n as f64
+            },
+            st.unbalanced_force_ratio(n),
+            st.kinetic_energy,
+            if nc == 0 {
+                0.0
+            } else {
+                st.sliding as f64 / nc as f64
+            },
+            inertial,
+        ])
+    }
+
+    /// A snapshot of the current state.
+    pub fn snapshot(&self) -> Snapshot {
+        let sim = &self.sim;
+        Snapshot {
+            step: sim.step_count(),
+            time: sim.time(),
+            phase: self.phase,
+            axial_strain: self.axial_strain(),
+            positions: sim.positions(),
+            velocities: sim.velocities(),
+            spins: sim.spins(),
+            angles: sim.angles(),
+            radii: sim.radii(),
+            walls: sim.walls().to_vec(),
+            wall_stress: self.wall_stresses(),
+            contacts: sim.contacts(),
+        }
+    }
+}

@@ -1,0 +1,430 @@
+//! The parameters of a biaxial experiment: the specimen, the material, the test and
+//! what is recorded. Every field has a unit, a default and a reason; the defaults are
+//! the paper's preset (SPEC section 2). [`BiaxialConfig::validate`] names the first
+//! bad field by its dotted TOML key.
+
+use serde::{Deserialize, Serialize};
+
+use super::ProtocolError;
+
+/// How the specimen is made.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum SpecimenKind {
+    /// Random placement with rejection at a reduced radius, radius expansion to the
+    /// target porosity, low-friction cycling to equilibrium (the paper's method).
+    #[default]
+    Random,
+    /// A hexagonal lattice with a seeded random perturbation and optional vacancies
+    /// (the low-heterogeneity end of a family), cycled to equilibrium.
+    Hexagonal,
+}
+
+/// The specimen (SPEC section 2, specimen generation).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SpecimenConfig {
+    /// Generation method. Default `random`, the paper's.
+    pub kind: SpecimenKind,
+    /// Box width (along x, the lateral direction), m. Default 0.67, the paper's.
+    pub width: f64,
+    /// Box height (along y, the loading axis), m. Default 1.0, the paper's.
+    pub height: f64,
+    /// Smallest radius, m. Default 0.005, the paper's (identical disks).
+    pub radius_min: f64,
+    /// Largest radius, m; radii are uniform in `[radius_min, radius_max]`. Default
+    /// 0.005, the paper's.
+    pub radius_max: f64,
+    /// Target 2D porosity `n = 1 - sum(pi r^2) / A` of the expansion (random kind).
+    /// Default 0.16 [choice]: just denser than the random loose jamming of disks at
+    /// the generation friction, so the expanded packing carries a small stress and the
+    /// consolidation has little left to do.
+    pub porosity: f64,
+    /// Radius multiplier at placement (random kind), in (0, 1). Default 0.5 [choice]:
+    /// the placement solid fraction is then a quarter of the final one, far below the
+    /// random-sequential-addition limit (0.547) where rejection stalls.
+    pub initial_radius_factor: f64,
+    /// Number of radius expansion steps (random kind). Default 5 [choice].
+    pub expansion_stages: u32,
+    /// Steps of cycling after each expansion step before the next (random kind).
+    /// Default 200 [choice]: enough for the new overlaps to push apart (a few contact
+    /// periods at the default time step).
+    pub stage_steps: u64,
+    /// Friction during generation and consolidation. Default 0.1 (SPEC [choice]).
+    pub friction: f64,
+    /// Hexagonal kind: largest displacement of a site along each axis, in radii.
+    /// Default 0 (a perfect lattice).
+    pub perturbation: f64,
+    /// Hexagonal kind: fraction of sites left empty, in [0, 0.5]. Default 0.
+    pub vacancies: f64,
+    /// Largest number of rejected draws for one disk before placement gives up.
+    /// Default 100000 [choice].
+    pub max_attempts: u64,
+}
+
+impl Default for SpecimenConfig {
+    fn default() -> Self {
+        SpecimenConfig {
+            kind: SpecimenKind::Random,
+            width: 0.67,
+            height: 1.0,
+            radius_min: 0.005,
+            radius_max: 0.005,
+            porosity: 0.16,
+            initial_radius_factor: 0.5,
+            expansion_stages: 5,
+            stage_steps: 200,
+            friction: 0.1,
+            perturbation: 0.0,
+            vacancies: 0.0,
+            max_attempts: 100_000,
+        }
+    }
+}
+
+/// Material, damping and time step of the test.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MaterialConfig {
+    /// Normal coefficient of Eq. 2, Pa. Default 5e9, the paper's.
+    pub kn: f64,
+    /// Tangential coefficient of Eq. 2, Pa. Default 5e8, the paper's.
+    pub ks: f64,
+    /// Particle friction during the test. Default 0.3, the paper's.
+    pub friction: f64,
+    /// Particle–wall friction. Default 0: smooth platens (SPEC [choice]).
+    pub wall_friction: f64,
+    /// Density, kg/m^3. Default 2650 (SPEC [choice]).
+    pub density: f64,
+    /// Out-of-plane thickness, m. Default 1 (SPEC convention).
+    pub thickness: f64,
+    /// Local damping coefficient. Default 0.7 (SPEC [choice], the PFC default).
+    pub local_damping: f64,
+    /// Viscous normal damping, 1/(s m^0.5). Default 0.
+    pub viscous_damping: f64,
+    /// Automatic time-step factor. Default 0.2 (SPEC [choice]).
+    pub time_step_factor: f64,
+}
+
+impl Default for MaterialConfig {
+    fn default() -> Self {
+        MaterialConfig {
+            kn: 5e9,
+            ks: 5e8,
+            friction: 0.3,
+            wall_friction: 0.0,
+            density: 2650.0,
+            thickness: 1.0,
+            local_damping: 0.7,
+            viscous_damping: 0.0,
+            time_step_factor: 0.2,
+        }
+    }
+}
+
+/// The biaxial test (SPEC section 2).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TestConfig {
+    /// Confining stress, Pa (compression positive). Default 300e3, the paper's.
+    pub confining_stress: f64,
+    /// Axial strain rate `2 v / H0`, 1/s. Absent: the rate at which the inertial
+    /// number is `inertial_number` at the confining stress.
+    pub strain_rate: Option<f64>,
+    /// Inertial number `I = rate d sqrt(rho / p)` that sets the default rate. Default
+    /// 1e-3 (SPEC [choice]: quasi-static).
+    pub inertial_number: f64,
+    /// Final axial strain. Default 0.15 (SPEC [choice]).
+    pub final_strain: f64,
+    /// Servo relaxation factor alpha. Default 0.5 (SPEC).
+    pub servo_alpha: f64,
+    /// Largest servo wall speed, m/s. Absent: `rate * H0`, twice the platen speed
+    /// [choice], so the lateral walls can follow a dilating specimen.
+    pub servo_max_speed: Option<f64>,
+    /// Relative tolerance on the four wall stresses for the consolidated state.
+    /// Default 0.005 [choice].
+    pub stress_tolerance: f64,
+    /// Unbalanced-force ratio that counts as equilibrium (generation and
+    /// consolidation). Default 1e-3 [choice].
+    pub equilibrium_ratio: f64,
+    /// Steps between equilibrium checks. Default 50 [choice].
+    pub check_interval: u64,
+    /// Largest number of steps of a settling phase before the run gives up.
+    /// Default 2000000 [choice].
+    pub max_phase_steps: u64,
+    /// Margin excluded at each side for the interior Love–Weber stress, as a fraction
+    /// of the specimen's width and height. Default 0.1 [choice]: away from the layered
+    /// packing next to the walls.
+    pub interior_margin: f64,
+}
+
+impl Default for TestConfig {
+    fn default() -> Self {
+        TestConfig {
+            confining_stress: 300e3,
+            strain_rate: None,
+            inertial_number: 1e-3,
+            final_strain: 0.15,
+            servo_alpha: 0.5,
+            servo_max_speed: None,
+            stress_tolerance: 0.005,
+            equilibrium_ratio: 1e-3,
+            check_interval: 50,
+            max_phase_steps: 2_000_000,
+            interior_margin: 0.1,
+        }
+    }
+}
+
+/// What is recorded.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OutputConfig {
+    /// Steps between time-series rows. Default 100 [choice].
+    pub record_interval: u64,
+    /// Axial strains at which snapshots are taken during shearing (0 is the reference
+    /// state). Default every 1 % to 5 %, then every 2.5 % to 15 %.
+    pub snapshot_strains: Vec<f64>,
+    /// Steps between checkpoints. Default 2000 [choice]: a checkpoint of the paper's
+    /// specimen is about 2 MB and takes milliseconds.
+    pub checkpoint_interval: u64,
+}
+
+impl Default for OutputConfig {
+    fn default() -> Self {
+        OutputConfig {
+            record_interval: 100,
+            snapshot_strains: vec![0.0, 0.01, 0.02, 0.03, 0.04, 0.05, 0.075, 0.1, 0.125, 0.15],
+            checkpoint_interval: 2000,
+        }
+    }
+}
+
+/// A whole experiment; the TOML scene file is this struct.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct BiaxialConfig {
+    /// Seed of every random choice. Default 1 (the paper preset's specimen).
+    pub seed: u64,
+    /// Specimen.
+    pub specimen: SpecimenConfig,
+    /// Material.
+    pub material: MaterialConfig,
+    /// Test.
+    pub test: TestConfig,
+    /// Output.
+    pub output: OutputConfig,
+}
+
+impl Default for BiaxialConfig {
+    fn default() -> Self {
+        BiaxialConfig {
+            seed: 1,
+            specimen: SpecimenConfig::default(),
+            material: MaterialConfig::default(),
+            test: TestConfig::default(),
+            output: OutputConfig::default(),
+        }
+    }
+}
+
+/// Largest solid fraction of identical disks (the hexagonal packing), `pi / (2 sqrt 3)`.
+pub const HEXAGONAL_SOLID_FRACTION: f64 = 0.906_899_682_117_108_9;
+
+/// Largest placement solid fraction allowed for random placement [choice]: below the
+/// random-sequential-addition jamming limit of disks (0.547) with a margin, so
+/// rejection sampling finishes.
+pub const MAX_PLACEMENT_FRACTION: f64 = 0.45;
+
+fn bad(field: &'static str, value: impl ToString, reason: &'static str) -> ProtocolError {
+    ProtocolError::InvalidParameter {
+        field,
+        value: value.to_string(),
+        reason,
+    }
+}
+
+fn positive(field: &'static str, v: f64) -> Result<(), ProtocolError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(bad(field, v, "must be finite and > 0"))
+    }
+}
+
+fn non_negative(field: &'static str, v: f64) -> Result<(), ProtocolError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(bad(field, v, "must be finite and >= 0"))
+    }
+}
+
+impl BiaxialConfig {
+    /// Checks every parameter; the error names the first bad one by its TOML key.
+    pub fn validate(&self) -> Result<(), ProtocolError> {
+        let s = &self.specimen;
+        positive("specimen.width", s.width)?;
+        positive("specimen.height", s.height)?;
+        positive("specimen.radius_min", s.radius_min)?;
+        positive("specimen.radius_max", s.radius_max)?;
+        if s.radius_max < s.radius_min {
+            return Err(bad(
+                "specimen.radius_max",
+                s.radius_max,
+                "must be >= specimen.radius_min",
+            ));
+        }
+        if 2.0 * s.radius_max > s.width.min(s.height) {
+            return Err(bad(
+                "specimen.radius_max",
+                s.radius_max,
+                "the box is too small for one particle (2 * radius_max > min(width, height))",
+            ));
+        }
+        if !(s.porosity.is_finite() && s.porosity < 1.0) {
+            return Err(bad("specimen.porosity", s.porosity, "must be < 1"));
+        }
+        if s.kind == SpecimenKind::Random && s.porosity <= 1.0 - HEXAGONAL_SOLID_FRACTION {
+            return Err(bad(
+                "specimen.porosity",
+                s.porosity,
+                "cannot be reached: below 0.0931, the porosity of the densest (hexagonal) packing of disks",
+            ));
+        }
+        if !(s.initial_radius_factor.is_finite()
+            && s.initial_radius_factor > 0.0
+            && s.initial_radius_factor <= 1.0)
+        {
+            return Err(bad(
+                "specimen.initial_radius_factor",
+                s.initial_radius_factor,
+                "must be in (0, 1]",
+            ));
+        }
+        if s.kind == SpecimenKind::Random
+            && (1.0 - s.porosity) * s.initial_radius_factor.powi(2) > MAX_PLACEMENT_FRACTION
+        {
+            return Err(bad(
+                "specimen.initial_radius_factor",
+                s.initial_radius_factor,
+                "too large for random placement: (1 - porosity) * factor^2 must be <= 0.45",
+            ));
+        }
+        if s.expansion_stages == 0 {
+            return Err(bad("specimen.expansion_stages", 0, "must be >= 1"));
+        }
+        non_negative("specimen.friction", s.friction)?;
+        if !(s.perturbation.is_finite() && (0.0..=0.5).contains(&s.perturbation)) {
+            return Err(bad(
+                "specimen.perturbation",
+                s.perturbation,
+                "must be in [0, 0.5] radii",
+            ));
+        }
+        if !(s.vacancies.is_finite() && (0.0..=0.5).contains(&s.vacancies)) {
+            return Err(bad(
+                "specimen.vacancies",
+                s.vacancies,
+                "must be in [0, 0.5]",
+            ));
+        }
+        if s.max_attempts == 0 {
+            return Err(bad("specimen.max_attempts", 0, "must be >= 1"));
+        }
+        let m = &self.material;
+        positive("material.kn", m.kn)?;
+        non_negative("material.ks", m.ks)?;
+        non_negative("material.friction", m.friction)?;
+        non_negative("material.wall_friction", m.wall_friction)?;
+        positive("material.density", m.density)?;
+        positive("material.thickness", m.thickness)?;
+        if !(m.local_damping.is_finite() && (0.0..1.0).contains(&m.local_damping)) {
+            return Err(bad(
+                "material.local_damping",
+                m.local_damping,
+                "must be in [0, 1)",
+            ));
+        }
+        non_negative("material.viscous_damping", m.viscous_damping)?;
+        if !(m.time_step_factor.is_finite()
+            && m.time_step_factor > 0.0
+            && m.time_step_factor <= 1.0)
+        {
+            return Err(bad(
+                "material.time_step_factor",
+                m.time_step_factor,
+                "must be in (0, 1]",
+            ));
+        }
+        let t = &self.test;
+        positive("test.confining_stress", t.confining_stress)?;
+        if let Some(r) = t.strain_rate {
+            positive("test.strain_rate", r)?;
+        }
+        positive("test.inertial_number", t.inertial_number)?;
+        if !(t.final_strain.is_finite() && t.final_strain > 0.0 && t.final_strain < 0.5) {
+            return Err(bad(
+                "test.final_strain",
+                t.final_strain,
+                "must be in (0, 0.5)",
+            ));
+        }
+        if !(t.servo_alpha.is_finite() && t.servo_alpha > 0.0 && t.servo_alpha <= 1.0) {
+            return Err(bad("test.servo_alpha", t.servo_alpha, "must be in (0, 1]"));
+        }
+        if let Some(v) = t.servo_max_speed {
+            positive("test.servo_max_speed", v)?;
+        }
+        positive("test.stress_tolerance", t.stress_tolerance)?;
+        positive("test.equilibrium_ratio", t.equilibrium_ratio)?;
+        if t.check_interval == 0 {
+            return Err(bad("test.check_interval", 0, "must be >= 1"));
+        }
+        if t.max_phase_steps == 0 {
+            return Err(bad("test.max_phase_steps", 0, "must be >= 1"));
+        }
+        if !(t.interior_margin.is_finite() && (0.0..0.5).contains(&t.interior_margin)) {
+            return Err(bad(
+                "test.interior_margin",
+                t.interior_margin,
+                "must be in [0, 0.5)",
+            ));
+        }
+        let o = &self.output;
+        if o.record_interval == 0 {
+            return Err(bad("output.record_interval", 0, "must be >= 1"));
+        }
+        if o.checkpoint_interval == 0 {
+            return Err(bad("output.checkpoint_interval", 0, "must be >= 1"));
+        }
+        let mut last = -1.0;
+        for &e in &o.snapshot_strains {
+            if !(e.is_finite() && e >= 0.0 && e > last) {
+                return Err(bad(
+                    "output.snapshot_strains",
+                    e,
+                    "must be finite, >= 0 and strictly increasing",
+                ));
+            }
+            last = e;
+        }
+        Ok(())
+    }
+
+    /// Mean radius of the size distribution, m.
+    pub fn mean_radius(&self) -> f64 {
+        0.5 * (self.specimen.radius_min + self.specimen.radius_max)
+    }
+
+    /// The axial strain rate in force, 1/s: the given one, or the one whose inertial
+    /// number `rate d sqrt(rho / p)` at the confining stress is `test.inertial_number`
+    /// (`d` the mean diameter).
+    pub fn strain_rate(&self) -> f64 {
+        self.test.strain_rate.unwrap_or_else(|| {
+            let d = 2.0 * self.mean_radius();
+            self.test.inertial_number
+                / (d * (self.material.density / self.test.confining_stress).sqrt())
+        })
+    }
+}

@@ -1,0 +1,171 @@
+//! The biaxial experiment on small specimens (SPEC section 2; issue "specimens and
+//! the biaxial test"): generation reaches its porosity and equilibrium, consolidation
+//! reaches the confining stress with wall and interior stresses in agreement, and the
+//! lateral servo holds the confining stress during shearing.
+
+use dem_core::protocol::{Biaxial, BiaxialConfig, COLUMNS, Phase, SpecimenKind, porosity};
+
+/// A specimen of about 640 disks of the paper's material (0.2 m x 0.3 m), sheared
+/// to 4 % axial strain: a few seconds.
+fn small() -> BiaxialConfig {
+    let mut cfg = BiaxialConfig::default();
+    cfg.specimen.width = 0.2;
+    cfg.specimen.height = 0.3;
+    cfg.test.final_strain = 0.04;
+    cfg
+}
+
+fn col(name: &str) -> usize {
+    COLUMNS.iter().position(|c| *c == name).unwrap()
+}
+
+/// Runs until `stop` holds after a step; returns the rows of every step.
+fn run_until(b: &mut Biaxial, mut stop: impl FnMut(&Biaxial) -> bool) -> Vec<[f64; 26]> {
+    let mut rows = Vec::new();
+    loop {
+        let p = b.advance().unwrap();
+        rows.push(b.row().unwrap());
+        if p.done || stop(b) {
+            return rows;
+        }
+    }
+}
+
+#[test]
+fn generation_reaches_porosity_and_equilibrium() {
+    let cfg = small();
+    let mut b = Biaxial::new(cfg.clone()).unwrap();
+    run_until(&mut b, |b| b.phase() == Phase::Consolidate);
+    let sim = b.simulation();
+    let area = cfg.specimen.width * cfg.specimen.height;
+    let n = porosity(&sim.radii(), area);
+    // The issue's tolerance: within 0.5 % of the target (relative). The walls do not
+    // move before consolidation, so only the rounding of the disk count remains.
+    assert!(
+        (n - cfg.specimen.porosity).abs() <= 0.005 * cfg.specimen.porosity,
+        "porosity {n} vs target {}",
+        cfg.specimen.porosity
+    );
+    let st = sim.stats();
+    let ratio = st.unbalanced_force_ratio(sim.len());
+    assert!(
+        ratio < cfg.test.equilibrium_ratio,
+        "unbalanced ratio {ratio}"
+    );
+    // Overlaps of an equilibrated packing at tens of kPa are about 1 % of a radius
+    // (Hertz: delta/r ~ 0.1 (p / 300 kPa)^(2/3)); 5 % bounds them with room.
+    assert!(
+        st.max_overlap_ratio < 0.05,
+        "max overlap {}",
+        st.max_overlap_ratio
+    );
+    // Radii were expanded uniformly from the placement.
+    let r = sim.radii();
+    assert!(r.iter().all(|&x| (x / r[0] - 1.0).abs() < 1e-12));
+}
+
+#[test]
+fn consolidation_reaches_confining_stress_and_interior_agrees() {
+    // The interior stress is a sample mean of particle stresses that fluctuate
+    // strongly in a force-chain network (coefficient of variation about 0.5), so it
+    // differs from the wall stress by a sampling error. Its complement is what
+    // matters: the whole-box Love–Weber stress equals the wall stress exactly in
+    // equilibrium, so the interior deviates by the strip's fluctuation times
+    // strip area / interior area. About 1480 disks with a margin of 0.05 (1.5
+    // diameters, the layered packing next to the walls; 19 % of the area, some 280
+    // disks) give 0.5 / sqrt(280) * 0.19 / 0.81 = 0.7 %, safely inside the issue's
+    // 2 %. (The default margin 0.1 with 640 disks gives about 2 %: too close.)
+    let mut cfg = small();
+    cfg.test.interior_margin = 0.05;
+    cfg.specimen.width = 0.3;
+    cfg.specimen.height = 0.45;
+    let target = cfg.test.confining_stress;
+    let mut b = Biaxial::new(cfg).unwrap();
+    run_until(&mut b, |b| b.phase() == Phase::Shear);
+    // The issue's bounds: walls within 1 % of 300 kPa ...
+    let s = b.wall_stresses();
+    for (k, v) in s.iter().enumerate() {
+        assert!((v - target).abs() < 0.01 * target, "wall {k}: {v} Pa");
+    }
+    // ... the interior Love–Weber stress within 2 % of the wall stresses ...
+    let li = b.interior_stress().unwrap();
+    let (sa, sl) = (0.5 * (s[0] + s[1]), 0.5 * (s[2] + s[3]));
+    assert!(
+        (li[1][1] - sa).abs() < 0.02 * sa,
+        "interior yy {} vs {sa}",
+        li[1][1]
+    );
+    assert!(
+        (li[0][0] - sl).abs() < 0.02 * sl,
+        "interior xx {} vs {sl}",
+        li[0][0]
+    );
+    // ... and symmetric within 1 % of the mean stress.
+    let p = 0.5 * (li[0][0] + li[1][1]);
+    assert!((li[0][1] - li[1][0]).abs() < 0.01 * p, "asymmetry {li:?}");
+    // The whole-box Love–Weber stress equals the wall stresses much more closely:
+    // they are the same force balance (0.5 %, the servo's residual motion).
+    let w = b.simulation().walls();
+    let region = [w[2].point[0], w[0].point[1], w[3].point[0], w[1].point[1]];
+    let whole = b.simulation().love_weber_stress(region).unwrap();
+    assert!((-whole[1][1] - sa).abs() < 0.005 * sa, "{whole:?} vs {sa}");
+    assert!((-whole[0][0] - sl).abs() < 0.005 * sl, "{whole:?} vs {sl}");
+}
+
+#[test]
+fn lateral_servo_holds_confining_stress_during_shear() {
+    let cfg = small();
+    let target = cfg.test.confining_stress;
+    let final_strain = cfg.test.final_strain;
+    let mut b = Biaxial::new(cfg).unwrap();
+    let rows = run_until(&mut b, |_| false);
+    assert_eq!(b.phase(), Phase::Done);
+    let (ph, ea, sl, q) = (
+        col("phase"),
+        col("axial_strain"),
+        col("sigma_lateral"),
+        col("q"),
+    );
+    let shear: Vec<_> = rows
+        .iter()
+        .filter(|r| r[ph] == Phase::Shear.code() as f64 && r[ea] > 0.002)
+        .collect();
+    assert!(shear.len() > 100);
+    for r in &shear {
+        assert!(
+            (r[sl] - target).abs() < 0.02 * target,
+            "lateral stress {} at axial strain {}",
+            r[sl],
+            r[ea]
+        );
+    }
+    // The specimen reached the final strain and carries a deviator.
+    let last = rows.last().unwrap();
+    assert!(last[ea] >= final_strain && last[ea] < final_strain + 1e-3);
+    assert!(shear.iter().map(|r| r[q]).fold(0.0, f64::max) > 0.1 * target);
+}
+
+#[test]
+fn hexagonal_family_is_regular_and_seeded() {
+    let mut cfg = small();
+    cfg.specimen.kind = SpecimenKind::Hexagonal;
+    cfg.specimen.perturbation = 0.1;
+    cfg.specimen.vacancies = 0.05;
+    let a = Biaxial::new(cfg.clone()).unwrap();
+    let b = Biaxial::new(cfg.clone()).unwrap();
+    assert_eq!(a.simulation().positions(), b.simulation().positions());
+    cfg.seed = 2;
+    let c = Biaxial::new(cfg.clone()).unwrap();
+    assert_ne!(a.simulation().positions(), c.simulation().positions());
+    // Perturbed sites never overlap (the spacing leaves room for the displacement).
+    let mut a = a;
+    a.advance().unwrap();
+    assert_eq!(a.simulation().stats().max_overlap_ratio, 0.0);
+    assert_eq!(a.simulation().stats().contacts, 0);
+    // About 5 % of the sites are empty: the full lattice has rows of 0.2 / (2 r s)
+    // sites; binomial spread of 640 sites at p = 0.05 is 5.5, allow 4 sigma.
+    cfg.specimen.vacancies = 0.0;
+    let full = Biaxial::new(cfg).unwrap().simulation().len() as f64;
+    let kept = a.simulation().len() as f64;
+    assert!((kept - 0.95 * full).abs() < 4.0 * (full * 0.05 * 0.95f64).sqrt() + 1.0);
+}

@@ -1,0 +1,140 @@
+//! Checkpoints: a simulation or an experiment rebuilt from its state continues bit
+//! for bit as the original, through the in-memory state, its named arrays and the
+//! HDF5 file.
+
+use std::collections::BTreeMap;
+
+use dem_core::io::state::{Values, from_arrays, to_arrays};
+use dem_core::io::{RunFile, RunWriter, scene_to_toml};
+use dem_core::protocol::{Biaxial, BiaxialConfig, Phase, ProtocolState};
+use dem_core::{Simulation, Wall};
+
+fn small() -> BiaxialConfig {
+    let mut cfg = BiaxialConfig::default();
+    cfg.specimen.width = 0.15;
+    cfg.specimen.height = 0.225;
+    cfg.test.final_strain = 0.02;
+    cfg
+}
+
+/// The state as bit patterns, so `-0.0 != 0.0` and NaN payloads count.
+fn bits(s: &ProtocolState) -> BTreeMap<&'static str, Vec<u64>> {
+    to_arrays(s)
+        .into_iter()
+        .map(|a| {
+            let v = match a.values {
+                Values::F64(v) => v.iter().map(|x| x.to_bits()).collect(),
+                Values::I64(v) => v.iter().map(|&x| x as u64).collect(),
+            };
+            (a.name, v)
+        })
+        .collect()
+}
+
+fn by_name(s: &ProtocolState) -> BTreeMap<String, Values> {
+    to_arrays(s)
+        .into_iter()
+        .map(|a| (a.name.to_string(), a.values))
+        .collect()
+}
+
+fn advance(b: &mut Biaxial, steps: u64) {
+    for _ in 0..steps {
+        b.advance().unwrap();
+    }
+}
+
+#[test]
+fn simulation_state_round_trip_continues_bitwise() {
+    // A frictional, rotating packing settling in a box: histories, spins, walls.
+    let mut rng = dem_core::rng::Rng::new(3);
+    let mut positions = Vec::new();
+    for j in 0..20 {
+        for i in 0..20 {
+            positions.push([
+                0.011 * i as f64 + 0.006 + rng.range(-5e-4, 5e-4),
+                0.0105 * j as f64 + 0.006,
+            ]);
+        }
+    }
+    let n = positions.len();
+    let mut scene = dem_core::Scene::new(positions, vec![0.005; n]);
+    scene.velocities = (0..n)
+        .map(|_| [rng.range(-0.2, 0.2), rng.range(-0.2, 0.2)])
+        .collect();
+    scene.walls = Wall::rectangle(0.0, 0.0, 0.225, 0.22).to_vec();
+    scene.gravity = [0.0, -9.81];
+    scene.walls[1].velocity = [0.0, -0.05];
+    let mut a = Simulation::new(scene).unwrap();
+    a.run(3000).unwrap();
+    let mut b = Simulation::from_state(a.state()).unwrap();
+    assert_eq!(a.state(), b.state());
+    a.run(2000).unwrap();
+    b.run(2000).unwrap();
+    let (sa, sb) = (a.state(), b.state());
+    assert!(sa.lists.pair_history.iter().any(|h| *h != [0.0, 0.0]));
+    let eq = |x: &[[f64; 2]], y: &[[f64; 2]]| {
+        x.iter()
+            .zip(y)
+            .all(|(p, q)| p[0].to_bits() == q[0].to_bits() && p[1].to_bits() == q[1].to_bits())
+    };
+    assert!(eq(&sa.pos, &sb.pos) && eq(&sa.vel, &sb.vel));
+    assert!(eq(&sa.lists.pair_history, &sb.lists.pair_history));
+    assert_eq!(sa, sb);
+}
+
+#[test]
+fn protocol_state_arrays_round_trip_exactly() {
+    let mut b = Biaxial::new(small()).unwrap();
+    advance(&mut b, 1500);
+    let s = b.state();
+    let back = from_arrays(by_name(&s)).unwrap();
+    assert_eq!(bits(&s), bits(&back));
+    assert_eq!(s, back);
+    // A missing array is an error naming it.
+    let mut m = by_name(&s);
+    m.remove("pair_history");
+    let e = from_arrays(m).unwrap_err().to_string();
+    assert!(e.contains("pair_history"), "{e}");
+}
+
+#[test]
+fn experiment_resumed_from_file_equals_uninterrupted() {
+    let cfg = small();
+    let dir = std::env::temp_dir().join(format!("granhet-resume-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("run.h5");
+    // Uninterrupted reference.
+    let mut full = Biaxial::new(cfg.clone()).unwrap();
+    // Interrupted copy: checkpoint into a file mid-consolidation, drop it, reload.
+    let mut part = Biaxial::new(cfg.clone()).unwrap();
+    let mut w = RunWriter::create(&path, &scene_to_toml(&cfg), cfg.seed, true).unwrap();
+    while part.phase() != Phase::Consolidate {
+        part.advance().unwrap();
+    }
+    advance(&mut part, 300);
+    w.checkpoint(&part.state()).unwrap();
+    let at = part.simulation().step_count();
+    drop(part);
+    let (_, toml, state) = RunWriter::resume(&path).unwrap();
+    assert_eq!(state.sim.step, at);
+    let stored = dem_core::io::parse_scene(&toml, "stored").unwrap();
+    assert_eq!(stored, cfg);
+    let mut resumed = Biaxial::resume(stored, state).unwrap();
+    while !full.is_done() {
+        full.advance().unwrap();
+    }
+    while !resumed.is_done() {
+        resumed.advance().unwrap();
+    }
+    assert_eq!(bits(&full.state()), bits(&resumed.state()));
+    assert_eq!(
+        full.row().unwrap().map(f64::to_bits),
+        resumed.row().unwrap().map(f64::to_bits)
+    );
+    // The file's checkpoint reads back as written.
+    let f = RunFile::read(&dem_core::io::partial_path(&path)).unwrap();
+    assert_eq!(f.checkpoint_steps, vec![at]);
+    assert_eq!(f.status, "running");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -1,0 +1,143 @@
+//! TOML scenes and output paths: bad input is a typed error naming the key and its
+//! line, found before any work; the examples parse; nothing is overwritten without
+//! `force`.
+
+use dem_core::io::{self, IoError, RunWriter, parse_scene, scene_to_toml};
+use dem_core::protocol::{BiaxialConfig, ProtocolError};
+
+fn scene_err(text: &str) -> (Option<usize>, Option<String>, String) {
+    match parse_scene(text, "test.toml") {
+        Err(IoError::Scene {
+            line, key, message, ..
+        }) => (line, key, message),
+        other => panic!("expected a scene error, got {other:?}"),
+    }
+}
+
+#[test]
+fn unknown_key_names_key_and_line() {
+    let (line, _, msg) = scene_err("seed = 3\n\n[material]\nkn = 5e9\nfrcition = 0.3\n");
+    assert_eq!(line, Some(5));
+    assert!(msg.contains("frcition"), "{msg}");
+}
+
+#[test]
+fn wrong_type_names_key_and_line() {
+    let (line, key, msg) = scene_err("[test]\nconfining_stress = \"high\"\n");
+    assert_eq!(line, Some(2));
+    assert_eq!(key.as_deref(), Some("test.confining_stress"));
+    assert!(msg.contains("invalid type"), "{msg}");
+}
+
+#[test]
+fn malformed_toml_names_line() {
+    let (line, _, _) = scene_err("seed = 1\n[specimen\nwidth = 1\n");
+    assert_eq!(line, Some(2));
+}
+
+#[test]
+fn out_of_range_values_name_key_and_line() {
+    for (text, key, line) in [
+        ("[material]\nkn = -5e9\n", "material.kn", 2),
+        (
+            "\n[test]\nconfining_stress = nan\n",
+            "test.confining_stress",
+            3,
+        ),
+        ("[specimen]\nporosity = 0.05\n", "specimen.porosity", 2),
+        (
+            "[specimen]\nwidth = 0.008\nradius_max = 0.005\n",
+            "specimen.radius_max",
+            3,
+        ),
+        (
+            "[output]\nsnapshot_strains = [0.02, 0.01]\n",
+            "output.snapshot_strains",
+            2,
+        ),
+        (
+            "[specimen]\ninitial_radius_factor = 0.9\n",
+            "specimen.initial_radius_factor",
+            2,
+        ),
+    ] {
+        let (l, k, msg) = scene_err(text);
+        assert_eq!(k.as_deref(), Some(key), "{text}: {msg}");
+        assert_eq!(l, Some(line), "{text}: {msg}");
+    }
+}
+
+#[test]
+fn unreachable_porosity_is_named() {
+    let mut cfg = BiaxialConfig::default();
+    cfg.specimen.porosity = 0.09;
+    match cfg.validate() {
+        Err(ProtocolError::InvalidParameter { field, reason, .. }) => {
+            assert_eq!(field, "specimen.porosity");
+            assert!(reason.contains("cannot be reached"));
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn examples_parse_and_scenes_round_trip() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
+    let mut seeds = Vec::new();
+    for name in [
+        "specimen_a",
+        "specimen_b",
+        "specimen_c",
+        "specimen_d",
+        "small",
+    ] {
+        let cfg = io::load_scene(&dir.join(format!("{name}.toml"))).unwrap();
+        if name.starts_with("specimen") {
+            // The paper's specimens differ only in their seeds.
+            let mut same = cfg.clone();
+            same.seed = 1;
+            assert_eq!(same, BiaxialConfig::default(), "{name}");
+            seeds.push(cfg.seed);
+        }
+        let back = parse_scene(&scene_to_toml(&cfg), "round trip").unwrap();
+        assert_eq!(back, cfg);
+    }
+    assert_eq!(seeds, vec![1, 2, 3, 4]);
+    // The default's TOML text, strain-rate option absent, parses to the default.
+    let d = BiaxialConfig::default();
+    assert_eq!(parse_scene(&scene_to_toml(&d), "default").unwrap(), d);
+}
+
+#[test]
+fn outputs_are_not_overwritten_and_bad_paths_fail_first() {
+    let dir = std::env::temp_dir().join(format!("granhet-out-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("x.h5");
+    std::fs::write(&path, b"keep me").unwrap();
+    let cfg = BiaxialConfig::default();
+    match io::start(cfg.clone(), &path, false) {
+        Err(IoError::Exists { path: p }) => assert!(p.ends_with("x.h5")),
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(std::fs::read(&path).unwrap(), b"keep me");
+    // With force the writer takes the place (the old file is replaced at the end).
+    let w = RunWriter::create(&path, "seed = 1\n", 1, true).unwrap();
+    assert!(w.partial().exists());
+    // An unwritable place is an error before any work.
+    let bad = dir.join("no-such-dir").join("y.h5");
+    match io::start(cfg, &bad, false) {
+        Err(IoError::Create { path: p, .. }) => assert!(p.contains("no-such-dir")),
+        other => panic!("{other:?}"),
+    }
+    // Resuming a file without checkpoints, or a complete run, is a clear error.
+    match RunWriter::resume(&path) {
+        Err(IoError::NoCheckpoint { .. }) => {}
+        other => panic!("{other:?}"),
+    }
+    std::fs::remove_file(w.partial()).unwrap();
+    match RunWriter::resume(&path) {
+        Err(IoError::Complete { .. }) => {}
+        other => panic!("{other:?}"),
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

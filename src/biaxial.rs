@@ -1,0 +1,150 @@
+//! The `granhet biaxial`, `granhet run` and `granhet resume` commands: run an
+//! experiment into its HDF5 file with a progress bar, then print a summary.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use dem_core::io::{self, IoError, RunSummary, Tick};
+use dem_core::protocol::{Biaxial, BiaxialConfig, Phase};
+use indicatif::{ProgressBar, ProgressStyle};
+
+/// Overrides given on the command line.
+#[derive(Debug, Clone, Default)]
+pub struct Overrides {
+    /// Seed.
+    pub seed: Option<u64>,
+    /// Axial strain rate, 1/s.
+    pub rate: Option<f64>,
+}
+
+/// Applies the overrides (validated with the rest of the configuration).
+pub fn apply(mut cfg: BiaxialConfig, o: &Overrides) -> BiaxialConfig {
+    if let Some(s) = o.seed {
+        cfg.seed = s;
+    }
+    if let Some(r) = o.rate {
+        cfg.test.strain_rate = Some(r);
+    }
+    cfg
+}
+
+/// The default output name of a configuration: `biaxial-seed<seed>.h5`.
+pub fn default_output(cfg: &BiaxialConfig) -> PathBuf {
+    PathBuf::from(format!("biaxial-seed{}.h5", cfg.seed))
+}
+
+/// Starts a new run and drives it to the end.
+pub fn run_new(cfg: BiaxialConfig, output: &Path, force: bool) -> Result<RunSummary, IoError> {
+    let start = Instant::now();
+    let (b, w) = io::start(cfg, output, force)?;
+    describe(&b, output);
+    let summary = drive(b, w)?;
+    report(&summary, start.elapsed().as_secs_f64(), 0);
+    Ok(summary)
+}
+
+/// Resumes an interrupted run and drives it to the end.
+pub fn run_resume(file: &Path) -> Result<RunSummary, IoError> {
+    let start = Instant::now();
+    let (b, w) = io::reopen(file)?;
+    let from = b.simulation().step_count();
+    eprintln!(
+        "resuming {} at step {from} (phase {})",
+        w.partial().display(),
+        b.phase().name()
+    );
+    let summary = drive(b, w)?;
+    report(&summary, start.elapsed().as_secs_f64(), from);
+    Ok(summary)
+}
+
+fn describe(b: &Biaxial, output: &Path) {
+    let c = b.config();
+    eprintln!(
+        "granhet biaxial: {} disks, {:.3} m x {:.3} m, seed {}, confining {:.0} kPa, rate {:.4} 1/s, to {:.1} % axial strain -> {}",
+        b.simulation().len(),
+        c.specimen.width,
+        c.specimen.height,
+        c.seed,
+        c.test.confining_stress / 1e3,
+        b.strain_rate(),
+        100.0 * c.test.final_strain,
+        output.display()
+    );
+}
+
+fn drive(b: Biaxial, w: io::RunWriter) -> Result<RunSummary, IoError> {
+    let final_strain = b.config().test.final_strain;
+    let tty = std::io::stderr().is_terminal();
+    let bar = if tty {
+        let bar = ProgressBar::new(10_000);
+        bar.set_style(
+            ProgressStyle::with_template("{bar:30} {percent:>3}% {elapsed_precise} {msg}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        bar
+    } else {
+        ProgressBar::hidden()
+    };
+    let summary = io::drive(b, w, |b, tick: Tick| {
+        if let Some(k) = tick.checkpoint
+            && !tty
+        {
+            // One line per checkpoint when nobody watches a bar (logs, tests).
+            eprintln!(
+                "checkpoint {k} at step {} (phase {})",
+                b.simulation().step_count(),
+                b.phase().name()
+            );
+        }
+        let step = b.simulation().step_count();
+        if tty && step.is_multiple_of(200) {
+            let n = b.simulation().len();
+            let msg = match b.phase() {
+                Phase::Shear | Phase::Done => format!(
+                    "shear: axial strain {:.2} %  q {:.1} kPa  step {step}",
+                    100.0 * b.axial_strain(),
+                    b.deviator() / 1e3
+                ),
+                p => format!(
+                    "{}: unbalanced ratio {:.2e}  step {step}",
+                    p.name(),
+                    b.simulation().stats().unbalanced_force_ratio(n)
+                ),
+            };
+            if b.phase() == Phase::Shear {
+                bar.set_position(
+                    (10_000.0 * b.axial_strain() / final_strain).clamp(0.0, 1e4) as u64
+                );
+            }
+            bar.set_message(msg);
+        }
+    });
+    bar.finish_and_clear();
+    summary
+}
+
+fn report(s: &RunSummary, seconds: f64, from_step: u64) {
+    let steps = s.steps - from_step;
+    println!(
+        "peak deviator q     {:.1} kPa at axial strain {:.2} %",
+        s.peak_q / 1e3,
+        100.0 * s.peak_strain
+    );
+    println!("final axial strain  {:.2} %", 100.0 * s.final_axial_strain);
+    println!(
+        "final volumetric    {:.3} % (compression positive)",
+        100.0 * s.final_volumetric_strain
+    );
+    println!(
+        "steps               {} ({} in this session), {} disks",
+        s.steps, steps, s.particles
+    );
+    println!(
+        "wall clock          {seconds:.1} s ({:.3e} particle-steps/s)",
+        (steps as f64 * s.particles as f64) / seconds.max(1e-9)
+    );
+    println!("file                {}", s.path.display());
+    println!("sidecar             {}", s.sidecar.display());
+}
