@@ -180,6 +180,12 @@ pub fn heterogeneity(
 /// gives the same values as [`heterogeneity`], bit for bit.
 ///
 /// `margin_diameters`: see [`HeterogeneityParams::margin_diameters`].
+///
+/// Errors as [`heterogeneity`], plus: coincident positions
+/// ([`AnalysisError::DuplicatePoint`], the pair with the smallest first index) — a
+/// neighbour on its centre has no polar angle — and a row listing the same neighbour twice
+/// ([`AnalysisError::InvalidParameter`] on `neighbors`), which would enter the shell as two
+/// coincident neighbours with a zero angle between them.
 pub fn heterogeneity_with_neighbors(
     positions: &[[f64; 2]],
     radii: &[f64],
@@ -192,6 +198,19 @@ pub fn heterogeneity_with_neighbors(
     check_common(radii, n, boundary, margin_diameters)?;
     validate::same_len("neighbors", neighbors.len(), "positions", n)?;
     validate::indices_below("neighbors", neighbors.indices(), n)?;
+    validate::distinct_points("positions", positions)?;
+    if let Some((i, j)) = (0..n).find_map(|i| {
+        let ids = neighbors.of(i);
+        ids.iter()
+            .enumerate()
+            .find(|&(a, j)| ids[..a].contains(j))
+            .map(|(_, &j)| (i, j))
+    }) {
+        return Err(AnalysisError::InvalidParameter {
+            argument: "neighbors",
+            reason: format!("the row of particle {i} lists neighbour {j} more than once"),
+        });
+    }
     let per: Vec<(f64, f64, bool)> = (0..n)
         .into_par_iter()
         .with_min_len(512)

@@ -329,3 +329,39 @@ fn bad_input_names_the_argument() {
         }
     ));
 }
+
+/// The neighbour-set path refuses what the k-nearest path refuses: coincident points (a
+/// neighbour on its centre has no polar angle, so `h_t` would be arbitrary) and, in
+/// addition, a row naming the same neighbour twice (a zero angle gap that is not in the
+/// packing). Before this check both went through and gave finite, wrong values.
+#[test]
+fn neighbour_sets_refuse_coincident_points_and_repeated_neighbours() {
+    let pos = hex_lattice(6, 6, 1.0, 0.0, [0.0, 0.0]);
+    let radii = vec![0.5; pos.len()];
+    let pairs = pairs_within(&pos, 1.001);
+    let cn = contact_neighbors(pos.len(), &pairs).unwrap();
+    assert!(heterogeneity_with_neighbors(&pos, &radii, &cn, &Boundary::None, 0.0).is_ok());
+    // Particle 20 moved onto its contact neighbour 14: the contact rows still hold six.
+    let mut dup = pos.clone();
+    dup[20] = dup[14];
+    assert_eq!(
+        heterogeneity_with_neighbors(&dup, &radii, &cn, &Boundary::None, 0.0).unwrap_err(),
+        AnalysisError::DuplicatePoint {
+            argument: "positions",
+            first: 14,
+            second: 20
+        }
+    );
+    // Row 14 with neighbour 15 listed twice.
+    let mut lists: Vec<Vec<usize>> = (0..pos.len()).map(|i| cn.of(i).to_vec()).collect();
+    assert!(lists[14].contains(&15));
+    lists[14].push(15);
+    let rep = hetero_analysis::Neighborhoods::from_lists(&lists).unwrap();
+    assert!(matches!(
+        heterogeneity_with_neighbors(&pos, &radii, &rep, &Boundary::None, 0.0).unwrap_err(),
+        AnalysisError::InvalidParameter {
+            argument: "neighbors",
+            ..
+        }
+    ));
+}

@@ -103,10 +103,18 @@ pub struct CellGrid {
 }
 
 impl CellGrid {
-    /// Cells of side close to `cell` [m] covering the box, with `min_count` 3.
+    /// Cells of side close to `cell` [m] covering the box, with `min_count` 3. A `cell`
+    /// that is not finite and positive gives `nx = ny = 0`, which every analysis taking the
+    /// grid rejects with [`AnalysisError::InvalidParameter`] on `grid`.
     pub fn with_cell_size(min: [f64; 2], max: [f64; 2], cell: f64) -> Self {
-        let nx = (((max[0] - min[0]) / cell).round() as usize).max(1);
-        let ny = (((max[1] - min[1]) / cell).round() as usize).max(1);
+        let count = |extent: f64| {
+            if cell.is_finite() && cell > 0.0 {
+                ((extent / cell).round() as usize).max(1)
+            } else {
+                0
+            }
+        };
+        let (nx, ny) = (count(max[0] - min[0]), count(max[1] - min[1]));
         Self {
             min,
             max,
@@ -116,7 +124,11 @@ impl CellGrid {
         }
     }
 
-    fn validate(&self) -> Result<()> {
+    /// Checks the box and counts, and that the grid has no more cells than there are
+    /// `n_particles`: a cell needs at least `min_count >= 1` particles to hold a mean, so
+    /// such a grid is mostly empty — and an absurd cell count (a cell size of 1e-300 m)
+    /// would otherwise overflow `nx * ny` or exhaust memory instead of returning an error.
+    fn validate(&self, n_particles: usize) -> Result<()> {
         validate::finite_points("grid", &[self.min, self.max])?;
         if !(self.max[0] > self.min[0] && self.max[1] > self.min[1])
             || self.nx == 0
@@ -128,7 +140,16 @@ impl CellGrid {
                 reason: format!("{self:?}: need max > min, nx, ny, min_count >= 1"),
             });
         }
-        Ok(())
+        match self.nx.checked_mul(self.ny) {
+            Some(cells) if cells <= n_particles => Ok(()),
+            _ => Err(AnalysisError::InvalidParameter {
+                argument: "grid",
+                reason: format!(
+                    "{} x {} cells for {n_particles} particles: need at most one cell per particle",
+                    self.nx, self.ny
+                ),
+            }),
+        }
     }
 
     /// Cell index `iy * nx + ix` of a point, `None` outside the box.
@@ -163,7 +184,7 @@ pub fn coarse_grain(
     if let Some(m) = include {
         validate::same_len("include", m.len(), "positions", positions.len())?;
     }
-    grid.validate()?;
+    grid.validate(positions.len())?;
     let nc = grid.nx * grid.ny;
     let mut sum = vec![0.0; nc];
     let mut count = vec![0usize; nc];
@@ -273,5 +294,45 @@ mod tests {
             correlation(&[1.0, 2.0], &[1.0, 2.0, 3.0], None),
             Err(AnalysisError::LengthMismatch { argument: "b", .. })
         ));
+    }
+
+    /// A zero, negative, NaN or vanishing cell size is a typed error on `grid`. Before,
+    /// `with_cell_size(.., 0.0)` made `nx = ny = usize::MAX`, and `nx * ny` overflowed (a
+    /// panic with overflow checks, else a wrong cell count and an out-of-range index); a
+    /// NaN or negative size silently gave one cell.
+    #[test]
+    fn bad_cell_sizes_are_errors_not_panics() {
+        let pos: Vec<[f64; 2]> = (0..50)
+            .map(|i| [(i % 10) as f64, (i / 10) as f64])
+            .collect();
+        let v: Vec<f64> = (0..50).map(|i| i as f64).collect();
+        for cell in [0.0, -1.0, f64::NAN, f64::INFINITY, 1e-300] {
+            let g = CellGrid::with_cell_size([0.0, 0.0], [10.0, 5.0], cell);
+            assert!(
+                matches!(
+                    coarse_grain(&pos, &v, None, &g),
+                    Err(AnalysisError::InvalidParameter {
+                        argument: "grid",
+                        ..
+                    })
+                ),
+                "cell {cell}"
+            );
+        }
+        // More cells than particles (10 x 10 for 50) is refused; 5 x 5 is fine and each
+        // cell of side 2 x 1 holds exactly the two particles at (2i, j), (2i + 1, j).
+        let fine = CellGrid::with_cell_size([0.0, 0.0], [10.0, 5.0], 0.5);
+        assert!(coarse_grain(&pos, &v, None, &fine).is_err());
+        let g = CellGrid {
+            min: [0.0, 0.0],
+            max: [10.0, 5.0],
+            nx: 5,
+            ny: 5,
+            min_count: 1,
+        };
+        let c = coarse_grain(&pos, &v, None, &g).unwrap();
+        assert!(c.count.iter().all(|&k| k == 2));
+        assert_eq!(c.mean[0], 0.5);
+        assert_eq!(c.mean[6], 12.5);
     }
 }
