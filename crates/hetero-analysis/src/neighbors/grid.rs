@@ -88,6 +88,22 @@ impl<'a> Grid<'a> {
         grid
     }
 
+    /// Margin [m] taken off the distance to an unvisited cell before a search may stop.
+    /// A cell edge `origin + c * cell` is rounded to the precision of the coordinates,
+    /// about `eps * |x|`, while the cell a point falls in is decided from `x - origin`:
+    /// with coordinates offset far from zero (1e6 m against millimetre cells) that
+    /// rounding outgrows any fixed fraction of a cell. So the margin is 1e-9 cells plus
+    /// 8 eps times the largest coordinate magnitude; a larger margin only sends more
+    /// queries to the ring search, never changes a result.
+    fn slack(&self) -> f64 {
+        let far = self.origin[0]
+            .abs()
+            .max(self.origin[1].abs())
+            .max((self.origin[0] + self.nx as f64 * self.cell).abs())
+            .max((self.origin[1] + self.ny as f64 * self.cell).abs());
+        1e-9 * self.cell + 8.0 * f64::EPSILON * far
+    }
+
     /// Point indices in cell order: visiting queries in this order keeps neighbouring
     /// cells hot in cache.
     pub(crate) fn cell_order(&self) -> &[usize] {
@@ -118,9 +134,9 @@ impl<'a> Grid<'a> {
     /// order the cells are visited in. Writes `(d2, index, offset)` into `best` (cleared first).
     ///
     /// Exact: the ring search stops only when the k-th squared distance is strictly below
-    /// the squared distance to every unvisited cell (with a safety margin of 1e-9 cell
-    /// widths against rounding in the cell assignment), so a point that ties or beats the
-    /// k-th is never missed.
+    /// the squared distance to every unvisited cell (less the margin [`Grid::slack`]
+    /// against rounding in the cell assignment), so a point that ties or beats the k-th is
+    /// never missed.
     pub(crate) fn k_nearest_into(&self, p: usize, k: usize, best: &mut Vec<Candidate>) {
         best.clear();
         let x = self.points[p];
@@ -128,7 +144,7 @@ impl<'a> Grid<'a> {
         let cy = self.coord(x[1], 1, self.ny) as isize;
         let (nx, ny) = (self.nx as isize, self.ny as isize);
         let max_ring = nx.max(ny);
-        let slack = 1e-9 * self.cell;
+        let slack = self.slack();
         let mut r: isize = 0;
         loop {
             let mut visit = |ix: isize, iy: isize| {
@@ -191,7 +207,7 @@ impl<'a> Grid<'a> {
     /// points of its 3x3 block once (three contiguous runs of the cell-ordered arrays),
     /// every query of the cell keeps its k best among them, and accepts them when the
     /// k-th squared distance is strictly below the squared distance to the block's outer
-    /// edge (less 1e-9 cells of slack); otherwise it falls back to the ring search
+    /// edge (less [`Grid::slack`]); otherwise it falls back to the ring search
     /// [`Grid::k_nearest_into`]. Same result as the ring search, for any schedule.
     ///
     /// Returns, per cell-ordered slot, the k neighbour ids (row-major) and `(smallest id at
@@ -215,7 +231,7 @@ impl<'a> Grid<'a> {
             rrest = rr;
             erest = er;
         }
-        let slack = 1e-9 * self.cell;
+        let slack = self.slack();
         jobs.into_par_iter().for_each_init(
             || (Vec::<usize>::new(), Vec::<Candidate>::new()),
             |(cand, best), (iy, rows, extra)| {

@@ -133,6 +133,35 @@ mod tests {
         assert_eq!(k_nearest(&pts, 3).unwrap().of(40), &[31, 39, 41]);
     }
 
+    /// Millimetre spacing at 1e6 m from the origin: the coordinates carry ~1e-10 m of
+    /// rounding, far more than 1e-9 of a cell; the search must stay exact, ties included
+    /// (an unjittered square lattice, where every interior point has four neighbours at
+    /// exactly the same distance in floating point along each axis).
+    #[test]
+    fn exact_far_from_the_origin() {
+        let mut rng = SplitMix64::new(5);
+        let (x0, y0, a) = (1.0e6, -2.0e6, 1e-3);
+        let mut pts: Vec<[f64; 2]> = Vec::new();
+        for j in 0..30 {
+            for i in 0..30 {
+                pts.push([x0 + i as f64 * a, y0 + j as f64 * a]);
+            }
+        }
+        pts.extend((0..900).map(|_| {
+            [
+                x0 + 0.03 + rng.uniform(0.0, 0.03),
+                y0 + rng.uniform(0.0, 0.03),
+            ]
+        }));
+        for k in [3, 4, 6, 8] {
+            let nb = k_nearest(&pts, k).unwrap();
+            let reference = brute(&pts, k);
+            for (p, want) in reference.iter().enumerate() {
+                assert_eq!(nb.of(p), want.as_slice(), "k={k} particle {p}");
+            }
+        }
+    }
+
     #[test]
     fn collinear_points_work() {
         let pts: Vec<[f64; 2]> = (0..50).map(|i| [i as f64 * 0.1, 2.0]).collect();
