@@ -1,0 +1,142 @@
+"""The run files of `granhet`, read with h5py as an independent reader.
+
+A small biaxial run is killed with SIGKILL after its third checkpoint: h5py opens
+the partial file and finds every checkpoint before the kill. The resumed, complete
+file is then checked for its layout, its XDMF sidecar, and a physical identity that
+does not go through the writer's own bookkeeping: the wall stresses stored in each
+snapshot equal the sum of the stored wall-contact forces over the wall's length.
+"""
+
+import os
+import signal
+import subprocess
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+BIN = Path(os.environ.get("GRANHET_BIN", ROOT / "target" / "release" / "granhet"))
+
+SCENE = """seed = 5
+[specimen]
+width = 0.15
+height = 0.225
+[test]
+final_strain = 0.02
+[output]
+checkpoint_interval = 1000
+snapshot_strains = [0.0, 0.01, 0.02]
+"""
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    if not BIN.exists():
+        pytest.skip(f"granhet binary not built at {BIN} (set GRANHET_BIN)")
+    d = tmp_path_factory.mktemp("granhet")
+    scene = d / "scene.toml"
+    scene.write_text(SCENE)
+    out = d / "run.h5"
+    p = subprocess.Popen(
+        [str(BIN), "run", str(scene), "-o", str(out)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    for line in p.stderr:
+        if line.startswith("checkpoint 3 "):
+            break
+    else:
+        pytest.fail("run ended before its third checkpoint")
+    p.send_signal(signal.SIGKILL)
+    p.wait()
+    part = Path(str(out) + ".part")
+    assert part.exists() and not out.exists()
+    with h5py.File(part, "r") as f:
+        killed = {
+            "status": f.attrs["status"],
+            "checkpoints": sorted(f["checkpoints"].keys()),
+            "steps": [int(f["checkpoints"][k].attrs["step"]) for k in sorted(f["checkpoints"])],
+            "rows": len(f["timeseries/step"]),
+            "last_rows": int(f["checkpoints"][sorted(f["checkpoints"])[-1]].attrs["timeseries_rows"]),
+        }
+    subprocess.run([str(BIN), "resume", str(part)], check=True, capture_output=True)
+    return {"killed": killed, "out": out, "dir": d}
+
+
+def test_killed_file_opens_with_every_checkpoint(run):
+    k = run["killed"]
+    assert k["status"] == "running"
+    assert len(k["checkpoints"]) >= 4
+    assert k["steps"][:4] == [0, 1000, 2000, 3000]
+    # The time series holds exactly the rows up to the last checkpoint.
+    assert k["rows"] == k["last_rows"]
+
+
+def test_complete_file_layout(run):
+    with h5py.File(run["out"], "r") as f:
+        assert f.attrs["format"] == "granhet-biaxial"
+        assert f.attrs["format_version"] == 1
+        assert f.attrs["status"] == "complete"
+        assert int(f.attrs["seed"]) == 5
+        assert "seed = 5" in f.attrs["scene"]
+        ts = f["timeseries"]
+        n = len(ts["step"])
+        for name in ("time", "axial_strain", "q", "p", "sigma_lateral", "coordination",
+                     "unbalanced_ratio", "kinetic_energy", "sliding_fraction",
+                     "inertial_number", "interior_xx", "interior_xy"):
+            assert ts[name].shape == (n,), name
+        step = ts["step"][:]
+        assert np.all(np.diff(step) > 0)
+        ea = ts["axial_strain"][:]
+        assert np.nanmax(ea) >= 0.02
+        labels = [f["snapshots"][k].attrs["label"] for k in sorted(f["snapshots"])]
+        assert labels == ["generated", "axial strain 0", "axial strain 0.01", "axial strain 0.02"]
+        for k in f["snapshots"]:
+            s = f["snapshots"][k]
+            npart = s["particles/radius"].shape[0]
+            assert s["particles/position"].shape == (npart, 2)
+            assert s["particles/velocity"].shape == (npart, 2)
+            m = s["contacts/i"].shape[0]
+            for name, shape in (("j", (m,)), ("kind", (m,)), ("point", (m, 2)),
+                                ("normal", (m, 2)), ("tangential_force", (m, 2)),
+                                ("history", (m, 2)), ("normal_force", (m,))):
+                assert s["contacts"][name].shape == shape, name
+            assert s["walls/force"].shape == (4, 2)
+
+
+def test_wall_stresses_equal_wall_contact_forces(run):
+    with h5py.File(run["out"], "r") as f:
+        for k in f["snapshots"]:
+            s = f["snapshots"][k]
+            kind = s["contacts/kind"][:]
+            j = s["contacts/j"][:]
+            force = s["contacts/force"][:]
+            point = s["walls/point"][:]
+            normal = s["walls/normal"][:]
+            width = point[3, 0] - point[2, 0]
+            height = point[1, 1] - point[0, 1]
+            length = [width, width, height, height]
+            for w in range(4):
+                on_wall = -force[(kind == 1) & (j == w)].sum(axis=0)  # force on the wall
+                stress = -(on_wall @ normal[w]) / length[w]
+                assert stress == pytest.approx(s["walls/stress"][w], rel=1e-9, abs=1e-6)
+
+
+def test_xdmf_sidecar_points_at_snapshot_datasets(run):
+    xdmf = run["out"].with_suffix(".xdmf")
+    root = ET.parse(xdmf).getroot()
+    grids = root.findall("./Domain/Grid/Grid")
+    with h5py.File(run["out"], "r") as f:
+        assert len(grids) == len(f["snapshots"])
+        for g in grids:
+            for item in g.iter("DataItem"):
+                fname, path = item.text.strip().split(":", 1)
+                assert fname == run["out"].name
+                dims = tuple(int(x) for x in item.attrib["Dimensions"].split())
+                assert f[path].shape == dims
+            t = float(g.find("Time").attrib["Value"])
+            assert t == pytest.approx(f["snapshots"][g.attrib["Name"]].attrs["time"])
