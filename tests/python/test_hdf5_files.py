@@ -61,7 +61,9 @@ def run(tmp_path_factory):
             "checkpoints": sorted(f["checkpoints"].keys()),
             "steps": [int(f["checkpoints"][k].attrs["step"]) for k in sorted(f["checkpoints"])],
             "rows": len(f["timeseries/step"]),
-            "last_rows": int(f["checkpoints"][sorted(f["checkpoints"])[-1]].attrs["timeseries_rows"]),
+            "last_rows": int(
+                f["checkpoints"][sorted(f["checkpoints"])[-1]].attrs["timeseries_rows"]
+            ),
         }
     subprocess.run([str(BIN), "resume", str(part)], check=True, capture_output=True)
     return {"killed": killed, "out": out, "dir": d}
@@ -85,9 +87,20 @@ def test_complete_file_layout(run):
         assert "seed = 5" in f.attrs["scene"]
         ts = f["timeseries"]
         n = len(ts["step"])
-        for name in ("time", "axial_strain", "q", "p", "sigma_lateral", "coordination",
-                     "unbalanced_ratio", "kinetic_energy", "sliding_fraction",
-                     "inertial_number", "interior_xx", "interior_xy"):
+        for name in (
+            "time",
+            "axial_strain",
+            "q",
+            "p",
+            "sigma_lateral",
+            "coordination",
+            "unbalanced_ratio",
+            "kinetic_energy",
+            "sliding_fraction",
+            "inertial_number",
+            "interior_xx",
+            "interior_xy",
+        ):
             assert ts[name].shape == (n,), name
         step = ts["step"][:]
         assert np.all(np.diff(step) > 0)
@@ -101,9 +114,15 @@ def test_complete_file_layout(run):
             assert s["particles/position"].shape == (npart, 2)
             assert s["particles/velocity"].shape == (npart, 2)
             m = s["contacts/i"].shape[0]
-            for name, shape in (("j", (m,)), ("kind", (m,)), ("point", (m, 2)),
-                                ("normal", (m, 2)), ("tangential_force", (m, 2)),
-                                ("history", (m, 2)), ("normal_force", (m,))):
+            for name, shape in (
+                ("j", (m,)),
+                ("kind", (m,)),
+                ("point", (m, 2)),
+                ("normal", (m, 2)),
+                ("tangential_force", (m, 2)),
+                ("history", (m, 2)),
+                ("normal_force", (m,)),
+            ):
                 assert s["contacts"][name].shape == shape, name
             assert s["walls/force"].shape == (4, 2)
 
