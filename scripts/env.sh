@@ -12,6 +12,7 @@ TOOLS=(
   "pytest>=8"
   "h5py>=3.10"         # independent reader of our HDF5 files in the tests
   "ruff>=0.6"
+  "matplotlib>=3.8"    # plots (imported lazily by the package)
 )
 if [ ! -x "$VENV/bin/python" ]; then
   python3 -m venv "$VENV"

@@ -1,5 +1,7 @@
 """Stubs of the native module; checked against the built module by mypy stubtest."""
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -8,6 +10,7 @@ __version__: str
 class GranhetError(Exception): ...
 class SceneError(GranhetError): ...
 class SimulationError(GranhetError): ...
+class AnalysisError(GranhetError): ...
 
 class Simulation:
     def __new__(
@@ -55,3 +58,12 @@ class Simulation:
     def stats(self) -> dict[str, float]: ...
     def energy(self) -> dict[str, float] | None: ...
     def wall_forces(self) -> NDArray[np.float64]: ...
+
+def heterogeneity(
+    positions: NDArray[np.float64],
+    radii: NDArray[np.float64],
+    *,
+    n_neighbors: int = 6,
+    margin_diameters: float = 2.0,
+    box_: tuple[tuple[float, float], tuple[float, float]] | None = None,
+) -> dict[str, Any]: ...

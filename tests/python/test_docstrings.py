@@ -2,10 +2,12 @@
 
 import doctest
 
+import pygranhet.analysis
 import pygranhet.simulation
 
 
 def test_docstring_examples_run():
-    result = doctest.testmod(pygranhet.simulation, raise_on_error=False)
-    assert result.attempted > 0
-    assert result.failed == 0
+    for module in (pygranhet.simulation, pygranhet.analysis):
+        result = doctest.testmod(module, raise_on_error=False)
+        assert result.attempted > 0, module.__name__
+        assert result.failed == 0, module.__name__

@@ -49,7 +49,7 @@ fn generation_reaches_porosity_and_equilibrium() {
     let st = sim.stats();
     let ratio = st.unbalanced_force_ratio(sim.len());
     assert!(
-        ratio < cfg.test.equilibrium_ratio,
+        ratio < cfg.specimen.equilibrium_ratio,
         "unbalanced ratio {ratio}"
     );
     // Overlaps of an equilibrated packing at tens of kPa are about 1 % of a radius

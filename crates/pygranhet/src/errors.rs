@@ -24,12 +24,20 @@ pyo3::create_exception!(
     "A running simulation blew up (overlap beyond the limit, non-finite value, time step above critical, energy growth); the message says where and when."
 );
 
+pyo3::create_exception!(
+    _native,
+    AnalysisError,
+    GranhetError,
+    "An analysis input is invalid (mismatched lengths, non-finite or duplicate points, k too large, empty region); the message names the argument."
+);
+
 /// Adds the exception classes to the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add("GranhetError", py.get_type::<GranhetError>())?;
     m.add("SceneError", py.get_type::<SceneError>())?;
     m.add("SimulationError", py.get_type::<SimulationError>())?;
+    m.add("AnalysisError", py.get_type::<AnalysisError>())?;
     Ok(())
 }
 
@@ -50,4 +58,10 @@ pub fn to_py(e: DemError) -> PyErr {
         | DemError::ParticleOutsideBox { .. }
         | DemError::IndexOutOfRange { .. } => SceneError::new_err(msg),
     }
+}
+
+/// Maps an analysis error to `AnalysisError`, keeping its message (which names the
+/// argument).
+pub fn analysis_to_py(e: hetero_analysis::AnalysisError) -> PyErr {
+    AnalysisError::new_err(e.to_string())
 }

@@ -1,8 +1,9 @@
 //! The `pygranhet._native` extension module: registration only; conversion lives in
-//! `sim.rs`, the error mapping in `errors.rs`.
+//! `sim.rs` and `analysis.rs`, the error mapping in `errors.rs`.
 
 use pyo3::prelude::*;
 
+mod analysis;
 mod errors;
 mod sim;
 
@@ -12,5 +13,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     errors::register(m)?;
     m.add_class::<sim::Simulation>()?;
+    m.add_function(wrap_pyfunction!(analysis::heterogeneity, m)?)?;
     Ok(())
 }

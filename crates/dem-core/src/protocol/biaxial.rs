@@ -420,13 +420,13 @@ impl Biaxial {
         self.wall_stresses()
             .iter()
             .all(|s| (s - target).abs() <= tol * target)
-            && self.equilibrium()
+            && self.equilibrium(self.cfg.test.equilibrium_ratio)
     }
 
-    fn equilibrium(&self) -> bool {
+    /// Unbalanced-force ratio below `tolerance` (and some contact to measure it by).
+    fn equilibrium(&self, tolerance: f64) -> bool {
         let st = self.sim.stats();
-        st.contacts > 0
-            && st.unbalanced_force_ratio(self.sim.len()) < self.cfg.test.equilibrium_ratio
+        st.contacts > 0 && st.unbalanced_force_ratio(self.sim.len()) < tolerance
     }
 
     fn check_due(&self) -> bool {
@@ -472,7 +472,7 @@ impl Biaxial {
             Phase::Settle => {
                 self.sim.step()?;
                 self.phase_steps += 1;
-                if self.check_due() && self.equilibrium() {
+                if self.check_due() && self.equilibrium(self.cfg.specimen.equilibrium_ratio) {
                     self.phase = Phase::Consolidate;
                     self.phase_steps = 0;
                     p.phase_changed = true;

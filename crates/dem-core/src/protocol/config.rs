@@ -52,6 +52,12 @@ pub struct SpecimenConfig {
     pub stage_steps: u64,
     /// Friction during generation and consolidation. Default 0.1 (SPEC [choice]).
     pub friction: f64,
+    /// Unbalanced-force ratio that ends the low-friction cycling of the generation.
+    /// Default 1e-2 [choice]: the consolidation that follows settles to
+    /// `test.equilibrium_ratio` (1e-3) under the servos anyway; below 1e-2 the free
+    /// packing only creeps (the paper preset took 20,000 steps to reach 1e-2 and
+    /// 46,000 more to reach 1e-3, with the wall stresses unchanged).
+    pub equilibrium_ratio: f64,
     /// Hexagonal kind: largest displacement of a site along each axis, in radii.
     /// Default 0 (a perfect lattice).
     pub perturbation: f64,
@@ -75,6 +81,7 @@ impl Default for SpecimenConfig {
             expansion_stages: 5,
             stage_steps: 200,
             friction: 0.1,
+            equilibrium_ratio: 1e-2,
             perturbation: 0.0,
             vacancies: 0.0,
             max_attempts: 100_000,
@@ -315,6 +322,7 @@ impl BiaxialConfig {
             return Err(bad("specimen.expansion_stages", 0, "must be >= 1"));
         }
         non_negative("specimen.friction", s.friction)?;
+        positive("specimen.equilibrium_ratio", s.equilibrium_ratio)?;
         if !(s.perturbation.is_finite() && (0.0..=0.5).contains(&s.perturbation)) {
             return Err(bad(
                 "specimen.perturbation",
