@@ -161,12 +161,12 @@ fn main() -> std::process::ExitCode {
                     );
                     let e = r.energy;
                     println!(
-                        "energy: kinetic {:.3e} J, elastic {:.3e} J, dissipated {:.3e} J, gravity work {:.3e} J, balance error {:.2e}",
+                        "energy: kinetic {:.3e} J, elastic {:.3e} J, dissipated {:.3e} J, gravity work {:.3e} J, balance drift {:.2e} of the work",
                         e.kinetic_translation + e.kinetic_rotation,
                         e.elastic_normal + e.elastic_tangential,
                         e.dissipated_friction + e.dissipated_local_damping + e.dissipated_viscous,
                         e.external_work,
-                        e.total() / e.external_work.abs().max(f64::MIN_POSITIVE)
+                        r.balance_error
                     );
                     std::process::ExitCode::SUCCESS
                 }
