@@ -26,10 +26,15 @@ const DT_SLACK: f64 = 1.1;
 /// by PFC: forces at step k come from positions `x_k` and velocities `v_(k-1/2)`,
 /// then `v_(k+1/2) = v_(k-1/2) + a_k dt` and `x_(k+1) = x_k + v_(k+1/2) dt`.
 /// The scene's velocities are those at t = 0 (the first kick is half a step);
-/// [`Simulation::velocities`] are the half-step velocities `v_(k-1/2)` after k steps. When a step fails its
-/// checks (see [`DemError`]) it returns before anything moves, so positions and
-/// velocities are those before the failing step (the failed force evaluation has
-/// updated the contact histories and forces); every later call returns the same error.
+/// [`Simulation::velocities`] are the half-step velocities `v_(k-1/2)` after k steps.
+///
+/// When a step's contact checks fail (overlap beyond the limit, a non-finite force;
+/// see [`DemError`]) it returns before anything moves: positions and velocities are
+/// those before the failing step (the failed force evaluation has updated the contact
+/// histories and forces). Energy growth is measured once a step has completed, so
+/// [`DemError::EnergyGrowth`] leaves the state of the step it names, the one at which
+/// the growth was found; a non-finite position or velocity from the integration is
+/// likewise reported after the step. Every later call returns the same error.
 pub struct Simulation {
     core: Core,
     engine: Box<dyn ContactEngine>,
