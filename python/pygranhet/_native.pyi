@@ -67,3 +67,18 @@ def heterogeneity(
     margin_diameters: float = 2.0,
     box_: tuple[tuple[float, float], tuple[float, float]] | None = None,
 ) -> dict[str, Any]: ...
+def particle_strain(
+    reference: NDArray[np.float64],
+    current: NDArray[np.float64],
+    *,
+    n_neighbors: int = 6,
+    degeneracy_tolerance: float = 1e-10,
+) -> dict[str, Any]: ...
+def find_peaks(
+    strain: NDArray[np.float64],
+    q: NDArray[np.float64],
+    *,
+    smoothing_window: int = 1,
+    prominence_fraction: float = 0.02,
+) -> dict[str, Any]: ...
+def linear_fit(x: NDArray[np.float64], y: NDArray[np.float64]) -> dict[str, Any]: ...

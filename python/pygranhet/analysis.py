@@ -27,6 +27,27 @@ def _points(name: str, value: ArrayLike) -> NDArray[np.float64]:
     return arr
 
 
+def _series(name: str, value: ArrayLike) -> NDArray[np.float64]:
+    arr = np.asarray(value)
+    if arr.dtype.kind not in "fiu":
+        raise TypeError(f"`{name}` must be numeric, got dtype {arr.dtype}")
+    arr = np.ascontiguousarray(arr, dtype=np.float64)
+    if arr.ndim != 1:
+        raise ValueError(f"`{name}` must be one-dimensional, got shape {arr.shape}")
+    return arr
+
+
+class _Compute:
+    """Shared result handling of the compute objects."""
+
+    _result: dict[str, Any] | None = None
+
+    def _get(self, key: str) -> Any:
+        if self._result is None:
+            raise NotComputedError(f"`{key}` is not available: call compute() first")
+        return self._result[key]
+
+
 def _radii(value: ArrayLike, n: int) -> NDArray[np.float64]:
     arr = np.asarray(value, dtype=np.float64)
     if arr.ndim == 0:
@@ -37,7 +58,7 @@ def _radii(value: ArrayLike, n: int) -> NDArray[np.float64]:
     return arr
 
 
-class Heterogeneity:
+class Heterogeneity(_Compute):
     """Radial and circumferential heterogeneous degrees of each particle (SPEC
     section 1, after Wang and Chu 2016): over the ``n_neighbors`` nearest centres,
     ``h_r = sum |r_i - mean r| / mean r`` and ``h_t`` the same of the angles between
@@ -100,11 +121,6 @@ class Heterogeneity:
         )
         self._positions, self._radii = pos, rad
         return self
-
-    def _get(self, key: str) -> Any:
-        if self._result is None:
-            raise NotComputedError(f"`{key}` is not available: call compute() first")
-        return self._result[key]
 
     @property
     def h_r(self) -> NDArray[np.float64]:
@@ -189,3 +205,306 @@ class Heterogeneity:
             f"Heterogeneity(n_neighbors={self.n_neighbors}, "
             f"margin_diameters={self.margin_diameters})"
         )
+
+
+def _draw_disks(
+    ax: Any,
+    positions: NDArray[np.float64],
+    radii: NDArray[np.float64],
+    values: NDArray[np.float64],
+    cmap: str,
+    label: str,
+) -> Any:
+    import matplotlib.pyplot as plt
+    from matplotlib.collections import PatchCollection
+    from matplotlib.patches import Circle
+
+    if ax is None:
+        _, ax = plt.subplots()
+    circles = [Circle((x, y), r) for (x, y), r in zip(positions, radii, strict=True)]
+    colormap = plt.get_cmap(cmap).with_extremes(bad="0.8")
+    coll = PatchCollection(circles, cmap=colormap, edgecolor="none")
+    coll.set_array(np.ma.masked_invalid(values))
+    ax.add_collection(coll)
+    ax.set_aspect("equal")
+    ax.autoscale_view()
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.figure.colorbar(coll, ax=ax, label=label)
+    return ax
+
+
+class ParticleStrain(_Compute):
+    """Best-fit deformation of each particle's neighbourhood between a reference and
+    a current configuration (SPEC section 3): ``F = (sum b (x) b0)(sum b0 (x) b0)^-1``
+    over the ``n_neighbors`` nearest neighbours chosen in the reference, the small
+    strain ``sym(F - I)``, rotation, Green–Lagrange strain, volumetric strain, maximum
+    shear ``eps_1 - eps_2`` and the non-affine residual ``D2min``. Degenerate
+    (collinear) neighbourhoods give NaN and a flag.
+
+    Parameters
+    ----------
+    n_neighbors : int
+        Neighbours per particle, fixed in the reference. Default 6.
+    degeneracy_tolerance : float
+        A neighbourhood is degenerate when ``det(A) <= tol tr(A)^2``. Default 1e-10.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pygranhet.analysis import ParticleStrain
+    >>> x0 = np.random.default_rng(0).uniform(0, 1, (200, 2))
+    >>> x1 = x0 @ np.array([[1.01, 0.0], [0.0, 0.99]]).T
+    >>> s = ParticleStrain().compute(x0, x1)
+    >>> bool(np.allclose(s.small_strain[:, 0, 0], 0.01) and np.allclose(s.volumetric, 0.0))
+    True
+    """
+
+    def __init__(self, n_neighbors: int = 6, degeneracy_tolerance: float = 1e-10) -> None:
+        if isinstance(n_neighbors, bool) or not isinstance(n_neighbors, int) or n_neighbors < 2:
+            raise ValueError(f"`n_neighbors` must be an int >= 2, got {n_neighbors!r}")
+        tol = float(degeneracy_tolerance)
+        if not np.isfinite(tol) or tol < 0:
+            raise ValueError(
+                f"`degeneracy_tolerance` must be finite and >= 0, got {degeneracy_tolerance!r}"
+            )
+        self.n_neighbors = n_neighbors
+        self.degeneracy_tolerance = tol
+        self._current: NDArray[np.float64] | None = None
+
+    def compute(self, reference: ArrayLike, current: ArrayLike) -> ParticleStrain:
+        """Strain from ``reference`` to ``current`` positions (same particle order)."""
+        x0 = _points("reference", reference)
+        x1 = _points("current", current)
+        if x1.shape != x0.shape:
+            raise ValueError(f"`current` must have shape {x0.shape}, got {x1.shape}")
+        self._result = _native.particle_strain(
+            x0, x1, n_neighbors=self.n_neighbors, degeneracy_tolerance=self.degeneracy_tolerance
+        )
+        self._current = x1
+        return self
+
+    @property
+    def deformation_gradient(self) -> NDArray[np.float64]:
+        """F per particle, shape (N, 2, 2)."""
+        return self._get("deformation_gradient")
+
+    @property
+    def small_strain(self) -> NDArray[np.float64]:
+        """``sym(F - I)``, shape (N, 2, 2) (tension positive)."""
+        return self._get("small_strain")
+
+    @property
+    def green_lagrange(self) -> NDArray[np.float64]:
+        """``(F^T F - I) / 2``, shape (N, 2, 2)."""
+        return self._get("green_lagrange")
+
+    @property
+    def rotation(self) -> NDArray[np.float64]:
+        """Rotation angle of the polar decomposition of F, rad."""
+        return self._get("rotation")
+
+    @property
+    def volumetric(self) -> NDArray[np.float64]:
+        """``tr(eps)`` (tension positive)."""
+        return self._get("volumetric")
+
+    @property
+    def max_shear(self) -> NDArray[np.float64]:
+        """``eps_1 - eps_2``."""
+        return self._get("max_shear")
+
+    @property
+    def d2min(self) -> NDArray[np.float64]:
+        """Non-affine residual ``sum |b - F b0|^2``, m^2."""
+        return self._get("d2min")
+
+    @property
+    def degenerate(self) -> NDArray[np.bool_]:
+        """Neighbourhoods too close to collinear for a fit."""
+        return self._get("degenerate")
+
+    def plot(
+        self, radii: ArrayLike, ax: Any = None, field: str = "max_shear", cmap: str = "magma"
+    ) -> Any:
+        """Particles of the current configuration drawn to scale with ``radii``,
+        coloured by ``field`` (``max_shear``, ``volumetric``, ``rotation`` or
+        ``d2min``). Returns the Axes."""
+        if field not in ("max_shear", "volumetric", "rotation", "d2min"):
+            raise ValueError(f"`field` must be a per-particle scalar, got {field!r}")
+        values = self._get(field)
+        assert self._current is not None
+        rad = _radii(radii, self._current.shape[0])
+        return _draw_disks(ax, self._current, rad, values, cmap, field)
+
+    def __repr__(self) -> str:
+        return (
+            f"ParticleStrain(n_neighbors={self.n_neighbors}, "
+            f"degeneracy_tolerance={self.degeneracy_tolerance})"
+        )
+
+
+class FirstPeak(_Compute):
+    """The first peak of a stress–strain curve (SPEC section 5): the first local
+    maximum of ``q(eps_a)`` (optionally smoothed by a centred moving average) whose
+    prominence is at least ``prominence_fraction`` of the largest q, and the global
+    maximum.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pygranhet.analysis import FirstPeak
+    >>> e = np.linspace(0, 0.15, 301)
+    >>> q = 4e5 * np.exp(-((e - 0.02) / 0.01) ** 2) + 5e5 * np.exp(-((e - 0.1) / 0.03) ** 2)
+    >>> p = FirstPeak().compute(e, q)
+    >>> round(p.first_strain, 3), round(p.global_strain, 3)
+    (0.02, 0.1)
+    """
+
+    def __init__(self, smoothing_window: int = 1, prominence_fraction: float = 0.02) -> None:
+        if (
+            isinstance(smoothing_window, bool)
+            or not isinstance(smoothing_window, int)
+            or (smoothing_window < 1)
+        ):
+            raise ValueError(f"`smoothing_window` must be an int >= 1, got {smoothing_window!r}")
+        frac = float(prominence_fraction)
+        if not (0.0 <= frac < 1.0):
+            raise ValueError(
+                f"`prominence_fraction` must be in [0, 1), got {prominence_fraction!r}"
+            )
+        self.smoothing_window = smoothing_window
+        self.prominence_fraction = frac
+        self._curve: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
+
+    def compute(self, strain: ArrayLike, q: ArrayLike) -> FirstPeak:
+        """Find the peaks of ``q`` (Pa) against axial ``strain``."""
+        e = _series("strain", strain)
+        s = _series("q", q)
+        if s.shape != e.shape:
+            raise ValueError(f"`q` must have shape {e.shape}, got {s.shape}")
+        self._result = _native.find_peaks(
+            e,
+            s,
+            smoothing_window=self.smoothing_window,
+            prominence_fraction=self.prominence_fraction,
+        )
+        self._curve = (e, s)
+        return self
+
+    def _first(self, key: str) -> float:
+        first = self._get("first")
+        if first is None:
+            raise NotComputedError("the curve has no peak of the required prominence")
+        return first[key]
+
+    @property
+    def first_strain(self) -> float:
+        """Axial strain of the first peak."""
+        return self._first("strain")
+
+    @property
+    def first_stress(self) -> float:
+        """q at the first peak, Pa."""
+        return self._first("stress")
+
+    @property
+    def global_strain(self) -> float:
+        """Axial strain of the largest q."""
+        return self._get("global")["strain"]
+
+    @property
+    def global_stress(self) -> float:
+        """The largest q, Pa."""
+        return self._get("global")["stress"]
+
+    def plot(self, ax: Any = None) -> Any:
+        """The curve with the first and the global peak marked. Returns the Axes."""
+        import matplotlib.pyplot as plt
+
+        self._get("global")
+        assert self._curve is not None
+        if ax is None:
+            _, ax = plt.subplots()
+        e, q = self._curve
+        ax.plot(100 * e, q / 1e3, color="k", lw=1)
+        if self._get("first") is not None:
+            ax.plot(
+                100 * self.first_strain,
+                self.first_stress / 1e3,
+                "o",
+                color="C3",
+                label="first peak",
+            )
+        ax.plot(
+            100 * self.global_strain,
+            self.global_stress / 1e3,
+            "s",
+            mfc="none",
+            color="C0",
+            label="global peak",
+        )
+        ax.set_xlabel("axial strain (%)")
+        ax.set_ylabel("q (kPa)")
+        ax.legend()
+        return ax
+
+    def __repr__(self) -> str:
+        return (
+            f"FirstPeak(smoothing_window={self.smoothing_window}, "
+            f"prominence_fraction={self.prominence_fraction})"
+        )
+
+
+class PeakRegression(_Compute):
+    """The least-squares line ``q_peak1 = a + b mean(h)`` across specimens (SPEC
+    section 5), with R² and standard errors of a and b.
+
+    Examples
+    --------
+    >>> from pygranhet.analysis import PeakRegression
+    >>> r = PeakRegression().compute([1.0, 1.2, 1.4, 1.6], [400e3, 380e3, 362e3, 340e3])
+    >>> round(r.slope / 1e3), r.r_squared > 0.99
+    (-99, True)
+    """
+
+    def compute(self, mean_h: ArrayLike, q_peak: ArrayLike) -> PeakRegression:
+        """Fit the first-peak stresses ``q_peak`` (Pa) against the specimens'
+        mean degrees ``mean_h``."""
+        x = _series("mean_h", mean_h)
+        y = _series("q_peak", q_peak)
+        if x.shape != y.shape:
+            raise ValueError(f"`q_peak` must have shape {x.shape}, got {y.shape}")
+        self._result = _native.linear_fit(x, y)
+        self._data = (x, y)
+        return self
+
+    intercept = property(lambda self: self._get("intercept"), doc="a, Pa.")
+    slope = property(lambda self: self._get("slope"), doc="b, Pa per unit degree.")
+    r_squared = property(lambda self: self._get("r_squared"), doc="R².")
+    intercept_se = property(lambda self: self._get("intercept_se"), doc="Standard error of a.")
+    slope_se = property(lambda self: self._get("slope_se"), doc="Standard error of b.")
+
+    def plot(self, ax: Any = None, label: str = "mean h") -> Any:
+        """The specimens and the fitted line. Returns the Axes."""
+        import matplotlib.pyplot as plt
+
+        a, b = self.intercept, self.slope
+        if ax is None:
+            _, ax = plt.subplots()
+        x, y = self._data
+        ax.plot(x, y / 1e3, "o", color="k")
+        xs = np.linspace(x.min(), x.max(), 2)
+        ax.plot(
+            xs,
+            (a + b * xs) / 1e3,
+            color="C3",
+            label=f"q = {a / 1e3:.0f} + {b / 1e3:.0f} h kPa (R² {self.r_squared:.3f})",
+        )
+        ax.set_xlabel(label)
+        ax.set_ylabel("first peak q (kPa)")
+        ax.legend()
+        return ax
+
+    def __repr__(self) -> str:
+        return "PeakRegression()"

@@ -74,3 +74,67 @@ def test_plots_return_axes_with_one_patch_per_particle():
     assert len(ax.collections[0].get_paths()) == 100
     ax2 = h.plot_histogram()
     assert len(ax2.patches) > 0
+
+
+def test_particle_strain_recovers_an_affine_map_exactly():
+    from pygranhet.analysis import ParticleStrain
+
+    rng = np.random.default_rng(2)
+    x0 = rng.uniform(0.0, 1.0, (300, 2))
+    f = np.array([[1.02, 0.01], [-0.005, 0.97]])
+    x1 = x0 @ f.T + [0.3, -0.1]
+    s = ParticleStrain().compute(x0, x1)
+    # An affine map is fitted exactly: rounding only (1e-12 of the unit strains).
+    np.testing.assert_allclose(s.deformation_gradient, np.broadcast_to(f, (300, 2, 2)), atol=1e-12)
+    eps = 0.5 * (f + f.T) - np.eye(2)
+    np.testing.assert_allclose(s.small_strain, np.broadcast_to(eps, (300, 2, 2)), atol=1e-12)
+    np.testing.assert_allclose(s.volumetric, np.trace(eps), atol=1e-12)
+    assert np.max(s.d2min) < 1e-24
+    assert not s.degenerate.any()
+
+
+def test_particle_strain_flags_collinear_neighbourhoods_and_checks_shapes():
+    from pygranhet.analysis import ParticleStrain
+
+    x0 = np.column_stack([np.arange(10.0), np.zeros(10)])
+    s = ParticleStrain().compute(x0, x0 * 1.01)
+    assert s.degenerate.all() and np.isnan(s.max_shear).all()
+    with pytest.raises(ValueError, match="`current`"):
+        ParticleStrain().compute(x0, x0[:5])
+    with pytest.raises(NotComputedError):
+        _ = ParticleStrain().d2min
+
+
+def test_first_peak_is_the_first_not_the_global_maximum():
+    from pygranhet.analysis import FirstPeak
+
+    e = np.linspace(0.0, 0.15, 601)
+    q = 3e5 * np.exp(-(((e - 0.03) / 0.01) ** 2)) + 5e5 * np.exp(-(((e - 0.11) / 0.02) ** 2))
+    q += np.random.default_rng(4).normal(0.0, 2e3, e.size)
+    p = FirstPeak(smoothing_window=5).compute(e, q)
+    # The sampling is 2.5e-4 in strain; noise of 2 kPa moves a peak by a few samples.
+    assert abs(p.first_strain - 0.03) < 2e-3 and abs(p.global_strain - 0.11) < 2e-3
+    assert p.first_stress < p.global_stress
+    with pytest.raises(ValueError, match="`q`"):
+        FirstPeak().compute(e, q[:-1])
+    with pytest.raises(ValueError, match="`prominence_fraction`"):
+        FirstPeak(prominence_fraction=1.5)
+
+
+def test_peak_regression_recovers_a_known_line_and_plots():
+    mpl = pytest.importorskip("matplotlib")
+    mpl.use("Agg")
+    from pygranhet.analysis import FirstPeak, ParticleStrain, PeakRegression
+
+    h = np.array([0.8, 1.0, 1.2, 1.4, 1.6, 1.8])
+    r = PeakRegression().compute(h, 6e5 - 1.5e5 * h)
+    assert r.slope == pytest.approx(-1.5e5, rel=1e-12)
+    assert r.intercept == pytest.approx(6e5, rel=1e-12)
+    assert r.r_squared == pytest.approx(1.0) and r.slope_se < 1e-6
+    assert len(r.plot().lines) == 2
+    e = np.linspace(0, 0.1, 101)
+    ax = FirstPeak().compute(e, np.sin(30 * e) + 2 * e).plot()
+    assert len(ax.lines) == 3
+    x0 = np.random.default_rng(0).uniform(0, 1, (50, 2))
+    ax = ParticleStrain().compute(x0, 1.01 * x0).plot(0.01, field="volumetric")
+    assert len(ax.collections[0].get_paths()) == 50

@@ -14,5 +14,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     m.add_class::<sim::Simulation>()?;
     m.add_function(wrap_pyfunction!(analysis::heterogeneity, m)?)?;
+    m.add_function(wrap_pyfunction!(analysis::particle_strain, m)?)?;
+    m.add_function(wrap_pyfunction!(analysis::find_peaks, m)?)?;
+    m.add_function(wrap_pyfunction!(analysis::linear_fit, m)?)?;
     Ok(())
 }
