@@ -58,6 +58,7 @@ class Simulation:
     def stats(self) -> dict[str, float]: ...
     def energy(self) -> dict[str, float] | None: ...
     def wall_forces(self) -> NDArray[np.float64]: ...
+    def contacts(self) -> dict[str, NDArray[Any]]: ...
 
 def heterogeneity(
     positions: NDArray[np.float64],
@@ -82,3 +83,47 @@ def find_peaks(
     prominence_fraction: float = 0.02,
 ) -> dict[str, Any]: ...
 def linear_fit(x: NDArray[np.float64], y: NDArray[np.float64]) -> dict[str, Any]: ...
+def love_weber_stress(
+    positions: NDArray[np.float64],
+    pairs: NDArray[np.int64],
+    points: NDArray[np.float64],
+    forces: NDArray[np.float64],
+    wall_particles: NDArray[np.int64],
+    wall_points: NDArray[np.float64],
+    wall_forces: NDArray[np.float64],
+    *,
+    rect: tuple[tuple[float, float], tuple[float, float]] | None = None,
+    area: float | None = None,
+    thickness: float = 1.0,
+) -> dict[str, Any]: ...
+def force_chains(
+    positions: NDArray[np.float64],
+    radii: NDArray[np.float64],
+    pairs: NDArray[np.int64],
+    points: NDArray[np.float64],
+    forces: NDArray[np.float64],
+    wall_particles: NDArray[np.int64],
+    wall_points: NDArray[np.float64],
+    wall_forces: NDArray[np.float64],
+    *,
+    max_angle_deg: float = 45.0,
+    min_particles: int = 3,
+    thickness: float = 1.0,
+) -> dict[str, Any]: ...
+def couple_stress_size_study(
+    positions: NDArray[np.float64],
+    radii: NDArray[np.float64],
+    pairs: NDArray[np.int64],
+    points: NDArray[np.float64],
+    forces: NDArray[np.float64],
+    wall_particles: NDArray[np.int64],
+    wall_points: NDArray[np.float64],
+    wall_forces: NDArray[np.float64],
+    box_: tuple[tuple[float, float], tuple[float, float]],
+    *,
+    n_radii: int = 50,
+    n_centres: int = 100,
+    threshold: float = 0.05,
+    seed: int = 0,
+    thickness: float = 1.0,
+) -> dict[str, Any]: ...

@@ -508,3 +508,242 @@ class PeakRegression(_Compute):
 
     def __repr__(self) -> str:
         return "PeakRegression()"
+
+
+def _contact_arrays(contacts: Any) -> tuple[NDArray[Any], ...]:
+    """The six contact arrays, checked: ``pairs`` (M, 2) integers with ``points`` and
+    ``forces`` (M, 2) (force on the first particle); wall contacts optional."""
+    try:
+        pairs = np.asarray(contacts["pairs"])
+        points = _points("points", contacts["points"])
+        forces = _points("forces", contacts["forces"])
+    except KeyError as e:
+        raise ValueError(f"`contacts` needs the key {e.args[0]!r}") from None
+    if pairs.size == 0:
+        pairs = pairs.reshape(0, 2)
+    if pairs.dtype.kind not in "iu" or pairs.ndim != 2 or pairs.shape[1] != 2:
+        raise ValueError(
+            f"`pairs` must be integers of shape (M, 2), got {pairs.dtype} {pairs.shape}"
+        )
+    pairs = np.ascontiguousarray(pairs, dtype=np.int64)
+    if points.shape[0] != pairs.shape[0] or forces.shape[0] != pairs.shape[0]:
+        raise ValueError("`points` and `forces` must have one row per row of `pairs`")
+    wp = np.ascontiguousarray(np.asarray(contacts.get("wall_particles", []), dtype=np.int64))
+    wpts = np.asarray(contacts.get("wall_points", np.zeros((0, 2))), dtype=np.float64)
+    wf = np.asarray(contacts.get("wall_forces", np.zeros((0, 2))), dtype=np.float64)
+    wpts = _points("wall_points", wpts.reshape(-1, 2) if wpts.size == 0 else wpts)
+    wf = _points("wall_forces", wf.reshape(-1, 2) if wf.size == 0 else wf)
+    if wp.ndim != 1 or wpts.shape[0] != wp.shape[0] or wf.shape[0] != wp.shape[0]:
+        raise ValueError("`wall_points` and `wall_forces` must have one row per wall particle")
+    return pairs, points, forces, wp, wpts, wf
+
+
+class RegionStress(_Compute):
+    """Love–Weber stress ``sigma = (1/A) sum_c r_c (x) f_c`` of the particles with
+    centres in a rectangle, or of all particles over a given area (SPEC sections 2
+    and 6), wall contacts included; reported compression positive with its principal
+    values, ``p``, ``q`` and the antisymmetric part.
+
+    Parameters
+    ----------
+    thickness : float
+        Out-of-plane thickness, m. Default 1.
+    """
+
+    def __init__(self, thickness: float = 1.0) -> None:
+        t = float(thickness)
+        if not np.isfinite(t) or t <= 0:
+            raise ValueError(f"`thickness` must be finite and > 0, got {thickness!r}")
+        self.thickness = t
+
+    def compute(
+        self,
+        positions: ArrayLike,
+        contacts: Any,
+        rect: tuple[tuple[float, float], tuple[float, float]] | None = None,
+        area: float | None = None,
+    ) -> RegionStress:
+        """Stress of the region ``rect = ((xmin, ymin), (xmax, ymax))``, or of every
+        particle over ``area`` (m^2); give exactly one."""
+        pos = _points("positions", positions)
+        arrays = _contact_arrays(contacts)
+        self._result = _native.love_weber_stress(
+            pos, *arrays, rect=rect, area=area, thickness=self.thickness
+        )
+        return self
+
+    tensor = property(lambda self: self._get("tensor"), doc="Stress tensor, Pa (compression +).")
+    p = property(lambda self: self._get("p"), doc="Mean stress, Pa.")
+    q = property(lambda self: self._get("q"), doc="Deviator sigma_1 - sigma_3, Pa.")
+    sigma1 = property(lambda self: self._get("sigma1"), doc="Major principal stress, Pa.")
+    sigma3 = property(lambda self: self._get("sigma3"), doc="Minor principal stress, Pa.")
+    antisymmetric = property(lambda self: self._get("antisymmetric"), doc="(s_xy - s_yx)/2, Pa.")
+    n_particles = property(lambda self: self._get("n_particles"), doc="Particles counted.")
+
+    def __repr__(self) -> str:
+        return f"RegionStress(thickness={self.thickness})"
+
+
+class ForceChains(_Compute):
+    """Force chains after Peters et al., Phys. Rev. E 72, 041307 (2005) (SPEC section
+    4): candidates are particles whose most compressive principal stress exceeds the
+    mean; chains link candidates through contacts within ``max_angle_deg`` of the
+    major direction at both ends, and have at least ``min_particles`` particles."""
+
+    def __init__(
+        self, max_angle_deg: float = 45.0, min_particles: int = 3, thickness: float = 1.0
+    ) -> None:
+        a = float(max_angle_deg)
+        if not (0.0 < a <= 90.0):
+            raise ValueError(f"`max_angle_deg` must be in (0, 90], got {max_angle_deg!r}")
+        if (
+            isinstance(min_particles, bool)
+            or not isinstance(min_particles, int)
+            or (min_particles < 2)
+        ):
+            raise ValueError(f"`min_particles` must be an int >= 2, got {min_particles!r}")
+        self.max_angle_deg, self.min_particles, self.thickness = a, min_particles, thickness
+        self._positions: NDArray[np.float64] | None = None
+
+    def compute(self, positions: ArrayLike, radii: ArrayLike, contacts: Any) -> ForceChains:
+        """Find the chains of a packing and its contact forces."""
+        pos = _points("positions", positions)
+        rad = _radii(radii, pos.shape[0])
+        arrays = _contact_arrays(contacts)
+        self._result = _native.force_chains(
+            pos,
+            rad,
+            *arrays,
+            max_angle_deg=self.max_angle_deg,
+            min_particles=self.min_particles,
+            thickness=float(self.thickness),
+        )
+        self._positions = pos
+        self._radii = rad
+        self._forces = np.hypot(*arrays[2].T)
+        self._pairs = arrays[0]
+        return self
+
+    chains = property(lambda self: self._get("chains"), doc="Particle ids of each chain.")
+    lengths = property(lambda self: self._get("lengths"), doc="Chain lengths, m.")
+    orientations = property(lambda self: self._get("orientations"), doc="Chain angles, rad.")
+    chain_of = property(lambda self: self._get("chain_of"), doc="Chain of each particle, -1: none.")
+    fraction_in_chains = property(
+        lambda self: self._get("fraction_in_chains"), doc="Fraction of particles in chains."
+    )
+
+    def plot(self, ax: Any = None, max_width: float = 3.0) -> Any:
+        """Contacts drawn as segments between centres with width proportional to the
+        force, chains in colour. Returns the Axes."""
+        import matplotlib.pyplot as plt
+        from matplotlib.collections import LineCollection
+
+        self._get("chains")
+        assert self._positions is not None
+        if ax is None:
+            _, ax = plt.subplots()
+        pos = self._positions
+        segs = pos[self._pairs]
+        fmax = self._forces.max() if self._forces.size else 1.0
+        widths = max_width * self._forces / fmax
+        ax.add_collection(LineCollection(segs, linewidths=widths, colors="0.6"))
+        for k, chain in enumerate(self.chains):
+            ax.plot(pos[chain, 0], pos[chain, 1], "-", lw=max_width, color=f"C{k % 10}")
+        ax.set_aspect("equal")
+        ax.autoscale_view()
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        return ax
+
+    def __repr__(self) -> str:
+        return (
+            f"ForceChains(max_angle_deg={self.max_angle_deg}, min_particles={self.min_particles})"
+        )
+
+
+class CoupleStressSize(_Compute):
+    """The couple-stress volume averages over growing circles around many interior
+    centres and the characterization size (SPEC section 6): ``J(mu_R)`` (invariant of
+    the average) and ``<J>(R)`` (average of the invariant), normalised by ``(p d)^2``;
+    the size is the smallest R beyond which ``J(mu_R)/J(mu at R = d)`` stays under
+    ``threshold``."""
+
+    def __init__(
+        self,
+        n_radii: int = 50,
+        n_centres: int = 100,
+        threshold: float = 0.05,
+        seed: int = 0,
+        thickness: float = 1.0,
+    ) -> None:
+        for name, v in (("n_radii", n_radii), ("n_centres", n_centres)):
+            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+                raise ValueError(f"`{name}` must be a positive int, got {v!r}")
+        if not (0.0 < float(threshold) < 1.0):
+            raise ValueError(f"`threshold` must be in (0, 1), got {threshold!r}")
+        self.n_radii, self.n_centres, self.threshold = n_radii, n_centres, float(threshold)
+        self.seed, self.thickness = int(seed), float(thickness)
+
+    def compute(
+        self,
+        positions: ArrayLike,
+        radii: ArrayLike,
+        contacts: Any,
+        box: tuple[tuple[float, float], tuple[float, float]],
+    ) -> CoupleStressSize:
+        """Run the study inside the walls ``box = ((xmin, ymin), (xmax, ymax))``."""
+        pos = _points("positions", positions)
+        rad = _radii(radii, pos.shape[0])
+        arrays = _contact_arrays(contacts)
+        self._result = _native.couple_stress_size_study(
+            pos,
+            rad,
+            *arrays,
+            box,
+            n_radii=self.n_radii,
+            n_centres=self.n_centres,
+            threshold=self.threshold,
+            seed=self.seed,
+            thickness=self.thickness,
+        )
+        return self
+
+    radii = property(lambda self: self._get("radii"), doc="Circle radii R, m.")
+    j_of_mean = property(
+        lambda self: self._get("j_of_mean"), doc="J of the averaged couple stress, / (p d)^2."
+    )
+    mean_of_j = property(
+        lambda self: self._get("mean_of_j"), doc="Average of J over the centres, / (p d)^2."
+    )
+    ratio = property(lambda self: self._get("ratio"), doc="J(mu_R) / J(mu at R = d).")
+    characterization_size = property(
+        lambda self: self._get("characterization_size"),
+        doc="Characterization size, m (None when not reached).",
+    )
+    characterization_size_over_d = property(
+        lambda self: self._get("characterization_size_over_d"), doc="The size in diameters."
+    )
+
+    def plot(self, ax: Any = None) -> Any:
+        """Both curves against R/d with the characterization size marked."""
+        import matplotlib.pyplot as plt
+
+        d = self._get("diameter")
+        if ax is None:
+            _, ax = plt.subplots()
+        x = self.radii / d
+        ax.semilogy(x, self.j_of_mean, label="J(mu_R)")
+        ax.semilogy(x, self.mean_of_j, label="<J>(R)")
+        size = self.characterization_size_over_d
+        if size is not None:
+            ax.axvline(size, color="C3", ls="--", label=f"size {size:.1f} d")
+        ax.set_xlabel("R / d")
+        ax.set_ylabel("J / (p d)^2")
+        ax.legend()
+        return ax
+
+    def __repr__(self) -> str:
+        return (
+            f"CoupleStressSize(n_radii={self.n_radii}, n_centres={self.n_centres}, "
+            f"threshold={self.threshold})"
+        )

@@ -197,6 +197,14 @@ class Simulation:
         """The energy balance (J), or None unless ``track_energy`` was set."""
         return self._native.energy()
 
+    def contacts(self) -> dict[str, NDArray]:
+        """Every touching contact as arrays, by particle id: ``pairs`` (M, 2) with the
+        force on the first particle, ``points``, ``forces``, ``normal_force``,
+        ``overlap``; wall contacts ``wall_particles``, ``wall_index``, ``wall_points``,
+        ``wall_forces`` (force on the particle). The mapping feeds the contact-based
+        analyses of :mod:`pygranhet.analysis` directly."""
+        return self._native.contacts()
+
     def wall_forces(self) -> NDArray[np.float64]:
         """Forces the particles exert on each wall, shape (n_walls, 2), N."""
         return self._native.wall_forces()

@@ -138,3 +138,89 @@ def test_peak_regression_recovers_a_known_line_and_plots():
     x0 = np.random.default_rng(0).uniform(0, 1, (50, 2))
     ax = ParticleStrain().compute(x0, 1.01 * x0).plot(0.01, field="volumetric")
     assert len(ax.collections[0].get_paths()) == 50
+
+
+def compressed_box(seed=1, friction=0.3):
+    """A perturbed hexagonal packing of 16 x 16 disks squeezed by four walls and
+    damped to rest: contacts everywhere, walls loaded."""
+    rng = np.random.default_rng(seed)
+    n, s = 16, 0.0098
+    row = s * np.sqrt(3) / 2
+    pos = np.array(
+        [[(i + 0.6 + 0.5 * (j % 2)) * s, (j + 0.6) * row] for j in range(n) for i in range(n)]
+    )
+    pos += rng.uniform(-2e-4, 2e-4, pos.shape)
+    radii = rng.uniform(0.0049, 0.0051, len(pos))
+    box = ((0.0, 0.0), ((n + 0.7) * s, (n + 0.1) * row))
+    (x0, y0), (x1, y1) = box
+    walls = [((x0, y0), (0, 1)), ((x0, y1), (0, -1)), ((x0, y0), (1, 0)), ((x1, y0), (-1, 0))]
+    sim = pygranhet.Simulation(pos, radii, friction=friction, walls=walls, local_damping=0.7)
+    for _ in range(100):
+        sim.run(500)
+        if sim.stats()["unbalanced_force_ratio"] < 1e-4:
+            break
+    return sim, box
+
+
+def test_love_weber_stress_of_a_packing_at_rest_equals_the_wall_stress():
+    from pygranhet.analysis import RegionStress
+
+    sim, ((x0, y0), (x1, y1)) = compressed_box()
+    assert sim.stats()["unbalanced_force_ratio"] < 1e-4
+    area = (x1 - x0) * (y1 - y0)
+    s = RegionStress().compute(sim.positions, sim.contacts(), area=area)
+    f = sim.wall_forces()
+    # Walls: bottom, top, left, right; compression positive.
+    sxx = 0.5 * (f[3, 0] - f[2, 0]) / (y1 - y0)
+    syy = 0.5 * (f[1, 1] - f[0, 1]) / (x1 - x0)
+    # At an unbalanced ratio of 1e-4 the residual forces change the sum by far less
+    # than 1e-3; the walls sit a fraction of an overlap from the box edges (0.5 %).
+    assert s.tensor[0, 0] == pytest.approx(sxx, rel=5e-3)
+    assert s.tensor[1, 1] == pytest.approx(syy, rel=5e-3)
+    assert abs(s.antisymmetric) < 1e-3 * s.p
+    assert s.p == pytest.approx(0.5 * (s.sigma1 + s.sigma3)) and s.n_particles == 256
+    with pytest.raises(ValueError, match="exactly one"):
+        RegionStress().compute(sim.positions, sim.contacts())
+
+
+def test_force_chains_are_consistent_and_plot():
+    mpl = pytest.importorskip("matplotlib")
+    mpl.use("Agg")
+    from pygranhet.analysis import ForceChains
+
+    sim, _ = compressed_box(seed=3)
+    fc = ForceChains().compute(sim.positions, sim.radii, sim.contacts())
+    assert len(fc.chains) > 0
+    members = np.concatenate(fc.chains)
+    assert len(members) == len(set(members.tolist())), "a particle is in one chain at most"
+    assert all(len(c) >= 3 for c in fc.chains)
+    assert fc.fraction_in_chains == pytest.approx(len(members) / len(sim))
+    for k, chain in enumerate(fc.chains):
+        assert (fc.chain_of[chain] == k).all()
+    assert len(fc.plot().lines) == len(fc.chains)
+    with pytest.raises(ValueError, match="`pairs`"):
+        fc.compute(
+            sim.positions,
+            sim.radii,
+            {"pairs": [[0.5, 1.0]], "points": [[0, 0]], "forces": [[0, 0]]},
+        )
+    with pytest.raises(ValueError, match="`contacts` needs"):
+        fc.compute(sim.positions, sim.radii, {"pairs": [[0, 1]]})
+
+
+def test_couple_stress_size_study_curves():
+    from pygranhet.analysis import CoupleStressSize
+
+    sim, box = compressed_box(seed=2)
+    cs = CoupleStressSize(n_radii=10, n_centres=20).compute(
+        sim.positions, sim.radii, sim.contacts(), box
+    )
+    assert cs.radii.shape == (10,) and cs.j_of_mean.shape == (10,)
+    assert cs.ratio[0] == pytest.approx(1.0)
+    # The invariant of the average cannot exceed the average of the invariant (J is
+    # convex in mu): Jensen's inequality, to rounding.
+    assert np.all(cs.j_of_mean <= cs.mean_of_j * (1 + 1e-12))
+    size = cs.characterization_size_over_d
+    assert size is None or size >= 1.0
+    with pytest.raises(ValueError, match="`threshold`"):
+        CoupleStressSize(threshold=2.0)

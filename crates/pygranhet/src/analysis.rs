@@ -2,7 +2,8 @@
 //! float64 views converted once; outputs are new arrays owning Rust buffers. The
 //! computation runs with the GIL released.
 
-use hetero_analysis::{Boundary, HeterogeneityParams};
+use hetero_analysis::{Boundary, Contacts, HeterogeneityParams};
+use ndarray::Array2;
 use numpy::{IntoPyArray, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -157,5 +158,258 @@ pub fn linear_fit<'py>(
     d.set_item("intercept_se", f.intercept_se)?;
     d.set_item("slope_se", f.slope_se)?;
     d.set_item("n", f.n)?;
+    Ok(d)
+}
+
+/// Contact arrays as Python passes them, converted and checked once.
+struct ContactArrays {
+    pairs: Vec<[usize; 2]>,
+    points: Vec<[f64; 2]>,
+    forces: Vec<[f64; 2]>,
+    wall_particles: Vec<usize>,
+    wall_points: Vec<[f64; 2]>,
+    wall_forces: Vec<[f64; 2]>,
+}
+
+fn index(name: &str, k: usize, v: i64) -> PyResult<usize> {
+    usize::try_from(v)
+        .map_err(|_| PyValueError::new_err(format!("`{name}[{k}]` = {v}: indices must be >= 0")))
+}
+
+impl ContactArrays {
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        pairs: &PyReadonlyArray2<'_, i64>,
+        points: &PyReadonlyArray2<'_, f64>,
+        forces: &PyReadonlyArray2<'_, f64>,
+        wall_particles: &PyReadonlyArray1<'_, i64>,
+        wall_points: &PyReadonlyArray2<'_, f64>,
+        wall_forces: &PyReadonlyArray2<'_, f64>,
+    ) -> PyResult<Self> {
+        let pv = pairs.as_array();
+        if pv.ncols() != 2 {
+            return Err(PyValueError::new_err(format!(
+                "`pairs` must have shape (M, 2), got {:?}",
+                pv.shape()
+            )));
+        }
+        let mut ps = Vec::with_capacity(pv.nrows());
+        for (k, r) in pv.rows().into_iter().enumerate() {
+            ps.push([index("pairs", k, r[0])?, index("pairs", k, r[1])?]);
+        }
+        let wp = wall_particles
+            .as_array()
+            .iter()
+            .enumerate()
+            .map(|(k, &v)| index("wall_particles", k, v))
+            .collect::<PyResult<Vec<usize>>>()?;
+        Ok(ContactArrays {
+            pairs: ps,
+            points: rows2("points", points)?,
+            forces: rows2("forces", forces)?,
+            wall_particles: wp,
+            wall_points: rows2("wall_points", wall_points)?,
+            wall_forces: rows2("wall_forces", wall_forces)?,
+        })
+    }
+
+    fn view(&self) -> Contacts<'_> {
+        Contacts::new(&self.pairs, &self.points, &self.forces).with_walls(
+            &self.wall_particles,
+            &self.wall_points,
+            &self.wall_forces,
+        )
+    }
+}
+
+/// Love–Weber stress of the particles with centres inside a region (wall contacts
+/// included), reported compression positive. `rect` is `((xmin, ymin), (xmax, ymax))`;
+/// without it every particle counts, over `area` (m^2).
+#[pyfunction]
+#[pyo3(signature = (positions, pairs, points, forces, wall_particles, wall_points, wall_forces, *, rect=None, area=None, thickness=1.0))]
+#[allow(clippy::too_many_arguments)]
+pub fn love_weber_stress<'py>(
+    py: Python<'py>,
+    positions: PyReadonlyArray2<'py, f64>,
+    pairs: PyReadonlyArray2<'py, i64>,
+    points: PyReadonlyArray2<'py, f64>,
+    forces: PyReadonlyArray2<'py, f64>,
+    wall_particles: PyReadonlyArray1<'py, i64>,
+    wall_points: PyReadonlyArray2<'py, f64>,
+    wall_forces: PyReadonlyArray2<'py, f64>,
+    rect: Option<((f64, f64), (f64, f64))>,
+    area: Option<f64>,
+    thickness: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let pos = rows2("positions", &positions)?;
+    let c = ContactArrays::new(
+        &pairs,
+        &points,
+        &forces,
+        &wall_particles,
+        &wall_points,
+        &wall_forces,
+    )?;
+    let region = match (rect, area) {
+        (Some(((x0, y0), (x1, y1))), None) => hetero_analysis::Region::Rect {
+            min: [x0, y0],
+            max: [x1, y1],
+        },
+        (None, Some(a)) => hetero_analysis::Region::All { area: a },
+        _ => {
+            return Err(PyValueError::new_err(
+                "give exactly one of `rect` (a region) or `area` (all particles)",
+            ));
+        }
+    };
+    let s = hetero_analysis::love_weber_stress(&pos, &c.view(), &region, thickness)
+        .map_err(analysis_to_py)?;
+    let cp = hetero_analysis::to_compression_positive(s.tensor);
+    let d = PyDict::new(py);
+    let flat = vec![cp[0][0], cp[0][1], cp[1][0], cp[1][1]];
+    d.set_item(
+        "tensor",
+        Array2::from_shape_vec((2, 2), flat)
+            .expect("2 x 2")
+            .into_pyarray(py),
+    )?;
+    d.set_item("antisymmetric", s.antisymmetric)?;
+    d.set_item("sigma1", s.principal.sigma1)?;
+    d.set_item("sigma3", s.principal.sigma3)?;
+    d.set_item("angle1", s.principal.angle1)?;
+    d.set_item("p", s.p())?;
+    d.set_item("q", s.q())?;
+    d.set_item("n_particles", s.n_particles)?;
+    Ok(d)
+}
+
+/// Force chains after Peters et al. (2005) (SPEC section 4).
+#[pyfunction]
+#[pyo3(signature = (positions, radii, pairs, points, forces, wall_particles, wall_points, wall_forces, *, max_angle_deg=45.0, min_particles=3, thickness=1.0))]
+#[allow(clippy::too_many_arguments)]
+pub fn force_chains<'py>(
+    py: Python<'py>,
+    positions: PyReadonlyArray2<'py, f64>,
+    radii: PyReadonlyArray1<'py, f64>,
+    pairs: PyReadonlyArray2<'py, i64>,
+    points: PyReadonlyArray2<'py, f64>,
+    forces: PyReadonlyArray2<'py, f64>,
+    wall_particles: PyReadonlyArray1<'py, i64>,
+    wall_points: PyReadonlyArray2<'py, f64>,
+    wall_forces: PyReadonlyArray2<'py, f64>,
+    max_angle_deg: f64,
+    min_particles: usize,
+    thickness: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let pos = rows2("positions", &positions)?;
+    let rad = radii.as_array().to_vec();
+    let c = ContactArrays::new(
+        &pairs,
+        &points,
+        &forces,
+        &wall_particles,
+        &wall_points,
+        &wall_forces,
+    )?;
+    let params = hetero_analysis::ForceChainParams {
+        max_angle_deg,
+        min_particles,
+        thickness,
+    };
+    let fc = py
+        .detach(|| hetero_analysis::force_chains(&pos, &rad, &c.view(), &params))
+        .map_err(analysis_to_py)?;
+    let d = PyDict::new(py);
+    let chains: Vec<Bound<'py, numpy::PyArray1<i64>>> = fc
+        .chains
+        .iter()
+        .map(|ch| {
+            ch.particles
+                .iter()
+                .map(|&p| p as i64)
+                .collect::<Vec<i64>>()
+                .into_pyarray(py)
+        })
+        .collect();
+    d.set_item("chains", chains)?;
+    let lengths: Vec<f64> = fc.chains.iter().map(|ch| ch.length).collect();
+    let orient: Vec<f64> = fc.chains.iter().map(|ch| ch.orientation).collect();
+    d.set_item("lengths", lengths.into_pyarray(py))?;
+    d.set_item("orientations", orient.into_pyarray(py))?;
+    let chain_of: Vec<i64> = fc
+        .chain_of
+        .iter()
+        .map(|c| c.map_or(-1, |k| k as i64))
+        .collect();
+    d.set_item("chain_of", chain_of.into_pyarray(py))?;
+    d.set_item("fraction_in_chains", fc.fraction_in_chains)?;
+    d.set_item("major_stress", fc.major_stress.into_pyarray(py))?;
+    d.set_item("candidate", fc.candidate.into_pyarray(py))?;
+    Ok(d)
+}
+
+/// The couple-stress volume-average study and its characterization size (SPEC
+/// section 6) inside the walls `box_` = `((xmin, ymin), (xmax, ymax))`.
+#[pyfunction]
+#[pyo3(signature = (positions, radii, pairs, points, forces, wall_particles, wall_points, wall_forces, box_, *, n_radii=50, n_centres=100, threshold=0.05, seed=0, thickness=1.0))]
+#[allow(clippy::too_many_arguments)]
+pub fn couple_stress_size_study<'py>(
+    py: Python<'py>,
+    positions: PyReadonlyArray2<'py, f64>,
+    radii: PyReadonlyArray1<'py, f64>,
+    pairs: PyReadonlyArray2<'py, i64>,
+    points: PyReadonlyArray2<'py, f64>,
+    forces: PyReadonlyArray2<'py, f64>,
+    wall_particles: PyReadonlyArray1<'py, i64>,
+    wall_points: PyReadonlyArray2<'py, f64>,
+    wall_forces: PyReadonlyArray2<'py, f64>,
+    box_: ((f64, f64), (f64, f64)),
+    n_radii: usize,
+    n_centres: usize,
+    threshold: f64,
+    seed: u64,
+    thickness: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let pos = rows2("positions", &positions)?;
+    let rad = radii.as_array().to_vec();
+    let c = ContactArrays::new(
+        &pairs,
+        &points,
+        &forces,
+        &wall_particles,
+        &wall_points,
+        &wall_forces,
+    )?;
+    let ((x0, y0), (x1, y1)) = box_;
+    let boundary = Boundary::Box {
+        min: [x0, y0],
+        max: [x1, y1],
+    };
+    let params = hetero_analysis::SizeStudyParams {
+        n_radii,
+        n_centres,
+        threshold,
+        seed,
+        thickness,
+        ..Default::default()
+    };
+    let st = py
+        .detach(|| {
+            hetero_analysis::couple_stress_size_study(&pos, &rad, &c.view(), &boundary, &params)
+        })
+        .map_err(analysis_to_py)?;
+    let d = PyDict::new(py);
+    d.set_item(
+        "characterization_size_over_d",
+        st.characterization_size_over_d(),
+    )?;
+    d.set_item("radii", st.radii.into_pyarray(py))?;
+    d.set_item("j_of_mean", st.j_of_mean.into_pyarray(py))?;
+    d.set_item("mean_of_j", st.mean_of_j.into_pyarray(py))?;
+    d.set_item("ratio", st.ratio.into_pyarray(py))?;
+    d.set_item("characterization_size", st.characterization_size)?;
+    d.set_item("threshold", st.threshold)?;
+    d.set_item("diameter", st.diameter)?;
+    d.set_item("mean_stress", st.mean_stress)?;
     Ok(d)
 }

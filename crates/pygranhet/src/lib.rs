@@ -17,5 +17,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(analysis::particle_strain, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::find_peaks, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::linear_fit, m)?)?;
+    m.add_function(wrap_pyfunction!(analysis::love_weber_stress, m)?)?;
+    m.add_function(wrap_pyfunction!(analysis::force_chains, m)?)?;
+    m.add_function(wrap_pyfunction!(analysis::couple_stress_size_study, m)?)?;
     Ok(())
 }

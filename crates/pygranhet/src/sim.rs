@@ -214,6 +214,50 @@ impl Simulation {
         to_array2(py, self.inner.walls().iter().map(|w| w.force).collect())
     }
 
+    /// Every touching contact, as arrays: disk–disk `pairs` (ids, force on the first),
+    /// `points`, `forces`, `normal_force`, `overlap`; disk–wall `wall_particles`,
+    /// `wall_index`, `wall_points`, `wall_forces` (force on the particle).
+    fn contacts<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let (mut pairs, mut points, mut forces, mut fnm, mut overlap) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let (mut wp, mut wi, mut wpts, mut wf) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        for c in self.inner.contacts() {
+            match c.j {
+                dem_core::Partner::Particle(j) => {
+                    pairs.push([c.i as i64, j as i64]);
+                    points.push(c.point);
+                    forces.push(c.force);
+                    fnm.push(c.normal_force);
+                    overlap.push(c.overlap);
+                }
+                dem_core::Partner::Wall(w) => {
+                    wp.push(c.i as i64);
+                    wi.push(w as i64);
+                    wpts.push(c.point);
+                    wf.push(c.force);
+                }
+            }
+        }
+        let n = pairs.len();
+        let flat: Vec<i64> = pairs.into_iter().flatten().collect();
+        let d = PyDict::new(py);
+        d.set_item(
+            "pairs",
+            Array2::from_shape_vec((n, 2), flat)
+                .expect("n x 2 elements")
+                .into_pyarray(py),
+        )?;
+        d.set_item("points", to_array2(py, points))?;
+        d.set_item("forces", to_array2(py, forces))?;
+        d.set_item("normal_force", fnm.into_pyarray(py))?;
+        d.set_item("overlap", overlap.into_pyarray(py))?;
+        d.set_item("wall_particles", wp.into_pyarray(py))?;
+        d.set_item("wall_index", wi.into_pyarray(py))?;
+        d.set_item("wall_points", to_array2(py, wpts))?;
+        d.set_item("wall_forces", to_array2(py, wf))?;
+        Ok(d)
+    }
+
     fn __repr__(&self) -> String {
         format!("{:?}", self.inner)
     }
