@@ -7,15 +7,24 @@ converts them once and hands them over.
 
 from pygranhet._native import (
     AnalysisError,
+    FileError,
     GranhetError,
     SceneError,
     SimulationError,
     __version__,
 )
+from pygranhet.files import RunFile, Snapshot, open_run
 from pygranhet.simulation import Simulation
+
+open = open_run  # noqa: A001 - `pygranhet.open(path)` is the documented entry point
 
 __all__ = [
     "AnalysisError",
+    "FileError",
+    "RunFile",
+    "Snapshot",
+    "open",
+    "open_run",
     "GranhetError",
     "SceneError",
     "Simulation",

@@ -31,6 +31,13 @@ pyo3::create_exception!(
     "An analysis input is invalid (mismatched lengths, non-finite or duplicate points, k too large, empty region); the message names the argument."
 );
 
+pyo3::create_exception!(
+    _native,
+    FileError,
+    GranhetError,
+    "A run file cannot be read (missing, not a granhet file, damaged); the message names the path."
+);
+
 /// Adds the exception classes to the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
@@ -38,6 +45,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SceneError", py.get_type::<SceneError>())?;
     m.add("SimulationError", py.get_type::<SimulationError>())?;
     m.add("AnalysisError", py.get_type::<AnalysisError>())?;
+    m.add("FileError", py.get_type::<FileError>())?;
     Ok(())
 }
 

@@ -1,10 +1,11 @@
 //! The `pygranhet._native` extension module: registration only; conversion lives in
-//! `sim.rs` and `analysis.rs`, the error mapping in `errors.rs`.
+//! `sim.rs`, `analysis.rs` and `files.rs`, the error mapping in `errors.rs`.
 
 use pyo3::prelude::*;
 
 mod analysis;
 mod errors;
+mod files;
 mod sim;
 
 /// The native module.
@@ -13,6 +14,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     errors::register(m)?;
     m.add_class::<sim::Simulation>()?;
+    m.add_function(wrap_pyfunction!(files::read_run, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::heterogeneity, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::particle_strain, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::find_peaks, m)?)?;
