@@ -169,3 +169,32 @@ fn hexagonal_family_is_regular_and_seeded() {
     let kept = a.simulation().len() as f64;
     assert!((kept - 0.95 * full).abs() < 4.0 * (full * 0.05 * 0.95f64).sqrt() + 1.0);
 }
+
+#[test]
+fn hexagonal_specimen_runs_through_the_test() {
+    // A lattice is placed with gaps between its sites: nothing touches and nothing
+    // moves, so the generation's contact-force ratio has nothing to measure. The
+    // settling must still end (it used to cycle until `test.max_phase_steps`), and
+    // the servos then consolidate the lattice and the test runs to its end.
+    let mut cfg = small();
+    cfg.specimen.kind = SpecimenKind::Hexagonal;
+    cfg.specimen.width = 0.1;
+    cfg.specimen.height = 0.15;
+    cfg.specimen.perturbation = 0.1;
+    cfg.test.final_strain = 0.01;
+    cfg.test.max_phase_steps = 50_000;
+    let target = cfg.test.confining_stress;
+    let mut b = Biaxial::new(cfg.clone()).unwrap();
+    run_until(&mut b, |b| b.phase() == Phase::Consolidate);
+    assert!(b.simulation().step_count() <= cfg.test.check_interval);
+    run_until(&mut b, |b| b.phase() == Phase::Shear);
+    for (k, v) in b.wall_stresses().iter().enumerate() {
+        assert!(
+            (v - target).abs() <= cfg.test.stress_tolerance * target,
+            "wall {k}: {v}"
+        );
+    }
+    run_until(&mut b, |_| false);
+    assert!(b.is_done());
+    assert!(b.axial_strain() >= cfg.test.final_strain);
+}

@@ -429,6 +429,15 @@ impl Biaxial {
         st.contacts > 0 && st.unbalanced_force_ratio(self.sim.len()) < tolerance
     }
 
+    /// Nothing touches and nothing moves (a lattice placed with gaps between its
+    /// sites): a trivial equilibrium that the contact-force ratio cannot measure, as
+    /// it needs contacts. Without this a hexagonal specimen would cycle until
+    /// `test.max_phase_steps` and fail.
+    fn at_rest_apart(&self) -> bool {
+        let st = self.sim.stats();
+        st.contacts == 0 && st.wall_contacts == 0 && st.kinetic_energy == 0.0
+    }
+
     fn check_due(&self) -> bool {
         self.phase_steps
             .is_multiple_of(self.cfg.test.check_interval)
@@ -472,7 +481,10 @@ impl Biaxial {
             Phase::Settle => {
                 self.sim.step()?;
                 self.phase_steps += 1;
-                if self.check_due() && self.equilibrium(self.cfg.specimen.equilibrium_ratio) {
+                if self.check_due()
+                    && (self.equilibrium(self.cfg.specimen.equilibrium_ratio)
+                        || self.at_rest_apart())
+                {
                     self.phase = Phase::Consolidate;
                     self.phase_steps = 0;
                     p.phase_changed = true;
