@@ -141,3 +141,24 @@ fn outputs_are_not_overwritten_and_bad_paths_fail_first() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn an_existing_sidecar_is_not_overwritten_without_force() {
+    // The completed run writes `<stem>.xdmf` next to its file: a file of that name is
+    // refused up front like the output itself, before any work.
+    let dir = std::env::temp_dir().join(format!("granhet-sidecar-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("z.h5");
+    let sidecar = dir.join("z.xdmf");
+    std::fs::write(&sidecar, b"keep me").unwrap();
+    match io::start(BiaxialConfig::default(), &path, false) {
+        Err(IoError::Exists { path: p }) => assert!(p.ends_with("z.xdmf"), "{p}"),
+        other => panic!("{other:?}"),
+    }
+    assert!(!io::partial_path(&path).exists());
+    assert_eq!(std::fs::read(&sidecar).unwrap(), b"keep me");
+    // With force the writer takes the place.
+    let w = RunWriter::create(&path, "seed = 1\n", 1, true).unwrap();
+    assert!(w.partial().exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -134,12 +134,13 @@ pub struct RunWriter {
 
 impl RunWriter {
     /// Creates `<path>.part` with the root attributes and empty time series.
-    /// Without `force` an existing `path` or `<path>.part` is an error; nothing is
-    /// overwritten.
+    /// Without `force` an existing `path`, `<path>.part` or XDMF sidecar (which the
+    /// completed run writes) is an error; nothing is overwritten.
     pub fn create(path: &Path, scene_toml: &str, seed: u64, force: bool) -> Result<Self, IoError> {
         let part = partial_path(path);
+        let sidecar = super::xdmf::sidecar_path(path);
         if !force {
-            for p in [path, part.as_path()] {
+            for p in [path, part.as_path(), sidecar.as_path()] {
                 if p.exists() {
                     return Err(IoError::Exists {
                         path: p.display().to_string(),

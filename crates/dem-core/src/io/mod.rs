@@ -10,7 +10,7 @@ pub use file::{
     FORMAT, FORMAT_VERSION, RunFile, RunWriter, SnapshotInfo, partial_path, phase_name,
 };
 pub use run::{RunSummary, Tick, drive, reopen, start};
-pub use xdmf::write_sidecar;
+pub use xdmf::{sidecar_path, write_sidecar};
 
 use crate::protocol::{BiaxialConfig, ProtocolError};
 

@@ -49,12 +49,17 @@ pub fn write_sidecar(h5: &Path) -> Result<PathBuf, IoError> {
         x.push_str("      </Grid>\n");
     }
     x.push_str("    </Grid>\n  </Domain>\n</Xdmf>\n");
-    let out = h5.with_extension("xdmf");
+    let out = sidecar_path(h5);
     std::fs::write(&out, x).map_err(|err| IoError::Create {
         path: out.display().to_string(),
         message: err.to_string(),
     })?;
     Ok(out)
+}
+
+/// The sidecar of the run file at `h5`: `<stem>.xdmf` next to it.
+pub fn sidecar_path(h5: &Path) -> PathBuf {
+    h5.with_extension("xdmf")
 }
 
 fn xml_escape(s: &str) -> String {
