@@ -78,6 +78,26 @@ fn set_i64(loc: &hdf5::Location, name: &str, value: i64) -> hdf5::Result<()> {
     loc.new_attr::<i64>().create(name)?.write_scalar(&value)
 }
 
+/// Attribute that marks a checkpoint group as completely written.
+const COMPLETE: &str = "complete";
+
+/// Whether a checkpoint group was completely written (its marker is the last write).
+fn is_complete(g: &hdf5::Group) -> bool {
+    g.attr(COMPLETE)
+        .and_then(|a| a.read_scalar::<i64>())
+        .is_ok_and(|v| v == 1)
+}
+
+/// Names of the completely written checkpoint groups, in order.
+fn complete_checkpoints(cps: &hdf5::Group) -> hdf5::Result<Vec<String>> {
+    let mut names = cps.member_names()?;
+    names.sort();
+    Ok(names
+        .into_iter()
+        .filter(|n| cps.group(n).is_ok_and(|g| is_complete(&g)))
+        .collect())
+}
+
 fn get_i64(loc: &hdf5::Location, name: &str) -> hdf5::Result<i64> {
     loc.attr(name)?.read_scalar::<i64>()
 }
@@ -257,6 +277,8 @@ impl RunWriter {
             for a in to_arrays(state) {
                 write_array(&g, &a)?;
             }
+            // Written last: a group without it was cut by a kill during this write.
+            set_i64(&g, COMPLETE, 1)?;
             self.checkpoints_written += 1;
             set_i64(&file, "checkpoints", self.checkpoints_written as i64)?;
             if complete {
@@ -303,13 +325,19 @@ impl RunWriter {
             }
             let scene = get_str(&file, "scene").map_err(e)?;
             let cps = file.group("checkpoints").map_err(e)?;
-            let mut names = cps.member_names().map_err(e)?;
-            names.sort();
+            let names = complete_checkpoints(&cps).map_err(e)?;
             let Some(last) = names.last() else {
                 return Err(IoError::NoCheckpoint {
                     path: part.display().to_string(),
                 });
             };
+            // A group a kill cut short (after the last complete one) is removed, so
+            // the numbering continues from the checkpoint the run resumes from.
+            for n in cps.member_names().map_err(e)? {
+                if n.as_str() > last.as_str() {
+                    cps.unlink(&n).map_err(e)?;
+                }
+            }
             let g = cps.group(last).map_err(e)?;
             let rows = get_i64(&g, "timeseries_rows").map_err(e)? as usize;
             let snaps = get_i64(&g, "snapshots").map_err(e)? as usize;
@@ -526,10 +554,8 @@ impl RunFile {
             });
         }
         let cps = file.group("checkpoints").map_err(e)?;
-        let mut names = cps.member_names().map_err(e)?;
-        names.sort();
         let mut checkpoint_steps = Vec::new();
-        for n in names {
+        for n in complete_checkpoints(&cps).map_err(e)? {
             let g = cps.group(&n).map_err(e)?;
             checkpoint_steps.push(get_i64(&g, "step").map_err(e)? as u64);
         }
@@ -552,8 +578,7 @@ impl RunFile {
         let e = |x: hdf5::Error| h5err(path, x);
         let file = hdf5::File::open(path).map_err(e)?;
         let cps = file.group("checkpoints").map_err(e)?;
-        let mut names = cps.member_names().map_err(e)?;
-        names.sort();
+        let names = complete_checkpoints(&cps).map_err(e)?;
         let Some(last) = names.last() else {
             return Err(IoError::NoCheckpoint {
                 path: path.display().to_string(),
