@@ -32,7 +32,19 @@ pub fn porosity(radii: &[f64], area: f64) -> f64 {
 pub fn place(cfg: &SpecimenConfig, rng: &mut Rng) -> Result<Placement, ProtocolError> {
     match cfg.kind {
         SpecimenKind::Random => place_random(cfg, rng),
-        SpecimenKind::Hexagonal => Ok(place_hexagonal(cfg, rng)),
+        SpecimenKind::Hexagonal => {
+            let p = place_hexagonal(cfg, rng);
+            if p.positions.is_empty() {
+                // A box narrower than a site plus its perturbation, or every site a
+                // vacancy: an experiment without disks is a mistake, not a result.
+                return Err(ProtocolError::InvalidParameter {
+                    field: "specimen.width",
+                    value: format!("{} x {}", cfg.width, cfg.height),
+                    reason: "no hexagonal site fits the box (each needs 2 (1 + perturbation) radius_max across), or every site was left vacant",
+                });
+            }
+            Ok(p)
+        }
     }
 }
 
