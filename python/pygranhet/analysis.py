@@ -11,20 +11,11 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from pygranhet import _native
+from pygranhet._convert import as_points
 
 
 class NotComputedError(AttributeError):
     """A result was read before ``compute`` was called."""
-
-
-def _points(name: str, value: ArrayLike) -> NDArray[np.float64]:
-    arr = np.asarray(value)
-    if arr.dtype.kind not in "fiu":
-        raise TypeError(f"`{name}` must be numeric, got dtype {arr.dtype}")
-    arr = np.ascontiguousarray(arr, dtype=np.float64)
-    if arr.ndim != 2 or arr.shape[1] != 2:
-        raise ValueError(f"`{name}` must have shape (N, 2), got {arr.shape}")
-    return arr
 
 
 def _series(name: str, value: ArrayLike) -> NDArray[np.float64]:
@@ -107,7 +98,7 @@ class Heterogeneity(_Compute):
         """Compute the degrees of the packing. ``radii`` may be one number for all;
         ``box`` is ``((xmin, ymin), (xmax, ymax))`` of the walls, or None (no walls:
         nothing is flagged)."""
-        pos = _points("positions", positions)
+        pos = as_points("positions", positions)
         rad = _radii(radii, pos.shape[0])
         if box is not None:
             (x0, y0), (x1, y1) = box
@@ -274,8 +265,8 @@ class ParticleStrain(_Compute):
 
     def compute(self, reference: ArrayLike, current: ArrayLike) -> ParticleStrain:
         """Strain from ``reference`` to ``current`` positions (same particle order)."""
-        x0 = _points("reference", reference)
-        x1 = _points("current", current)
+        x0 = as_points("reference", reference)
+        x1 = as_points("current", current)
         if x1.shape != x0.shape:
             raise ValueError(f"`current` must have shape {x0.shape}, got {x1.shape}")
         self._result = _native.particle_strain(
@@ -515,8 +506,8 @@ def _contact_arrays(contacts: Any) -> tuple[NDArray[Any], ...]:
     ``forces`` (M, 2) (force on the first particle); wall contacts optional."""
     try:
         pairs = np.asarray(contacts["pairs"])
-        points = _points("points", contacts["points"])
-        forces = _points("forces", contacts["forces"])
+        points = as_points("points", contacts["points"])
+        forces = as_points("forces", contacts["forces"])
     except KeyError as e:
         raise ValueError(f"`contacts` needs the key {e.args[0]!r}") from None
     if pairs.size == 0:
@@ -531,8 +522,8 @@ def _contact_arrays(contacts: Any) -> tuple[NDArray[Any], ...]:
     wp = np.ascontiguousarray(np.asarray(contacts.get("wall_particles", []), dtype=np.int64))
     wpts = np.asarray(contacts.get("wall_points", np.zeros((0, 2))), dtype=np.float64)
     wf = np.asarray(contacts.get("wall_forces", np.zeros((0, 2))), dtype=np.float64)
-    wpts = _points("wall_points", wpts.reshape(-1, 2) if wpts.size == 0 else wpts)
-    wf = _points("wall_forces", wf.reshape(-1, 2) if wf.size == 0 else wf)
+    wpts = as_points("wall_points", wpts.reshape(-1, 2) if wpts.size == 0 else wpts)
+    wf = as_points("wall_forces", wf.reshape(-1, 2) if wf.size == 0 else wf)
     if wp.ndim != 1 or wpts.shape[0] != wp.shape[0] or wf.shape[0] != wp.shape[0]:
         raise ValueError("`wall_points` and `wall_forces` must have one row per wall particle")
     return pairs, points, forces, wp, wpts, wf
@@ -565,7 +556,7 @@ class RegionStress(_Compute):
     ) -> RegionStress:
         """Stress of the region ``rect = ((xmin, ymin), (xmax, ymax))``, or of every
         particle over ``area`` (m^2); give exactly one."""
-        pos = _points("positions", positions)
+        pos = as_points("positions", positions)
         arrays = _contact_arrays(contacts)
         self._result = _native.love_weber_stress(
             pos, *arrays, rect=rect, area=area, thickness=self.thickness
@@ -607,7 +598,7 @@ class ForceChains(_Compute):
 
     def compute(self, positions: ArrayLike, radii: ArrayLike, contacts: Any) -> ForceChains:
         """Find the chains of a packing and its contact forces."""
-        pos = _points("positions", positions)
+        pos = as_points("positions", positions)
         rad = _radii(radii, pos.shape[0])
         arrays = _contact_arrays(contacts)
         self._result = _native.force_chains(
@@ -692,7 +683,7 @@ class CoupleStressSize(_Compute):
         box: tuple[tuple[float, float], tuple[float, float]],
     ) -> CoupleStressSize:
         """Run the study inside the walls ``box = ((xmin, ymin), (xmax, ymax))``."""
-        pos = _points("positions", positions)
+        pos = as_points("positions", positions)
         rad = _radii(radii, pos.shape[0])
         arrays = _contact_arrays(contacts)
         self._result = _native.couple_stress_size_study(

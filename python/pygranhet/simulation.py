@@ -8,18 +8,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from pygranhet import _native
+from pygranhet._convert import as_points
 
 Wall = tuple[tuple[float, float], tuple[float, float]]
-
-
-def _points(name: str, value: ArrayLike) -> NDArray[np.float64]:
-    arr = np.asarray(value)
-    if arr.dtype.kind not in "fiu":
-        raise TypeError(f"`{name}` must be numeric, got dtype {arr.dtype}")
-    arr = np.ascontiguousarray(arr, dtype=np.float64)
-    if arr.ndim != 2 or arr.shape[1] != 2:
-        raise ValueError(f"`{name}` must have shape (N, 2), got {arr.shape}")
-    return arr
 
 
 class Simulation:
@@ -96,13 +87,13 @@ class Simulation:
         track_energy: bool = False,
         seed: int = 1,
     ) -> None:
-        pos = _points("positions", positions)
+        pos = as_points("positions", positions)
         rad = np.ascontiguousarray(np.asarray(radii, dtype=np.float64))
         if rad.ndim != 1 or rad.shape[0] != pos.shape[0]:
             raise ValueError(
                 f"`radii` must have shape ({pos.shape[0]},) to match `positions`, got {rad.shape}"
             )
-        vel = None if velocities is None else _points("velocities", velocities)
+        vel = None if velocities is None else as_points("velocities", velocities)
         if vel is not None and vel.shape != pos.shape:
             raise ValueError(f"`velocities` must have shape {pos.shape}, got {vel.shape}")
         if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:

@@ -9,18 +9,8 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use crate::convert::rows2;
 use crate::errors::analysis_to_py;
-
-fn rows2(name: &str, a: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<[f64; 2]>> {
-    let v = a.as_array();
-    if v.ncols() != 2 {
-        return Err(PyValueError::new_err(format!(
-            "`{name}` must have shape (N, 2), got {:?}",
-            v.shape()
-        )));
-    }
-    Ok(v.rows().into_iter().map(|r| [r[0], r[1]]).collect())
-}
 
 /// Per-particle radial and circumferential heterogeneous degrees (SPEC section 1).
 /// `box_` is `((xmin, ymin), (xmax, ymax))` of the walls, or None for no walls.

@@ -6,6 +6,7 @@ use numpy::IntoPyArray;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
+use crate::convert::to_array2;
 use crate::errors::FileError;
 
 /// Reads a run file (complete or `.part`): scene, seed, status, time series by
@@ -28,20 +29,13 @@ pub fn read_run<'py>(py: Python<'py>, path: &str) -> PyResult<Bound<'py, PyDict>
     let snaps = PyList::empty(py);
     for s in run.snapshots {
         let sd = PyDict::new(py);
-        let n = s.positions.len();
-        let flat: Vec<f64> = s.positions.into_iter().flatten().collect();
         sd.set_item("name", s.name)?;
         sd.set_item("label", s.label)?;
         sd.set_item("step", s.step)?;
         sd.set_item("time", s.time)?;
         sd.set_item("phase", s.phase)?;
         sd.set_item("axial_strain", s.axial_strain)?;
-        sd.set_item(
-            "positions",
-            ndarray::Array2::from_shape_vec((n, 2), flat)
-                .expect("n x 2 elements")
-                .into_pyarray(py),
-        )?;
+        sd.set_item("positions", to_array2(py, s.positions))?;
         sd.set_item("radii", s.radii.into_pyarray(py))?;
         sd.set_item("contacts", s.contacts)?;
         snaps.append(sd)?;

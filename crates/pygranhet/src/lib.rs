@@ -1,9 +1,11 @@
 //! The `pygranhet._native` extension module: registration only; conversion lives in
-//! `sim.rs`, `analysis.rs` and `files.rs`, the error mapping in `errors.rs`.
+//! `sim.rs`, `analysis.rs` and `files.rs` (shared conversions in `convert.rs`), the
+//! error mapping in `errors.rs`.
 
 use pyo3::prelude::*;
 
 mod analysis;
+mod convert;
 mod errors;
 mod files;
 mod sim;

@@ -5,10 +5,10 @@
 use dem_core::{Damping, Material, Periodic, Physics, Scene, TimeStep, Wall};
 use ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use crate::convert::{rows2, to_array2};
 use crate::errors::to_py;
 
 /// A wall as Python passes it: a point and the inward normal.
@@ -16,25 +16,6 @@ type PyWall = ((f64, f64), (f64, f64));
 
 /// Steps run between two checks for Ctrl-C.
 const SIGNAL_BATCH: u64 = 500;
-
-fn rows2(name: &str, a: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<[f64; 2]>> {
-    let v = a.as_array();
-    if v.ncols() != 2 {
-        return Err(PyValueError::new_err(format!(
-            "`{name}` must have shape (N, 2), got {:?}",
-            v.shape()
-        )));
-    }
-    Ok(v.rows().into_iter().map(|r| [r[0], r[1]]).collect())
-}
-
-fn to_array2<'py>(py: Python<'py>, v: Vec<[f64; 2]>) -> Bound<'py, PyArray2<f64>> {
-    let n = v.len();
-    let flat: Vec<f64> = v.into_iter().flatten().collect();
-    Array2::from_shape_vec((n, 2), flat)
-        .expect("n x 2 elements")
-        .into_pyarray(py)
-}
 
 /// A 2D disk DEM simulation (see `pygranhet.Simulation` for the documented API).
 #[pyclass(module = "pygranhet._native")]
