@@ -13,6 +13,7 @@ TOOLS=(
   "h5py>=3.10"         # independent reader of our HDF5 files in the tests
   "ruff>=0.6"
   "matplotlib>=3.8"    # plots (imported lazily by the package)
+  "tqdm>=4.66"         # progress bars of runs from Python
 )
 if [ ! -x "$VENV/bin/python" ]; then
   python3 -m venv "$VENV"

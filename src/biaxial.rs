@@ -120,6 +120,7 @@ fn drive(b: Biaxial, w: io::RunWriter) -> Result<RunSummary, IoError> {
             }
             bar.set_message(msg);
         }
+        std::ops::ControlFlow::Continue(())
     });
     bar.finish_and_clear();
     summary

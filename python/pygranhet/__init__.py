@@ -13,6 +13,7 @@ from pygranhet._native import (
     SimulationError,
     __version__,
 )
+from pygranhet.experiments import biaxial
 from pygranhet.files import RunFile, Snapshot, open_run
 from pygranhet.simulation import Simulation
 
@@ -20,6 +21,7 @@ open = open_run  # noqa: A001 - `pygranhet.open(path)` is the documented entry p
 
 __all__ = [
     "AnalysisError",
+    "biaxial",
     "FileError",
     "RunFile",
     "Snapshot",

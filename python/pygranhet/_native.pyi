@@ -1,5 +1,6 @@
 """Stubs of the native module; checked against the built module by mypy stubtest."""
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -129,3 +130,13 @@ def couple_stress_size_study(
     thickness: float = 1.0,
 ) -> dict[str, Any]: ...
 def read_run(path: str) -> dict[str, Any]: ...
+def run_biaxial(
+    output: str,
+    *,
+    scene: str | None = None,
+    seed: int | None = None,
+    rate: float | None = None,
+    force: bool = False,
+    progress: Callable[[int, str, float, float], object] | None = None,
+    every: int = 1000,
+) -> dict[str, Any]: ...

@@ -5,6 +5,7 @@
 use pyo3::prelude::*;
 
 mod analysis;
+mod biaxial;
 mod convert;
 mod errors;
 mod files;
@@ -17,6 +18,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     m.add_class::<sim::Simulation>()?;
     m.add_function(wrap_pyfunction!(files::read_run, m)?)?;
+    m.add_function(wrap_pyfunction!(biaxial::run_biaxial, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::heterogeneity, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::particle_strain, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::find_peaks, m)?)?;

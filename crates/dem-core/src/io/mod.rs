@@ -60,6 +60,16 @@ pub enum IoError {
         /// The path.
         path: String,
     },
+    /// The run was stopped by its observer (a user's interrupt) after a checkpoint.
+    #[error(
+        "interrupted at step {step}; {path} holds every record so far and resumes from this step"
+    )]
+    Interrupted {
+        /// The `.part` file.
+        path: String,
+        /// The step of the final checkpoint.
+        step: u64,
+    },
     /// Resume was asked for a run that is complete.
     #[error("{path} is a complete run; there is nothing to resume")]
     Complete {

@@ -4,6 +4,7 @@
 //! `output.checkpoint_interval` steps, the final checkpoint, rename and sidecar at the
 //! end. A resumed run passes through exactly the same sequence from its checkpoint.
 
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
 use crate::protocol::{Biaxial, Phase};
@@ -68,11 +69,14 @@ pub fn reopen(path: &Path) -> Result<(Biaxial, RunWriter), IoError> {
     Ok((b, writer))
 }
 
-/// Runs to the end, calling `observe` after every step.
+/// Runs to the end, calling `observe` after every step. When `observe` breaks (a
+/// user's interrupt), a checkpoint of the current state is written and the run stops
+/// with [`IoError::Interrupted`]: the `.part` file holds everything recorded so far
+/// and `granhet resume` continues it bit for bit.
 pub fn drive(
     mut b: Biaxial,
     mut w: RunWriter,
-    mut observe: impl FnMut(&Biaxial, Tick),
+    mut observe: impl FnMut(&Biaxial, Tick) -> ControlFlow<()>,
 ) -> Result<RunSummary, IoError> {
     let record = b.config().output.record_interval;
     let every = b.config().output.checkpoint_interval;
@@ -93,7 +97,7 @@ pub fn drive(
             let n = b.simulation().len();
             let path = w.path().to_path_buf();
             let sidecar = w.finish(&b.state())?;
-            observe(&b, Tick { checkpoint: None });
+            let _ = observe(&b, Tick { checkpoint: None });
             return summarize(&path, sidecar, n);
         }
         let mut tick = Tick { checkpoint: None };
@@ -101,7 +105,15 @@ pub fn drive(
             w.checkpoint(&b.state())?;
             tick.checkpoint = Some(w.checkpoints() - 1);
         }
-        observe(&b, tick);
+        if observe(&b, tick).is_break() {
+            if tick.checkpoint.is_none() {
+                w.checkpoint(&b.state())?;
+            }
+            return Err(IoError::Interrupted {
+                path: w.partial().display().to_string(),
+                step,
+            });
+        }
     }
 }
 

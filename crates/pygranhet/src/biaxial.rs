@@ -1,0 +1,98 @@
+//! The biaxial experiment of the `granhet` command, run from Python into its HDF5
+//! file: the GIL is released while Rust works and taken back every `every` steps
+//! to report progress and to notice Ctrl-C, which stops the run after a checkpoint.
+
+use std::ops::ControlFlow;
+use std::path::Path;
+
+use dem_core::io::{self, IoError};
+use dem_core::protocol::{BiaxialConfig, Phase};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::errors::{FileError, SceneError, SimulationError};
+
+fn io_to_py(e: IoError) -> PyErr {
+    let msg = e.to_string();
+    match e {
+        IoError::Scene { .. } => SceneError::new_err(msg),
+        IoError::Protocol(_) => SimulationError::new_err(msg),
+        _ => FileError::new_err(msg),
+    }
+}
+
+/// Runs the paper's biaxial test (or the TOML `scene`) into `output`; calls
+/// `progress(step, phase, axial_strain, q)` every `every` steps. Returns the run's
+/// summary. Ctrl-C (or an exception raised by `progress`) stops the run after a
+/// checkpoint; the exception is re-raised and the `.part` file can be resumed.
+#[pyfunction]
+#[pyo3(signature = (output, *, scene=None, seed=None, rate=None, force=false, progress=None, every=1000))]
+#[allow(clippy::too_many_arguments)]
+pub fn run_biaxial<'py>(
+    py: Python<'py>,
+    output: &str,
+    scene: Option<&str>,
+    seed: Option<u64>,
+    rate: Option<f64>,
+    force: bool,
+    progress: Option<Py<PyAny>>,
+    every: u64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let mut cfg = match scene {
+        Some(text) => io::parse_scene(text, "scene").map_err(io_to_py)?,
+        None => BiaxialConfig::default(),
+    };
+    if let Some(s) = seed {
+        cfg.seed = s;
+    }
+    if let Some(r) = rate {
+        cfg.test.strain_rate = Some(r);
+    }
+    let every = every.max(1);
+    let path = Path::new(output);
+    let (b, w) = io::start(cfg, path, force).map_err(io_to_py)?;
+    let mut raised: Option<PyErr> = None;
+    let result = py.detach(|| {
+        io::drive(b, w, |b, _tick| {
+            let step = b.simulation().step_count();
+            if !step.is_multiple_of(every) {
+                return ControlFlow::Continue(());
+            }
+            Python::attach(|py| {
+                if let Some(cb) = &progress {
+                    let q = if b.phase() == Phase::Shear {
+                        b.deviator()
+                    } else {
+                        f64::NAN
+                    };
+                    let args = (step, b.phase().name(), b.axial_strain(), q);
+                    if let Err(e) = cb.call1(py, args) {
+                        raised = Some(e);
+                        return ControlFlow::Break(());
+                    }
+                }
+                match py.check_signals() {
+                    Ok(()) => ControlFlow::Continue(()),
+                    Err(e) => {
+                        raised = Some(e);
+                        ControlFlow::Break(())
+                    }
+                }
+            })
+        })
+    });
+    if let Some(e) = raised {
+        return Err(e);
+    }
+    let s = result.map_err(io_to_py)?;
+    let d = PyDict::new(py);
+    d.set_item("path", s.path.display().to_string())?;
+    d.set_item("sidecar", s.sidecar.display().to_string())?;
+    d.set_item("steps", s.steps)?;
+    d.set_item("particles", s.particles)?;
+    d.set_item("peak_q", s.peak_q)?;
+    d.set_item("peak_strain", s.peak_strain)?;
+    d.set_item("final_volumetric_strain", s.final_volumetric_strain)?;
+    d.set_item("final_axial_strain", s.final_axial_strain)?;
+    Ok(d)
+}

@@ -1,0 +1,58 @@
+"""pygranhet.biaxial runs the experiment into its file from Python, reports progress,
+and stops cleanly, after a checkpoint, when interrupted."""
+
+import pytest
+
+import pygranhet
+
+SCENE = """seed = 3
+[specimen]
+width = 0.12
+height = 0.18
+[test]
+final_strain = 0.01
+"""
+
+
+def test_biaxial_runs_reports_progress_and_writes_a_complete_file(tmp_path):
+    scene = tmp_path / "scene.toml"
+    scene.write_text(SCENE)
+    calls = []
+    out = tmp_path / "run.h5"
+    summary = pygranhet.biaxial(out, scene=scene, progress=lambda *a: calls.append(a), every=500)
+    assert summary["final_axial_strain"] >= 0.01 and summary["steps"] > 0
+    assert calls and all(step % 500 == 0 for step, *_ in calls)
+    phases = {phase for _, phase, _, _ in calls}
+    assert "shear" in phases and len(phases) >= 2
+    run = pygranhet.open(out)
+    assert run.status == "complete" and run.seed == 3
+    with pytest.raises(pygranhet.FileError, match="exists"):
+        pygranhet.biaxial(out, scene=scene, progress=False)
+
+
+def test_an_exception_in_progress_stops_after_a_checkpoint(tmp_path):
+    scene = tmp_path / "scene.toml"
+    scene.write_text(SCENE)
+
+    def stop(step, phase, strain, q):
+        if step >= 1500:
+            raise KeyboardInterrupt
+
+    out = tmp_path / "cut.h5"
+    with pytest.raises(KeyboardInterrupt):
+        pygranhet.biaxial(out, scene=scene, progress=stop, every=500)
+    part = tmp_path / "cut.h5.part"
+    assert part.exists() and not out.exists()
+    run = pygranhet.open(part)
+    # The interrupt wrote a checkpoint at the step it stopped at.
+    assert int(run.checkpoint_steps[-1]) == 1500
+    assert run.status != "complete"
+
+
+def test_bad_scenes_are_scene_errors(tmp_path):
+    scene = tmp_path / "bad.toml"
+    scene.write_text("[specimen]\nwidht = 0.1\n")
+    with pytest.raises(pygranhet.SceneError, match="widht"):
+        pygranhet.biaxial(tmp_path / "x.h5", scene=scene, progress=False)
+    with pytest.raises(ValueError, match="`every`"):
+        pygranhet.biaxial(tmp_path / "y.h5", every=0)
