@@ -140,3 +140,21 @@ def run_biaxial(
     progress: Callable[[int, str, float, float], object] | None = None,
     every: int = 1000,
 ) -> dict[str, Any]: ...
+def shear_band(
+    positions: NDArray[np.float64],
+    radii: NDArray[np.float64],
+    max_shear: NDArray[np.float64],
+    *,
+    k_std: float = 2.0,
+    absolute: float | None = None,
+) -> dict[str, Any]: ...
+def consistency(
+    positions: NDArray[np.float64],
+    heterogeneity: NDArray[np.float64],
+    strain: NDArray[np.float64],
+    box_: tuple[tuple[float, float], tuple[float, float]],
+    *,
+    nx: int = 10,
+    ny: int = 15,
+    min_count: int = 3,
+) -> dict[str, Any]: ...

@@ -738,3 +738,98 @@ class CoupleStressSize(_Compute):
             f"CoupleStressSize(n_radii={self.n_radii}, n_centres={self.n_centres}, "
             f"threshold={self.threshold})"
         )
+
+
+class ShearBand(_Compute):
+    """The shear band of a strain field (SPEC section 3): particles whose maximum
+    shear exceeds ``mean + k_std std`` (default 2 [choice]) or a fixed ``threshold``;
+    the band's inclination (principal axis of its particles, degrees from +x),
+    thickness and centroid, and the deformation mode of the snapshot
+    (``single_band``, ``crossing_bands`` or ``diffuse_bulging``)."""
+
+    def __init__(self, k_std: float = 2.0, threshold: float | None = None) -> None:
+        k = float(k_std)
+        if not np.isfinite(k) or k < 0:
+            raise ValueError(f"`k_std` must be finite and >= 0, got {k_std!r}")
+        if threshold is not None and not np.isfinite(float(threshold)):
+            raise ValueError(f"`threshold` must be finite, got {threshold!r}")
+        self.k_std = k
+        self.threshold = None if threshold is None else float(threshold)
+        self._positions: NDArray[np.float64] | None = None
+
+    def compute(self, positions: ArrayLike, radii: ArrayLike, max_shear: ArrayLike) -> ShearBand:
+        """Find the band of the per-particle ``max_shear`` (e.g.
+        ``ParticleStrain.max_shear``)."""
+        pos = as_points("positions", positions)
+        rad = _radii(radii, pos.shape[0])
+        shear = _series("max_shear", max_shear)
+        if shear.shape != (pos.shape[0],):
+            raise ValueError(f"`max_shear` must have shape ({pos.shape[0]},), got {shear.shape}")
+        self._result = _native.shear_band(
+            pos, rad, shear, k_std=self.k_std, absolute=self.threshold
+        )
+        self._positions, self._radii = pos, rad
+        return self
+
+    mask = property(lambda self: self._get("mask"), doc="Particles in the band.")
+    n_band = property(lambda self: self._get("n_band"), doc="Particles in the band.")
+    fraction = property(lambda self: self._get("fraction"), doc="Fraction in the band.")
+    thickness = property(lambda self: self._get("thickness"), doc="Band thickness, m, or None.")
+    centroid = property(lambda self: self._get("centroid"), doc="Band centroid, m, or None.")
+    mode = property(lambda self: self._get("mode"), doc="Deformation mode of the snapshot.")
+
+    @property
+    def inclination(self) -> float | None:
+        """Inclination of the band from +x, degrees in [0, 180), or None."""
+        rad = self._get("inclination")
+        return None if rad is None else float(np.degrees(rad))
+
+    def plot(self, ax: Any = None) -> Any:
+        """The particles, the band's in red. Returns the Axes."""
+        mask = self.mask
+        assert self._positions is not None
+        values = np.where(mask, 1.0, 0.0)
+        ax = _draw_disks(ax, self._positions, self._radii, values, "coolwarm", "in band")
+        ax.set_title(f"{self.mode}, inclination {self.inclination or float('nan'):.1f} deg")
+        return ax
+
+    def __repr__(self) -> str:
+        return f"ShearBand(k_std={self.k_std}, threshold={self.threshold})"
+
+
+class Consistency(_Compute):
+    """How far heterogeneity and strain agree (SPEC section 3): Pearson and Spearman
+    correlation of a per-particle heterogeneity field with a strain field, per particle
+    and on a grid of ``nx`` x ``ny`` cells (cells with fewer than ``min_count``
+    particles left out)."""
+
+    def __init__(self, nx: int = 10, ny: int = 15, min_count: int = 3) -> None:
+        for name, v in (("nx", nx), ("ny", ny), ("min_count", min_count)):
+            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+                raise ValueError(f"`{name}` must be a positive int, got {v!r}")
+        self.nx, self.ny, self.min_count = nx, ny, min_count
+
+    def compute(
+        self,
+        positions: ArrayLike,
+        heterogeneity: ArrayLike,
+        strain: ArrayLike,
+        box: tuple[tuple[float, float], tuple[float, float]],
+    ) -> Consistency:
+        """Correlate ``heterogeneity`` (e.g. ``Heterogeneity.h_t``) with ``strain``
+        (e.g. ``ParticleStrain.max_shear``) over the box ``((xmin, ymin), (xmax, ymax))``."""
+        pos = as_points("positions", positions)
+        h = _series("heterogeneity", heterogeneity)
+        e = _series("strain", strain)
+        self._result = _native.consistency(
+            pos, h, e, box, nx=self.nx, ny=self.ny, min_count=self.min_count
+        )
+        return self
+
+    pearson = property(lambda self: self._get("pearson"), doc="Per-particle Pearson r.")
+    spearman = property(lambda self: self._get("spearman"), doc="Per-particle Spearman rho.")
+    coarse_pearson = property(lambda self: self._get("coarse_pearson"), doc="Cell Pearson r.")
+    coarse_spearman = property(lambda self: self._get("coarse_spearman"), doc="Cell Spearman rho.")
+
+    def __repr__(self) -> str:
+        return f"Consistency(nx={self.nx}, ny={self.ny}, min_count={self.min_count})"

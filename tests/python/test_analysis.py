@@ -224,3 +224,41 @@ def test_couple_stress_size_study_curves():
     assert size is None or size >= 1.0
     with pytest.raises(ValueError, match="`threshold`"):
         CoupleStressSize(threshold=2.0)
+
+
+def test_a_synthetic_band_is_found_with_its_inclination():
+    mpl = pytest.importorskip("matplotlib")
+    mpl.use("Agg")
+    from pygranhet.analysis import ShearBand
+
+    rng = np.random.default_rng(8)
+    pos = rng.uniform(0.0, 1.0, (4000, 2))
+    # A band at 60 degrees through the centre, 0.06 wide, ten times the background.
+    t = np.radians(60.0)
+    dist = np.abs((pos[:, 0] - 0.5) * np.sin(t) - (pos[:, 1] - 0.5) * np.cos(t))
+    shear = 0.01 * rng.uniform(0.9, 1.1, 4000) + np.where(dist < 0.03, 0.1, 0.0)
+    # Radii of a packing this dense (spacing 1/sqrt(4000) = 0.016 m).
+    band = ShearBand().compute(pos, 0.008, shear)
+    # The mask is the strip: principal axis within 2 degrees, thickness ~ its width.
+    assert abs(band.inclination - 60.0) < 2.0
+    assert 0.04 < band.thickness < 0.08
+    assert band.mode == "single_band"
+    assert band.mask.sum() == band.n_band and band.n_band > 100
+    assert band.plot() is not None
+
+
+def test_consistency_of_proportional_and_independent_fields():
+    from pygranhet.analysis import Consistency
+
+    rng = np.random.default_rng(9)
+    pos = rng.uniform(0.0, 1.0, (3000, 2))
+    h = rng.uniform(0.5, 2.0, 3000)
+    box = ((0.0, 0.0), (1.0, 1.0))
+    same = Consistency().compute(pos, h, 0.01 * h, box)
+    assert same.pearson == pytest.approx(1.0, abs=1e-12)
+    assert same.spearman == pytest.approx(1.0, abs=1e-12)
+    other = Consistency().compute(pos, h, rng.uniform(0.0, 1.0, 3000), box)
+    # Independent fields: |r| within 4 standard errors (1/sqrt(3000) = 0.018) of 0.
+    assert abs(other.pearson) < 0.075 and abs(other.spearman) < 0.075
+    with pytest.raises(ValueError, match="`nx`"):
+        Consistency(nx=0)

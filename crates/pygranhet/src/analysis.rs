@@ -403,3 +403,93 @@ pub fn couple_stress_size_study<'py>(
     d.set_item("mean_stress", st.mean_stress)?;
     Ok(d)
 }
+
+/// The shear band of a strain field (SPEC section 3): the mask of particles whose
+/// maximum shear exceeds `mean + k_std std` (or `absolute`), its inclination,
+/// thickness and centroid, and the deformation mode of the snapshot.
+#[pyfunction]
+#[pyo3(signature = (positions, radii, max_shear, *, k_std=2.0, absolute=None))]
+pub fn shear_band<'py>(
+    py: Python<'py>,
+    positions: PyReadonlyArray2<'py, f64>,
+    radii: PyReadonlyArray1<'py, f64>,
+    max_shear: PyReadonlyArray1<'py, f64>,
+    k_std: f64,
+    absolute: Option<f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let pos = rows2("positions", &positions)?;
+    let rad = radii.as_array().to_vec();
+    let shear = max_shear.as_array().to_vec();
+    let threshold = match absolute {
+        Some(a) => hetero_analysis::BandThreshold::Absolute(a),
+        None => hetero_analysis::BandThreshold::MeanPlusStd(k_std),
+    };
+    let (band, modes) = py
+        .detach(|| {
+            let band = hetero_analysis::shear_band(&pos, &shear, None, threshold)?;
+            let modes = hetero_analysis::classify_deformation(
+                &pos,
+                &rad,
+                &band.mask,
+                &hetero_analysis::ModeParams::default(),
+            )?;
+            Ok::<_, hetero_analysis::AnalysisError>((band, modes))
+        })
+        .map_err(analysis_to_py)?;
+    let d = PyDict::new(py);
+    d.set_item("mask", band.mask.into_pyarray(py))?;
+    d.set_item("threshold", band.threshold)?;
+    d.set_item("n_band", band.n_band)?;
+    d.set_item("fraction", band.fraction)?;
+    d.set_item("inclination", band.inclination)?;
+    d.set_item("thickness", band.thickness)?;
+    d.set_item("centroid", band.centroid.map(|c| (c[0], c[1])))?;
+    let mode = match modes.mode {
+        hetero_analysis::DeformationMode::SingleBand => "single_band",
+        hetero_analysis::DeformationMode::CrossingBands => "crossing_bands",
+        hetero_analysis::DeformationMode::DiffuseBulging => "diffuse_bulging",
+    };
+    d.set_item("mode", mode)?;
+    d.set_item("orientations", modes.orientations.into_pyarray(py))?;
+    Ok(d)
+}
+
+/// Correlation of a heterogeneity field with a strain field, per particle and on a
+/// grid of `nx` x `ny` cells over `box_` (SPEC section 3).
+#[pyfunction]
+#[pyo3(signature = (positions, heterogeneity, strain, box_, *, nx=10, ny=15, min_count=3))]
+#[allow(clippy::too_many_arguments)]
+pub fn consistency<'py>(
+    py: Python<'py>,
+    positions: PyReadonlyArray2<'py, f64>,
+    heterogeneity: PyReadonlyArray1<'py, f64>,
+    strain: PyReadonlyArray1<'py, f64>,
+    box_: ((f64, f64), (f64, f64)),
+    nx: usize,
+    ny: usize,
+    min_count: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    let pos = rows2("positions", &positions)?;
+    let (h, e) = (
+        heterogeneity.as_array().to_vec(),
+        strain.as_array().to_vec(),
+    );
+    let ((x0, y0), (x1, y1)) = box_;
+    let grid = hetero_analysis::CellGrid {
+        min: [x0, y0],
+        max: [x1, y1],
+        nx,
+        ny,
+        min_count,
+    };
+    let c = hetero_analysis::heterogeneity_strain_consistency(&pos, &h, &e, None, &grid)
+        .map_err(analysis_to_py)?;
+    let d = PyDict::new(py);
+    d.set_item("pearson", c.per_particle.pearson)?;
+    d.set_item("spearman", c.per_particle.spearman)?;
+    d.set_item("n", c.per_particle.n)?;
+    d.set_item("coarse_pearson", c.coarse.pearson)?;
+    d.set_item("coarse_spearman", c.coarse.spearman)?;
+    d.set_item("coarse_n", c.coarse.n)?;
+    Ok(d)
+}

@@ -26,5 +26,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(analysis::love_weber_stress, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::force_chains, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::couple_stress_size_study, m)?)?;
+    m.add_function(wrap_pyfunction!(analysis::shear_band, m)?)?;
+    m.add_function(wrap_pyfunction!(analysis::consistency, m)?)?;
     Ok(())
 }
