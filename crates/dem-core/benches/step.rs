@@ -5,47 +5,24 @@
 //! `cargo bench -p dem-core --bench step`
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use dem_core::rng::Rng;
-use dem_core::{
-    Damping, Material, Periodic, Physics, Scene, Simulation, TimeStep, hexagonal_lattice, perturb,
-};
+use dem_core::{Damping, Material, Physics, Scene, Simulation, TimeStep, periodic_hex_packing};
 
 fn packing(side: usize, frictional: bool) -> Scene {
-    let lat = hexagonal_lattice(side, side, 0.0099, [0.0, 0.0]);
-    let mut rng = Rng::new(1);
-    let mut pos = lat.positions;
-    perturb(&mut pos, 2e-4, &mut rng);
-    let [x0, y0, x1, y1] = lat.bounds;
-    for p in pos.iter_mut() {
-        p[0] = (p[0] - x0).rem_euclid(x1 - x0) + x0;
-        p[1] = (p[1] - y0).rem_euclid(y1 - y0) + y0;
-    }
-    let n = pos.len();
-    let velocities = (0..n)
-        .map(|_| [rng.range(-0.05, 0.05), rng.range(-0.05, 0.05)])
-        .collect();
     let mut material = Material::default();
     if !frictional {
         material.friction = 0.0;
     }
     Scene {
-        positions: pos,
-        radii: vec![0.005; n],
-        velocities,
         material,
         damping: Damping::none(),
         time_step: TimeStep::Fixed(1e-6),
-        periodic: Periodic {
-            x: Some([x0, x1]),
-            y: Some([y0, y1]),
-        },
         physics: Some(Physics {
             friction: frictional,
             rotation: frictional,
             viscous_damping: false,
             track_energy: false,
         }),
-        ..Scene::default()
+        ..periodic_hex_packing(side, side, 0.0099, 0.005, 2e-4, 0.05, 1)
     }
 }
 

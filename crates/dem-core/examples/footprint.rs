@@ -5,10 +5,7 @@
 //!
 //! `cargo run --release -p dem-core --example footprint -- 100000 frictional 200`
 
-use dem_core::rng::Rng;
-use dem_core::{
-    Damping, Material, Periodic, Physics, Scene, Simulation, TimeStep, hexagonal_lattice, perturb,
-};
+use dem_core::{Damping, Material, Physics, Scene, Simulation, TimeStep, periodic_hex_packing};
 
 fn peak_rss_bytes() -> Option<u64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
@@ -24,39 +21,24 @@ fn main() {
     let steps: u64 = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(200);
     let side = (n as f64).sqrt().round() as usize;
     let side = side + side % 2;
-    let lat = hexagonal_lattice(side, side, 0.0099, [0.0, 0.0]);
-    let mut rng = Rng::new(1);
-    let mut pos = lat.positions;
-    perturb(&mut pos, 2e-4, &mut rng);
-    let [x0, y0, x1, y1] = lat.bounds;
-    for p in pos.iter_mut() {
-        p[0] = (p[0] - x0).rem_euclid(x1 - x0) + x0;
-        p[1] = (p[1] - y0).rem_euclid(y1 - y0) + y0;
-    }
-    let n = pos.len();
     let rss_before = peak_rss_bytes().unwrap_or(0);
     let mut material = Material::default();
     if !frictional {
         material.friction = 0.0;
     }
     let scene = Scene {
-        radii: vec![0.005; n],
-        positions: pos,
         material,
         damping: Damping::none(),
         time_step: TimeStep::Fixed(1e-6),
-        periodic: Periodic {
-            x: Some([x0, x1]),
-            y: Some([y0, y1]),
-        },
         physics: Some(Physics {
             friction: frictional,
             rotation: frictional,
             viscous_damping: false,
             track_energy: false,
         }),
-        ..Scene::default()
+        ..periodic_hex_packing(side, side, 0.0099, 0.005, 2e-4, 0.0, 1)
     };
+    let n = scene.positions.len();
     let mut sim = Simulation::new(scene).expect("valid scene");
     let start = std::time::Instant::now();
     sim.run(steps).expect("stable run");

@@ -28,7 +28,7 @@ pub use engine::{Contact, ListState};
 pub use error::{DemError, Partner, Result};
 pub use scene::{
     Damping, Limits, Material, Neighbor, Periodic, Physics, Scene, TimeStep, Wall,
-    hexagonal_lattice, perturb,
+    hexagonal_lattice, periodic_hex_packing, perturb,
 };
 pub use sim::{SimState, Simulation};
 pub use state::{EnergyBalance, StepStats, WallState};

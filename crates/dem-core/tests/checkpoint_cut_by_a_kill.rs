@@ -3,25 +3,11 @@
 //! group, continues numbering from there, and ends bitwise equal to an uninterrupted
 //! run; readers list only complete checkpoints.
 
-use std::collections::BTreeMap;
+mod common;
 
-use dem_core::io::state::{Values, to_arrays};
+use common::bits;
 use dem_core::io::{RunFile, RunWriter, partial_path, scene_to_toml};
-use dem_core::protocol::{Biaxial, BiaxialConfig, Phase, ProtocolState};
-
-/// The state as bit patterns (NaN payloads and -0.0 count; `==` on f64 would not).
-fn bits(s: &ProtocolState) -> BTreeMap<&'static str, Vec<u64>> {
-    to_arrays(s)
-        .into_iter()
-        .map(|a| {
-            let v = match a.values {
-                Values::F64(v) => v.iter().map(|x| x.to_bits()).collect(),
-                Values::I64(v) => v.iter().map(|&x| x as u64).collect(),
-            };
-            (a.name, v)
-        })
-        .collect()
-}
+use dem_core::protocol::{Biaxial, BiaxialConfig, Phase};
 
 fn small() -> BiaxialConfig {
     let mut cfg = BiaxialConfig::default();

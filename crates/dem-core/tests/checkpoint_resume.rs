@@ -2,8 +2,11 @@
 //! for bit as the original, through the in-memory state, its named arrays and the
 //! HDF5 file.
 
+mod common;
+
 use std::collections::BTreeMap;
 
+use common::bits;
 use dem_core::io::state::{Values, from_arrays, to_arrays};
 use dem_core::io::{RunFile, RunWriter, scene_to_toml};
 use dem_core::protocol::{Biaxial, BiaxialConfig, Phase, ProtocolState};
@@ -15,20 +18,6 @@ fn small() -> BiaxialConfig {
     cfg.specimen.height = 0.225;
     cfg.test.final_strain = 0.02;
     cfg
-}
-
-/// The state as bit patterns, so `-0.0 != 0.0` and NaN payloads count.
-fn bits(s: &ProtocolState) -> BTreeMap<&'static str, Vec<u64>> {
-    to_arrays(s)
-        .into_iter()
-        .map(|a| {
-            let v = match a.values {
-                Values::F64(v) => v.iter().map(|x| x.to_bits()).collect(),
-                Values::I64(v) => v.iter().map(|&x| x as u64).collect(),
-            };
-            (a.name, v)
-        })
-        .collect()
 }
 
 fn by_name(s: &ProtocolState) -> BTreeMap<String, Values> {

@@ -214,6 +214,18 @@ fn tangential(
     ft
 }
 
+/// Energy released without work when a contact opens, against the scheme's work
+/// identity: the spring held `kt_old |h|^2 / 2`, and its last force `-kt_old h` still
+/// acts over this step's tangential slip `vt dt`. `vr` is the relative velocity of the
+/// first body, `n` the normal, `ws` the spin term `w_i r_i + w_j r_j` (0 without
+/// rotation).
+#[inline]
+fn released_spring(kt_old: f64, h: [f64; 2], vr: [f64; 2], n: [f64; 2], ws: f64, dt: f64) -> f64 {
+    let vn = vr[0] * n[0] + vr[1] * n[1];
+    let vt = [vr[0] - vn * n[0] - ws * n[1], vr[1] - vn * n[1] + ws * n[0]];
+    -0.5 * kt_old * (h[0] * h[0] + h[1] * h[1] + (h[0] * vt[0] + h[1] * vt[1]) * dt)
+}
+
 /// Disk–disk contact. `b` is already shifted to the periodic image that `a` meets.
 /// Writes the slot (zeroed when apart, which also drops the history).
 #[inline(always)]
@@ -239,21 +251,15 @@ pub(crate) fn pair<S: Spec, const V: bool>(
                 let ey = dx[1] - (b.v[1] - a.v[1]) * t;
                 let delta_old = (rsum - ex.hypot(ey)).max(0.0);
                 let kt_old = law.ks * (delta_old * a.r * b.r / rsum).sqrt();
-                // Against the work identity: the spring held kt_old |h|^2 / 2 and the
-                // last force -kt_old h still acts over this step's slip vt dt.
                 let d = d2.sqrt();
                 let n = [dx[0] / d, dx[1] / d];
                 let vr = [a.v[0] - b.v[0], a.v[1] - b.v[1]];
-                let vn = vr[0] * n[0] + vr[1] * n[1];
                 let ws = if S::ROTATION {
                     a.w * a.r + b.w * b.r
                 } else {
                     0.0
                 };
-                let vt = [vr[0] - vn * n[0] - ws * n[1], vr[1] - vn * n[1] + ws * n[0]];
-                out.coupling = -0.5
-                    * kt_old
-                    * (h[0] * h[0] + h[1] * h[1] + (h[0] * vt[0] + h[1] * vt[1]) * ctx.dt);
+                out.coupling = released_spring(kt_old, h, vr, n, ws, ctx.dt);
             }
         }
         *slot = Slot::default();
@@ -348,14 +354,9 @@ pub(crate) fn wall<S: Spec, const V: bool>(
                 let dist_old = (a.x[0] - a.v[0] * t - p[0] + vw[0] * t) * nw[0]
                     + (a.x[1] - a.v[1] * t - p[1] + vw[1] * t) * nw[1];
                 let kt_old = law.ks * ((a.r - dist_old).max(0.0) * a.r).sqrt();
-                let n = [-nw[0], -nw[1]];
                 let vr = [a.v[0] - vw[0], a.v[1] - vw[1]];
-                let vn = vr[0] * n[0] + vr[1] * n[1];
                 let ws = if S::ROTATION { a.w * a.r } else { 0.0 };
-                let vt = [vr[0] - vn * n[0] - ws * n[1], vr[1] - vn * n[1] + ws * n[0]];
-                out.coupling = -0.5
-                    * kt_old
-                    * (h[0] * h[0] + h[1] * h[1] + (h[0] * vt[0] + h[1] * vt[1]) * ctx.dt);
+                out.coupling = released_spring(kt_old, h, vr, [-nw[0], -nw[1]], ws, ctx.dt);
             }
         }
         *slot = WallSlot::default();

@@ -46,3 +46,49 @@ pub fn perturb(positions: &mut [[f64; 2]], amplitude: f64, rng: &mut Rng) {
         p[1] += rng.range(-amplitude, amplitude);
     }
 }
+
+/// A periodic hexagonal packing: `nx * ny` disks of `radius` on a hexagonal lattice
+/// of `spacing` that tiles its periodic box, each moved by up to `jitter` along each
+/// axis and wrapped back into the box, then given velocities uniform in
+/// `[-speed, speed]^2` (none when `speed` is 0), all drawn from `seed`. With
+/// `spacing < 2 radius` every disk starts with six overlapping neighbours: the dense
+/// packing of the tests, the step bench and the LAMMPS comparison. Other parameters
+/// are the scene defaults.
+pub fn periodic_hex_packing(
+    nx: usize,
+    ny: usize,
+    spacing: f64,
+    radius: f64,
+    jitter: f64,
+    speed: f64,
+    seed: u64,
+) -> super::Scene {
+    let lat = hexagonal_lattice(nx, ny, spacing, [0.0, 0.0]);
+    let mut rng = Rng::new(seed);
+    let mut pos = lat.positions;
+    perturb(&mut pos, jitter, &mut rng);
+    let [x0, y0, x1, y1] = lat.bounds;
+    for p in pos.iter_mut() {
+        p[0] = (p[0] - x0).rem_euclid(x1 - x0) + x0;
+        p[1] = (p[1] - y0).rem_euclid(y1 - y0) + y0;
+    }
+    let velocities = if speed > 0.0 {
+        (0..pos.len())
+            .map(|_| [rng.range(-speed, speed), rng.range(-speed, speed)])
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let n = pos.len();
+    super::Scene {
+        positions: pos,
+        radii: vec![radius; n],
+        velocities,
+        periodic: super::Periodic {
+            x: Some([x0, x1]),
+            y: Some([y0, y1]),
+        },
+        seed,
+        ..super::Scene::default()
+    }
+}

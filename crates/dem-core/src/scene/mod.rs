@@ -5,7 +5,7 @@
 mod lattice;
 mod validate;
 
-pub use lattice::{HexLattice, hexagonal_lattice, perturb};
+pub use lattice::{HexLattice, hexagonal_lattice, periodic_hex_packing, perturb};
 
 /// Contact law coefficients and the solid's density (SPEC section 2, Eq. 2).
 ///

@@ -1,8 +1,11 @@
 //! Scenes shared by the integration tests.
 #![allow(dead_code)]
 
-use dem_core::rng::Rng;
-use dem_core::{Damping, Material, Periodic, Scene, hexagonal_lattice, perturb};
+use std::collections::BTreeMap;
+
+use dem_core::io::state::{Values, to_arrays};
+use dem_core::protocol::ProtocolState;
+use dem_core::{Damping, Material, Scene, periodic_hex_packing};
 
 /// Radius of the paper's disks, m.
 pub const R: f64 = 0.005;
@@ -18,34 +21,13 @@ pub fn dense_periodic(
     speed: f64,
     seed: u64,
 ) -> Scene {
-    let lat = hexagonal_lattice(nx, ny, spacing, [0.0, 0.0]);
-    let mut rng = Rng::new(seed);
-    let mut pos = lat.positions;
-    perturb(&mut pos, jitter, &mut rng);
-    let [x0, y0, x1, y1] = lat.bounds;
-    for p in pos.iter_mut() {
-        p[0] = (p[0] - x0).rem_euclid(x1 - x0) + x0;
-        p[1] = (p[1] - y0).rem_euclid(y1 - y0) + y0;
-    }
-    let vel = (0..pos.len())
-        .map(|_| [rng.range(-speed, speed), rng.range(-speed, speed)])
-        .collect();
-    let n = pos.len();
     Scene {
-        positions: pos,
-        radii: vec![R; n],
-        velocities: vel,
         material: Material {
             friction: 0.0,
             ..Material::default()
         },
         damping: Damping::none(),
-        periodic: Periodic {
-            x: Some([x0, x1]),
-            y: Some([y0, y1]),
-        },
-        seed,
-        ..Scene::default()
+        ..periodic_hex_packing(nx, ny, spacing, R, jitter, speed, seed)
     }
 }
 
@@ -65,4 +47,19 @@ pub fn max_energy_error(scene: Scene, steps: u64) -> f64 {
         worst = worst.max((e - e0).abs() / e0);
     }
     worst
+}
+
+/// A protocol state as bit patterns, so `-0.0 != 0.0` and NaN payloads count (`==` on
+/// f64 would call NaN unequal to itself and -0.0 equal to 0.0).
+pub fn bits(s: &ProtocolState) -> BTreeMap<&'static str, Vec<u64>> {
+    to_arrays(s)
+        .into_iter()
+        .map(|a| {
+            let v = match a.values {
+                Values::F64(v) => v.iter().map(|x| x.to_bits()).collect(),
+                Values::I64(v) => v.iter().map(|&x| x as u64).collect(),
+            };
+            (a.name, v)
+        })
+        .collect()
 }
