@@ -7,6 +7,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 __version__: str
+PHASES: tuple[str, ...]
 
 class GranhetError(Exception): ...
 class SceneError(GranhetError): ...
@@ -130,6 +131,7 @@ def couple_stress_size_study(
     thickness: float = 1.0,
 ) -> dict[str, Any]: ...
 def read_run(path: str) -> dict[str, Any]: ...
+def read_snapshot(path: str, name: str) -> dict[str, Any]: ...
 def run_biaxial(
     output: str,
     *,
@@ -148,6 +150,14 @@ def shear_band(
     k_std: float = 2.0,
     absolute: float | None = None,
 ) -> dict[str, Any]: ...
+def band_evolution(
+    positions: list[NDArray[np.float64]],
+    radii: list[NDArray[np.float64]],
+    max_shear: list[NDArray[np.float64]],
+    *,
+    k_std: float = 2.0,
+    absolute: float | None = None,
+) -> list[dict[str, Any]]: ...
 def consistency(
     positions: NDArray[np.float64],
     heterogeneity: NDArray[np.float64],

@@ -5,13 +5,16 @@ Rust (``hetero-analysis``); this module validates, converts once and plots."""
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from pygranhet import _native
 from pygranhet._convert import as_points
+
+if TYPE_CHECKING:
+    from pygranhet.files import RunFile
 
 
 class NotComputedError(AttributeError):
@@ -409,8 +412,9 @@ class FirstPeak(_Compute):
         """The largest q, Pa."""
         return self._get("global")["stress"]
 
-    def plot(self, ax: Any = None) -> Any:
-        """The curve with the first and the global peak marked. Returns the Axes."""
+    def plot(self, ax: Any = None, color: str = "k", label: str | None = None) -> Any:
+        """The curve (in ``color``, named ``label`` in the legend) with the first
+        and the global peak marked. Returns the Axes."""
         import matplotlib.pyplot as plt
 
         self._get("global")
@@ -418,22 +422,23 @@ class FirstPeak(_Compute):
         if ax is None:
             _, ax = plt.subplots()
         e, q = self._curve
-        ax.plot(100 * e, q / 1e3, color="k", lw=1)
+        ax.plot(100 * e, q / 1e3, color=color, lw=1, label=label)
+        suffix = "" if label is None else f" {label}"
         if self._get("first") is not None:
             ax.plot(
                 100 * self.first_strain,
                 self.first_stress / 1e3,
                 "o",
-                color="C3",
-                label="first peak",
+                color="C3" if label is None else color,
+                label=f"first peak{suffix}",
             )
         ax.plot(
             100 * self.global_strain,
             self.global_stress / 1e3,
             "s",
             mfc="none",
-            color="C0",
-            label="global peak",
+            color="C0" if label is None else color,
+            label=f"global peak{suffix}",
         )
         ax.set_xlabel("axial strain (%)")
         ax.set_ylabel("q (kPa)")
@@ -793,8 +798,171 @@ class ShearBand(_Compute):
         ax.set_title(f"{self.mode}, inclination {self.inclination or float('nan'):.1f} deg")
         return ax
 
+    def mark(self, ax: Any, color: str = "c") -> Any:
+        """Draw the band on ``ax`` (e.g. over a strain map): its axis through the
+        centroid at the inclination (solid) and its edges half a thickness either
+        side (dashed), across the particles' extent. Nothing is drawn when there is
+        no band. Returns the Axes."""
+        centroid, thickness = self.centroid, self.thickness
+        if centroid is None or thickness is None or self.inclination is None:
+            return ax
+        assert self._positions is not None
+        a = np.radians(self.inclination)
+        u, n = np.array([np.cos(a), np.sin(a)]), np.array([-np.sin(a), np.cos(a)])
+        lo, hi = self._positions.min(axis=0), self._positions.max(axis=0)
+        half = 0.5 * float(np.hypot(*(hi - lo)))
+        c = np.asarray(centroid)
+        for offset, style in ((0.0, "-"), (0.5 * thickness, "--"), (-0.5 * thickness, "--")):
+            p0, p1 = c + offset * n - half * u, c + offset * n + half * u
+            ax.plot([p0[0], p1[0]], [p0[1], p1[1]], style, color=color, lw=1.2)
+        ax.set_xlim(lo[0] - self._radii.max(), hi[0] + self._radii.max())
+        ax.set_ylim(lo[1] - self._radii.max(), hi[1] + self._radii.max())
+        return ax
+
+    def track(self, run: RunFile, reference: str | None = None, n_neighbors: int = 6) -> BandTrack:
+        """The band of each snapshot of ``run`` with this object's threshold: a
+        computed :class:`BandTrack`."""
+        return BandTrack(self.k_std, self.threshold, n_neighbors).compute(run, reference)
+
     def __repr__(self) -> str:
         return f"ShearBand(k_std={self.k_std}, threshold={self.threshold})"
+
+
+class BandTrack(_Compute):
+    """Band generation and growth over the snapshots of a run (SPEC section 3): the
+    maximum shear of each particle from the reference state to each later snapshot
+    (:class:`ParticleStrain`, neighbours chosen in the reference), then the band of
+    each snapshot as :class:`ShearBand` finds it (``hetero_analysis::band_evolution``):
+    inclination, thickness, fraction and deformation mode against axial strain.
+
+    Parameters
+    ----------
+    k_std, threshold : float
+        The band threshold, as for :class:`ShearBand`.
+    n_neighbors : int
+        Neighbours of the strain fit. Default 6.
+    """
+
+    def __init__(
+        self, k_std: float = 2.0, threshold: float | None = None, n_neighbors: int = 6
+    ) -> None:
+        self._band = ShearBand(k_std, threshold)
+        self._strain = ParticleStrain(n_neighbors)
+        self.k_std, self.threshold, self.n_neighbors = self._band.k_std, threshold, n_neighbors
+
+    def compute(self, run: RunFile, reference: str | None = None) -> BandTrack:
+        """Track the band over the snapshots of ``run`` (a :class:`pygranhet.RunFile`)
+        taken after ``reference`` (a snapshot label; default the reference state of
+        the shearing, :meth:`RunFile.shear_snapshots`)."""
+        from pygranhet.files import RunFile
+
+        if not isinstance(run, RunFile):
+            raise TypeError(f"`run` must be a pygranhet.RunFile, got {type(run).__name__}")
+        snaps = run.snapshots
+        if reference is None:
+            shear = run.shear_snapshots()
+            if not shear:
+                raise ValueError("`run` has no snapshot of the shearing to start from")
+            ref, later = shear[0], shear[1:]
+        else:
+            ref = run.snapshot(reference)
+            k = next(i for i, s in enumerate(snaps) if s is ref)
+            later = snaps[k + 1 :]
+        later = [s for s in later if s.positions.shape == ref.positions.shape]
+        if not later:
+            raise ValueError(f"`run` has no snapshot after {ref.label!r}")
+        shears = [self._strain.compute(ref.positions, s.positions).max_shear for s in later]
+        self._result = {
+            "bands": _native.band_evolution(
+                [s.positions for s in later],
+                [np.ascontiguousarray(s.radii) for s in later],
+                shears,
+                k_std=self.k_std,
+                absolute=self.threshold,
+            ),
+            "axial_strain": np.array([s.axial_strain - ref.axial_strain for s in later]),
+            "labels": [s.label for s in later],
+            "diameter": float(2.0 * np.mean(ref.radii)),
+        }
+        self._max_shear = shears
+        return self
+
+    def _column(self, key: str) -> NDArray[np.float64]:
+        return np.array([np.nan if b[key] is None else float(b[key]) for b in self._get("bands")])
+
+    axial_strain = property(
+        lambda self: self._get("axial_strain"),
+        doc="Axial strain of each snapshot from the reference.",
+    )
+    labels = property(lambda self: self._get("labels"), doc="Labels of the snapshots tracked.")
+
+    @property
+    def inclination(self) -> NDArray[np.float64]:
+        """Band inclination from +x, degrees in [0, 180) (NaN: no band)."""
+        return np.degrees(self._column("inclination"))
+
+    @property
+    def thickness(self) -> NDArray[np.float64]:
+        """Band thickness, m (NaN: no band)."""
+        return self._column("thickness")
+
+    @property
+    def fraction(self) -> NDArray[np.float64]:
+        """Fraction of the particles in the band."""
+        return self._column("fraction")
+
+    @property
+    def n_band(self) -> NDArray[np.int64]:
+        """Particles in the band."""
+        return np.array([b["n_band"] for b in self._get("bands")], dtype=np.int64)
+
+    @property
+    def modes(self) -> list[str]:
+        """Deformation mode of each snapshot."""
+        return [b["mode"] for b in self._get("bands")]
+
+    @property
+    def masks(self) -> list[NDArray[np.bool_]]:
+        """Band mask of each snapshot."""
+        return [b["mask"] for b in self._get("bands")]
+
+    @property
+    def max_shear(self) -> list[NDArray[np.float64]]:
+        """Maximum shear of each particle from the reference, per snapshot."""
+        self._get("bands")
+        return self._max_shear
+
+    def plot(
+        self,
+        ax: Any = None,
+        field: str = "inclination",
+        color: str | None = None,
+        label: str | None = None,
+    ) -> Any:
+        """``field`` (``"inclination"`` in degrees or ``"thickness"`` in mean
+        diameters) against axial strain (%). Returns the Axes."""
+        if field not in ("inclination", "thickness"):
+            raise ValueError(f"`field` must be 'inclination' or 'thickness', got {field!r}")
+        import matplotlib.pyplot as plt
+
+        if field == "inclination":
+            y, ylabel = self.inclination, "band inclination (deg from +x)"
+        else:
+            y, ylabel = self.thickness / self._get("diameter"), "band thickness / d"
+        if ax is None:
+            _, ax = plt.subplots()
+        ax.plot(100 * self.axial_strain, y, "o-", color=color, label=label, ms=4)
+        ax.set_xlabel("axial strain (%)")
+        ax.set_ylabel(ylabel)
+        if label is not None:
+            ax.legend()
+        return ax
+
+    def __repr__(self) -> str:
+        return (
+            f"BandTrack(k_std={self.k_std}, threshold={self.threshold}, "
+            f"n_neighbors={self.n_neighbors})"
+        )
 
 
 class Consistency(_Compute):

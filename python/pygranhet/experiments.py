@@ -28,6 +28,18 @@ def _tqdm_progress(final_strain_hint: float = 0.15) -> tuple[Progress, Callable[
     return update, bar.close
 
 
+def _final_strain(scene: str | None) -> float:
+    """The scene's final axial strain, for the progress bar (the preset's 0.15 when
+    the scene does not say; an unreadable scene is reported by the run itself)."""
+    import tomllib
+
+    try:
+        value = tomllib.loads(scene or "").get("test", {}).get("final_strain", 0.15)
+        return float(value) if float(value) > 0 else 0.15
+    except (tomllib.TOMLDecodeError, AttributeError, TypeError, ValueError):
+        return 0.15
+
+
 def biaxial(
     output: str | os.PathLike[str],
     *,
@@ -57,7 +69,7 @@ def biaxial(
     callback: Progress | None
     if progress is True:
         try:
-            callback, close = _tqdm_progress()
+            callback, close = _tqdm_progress(_final_strain(text))
         except ImportError:
             callback = None
     elif progress is False or progress is None:

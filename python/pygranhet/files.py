@@ -48,6 +48,58 @@ class RunFile:
         labels = ", ".join(s.label for s in self.snapshots)
         raise KeyError(f"no snapshot labelled {label!r} (there are: {labels})")
 
+    def _snapshot(self, snapshot: Snapshot | str) -> Snapshot:
+        if isinstance(snapshot, Snapshot):
+            return snapshot
+        if isinstance(snapshot, str):
+            return self.snapshot(snapshot)
+        raise TypeError(f"`snapshot` must be a Snapshot or a label, got {type(snapshot).__name__}")
+
+    def shear_snapshots(self) -> list[Snapshot]:
+        """The snapshots of the shearing, from the reference state (the first one taken
+        in the ``shear`` phase, at zero axial strain) to the last (``done``)."""
+        for k, s in enumerate(self.snapshots):
+            if s.phase == "shear":
+                return [t for t in self.snapshots[k:] if t.phase in ("shear", "done")]
+        return []
+
+    def shear_rows(self) -> dict[str, NDArray[np.float64]]:
+        """The time series restricted to the rows of the shearing (phases ``shear``
+        and ``done``), by column."""
+        codes = [_native.PHASES.index(p) for p in ("shear", "done")]
+        keep = np.isin(self.timeseries["phase"], codes)
+        return {k: v[keep] for k, v in self.timeseries.items()}
+
+    def arrays(self, snapshot: Snapshot | str) -> dict[str, Any]:
+        """What a snapshot holds besides positions and radii, read from the file:
+        ``velocities``, ``spins``, ``walls`` (``point``, ``normal`` into the specimen,
+        ``force``, ``stress``) and ``contacts`` with the keys of
+        :meth:`pygranhet.Simulation.contacts` (disk–disk ``pairs``, ``points``,
+        ``forces`` on the first particle, ``normal_force``, ``overlap``; disk–wall
+        ``wall_particles``, ``wall_index``, ``wall_points``, ``wall_forces``)."""
+        s = self._snapshot(snapshot)
+        return _native.read_snapshot(self.path, s.name)
+
+    def contacts(self, snapshot: Snapshot | str) -> dict[str, NDArray[Any]]:
+        """The contacts of a snapshot, as :meth:`arrays` gives them; the analyses
+        (``RegionStress``, ``ForceChains``, ``CoupleStressSize``) take this dict."""
+        return self.arrays(snapshot)["contacts"]
+
+    def box(self, snapshot: Snapshot | str) -> tuple[tuple[float, float], tuple[float, float]]:
+        """``((xmin, ymin), (xmax, ymax))`` of the four walls of a snapshot (the
+        biaxial test's axis-aligned walls, found by their normals)."""
+        walls = self.arrays(snapshot)["walls"]
+        sides: dict[tuple[int, int], float] = {}
+        for (px, py), (nx, ny) in zip(walls["point"], walls["normal"], strict=True):
+            key = (int(round(nx)), int(round(ny)))
+            if abs(nx - key[0]) > 1e-9 or abs(ny - key[1]) > 1e-9 or key in sides:
+                raise ValueError(f"the walls of {self.path} are not the biaxial test's box")
+            sides[key] = float(px) if key[0] != 0 else float(py)
+        try:
+            return (sides[(1, 0)], sides[(0, 1)]), (sides[(-1, 0)], sides[(0, -1)])
+        except KeyError:
+            raise ValueError(f"the walls of {self.path} are not the biaxial test's box") from None
+
 
 def open_run(path: str | os.PathLike[str]) -> RunFile:
     """Read a run file written by ``granhet biaxial`` / ``run`` (a complete ``.h5``

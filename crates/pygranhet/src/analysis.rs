@@ -7,7 +7,7 @@ use ndarray::Array2;
 use numpy::{IntoPyArray, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyList};
 
 use crate::convert::rows2;
 use crate::errors::analysis_to_py;
@@ -404,38 +404,18 @@ pub fn couple_stress_size_study<'py>(
     Ok(d)
 }
 
-/// The shear band of a strain field (SPEC section 3): the mask of particles whose
-/// maximum shear exceeds `mean + k_std std` (or `absolute`), its inclination,
-/// thickness and centroid, and the deformation mode of the snapshot.
-#[pyfunction]
-#[pyo3(signature = (positions, radii, max_shear, *, k_std=2.0, absolute=None))]
-pub fn shear_band<'py>(
-    py: Python<'py>,
-    positions: PyReadonlyArray2<'py, f64>,
-    radii: PyReadonlyArray1<'py, f64>,
-    max_shear: PyReadonlyArray1<'py, f64>,
-    k_std: f64,
-    absolute: Option<f64>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let pos = rows2("positions", &positions)?;
-    let rad = radii.as_array().to_vec();
-    let shear = max_shear.as_array().to_vec();
-    let threshold = match absolute {
+fn band_threshold(k_std: f64, absolute: Option<f64>) -> hetero_analysis::BandThreshold {
+    match absolute {
         Some(a) => hetero_analysis::BandThreshold::Absolute(a),
         None => hetero_analysis::BandThreshold::MeanPlusStd(k_std),
-    };
-    let (band, modes) = py
-        .detach(|| {
-            let band = hetero_analysis::shear_band(&pos, &shear, None, threshold)?;
-            let modes = hetero_analysis::classify_deformation(
-                &pos,
-                &rad,
-                &band.mask,
-                &hetero_analysis::ModeParams::default(),
-            )?;
-            Ok::<_, hetero_analysis::AnalysisError>((band, modes))
-        })
-        .map_err(analysis_to_py)?;
+    }
+}
+
+fn band_dict<'py>(
+    py: Python<'py>,
+    band: hetero_analysis::ShearBand,
+    modes: hetero_analysis::ModeReport,
+) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("mask", band.mask.into_pyarray(py))?;
     d.set_item("threshold", band.threshold)?;
@@ -452,6 +432,91 @@ pub fn shear_band<'py>(
     d.set_item("mode", mode)?;
     d.set_item("orientations", modes.orientations.into_pyarray(py))?;
     Ok(d)
+}
+
+/// The shear band of a strain field (SPEC section 3): the mask of particles whose
+/// maximum shear exceeds `mean + k_std std` (or `absolute`), its inclination,
+/// thickness and centroid, and the deformation mode of the snapshot.
+#[pyfunction]
+#[pyo3(signature = (positions, radii, max_shear, *, k_std=2.0, absolute=None))]
+pub fn shear_band<'py>(
+    py: Python<'py>,
+    positions: PyReadonlyArray2<'py, f64>,
+    radii: PyReadonlyArray1<'py, f64>,
+    max_shear: PyReadonlyArray1<'py, f64>,
+    k_std: f64,
+    absolute: Option<f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let pos = rows2("positions", &positions)?;
+    let rad = radii.as_array().to_vec();
+    let shear = max_shear.as_array().to_vec();
+    let threshold = band_threshold(k_std, absolute);
+    let (band, modes) = py
+        .detach(|| {
+            let band = hetero_analysis::shear_band(&pos, &shear, None, threshold)?;
+            let modes = hetero_analysis::classify_deformation(
+                &pos,
+                &rad,
+                &band.mask,
+                &hetero_analysis::ModeParams::default(),
+            )?;
+            Ok::<_, hetero_analysis::AnalysisError>((band, modes))
+        })
+        .map_err(analysis_to_py)?;
+    band_dict(py, band, modes)
+}
+
+/// Band generation and growth over a sequence of snapshots (SPEC section 3): for
+/// each snapshot `k` the band of `max_shear[k]` over `positions[k]` and `radii[k]`,
+/// as [`shear_band`] reports it, through `hetero_analysis::band_evolution`.
+#[pyfunction]
+#[pyo3(signature = (positions, radii, max_shear, *, k_std=2.0, absolute=None))]
+pub fn band_evolution<'py>(
+    py: Python<'py>,
+    positions: Vec<PyReadonlyArray2<'py, f64>>,
+    radii: Vec<PyReadonlyArray1<'py, f64>>,
+    max_shear: Vec<PyReadonlyArray1<'py, f64>>,
+    k_std: f64,
+    absolute: Option<f64>,
+) -> PyResult<Bound<'py, PyList>> {
+    let n = positions.len();
+    if radii.len() != n || max_shear.len() != n {
+        return Err(PyValueError::new_err(format!(
+            "`radii` and `max_shear` must have one entry per snapshot of `positions` ({n}), got {} and {}",
+            radii.len(),
+            max_shear.len()
+        )));
+    }
+    let pos = positions
+        .iter()
+        .enumerate()
+        .map(|(k, p)| rows2(&format!("positions[{k}]"), p))
+        .collect::<PyResult<Vec<_>>>()?;
+    let rad: Vec<Vec<f64>> = radii.iter().map(|r| r.as_array().to_vec()).collect();
+    let shear: Vec<Vec<f64>> = max_shear.iter().map(|s| s.as_array().to_vec()).collect();
+    let threshold = band_threshold(k_std, absolute);
+    let bands = py
+        .detach(|| {
+            let snaps: Vec<hetero_analysis::BandSnapshot<'_>> = (0..n)
+                .map(|k| hetero_analysis::BandSnapshot {
+                    positions: &pos[k],
+                    radii: &rad[k],
+                    max_shear: &shear[k],
+                    include: None,
+                })
+                .collect();
+            hetero_analysis::band_evolution(
+                &snaps,
+                threshold,
+                &hetero_analysis::ModeParams::default(),
+            )
+        })
+        .map_err(analysis_to_py)?;
+    let out = PyList::empty(py);
+    for b in bands {
+        out.append(band_dict(py, b.band, b.mode)?)?;
+    }
+    Ok(out)
 }
 
 /// Correlation of a heterogeneity field with a strain field, per particle and on a

@@ -15,9 +15,15 @@ mod sim;
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    // The names of the codes of the time series' `phase` column, in code order.
+    let phases: Vec<&str> = (0..)
+        .map_while(|k| dem_core::io::phase_name(f64::from(k)))
+        .collect();
+    m.add("PHASES", pyo3::types::PyTuple::new(m.py(), phases)?)?;
     errors::register(m)?;
     m.add_class::<sim::Simulation>()?;
     m.add_function(wrap_pyfunction!(files::read_run, m)?)?;
+    m.add_function(wrap_pyfunction!(files::read_snapshot, m)?)?;
     m.add_function(wrap_pyfunction!(biaxial::run_biaxial, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::heterogeneity, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::particle_strain, m)?)?;
@@ -27,6 +33,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(analysis::force_chains, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::couple_stress_size_study, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::shear_band, m)?)?;
+    m.add_function(wrap_pyfunction!(analysis::band_evolution, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::consistency, m)?)?;
     Ok(())
 }
