@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use dem_core::io::{self, IoError, RunSummary, Tick};
-use dem_core::protocol::{Biaxial, BiaxialConfig, Phase};
+use dem_core::protocol::{Accuracy, Biaxial, BiaxialConfig, Phase};
 use indicatif::{ProgressBar, ProgressStyle};
 
 /// Overrides given on the command line.
@@ -27,6 +27,27 @@ pub fn apply(mut cfg: BiaxialConfig, o: &Overrides) -> BiaxialConfig {
         cfg.test.strain_rate = Some(r);
     }
     cfg
+}
+
+/// Reads a scene file (`granhet run`); `accuracy`, when given, replaces the preset the
+/// scene names, and the keys the scene gives explicitly still win over it.
+pub fn load_scene(path: &Path, accuracy: Option<Accuracy>) -> Result<BiaxialConfig, IoError> {
+    // The scene as written, validated, with its errors' keys and lines.
+    let cfg = io::load_scene(path)?;
+    let Some(a) = accuracy else {
+        return Ok(cfg);
+    };
+    let failed = |message: String| IoError::Scene {
+        source_name: path.display().to_string(),
+        line: None,
+        key: Some("accuracy".to_string()),
+        message,
+    };
+    let text = std::fs::read_to_string(path).map_err(|e| failed(e.to_string()))?;
+    let cfg = BiaxialConfig::from_scene_with_accuracy(&text, a)
+        .map_err(|e| failed(e.message().to_string()))?;
+    cfg.validate().map_err(|e| failed(e.to_string()))?;
+    Ok(cfg)
 }
 
 /// The default output name of a configuration: `biaxial-seed<seed>.h5`.
@@ -148,4 +169,45 @@ fn report(s: &RunSummary, seconds: f64, from_step: u64) {
     );
     println!("file                {}", s.path.display());
     println!("sidecar             {}", s.sidecar.display());
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn accuracy_replaces_the_scenes_preset_but_not_its_explicit_values() {
+        let dir = std::env::temp_dir().join(format!("granhet-accuracy-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("scene.toml");
+        std::fs::write(
+            &path,
+            "accuracy = \"fast\"\n[material]\ntime_step_factor = 0.25\n",
+        )
+        .unwrap();
+        let as_written = load_scene(&path, None).unwrap();
+        assert_eq!(as_written.accuracy, Some(Accuracy::Fast));
+        assert_eq!(as_written.material.time_step_factor, 0.25);
+        assert_eq!(
+            as_written.test.inertial_number,
+            Accuracy::Fast.inertial_number()
+        );
+        let accurate = load_scene(&path, Some(Accuracy::Accurate)).unwrap();
+        assert_eq!(accurate.accuracy, Some(Accuracy::Accurate));
+        assert_eq!(accurate.material.time_step_factor, 0.25);
+        assert_eq!(
+            accurate.test.inertial_number,
+            Accuracy::Accurate.inertial_number()
+        );
+        // --rate wins over the preset's inertial number.
+        let fast = apply(
+            BiaxialConfig::with_accuracy(Accuracy::Fast),
+            &Overrides {
+                seed: None,
+                rate: Some(0.5),
+            },
+        );
+        assert_eq!(fast.strain_rate(), 0.5);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

@@ -3,9 +3,8 @@
 use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
-use granhet::biaxial::{Overrides, apply, default_output, run_new, run_resume};
-use granhet::dem::io;
-use granhet::dem::protocol::BiaxialConfig;
+use granhet::biaxial::{Overrides, apply, default_output, load_scene, run_new, run_resume};
+use granhet::dem::protocol::{Accuracy, BiaxialConfig};
 use granhet::demo::{DemoParams, run_demo};
 
 #[derive(Parser)]
@@ -64,9 +63,15 @@ struct RunArgs {
     /// Seed of the specimen (overrides the scene's).
     #[arg(long)]
     seed: Option<u64>,
-    /// Axial strain rate, 1/s (default: inertial number 1e-3 at the confining stress).
+    /// Axial strain rate, 1/s (default: the accuracy preset's inertial number at the
+    /// confining stress).
     #[arg(long)]
     rate: Option<f64>,
+    /// Accuracy preset: fast, default or accurate (time-step factor and loading rate;
+    /// see docs/speed-accuracy.md). Replaces the scene's `accuracy`; values the scene
+    /// or --rate give explicitly win.
+    #[arg(long, value_name = "PRESET")]
+    accuracy: Option<Accuracy>,
     /// Output HDF5 file (default biaxial-seed<seed>.h5).
     #[arg(long, short)]
     output: Option<PathBuf>,
@@ -104,8 +109,13 @@ fn main() -> std::process::ExitCode {
         return std::process::ExitCode::FAILURE;
     }
     match cli.command {
-        Command::Biaxial { common } => run_experiment(BiaxialConfig::default(), common),
-        Command::Run { scene, common } => match io::load_scene(&scene) {
+        Command::Biaxial { common } => {
+            let cfg = common
+                .accuracy
+                .map_or_else(BiaxialConfig::default, BiaxialConfig::with_accuracy);
+            run_experiment(cfg, common)
+        }
+        Command::Run { scene, common } => match load_scene(&scene, common.accuracy) {
             Ok(cfg) => run_experiment(cfg, common),
             Err(e) => {
                 eprintln!("error: {e}");
