@@ -14,6 +14,7 @@ TOOLS=(
   "ruff>=0.6"
   "matplotlib>=3.8"    # plots (imported lazily by the package)
   "tqdm>=4.66"         # progress bars of runs from Python
+  "mypy>=1.11"         # stubtest: _native.pyi against the built module
 )
 if [ ! -x "$VENV/bin/python" ]; then
   python3 -m venv "$VENV"

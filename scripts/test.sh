@@ -5,11 +5,13 @@ source "$(dirname "${BASH_SOURCE[0]}")/env.sh"
 echo "== formatting and lints"
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets --release -- -D warnings
-ruff check python tests/python
-ruff format --check python tests/python
+ruff check python tests/python examples
+ruff format --check python tests/python examples
 echo "== Rust tests"
 cargo test --release
 echo "== Python extension and tests"
 cargo build --release --bin granhet
 maturin develop --release --quiet
+echo "== stubs against the built module"
+python -m mypy.stubtest pygranhet._native
 GRANHET_BIN="$ROOT/target/release/granhet" python -m pytest -q tests/python

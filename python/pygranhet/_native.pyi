@@ -1,10 +1,34 @@
 """Stubs of the native module; checked against the built module by mypy stubtest."""
 
 from collections.abc import Callable
-from typing import Any
+from typing import Any, final
 
 import numpy as np
 from numpy.typing import NDArray
+
+__all__ = [
+    "__version__",
+    "PHASES",
+    "GranhetError",
+    "SceneError",
+    "SimulationError",
+    "AnalysisError",
+    "FileError",
+    "Simulation",
+    "read_run",
+    "read_snapshot",
+    "run_biaxial",
+    "heterogeneity",
+    "particle_strain",
+    "find_peaks",
+    "linear_fit",
+    "love_weber_stress",
+    "force_chains",
+    "couple_stress_size_study",
+    "shear_band",
+    "band_evolution",
+    "consistency",
+]
 
 __version__: str
 PHASES: tuple[str, ...]
@@ -15,6 +39,7 @@ class SimulationError(GranhetError): ...
 class AnalysisError(GranhetError): ...
 class FileError(GranhetError): ...
 
+@final
 class Simulation:
     def __new__(
         cls,
@@ -32,7 +57,8 @@ class Simulation:
         viscous_damping: float = 0.0,
         dt: float | None = None,
         dt_factor: float = 0.2,
-        gravity: tuple[float, float] = (0.0, 0.0),
+        # (0.0, 0.0); pyo3 shows a tuple default as `...` in the runtime signature.
+        gravity: tuple[float, float] = ...,
         periodic_x: tuple[float, float] | None = None,
         periodic_y: tuple[float, float] | None = None,
         walls: list[tuple[tuple[float, float], tuple[float, float]]] | None = None,
