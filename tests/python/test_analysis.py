@@ -262,3 +262,97 @@ def test_consistency_of_proportional_and_independent_fields():
     assert abs(other.pearson) < 0.075 and abs(other.spearman) < 0.075
     with pytest.raises(ValueError, match="`nx`"):
         Consistency(nx=0)
+
+
+def _band_run(half_widths, shear=0.05, angle_deg=60.0):
+    """A RunFile of synthetic snapshots: a hexagonal lattice inside a disk of radius
+    0.25 m (so the band, clipped by the specimen, stays symmetric about its axis),
+    sheared by ``shear`` in a strip through the centre at ``angle_deg`` whose half
+    width grows as ``half_widths``; outside the strip the lattice moves rigidly."""
+    from pygranhet.files import RunFile, Snapshot
+
+    n = 60
+    pos0 = np.array(
+        [
+            [i * D + (D / 2 if j % 2 else 0.0), j * D * np.sqrt(3) / 2]
+            for j in range(n)
+            for i in range(n)
+        ]
+    )
+    c = pos0.mean(axis=0)
+    pos0 = pos0[np.hypot(*(pos0 - c).T) < 0.25]
+    rad = np.full(len(pos0), D / 2)
+    a = np.radians(angle_deg)
+    along, across = np.array([np.cos(a), np.sin(a)]), np.array([-np.sin(a), np.cos(a)])
+
+    def snap(k, pos, strain, phase):
+        return Snapshot(f"{k:06d}", f"s{k}", k, 0.0, phase, strain, pos, rad, 0)
+
+    snaps = [snap(0, pos0, float("nan"), "consolidate"), snap(1, pos0, 0.0, "shear")]
+    for k, w in enumerate(half_widths, start=2):
+        s = (pos0 - c) @ across
+        pos = pos0 + shear * np.clip(s, -w, w)[:, None] * along
+        phase = "done" if k == len(half_widths) + 1 else "shear"
+        snaps.append(snap(k, pos, 0.01 * (k - 1), phase))
+    return RunFile("synthetic", "", 0, "complete", {}, snaps, np.zeros(0, np.uint64))
+
+
+def test_band_track_follows_a_growing_band():
+    mpl = pytest.importorskip("matplotlib")
+    mpl.use("Agg")
+    from pygranhet.analysis import BandTrack, ParticleStrain, ShearBand
+
+    half = [0.015, 0.03, 0.045]
+    run = _band_run(half)
+    # Inside the strip the maximum shear is exactly the applied 0.05 and outside 0;
+    # half of it separates the two whatever the band's share of the specimen.
+    track = ShearBand(threshold=0.025).track(run)
+    assert list(track.labels) == ["s2", "s3", "s4"]
+    np.testing.assert_array_equal(track.axial_strain, [0.01, 0.02, 0.03])
+    # The axis of a strip symmetric about it: 60 deg to within 0.5 deg (lattice).
+    assert np.all(np.abs(track.inclination - 60.0) < 0.5)
+    # Thickness sqrt(12) std across the axis = the strip's width 2w for a uniform
+    # strip; the mask resolves each edge to about half a lattice row, so 0.75 D.
+    assert np.all(np.abs(track.thickness - 2 * np.array(half)) < 0.75 * D)
+    assert np.all(np.diff(track.thickness) > 0) and np.all(np.diff(track.n_band) > 0)
+    assert set(track.modes) <= {"single_band", "crossing_bands", "diffuse_bulging"}
+    # The track is ShearBand of each snapshot's strain from the reference, exactly.
+    ref = run.shear_snapshots()[0]
+    for k, snap in enumerate(run.shear_snapshots()[1:]):
+        e = ParticleStrain().compute(ref.positions, snap.positions).max_shear
+        np.testing.assert_array_equal(track.max_shear[k], e)
+        band = ShearBand(threshold=0.025).compute(snap.positions, snap.radii, e)
+        np.testing.assert_array_equal(track.masks[k], band.mask)
+        assert track.inclination[k] == band.inclination
+        assert track.thickness[k] == band.thickness
+    for field in ("inclination", "thickness"):
+        ax = track.plot(field=field, label="synthetic")
+        assert len(ax.lines) == 1 and len(ax.lines[0].get_xdata()) == 3
+        assert band.mark(ax) is ax and len(ax.lines) == 4
+    # The default threshold (mean + 2 std) finds no band once the strip holds more
+    # than about a fifth of the specimen: NaN, not an error.
+    default = BandTrack().compute(run)
+    assert np.isfinite(default.inclination[0]) and np.isnan(default.inclination[-1])
+
+
+def test_band_track_rejects_what_it_cannot_track():
+    from pygranhet.analysis import BandTrack
+
+    track = BandTrack()
+    with pytest.raises(NotComputedError, match="compute"):
+        _ = track.inclination
+    with pytest.raises(TypeError, match="RunFile"):
+        track.compute([np.zeros((3, 2))])
+    run = _band_run([0.02])
+    with pytest.raises(ValueError, match="no snapshot after"):
+        track.compute(run, reference="s2")
+    no_shear = _band_run([0.02])
+    no_shear.snapshots[1:] = []
+    with pytest.raises(ValueError, match="no snapshot of the shearing"):
+        track.compute(no_shear)
+    with pytest.raises(KeyError, match="no snapshot labelled"):
+        track.compute(run, reference="missing")
+    with pytest.raises(ValueError, match="`field`"):
+        track.compute(run).plot(field="width")
+    with pytest.raises(ValueError, match="`k_std`"):
+        BandTrack(k_std=-1.0)

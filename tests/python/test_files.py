@@ -66,3 +66,45 @@ def test_a_missing_or_foreign_file_is_a_file_error(tmp_path):
         f["x"] = [1, 2, 3]
     with pytest.raises(pygranhet.FileError, match="other.h5"):
         pygranhet.open(other)
+
+
+def test_snapshot_contacts_walls_and_shear_rows_match_h5py(run_file):
+    run = pygranhet.open(run_file)
+    shear = run.shear_snapshots()
+    assert [s.phase for s in shear] == ["shear", "done"] and shear[0].axial_strain == 0.0
+    rows = run.shear_rows()
+    codes = {pygranhet._native.PHASES.index(p) for p in ("shear", "done")}
+    assert set(np.unique(rows["phase"])) == codes and rows["q"].size > 2
+    assert rows["q"].size < run.timeseries["q"].size
+    with h5py.File(run_file, "r") as f:
+        for s in shear:
+            g = f["snapshots"][s.name]
+            c = run.contacts(s)
+            kind = g["contacts/kind"][:]
+            i, j = g["contacts/i"][:], g["contacts/j"][:]
+            particle, wall = kind == 0, kind == 1
+            assert particle.any() and wall.any() and (particle | wall).all()
+            np.testing.assert_array_equal(c["pairs"], np.stack([i, j], axis=1)[particle])
+            np.testing.assert_array_equal(c["points"], g["contacts/point"][:][particle])
+            np.testing.assert_array_equal(c["forces"], g["contacts/force"][:][particle])
+            np.testing.assert_array_equal(
+                c["normal_force"], g["contacts/normal_force"][:][particle]
+            )
+            np.testing.assert_array_equal(c["wall_particles"], i[wall])
+            np.testing.assert_array_equal(c["wall_index"], j[wall])
+            np.testing.assert_array_equal(c["wall_forces"], g["contacts/force"][:][wall])
+            a = run.arrays(s.label)
+            np.testing.assert_array_equal(a["velocities"], g["particles/velocity"][:])
+            np.testing.assert_array_equal(a["walls"]["stress"], g["walls/stress"][:])
+            point, normal = g["walls/point"][:], g["walls/normal"][:]
+            (x0, y0), (x1, y1) = run.box(s)
+            # Each side of the box is the wall whose normal points that way into it.
+            for value, n in ((x0, (1, 0)), (y0, (0, 1)), (x1, (-1, 0)), (y1, (0, -1))):
+                k = int(np.flatnonzero(np.all(np.isclose(normal, n), axis=1))[0])
+                assert value == point[k][0 if n[0] else 1]
+            assert np.all(s.positions[:, 0] - s.radii > x0 - 1e-3)
+            assert np.all(s.positions[:, 1] + s.radii < y1 + 1e-3)
+    with pytest.raises(KeyError, match="no snapshot labelled"):
+        run.contacts("nonexistent")
+    with pytest.raises(TypeError, match="`snapshot`"):
+        run.box(3)
