@@ -14,7 +14,9 @@ from collections.abc import Sequence
 def main(argv: Sequence[str] | None = None) -> int:
     """Dispatch to the command's own ``main``; returns the exit status."""
     args = list(sys.argv[1:] if argv is None else argv)
-    p = argparse.ArgumentParser(prog="python -m pygranhet", description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(
+        prog="python -m pygranhet", description=(__doc__ or "").strip().split("\n")[0]
+    )
     p.add_argument("command", choices=["paper"], help="what to run")
     if not args or args[0].startswith("-"):
         p.parse_args(args)  # --help, or the missing command: argparse's message and exit 2

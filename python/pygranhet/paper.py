@@ -116,7 +116,27 @@ def _toml_dumps(d: dict[str, Any], prefix: str = "") -> str:
 
 def scene_text(scene: dict[str, Any], quick: bool) -> str:
     """The TOML of a specimen's scene, with the :data:`QUICK` overrides when
-    ``quick``."""
+    ``quick``.
+
+    Examples
+    --------
+    >>> from pygranhet.paper import scene_text
+    >>> print(scene_text({"seed": 2, "material": {"friction": 0.3}}, quick=True), end="")
+    seed = 2
+    <BLANKLINE>
+    [material]
+    friction = 0.3
+    <BLANKLINE>
+    [specimen]
+    width = 0.25
+    height = 0.375
+    <BLANKLINE>
+    [test]
+    final_strain = 0.12
+    <BLANKLINE>
+    [output]
+    snapshot_strains = [0.0, 0.03, 0.06, 0.09, 0.12]
+    """
     merged = {k: (dict(v) if isinstance(v, dict) else v) for k, v in scene.items()}
     if quick:
         for table, values in QUICK.items():

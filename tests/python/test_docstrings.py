@@ -3,11 +3,12 @@
 import doctest
 
 import pygranhet.analysis
+import pygranhet.paper
 import pygranhet.simulation
 
 
 def test_docstring_examples_run():
-    for module in (pygranhet.simulation, pygranhet.analysis):
+    for module in (pygranhet.simulation, pygranhet.analysis, pygranhet.paper):
         result = doctest.testmod(module, raise_on_error=False)
         assert result.attempted > 0, module.__name__
         assert result.failed == 0, module.__name__
