@@ -393,6 +393,12 @@ class FirstPeak(_Compute):
         return first[key]
 
     @property
+    def first(self) -> dict[str, Any] | None:
+        """The first peak (``index``, ``strain``, ``stress``, ``prominence``), or None
+        when the curve has none of the required prominence."""
+        return self._get("first")
+
+    @property
     def first_strain(self) -> float:
         """Axial strain of the first peak."""
         return self._first("strain")
@@ -506,7 +512,17 @@ class PeakRegression(_Compute):
         return "PeakRegression()"
 
 
-def _contact_arrays(contacts: Any) -> tuple[NDArray[Any], ...]:
+_ContactArrays = tuple[
+    NDArray[np.int64],
+    NDArray[np.float64],
+    NDArray[np.float64],
+    NDArray[np.int64],
+    NDArray[np.float64],
+    NDArray[np.float64],
+]
+
+
+def _contact_arrays(contacts: Any) -> _ContactArrays:
     """The six contact arrays, checked: ``pairs`` (M, 2) integers with ``points`` and
     ``forces`` (M, 2) (force on the first particle); wall contacts optional."""
     try:

@@ -197,7 +197,7 @@ class _Specimen:
         self.het = Heterogeneity().compute(self.reference.positions, self.reference.radii, self.box)
         e = self.rows["axial_strain"]
         self.peak = FirstPeak().compute(e, self.rows["q"])
-        self.first = self.peak._get("first")
+        self.first = self.peak.first
         lateral = self.rows["sigma_lateral"]
         self.lateral_deviation = float(np.max(np.abs(lateral - self.confining)) / self.confining)
         self.track = BandTrack().compute(run)
@@ -257,7 +257,7 @@ def _regression(specimens: list[_Specimen], field: str) -> tuple[PeakRegression 
     three specimens have a first peak."""
     have = [s for s in specimens if s.first is not None]
     x = [getattr(s.het, f"mean_{field}") for s in have]
-    y = [s.first["stress"] for s in have]
+    y = [s.first["stress"] for s in have if s.first is not None]
     info: dict[str, Any] = {"specimens": [s.name for s in have], "n": len(have)}
     if len(have) < 3:
         return None, info | {"slope": None, "intercept": None, "r": None}
@@ -357,7 +357,7 @@ def _draw(out: Path, specimens: list[_Specimen], regressions: dict[str, Any]) ->
             have = [s for s in specimens if s.first is not None]
             ax.plot(
                 [getattr(s.het, f"mean_{field}") for s in have],
-                [s.first["stress"] / 1e3 for s in have],
+                [s.first["stress"] / 1e3 for s in have if s.first is not None],
                 "o",
                 color="k",
             )
