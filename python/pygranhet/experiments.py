@@ -20,9 +20,9 @@ def _tqdm_progress(final_strain_hint: float = 0.15) -> tuple[Progress, Callable[
     def update(step: int, phase: str, strain: float, q: float) -> None:
         if phase == "shear":
             bar.n = min(100.0, 100.0 * strain / final_strain_hint)
-            bar.set_postfix_str(f"strain {100 * strain:.2f} %, q {q / 1e3:.1f} kPa")
+            bar.set_postfix_str(f"strain {100 * strain:.2f} %, q {q / 1e3:.1f} kPa", refresh=False)
         else:
-            bar.set_postfix_str(f"{phase}, step {step}")
+            bar.set_postfix_str(f"{phase}, step {step}", refresh=False)
         bar.refresh()
 
     return update, bar.close

@@ -56,3 +56,13 @@ def test_bad_scenes_are_scene_errors(tmp_path):
         pygranhet.biaxial(tmp_path / "x.h5", scene=scene, progress=False)
     with pytest.raises(ValueError, match="`every`"):
         pygranhet.biaxial(tmp_path / "y.h5", every=0)
+
+
+def test_the_progress_bar_runs_to_the_scene_s_final_strain():
+    from pygranhet.experiments import _final_strain
+
+    assert _final_strain(SCENE) == 0.01
+    # The preset's 15 % when the scene does not say, or cannot be read (the run then
+    # reports the scene's error itself).
+    assert _final_strain(None) == 0.15 and _final_strain("seed = 1\n") == 0.15
+    assert _final_strain("[test\n") == 0.15 and _final_strain("test = 3\n") == 0.15
