@@ -255,19 +255,21 @@ impl Default for BiaxialConfig {
 ///
 /// | preset | `material.time_step_factor` | `test.inertial_number` |
 /// | --- | --- | --- |
-/// | `fast` | 0.35 | 1e-2 |
+/// | `fast` | 0.4 | 1e-3 |
 /// | `default` | 0.2 | 1e-3 |
 /// | `accurate` | 0.1 | 1e-4 |
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
 pub enum Accuracy {
-    /// Coarser steps and faster loading: for exploring, and for ensembles where the
-    /// specimen-to-specimen scatter exceeds the numerical error.
+    /// Twice the default time step at the default rate: the same biaxial response
+    /// within the chaotic spread of a trajectory, for half the steps; single collisions
+    /// and the energy of undamped scenes are integrated less accurately.
     Fast,
     /// The SPEC defaults (factor 0.2, inertial number 1e-3).
     #[default]
     Default,
-    /// Finer steps and slower loading: for reference results.
+    /// Half the default time step at a tenth of the default rate: within the chaotic
+    /// spread of the quasi-static limit, for 20 times the shearing steps.
     Accurate,
 }
 
@@ -287,7 +289,7 @@ impl Accuracy {
     /// Automatic time-step factor (fraction of the critical step).
     pub fn time_step_factor(self) -> f64 {
         match self {
-            Accuracy::Fast => 0.35,
+            Accuracy::Fast => 0.4,
             Accuracy::Default => 0.2,
             Accuracy::Accurate => 0.1,
         }
@@ -296,7 +298,7 @@ impl Accuracy {
     /// Inertial number of the loading rate.
     pub fn inertial_number(self) -> f64 {
         match self {
-            Accuracy::Fast => 1e-2,
+            Accuracy::Fast => 1e-3,
             Accuracy::Default => 1e-3,
             Accuracy::Accurate => 1e-4,
         }
@@ -669,11 +671,25 @@ mod tests {
                 c
             });
         }
-        // The presets differ where they claim to, ordered from fast to accurate.
-        let f: Vec<f64> = Accuracy::ALL.iter().map(|a| a.time_step_factor()).collect();
-        let i: Vec<f64> = Accuracy::ALL.iter().map(|a| a.inertial_number()).collect();
-        assert!(f[0] > f[1] && f[1] > f[2], "{f:?}");
-        assert!(i[0] > i[1] && i[1] > i[2], "{i:?}");
+        // Ordered from fast to accurate: no preset takes a larger step or a faster rate
+        // than the one before it, and each differs from its neighbour in something.
+        for w in Accuracy::ALL.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            assert!(a.time_step_factor() >= b.time_step_factor(), "{a} {b}");
+            assert!(a.inertial_number() >= b.inertial_number(), "{a} {b}");
+            assert!(
+                a.time_step_factor() > b.time_step_factor()
+                    || a.inertial_number() > b.inertial_number(),
+                "{a} {b}"
+            );
+        }
+        // The default preset is the configuration's default.
+        let d = BiaxialConfig::default();
+        assert_eq!(
+            Accuracy::Default.time_step_factor(),
+            d.material.time_step_factor
+        );
+        assert_eq!(Accuracy::Default.inertial_number(), d.test.inertial_number);
     }
 
     #[test]
