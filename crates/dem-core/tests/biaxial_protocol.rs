@@ -145,6 +145,43 @@ fn lateral_servo_holds_confining_stress_during_shear() {
     assert!(shear.iter().map(|r| r[q]).fold(0.0, f64::max) > 0.1 * target);
 }
 
+/// Mean signed and largest lateral stress deviation, relative to the target,
+/// after the first 0.2 % of axial strain.
+fn lateral_deviation(integral_steps: f64) -> (f64, f64) {
+    let mut cfg = small();
+    cfg.test.servo_integral_steps = integral_steps;
+    let target = cfg.test.confining_stress;
+    let mut b = Biaxial::new(cfg).unwrap();
+    let rows = run_until(&mut b, |_| false);
+    let (ph, ea, sl) = (col("phase"), col("axial_strain"), col("sigma_lateral"));
+    let d: Vec<f64> = rows
+        .iter()
+        .filter(|r| r[ph] == Phase::Shear.code() as f64 && r[ea] > 0.002)
+        .map(|r| r[sl] / target - 1.0)
+        .collect();
+    let mean = d.iter().sum::<f64>() / d.len() as f64;
+    (mean, d.iter().fold(0.0, |m: f64, x| m.max(x.abs())))
+}
+
+#[test]
+fn integral_servo_term_removes_the_lag_of_the_proportional_law() {
+    // SPEC's proportional law follows a dilating specimen only through a standing
+    // excess of lateral stress (the wall backs off at `G * error`); the integral
+    // term takes that speed over. The small specimen dilates slowly, so the
+    // proportional lag is small, but it is one-signed and the integral term must
+    // shrink it at least threefold (the full paper specimen: 2.5 % to 0.06 %).
+    let (p_mean, p_max) = lateral_deviation(0.0);
+    let (pi_mean, pi_max) = lateral_deviation(200.0);
+    eprintln!("lateral deviation, proportional: mean {p_mean:.2e} max {p_max:.2e}");
+    eprintln!("lateral deviation, with integral: mean {pi_mean:.2e} max {pi_max:.2e}");
+    assert!(
+        p_mean > 0.0,
+        "the proportional law lags behind dilation: {p_mean}"
+    );
+    assert!(pi_mean.abs() < p_mean / 3.0, "{pi_mean} vs {p_mean}");
+    assert!(pi_max < 0.02, "{pi_max}");
+}
+
 #[test]
 fn hexagonal_family_is_regular_and_seeded() {
     let mut cfg = small();

@@ -18,6 +18,9 @@ pub struct WallServo {
     pub alpha: f64,
     /// Largest wall speed, m/s.
     pub max_speed: f64,
+    /// Integral time of the optional integral term, in servo updates (steps); 0
+    /// turns it off, leaving SPEC's purely proportional law.
+    pub integral_steps: f64,
 }
 
 impl WallServo {
@@ -45,17 +48,32 @@ impl WallServo {
         v.clamp(-self.max_speed, self.max_speed)
     }
 
-    /// The velocity vector for `wall`: the outward speed along `-normal`.
-    pub fn wall_velocity(
+    /// The proportional speed of [`WallServo::outward_speed`] plus an integral term
+    /// `integral`, m/s, which this call updates: each update adds the proportional
+    /// speed over `integral_steps`. A wall that follows a specimen dilating at a
+    /// steady rate needs a steady outward speed; the proportional law alone supplies
+    /// it only from a standing stress error `v / G` (a few percent of the confining
+    /// stress for the paper's specimen), while the integral term takes it over and
+    /// brings the error back to zero. The term does not grow while the speed is
+    /// capped (anti-windup), and it is off when `integral_steps` is 0.
+    pub fn outward_speed_pi(
         &self,
-        wall: &WallState,
         measured: f64,
         target: f64,
         area: f64,
+        stiffness: f64,
         dt: f64,
-    ) -> [f64; 2] {
-        let s = self.outward_speed(measured, target, area, wall.stiffness, dt);
-        [-s * wall.normal[0], -s * wall.normal[1]]
+        integral: &mut f64,
+    ) -> f64 {
+        let p = self.outward_speed(measured, target, area, stiffness, dt);
+        if self.integral_steps <= 0.0 {
+            return p;
+        }
+        let v = p + *integral;
+        if v.abs() < self.max_speed {
+            *integral += p / self.integral_steps;
+        }
+        (p + *integral).clamp(-self.max_speed, self.max_speed)
     }
 }
 
@@ -75,6 +93,7 @@ mod tests {
         let s = WallServo {
             alpha: 0.5,
             max_speed: 1.0,
+            integral_steps: 0.0,
         };
         // k v dt / A is the stress change the wall's springs give in one step.
         let (area, k, dt) = (0.67, 1e9, 1e-5);
@@ -83,5 +102,50 @@ mod tests {
         assert_eq!(s.outward_speed(1e9, 0.0, area, k, dt), 1.0);
         assert_eq!(s.outward_speed(0.0, 3e5, area, 0.0, dt), -1.0);
         assert_eq!(s.outward_speed(3e5, 3e5, area, 0.0, dt), 0.0);
+        let mut i = 0.0;
+        assert_eq!(s.outward_speed_pi(310e3, 300e3, area, k, dt, &mut i), v);
+        assert_eq!(i, 0.0, "off when integral_steps is 0");
+    }
+
+    #[test]
+    fn integral_term_removes_the_standing_error_of_a_steady_drift() {
+        // A wall whose stress rises by `kw * drift * dt / A` each step unless it backs
+        // off at the drift speed (a specimen dilating at `drift`). The proportional
+        // law settles at the error `drift / G`; with the integral term the error
+        // decays to zero.
+        let (area, k, dt, drift) = (1.0, 1e9, 1e-5, 0.25);
+        let run = |integral_steps: f64| {
+            let s = WallServo {
+                alpha: 0.5,
+                max_speed: 10.0,
+                integral_steps,
+            };
+            let (mut sigma, mut i) = (300e3, 0.0);
+            for _ in 0..20_000 {
+                let v = s.outward_speed_pi(sigma, 300e3, area, k, dt, &mut i);
+                sigma += k * (drift - v) * dt / area;
+            }
+            sigma - 300e3
+        };
+        let g = 0.5 * area / (k * dt);
+        let p_error = run(0.0);
+        assert!((p_error - drift / g).abs() < 1e-6 * drift / g, "{p_error}");
+        let pi_error = run(200.0);
+        assert!(pi_error.abs() < 1e-9 * p_error, "{pi_error} vs {p_error}");
+    }
+
+    #[test]
+    fn integral_term_does_not_wind_up_while_capped() {
+        let s = WallServo {
+            alpha: 0.5,
+            max_speed: 0.1,
+            integral_steps: 10.0,
+        };
+        let mut i = 0.0;
+        for _ in 0..1000 {
+            let v = s.outward_speed_pi(1e9, 3e5, 1.0, 1e9, 1e-5, &mut i);
+            assert_eq!(v, 0.1);
+        }
+        assert!(i < 0.1 / 10.0 + 1e-12, "{i}");
     }
 }

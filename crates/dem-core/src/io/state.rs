@@ -252,6 +252,7 @@ pub fn to_arrays(p: &ProtocolState) -> Vec<NamedArray> {
                 .map_or(vec![], |r| vec![r.height, r.width, r.step as f64, r.time]),
         ),
         i("rng", 1, p.rng.iter().map(|&x| x as i64).collect()),
+        f("servo_integral", 1, p.servo_integral.to_vec()),
     ]
 }
 
@@ -495,5 +496,6 @@ pub fn from_arrays(map: BTreeMap<String, Values>) -> Result<ProtocolState, IoErr
         reference,
         next_snapshot: proto[3] as usize,
         rng: rng.map(|x| x as u64),
+        servo_integral: lk.fixed::<4>("servo_integral")?,
     })
 }

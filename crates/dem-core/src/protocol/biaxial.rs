@@ -180,6 +180,8 @@ pub struct ProtocolState {
     pub next_snapshot: usize,
     /// State of the experiment's random generator after placement.
     pub rng: [u64; 4],
+    /// Integral terms of the four wall servos (bottom, top, left, right), m/s.
+    pub servo_integral: [f64; 4],
 }
 
 /// A running biaxial experiment.
@@ -195,6 +197,7 @@ pub struct Biaxial {
     next_snapshot: usize,
     rng: Rng,
     servo: WallServo,
+    servo_integral: [f64; 4],
 }
 
 impl Biaxial {
@@ -257,6 +260,7 @@ impl Biaxial {
                 .test
                 .servo_max_speed
                 .unwrap_or(cfg.strain_rate() * s.height),
+            integral_steps: cfg.test.servo_integral_steps,
         };
         Ok(Biaxial {
             cfg,
@@ -269,6 +273,7 @@ impl Biaxial {
             next_snapshot: 0,
             rng,
             servo,
+            servo_integral: [0.0; 4],
         })
     }
 
@@ -289,6 +294,7 @@ impl Biaxial {
                 .test
                 .servo_max_speed
                 .unwrap_or(cfg.strain_rate() * cfg.specimen.height),
+            integral_steps: cfg.test.servo_integral_steps,
         };
         Ok(Biaxial {
             cfg,
@@ -301,6 +307,7 @@ impl Biaxial {
             next_snapshot: state.next_snapshot,
             rng: Rng::from_state(state.rng),
             servo,
+            servo_integral: state.servo_integral,
         })
     }
 
@@ -315,6 +322,7 @@ impl Biaxial {
             reference: self.reference,
             next_snapshot: self.next_snapshot,
             rng: self.rng.state(),
+            servo_integral: self.servo_integral,
         }
     }
 
@@ -399,7 +407,9 @@ impl Biaxial {
         Ok([[-s[0][0], -s[0][1]], [-s[1][0], -s[1][1]]])
     }
 
-    fn servo_walls(&mut self, which: &[usize]) -> Result<(), ProtocolError> {
+    /// Sets the servo velocity of the walls `which`; `integral` adds each wall's
+    /// integral term (the lateral walls while shearing).
+    fn servo_walls(&mut self, which: &[usize], integral: bool) -> Result<(), ProtocolError> {
         let target = self.cfg.test.confining_stress;
         let (wd, ht) = self.size();
         let t = self.cfg.material.thickness;
@@ -408,8 +418,21 @@ impl Biaxial {
             let area = if k == BOTTOM || k == TOP { wd } else { ht } * t;
             let wall = self.sim.walls()[k];
             let measured = wall_stress(&wall, area);
-            let v = self.servo.wall_velocity(&wall, measured, target, area, dt);
-            self.sim.set_wall_velocity(k, v)?;
+            let s = if integral {
+                self.servo.outward_speed_pi(
+                    measured,
+                    target,
+                    area,
+                    wall.stiffness,
+                    dt,
+                    &mut self.servo_integral[k],
+                )
+            } else {
+                self.servo
+                    .outward_speed(measured, target, area, wall.stiffness, dt)
+            };
+            self.sim
+                .set_wall_velocity(k, [-s * wall.normal[0], -s * wall.normal[1]])?;
         }
         Ok(())
     }
@@ -493,7 +516,7 @@ impl Biaxial {
                 }
             }
             Phase::Consolidate | Phase::Equilibrate => {
-                self.servo_walls(&[BOTTOM, TOP, LEFT, RIGHT])?;
+                self.servo_walls(&[BOTTOM, TOP, LEFT, RIGHT], false)?;
                 self.sim.step()?;
                 self.phase_steps += 1;
                 if self.check_due() && self.consolidated() {
@@ -514,7 +537,7 @@ impl Biaxial {
                 }
             }
             Phase::Shear => {
-                self.servo_walls(&[LEFT, RIGHT])?;
+                self.servo_walls(&[LEFT, RIGHT], true)?;
                 self.sim.step()?;
                 self.phase_steps += 1;
                 if self.snapshot_due() {

@@ -149,6 +149,14 @@ pub struct TestConfig {
     pub final_strain: f64,
     /// Servo relaxation factor alpha. Default 0.5 (SPEC).
     pub servo_alpha: f64,
+    /// Integral time of the lateral servos during shearing, in steps; 0 leaves
+    /// SPEC's purely proportional law. Default 200 [choice]: the proportional law
+    /// holds a dilating specimen's lateral walls only through a standing stress
+    /// error (2.5 % on average, 4.4 % at most, for the paper's specimen at inertial
+    /// number 1e-3), which the integral term removes: at 1000, 300 and 100 steps
+    /// the largest deviation after 0.2 % strain was 1.3 %, 0.8 % and 0.5 %; 200
+    /// keeps a factor of two from the fastest setting tried.
+    pub servo_integral_steps: f64,
     /// Largest servo wall speed, m/s. Absent: `rate * H0`, twice the platen speed
     /// [choice], so the lateral walls can follow a dilating specimen.
     pub servo_max_speed: Option<f64>,
@@ -177,6 +185,7 @@ impl Default for TestConfig {
             inertial_number: 1e-3,
             final_strain: 0.15,
             servo_alpha: 0.5,
+            servo_integral_steps: 200.0,
             servo_max_speed: None,
             stress_tolerance: 0.005,
             equilibrium_ratio: 1e-3,
@@ -572,6 +581,15 @@ impl BiaxialConfig {
         }
         if !(t.servo_alpha.is_finite() && t.servo_alpha > 0.0 && t.servo_alpha <= 1.0) {
             return Err(bad("test.servo_alpha", t.servo_alpha, "must be in (0, 1]"));
+        }
+        if !(t.servo_integral_steps.is_finite()
+            && (t.servo_integral_steps == 0.0 || t.servo_integral_steps >= 1.0))
+        {
+            return Err(bad(
+                "test.servo_integral_steps",
+                t.servo_integral_steps,
+                "must be 0 (off) or at least 1",
+            ));
         }
         if let Some(v) = t.servo_max_speed {
             positive("test.servo_max_speed", v)?;
