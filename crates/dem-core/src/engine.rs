@@ -664,16 +664,16 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
                         // They differ by m |a|^2 dt^2 / 8.
                         // v_in = v_(k+1/2) - a_k dt_k is v_(k-1/2) at constant step, and
                         // the virtual v_(-1/2) of the half-kick start.
-                        let vin = [
-                            vn[0] - (f[0] + fd[0]) * im * dt,
-                            vn[1] - (f[1] + fd[1]) * im * dt,
-                        ];
-                        acc.ke_t += 0.5 * m * (vin[0] * vn[0] + vin[1] * vn[1]);
                         acc.ke_mean += 0.5 * m * (vs[0] * vs[0] + vs[1] * vs[1]);
                         // Exact discrete identity of the scheme: with the kinetic energy
                         // above, the work of a force over step k is
                         // v_in . (F_k dt_k + F_(k-1) dt_(k-1)) / 2.
                         if track {
+                            let vin = [
+                                vn[0] - (f[0] + fd[0]) * im * dt,
+                                vn[1] - (f[1] + fd[1]) * im * dt,
+                            ];
+                            acc.ke_t += 0.5 * m * (vin[0] * vn[0] + vin[1] * vn[1]);
                             let prev = impulse[k];
                             let now = [fd[0] * dt, fd[1] * dt];
                             acc.damping -=
@@ -781,56 +781,85 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
     fn dt_scan(&self, core: &Core) -> DtScan {
         let kn = core.law.kn;
         let n = core.n();
+        // Normal stiffness of a contact: `k_pred` at the overlap its closing speed
+        // would reach (all of the pair's relative kinetic energy stored in the Hertz
+        // spring, `delta^2.5 + 1.25 m* v^2 / (kn sqrt(R*))` raised to 0.4), `k_act` at
+        // the current one. A pair's stiffness is the same seen from either disk, so
+        // it is computed once per pair (in list order, in parallel chunks) and then
+        // summed per particle over the CSR entries in their fixed order.
+        #[inline(always)]
+        fn stiffness(kn: f64, delta: f64, closing: f64, rstar: f64, meff: f64) -> [f64; 2] {
+            let kk = kn * rstar.sqrt();
+            let dp = delta.max(0.0);
+            let sq = dp.sqrt();
+            // (delta_e)^0.5 with delta_e = X^0.4 is X^0.2.
+            let pred = if closing > 0.0 {
+                (dp * dp * sq + 1.25 * meff * closing * closing / kk).powf(0.2)
+            } else {
+                sq
+            };
+            [1.5 * kk * pred, 1.5 * kk * sq]
+        }
+        let len = core.len;
+        let mut kpair = vec![[0.0f64; 2]; self.ij.len()];
+        kpair
+            .par_chunks_mut(CHUNK)
+            .zip(self.ij.par_chunks(CHUNK))
+            .zip(self.shift.par_chunks(CHUNK))
+            .for_each(|((kp, ij), sh)| {
+                for k in 0..kp.len() {
+                    let [i, j] = ij[k];
+                    let s = geometry::shift_vector(sh[k], len);
+                    let a = body(core, i as usize, [0.0, 0.0]);
+                    let b = body(core, j as usize, s);
+                    let dx = [b.x[0] - a.x[0], b.x[1] - a.x[1]];
+                    let d = (dx[0] * dx[0] + dx[1] * dx[1]).sqrt();
+                    let nrm = if d > 0.0 {
+                        [dx[0] / d, dx[1] / d]
+                    } else {
+                        [1.0, 0.0]
+                    };
+                    let closing = (a.v[0] - b.v[0]) * nrm[0] + (a.v[1] - b.v[1]) * nrm[1];
+                    let rstar = a.r * b.r / (a.r + b.r);
+                    kp[k] = stiffness(
+                        kn,
+                        a.r + b.r - d,
+                        closing,
+                        rstar,
+                        1.0 / (a.inv_m + b.inv_m),
+                    );
+                }
+            });
+        let kwall: Vec<[f64; 2]> = self
+            .wp
+            .iter()
+            .map(|&(p, w)| {
+                let a = body(core, p as usize, [0.0, 0.0]);
+                let wall = &core.walls[w as usize];
+                let dist = (a.x[0] - wall.point[0]) * wall.normal[0]
+                    + (a.x[1] - wall.point[1]) * wall.normal[1];
+                let closing = -((a.v[0] - wall.velocity[0]) * wall.normal[0]
+                    + (a.v[1] - wall.velocity[1]) * wall.normal[1]);
+                stiffness(kn, a.r - dist, closing, a.r, 1.0 / a.inv_m)
+            })
+            .collect();
+        let (kpair, kwall) = (&kpair, &kwall);
         let chunks: Vec<(f64, usize, f64, usize, f64)> = (0..n.div_ceil(CHUNK))
             .into_par_iter()
             .map(|c| {
                 let mut best = (f64::INFINITY, 0usize, f64::INFINITY, 0usize, 0.0f64);
                 for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
-                    let a = body(core, i, [0.0, 0.0]);
-                    let m = 1.0 / a.inv_m;
+                    let m = 1.0 / core.inv_mass[i];
                     let (mut k_pred, mut k_act) = (0.0f64, 0.0f64);
-                    let mut add = |delta: f64, closing: f64, rstar: f64, meff: f64| {
-                        let kk = kn * rstar.sqrt();
-                        let dp = delta.max(0.0);
-                        let de = if closing > 0.0 {
-                            (dp * dp * dp.sqrt() + 1.25 * meff * closing * closing / kk).powf(0.4)
-                        } else {
-                            dp
-                        };
-                        k_pred += 1.5 * kk * de.sqrt();
-                        k_act += 1.5 * kk * dp.sqrt();
-                    };
                     for &e in &self.entries[self.offsets[i] as usize..self.offsets[i + 1] as usize]
                     {
-                        if e & WALL_BIT != 0 {
-                            let (_, w) = self.wp[(e & !WALL_BIT) as usize];
-                            let wall = &core.walls[w as usize];
-                            let dist = (a.x[0] - wall.point[0]) * wall.normal[0]
-                                + (a.x[1] - wall.point[1]) * wall.normal[1];
-                            let closing = -((a.v[0] - wall.velocity[0]) * wall.normal[0]
-                                + (a.v[1] - wall.velocity[1]) * wall.normal[1]);
-                            add(a.r - dist, closing, a.r, m);
+                        let k = if e & WALL_BIT != 0 {
+                            kwall[(e & !WALL_BIT) as usize]
                         } else {
-                            let p = (e >> 1) as usize;
-                            let [pi, pj] = self.ij[p];
-                            let s = geometry::shift_vector(self.shift[p], core.len);
-                            let (other, s) = if e & 1 == 0 {
-                                (pj as usize, s)
-                            } else {
-                                (pi as usize, [-s[0], -s[1]])
-                            };
-                            let b = body(core, other, s);
-                            let dx = [b.x[0] - a.x[0], b.x[1] - a.x[1]];
-                            let d = (dx[0] * dx[0] + dx[1] * dx[1]).sqrt();
-                            let nrm = if d > 0.0 {
-                                [dx[0] / d, dx[1] / d]
-                            } else {
-                                [1.0, 0.0]
-                            };
-                            let closing = (a.v[0] - b.v[0]) * nrm[0] + (a.v[1] - b.v[1]) * nrm[1];
-                            let rstar = a.r * b.r / (a.r + b.r);
-                            add(a.r + b.r - d, closing, rstar, 1.0 / (a.inv_m + b.inv_m));
-                        }
+                            kpair[(e >> 1) as usize]
+                        };
+                        k_pred += k[0];
+                        k_act += k[1];
                     }
                     let tp = (m / k_pred).sqrt();
                     let tc = (2.0 * m / k_act).sqrt();
@@ -842,7 +871,8 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
                         best.2 = tc;
                         best.3 = i;
                     }
-                    best.4 = best.4.max((a.v[0] * a.v[0] + a.v[1] * a.v[1]).sqrt());
+                    let v = core.vel[i];
+                    best.4 = best.4.max((v[0] * v[0] + v[1] * v[1]).sqrt());
                 }
                 best
             })

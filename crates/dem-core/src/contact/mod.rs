@@ -192,11 +192,13 @@ fn tangential(
             0.5 * kt_old * (s2_sq - s1_sq) + 0.5 * (kt - kt_old) * (s[0] * h[0] + s[1] * h[1]);
     }
     let mut ft = [-kt * s[0], -kt * s[1]];
+    // Squares compared, so a sticking contact (most of them) takes no square root;
     // sqrt of the sum of squares, not hypot: forces are far from overflow, and libm
     // hypot was a quarter of the step time.
-    let fs = (ft[0] * ft[0] + ft[1] * ft[1]).sqrt();
-    if fs > cap {
+    let fs2 = ft[0] * ft[0] + ft[1] * ft[1];
+    if fs2 > cap * cap {
         // Sliding: scale the spring back onto the Coulomb circle.
+        let fs = fs2.sqrt();
         let scale = if fs > 0.0 { cap / fs } else { 0.0 };
         let s2 = s;
         s = [s[0] * scale, s[1] * scale];
@@ -269,7 +271,8 @@ pub(crate) fn pair<S: Spec, const V: bool>(
     out.ratio = (rsum - d) / a.r.min(b.r);
     // Coincident centres have no direction; +x is used so the result stays finite.
     let n = if d > 0.0 {
-        [dx[0] / d, dx[1] / d]
+        let inv_d = 1.0 / d;
+        [dx[0] * inv_d, dx[1] * inv_d]
     } else {
         [1.0, 0.0]
     };

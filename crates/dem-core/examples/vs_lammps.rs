@@ -1,0 +1,126 @@
+//! The scene of the LAMMPS comparison (`benches/lammps_compare.sh`): a periodic
+//! hexagonal packing of 232 x 200 = 46,400 disks of diameter 0.01 m at spacing
+//! 0.0099 m, each moved by up to 2e-4 m along each axis (seed 1), density 2650,
+//! `kn = 5e9`, `ks = 5e8`, `mu = 0.3`, no damping, dt 1e-6 s. Every disk starts with
+//! six overlapping neighbours.
+//!
+//! `vs_lammps data FILE` writes the scene as a LAMMPS data file (`atom_style
+//! sphere`; positions printed exactly, so LAMMPS reads the same bits);
+//! `vs_lammps run THREADS [STEPS] [frictionless]` runs it here and prints the loop
+//! time, particle-steps per second and the peak resident memory of this process.
+
+use dem_core::{Damping, Material, Physics, Scene, Simulation, TimeStep, periodic_hex_packing};
+use std::io::Write;
+
+const NX: usize = 232;
+const NY: usize = 200;
+const SPACING: f64 = 0.0099;
+const RADIUS: f64 = 0.005;
+const JITTER: f64 = 2e-4;
+const SEED: u64 = 1;
+
+fn scene(frictional: bool) -> Scene {
+    let mut material = Material {
+        kn: 5e9,
+        ks: 5e8,
+        friction: 0.3,
+        density: 2650.0,
+        ..Material::default()
+    };
+    if !frictional {
+        material.friction = 0.0;
+        material.ks = 0.0;
+    }
+    Scene {
+        material,
+        damping: Damping::none(),
+        time_step: TimeStep::Fixed(1e-6),
+        physics: Some(Physics {
+            friction: frictional,
+            rotation: frictional,
+            viscous_damping: false,
+            track_energy: false,
+        }),
+        ..periodic_hex_packing(NX, NY, SPACING, RADIUS, JITTER, 0.0, SEED)
+    }
+}
+
+fn peak_rss_bytes() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+fn write_data(path: &str) -> std::io::Result<()> {
+    let s = scene(true);
+    let [x0, x1] = s.periodic.x.expect("periodic in x");
+    let [y0, y1] = s.periodic.y.expect("periodic in y");
+    let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
+    writeln!(out, "granhet vs_lammps scene: {NX} x {NY} periodic hexagonal disks")?;
+    writeln!(out)?;
+    writeln!(out, "{} atoms", s.positions.len())?;
+    writeln!(out, "1 atom types")?;
+    writeln!(out)?;
+    writeln!(out, "{x0:?} {x1:?} xlo xhi")?;
+    writeln!(out, "{y0:?} {y1:?} ylo yhi")?;
+    writeln!(out, "-0.005 0.005 zlo zhi")?;
+    writeln!(out)?;
+    writeln!(out, "Atoms # sphere")?;
+    writeln!(out)?;
+    for (k, (p, r)) in s.positions.iter().zip(&s.radii).enumerate() {
+        // id type diameter density x y z
+        writeln!(
+            out,
+            "{} 1 {:?} {:?} {:?} {:?} 0",
+            k + 1,
+            2.0 * r,
+            s.material.density,
+            p[0],
+            p[1]
+        )?;
+    }
+    out.flush()
+}
+
+fn run(threads: usize, steps: u64, frictional: bool) {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build_global()
+        .expect("one global pool");
+    let baseline = peak_rss_bytes().unwrap_or(0);
+    let mut sim = Simulation::new(scene(frictional)).expect("valid scene");
+    let n = sim.len();
+    let start = std::time::Instant::now();
+    sim.run(steps).expect("stable run");
+    let secs = start.elapsed().as_secs_f64();
+    let rss = peak_rss_bytes().unwrap_or(0);
+    let st = sim.stats();
+    println!(
+        "granhet threads={threads} n={n} steps={steps} loop_s={secs:.4} \
+         particle_steps_per_s={:.4e} peak_rss_bytes={rss} baseline_rss_bytes={baseline} \
+         contacts_per_particle={:.3}",
+        n as f64 * steps as f64 / secs,
+        2.0 * st.contacts as f64 / n as f64
+    );
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    match args.get(1).map(String::as_str) {
+        Some("data") => {
+            let path = args.get(2).expect("usage: vs_lammps data FILE");
+            write_data(path).expect("data file written");
+        }
+        Some("run") => {
+            let threads = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(1);
+            let steps = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(1000);
+            let frictional = args.get(4).is_none_or(|s| s != "frictionless");
+            run(threads, steps, frictional);
+        }
+        _ => {
+            eprintln!("usage: vs_lammps data FILE | vs_lammps run THREADS [STEPS] [frictionless]");
+            std::process::exit(2);
+        }
+    }
+}
