@@ -341,6 +341,16 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
                 }
             }
         }
+        // The old lists are no longer needed (their histories are in `old`): free
+        // them before the new ones are built, so a rebuild does not hold two copies
+        // of the per-pair state at once (it set the peak memory of a run).
+        self.ij = Vec::new();
+        self.shift = Vec::new();
+        self.slots = Vec::new();
+        self.wp = Vec::new();
+        self.wslots = Vec::new();
+        self.offsets = Vec::new();
+        self.entries = Vec::new();
         let sort_now = core.neighbor.sort_interval > 0
             && core
                 .rebuilds
