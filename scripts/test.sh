@@ -5,8 +5,8 @@ source "$(dirname "${BASH_SOURCE[0]}")/env.sh"
 echo "== formatting and lints"
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets --release -- -D warnings
-ruff check python tests/python examples
-ruff format --check python tests/python examples
+ruff check python tests/python examples scripts benches
+ruff format --check python tests/python examples scripts benches
 echo "== Rust tests"
 cargo test --release
 echo "== Python extension and tests"
