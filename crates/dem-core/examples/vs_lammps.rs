@@ -57,7 +57,10 @@ fn write_data(path: &str) -> std::io::Result<()> {
     let [x0, x1] = s.periodic.x.expect("periodic in x");
     let [y0, y1] = s.periodic.y.expect("periodic in y");
     let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
-    writeln!(out, "granhet vs_lammps scene: {NX} x {NY} periodic hexagonal disks")?;
+    writeln!(
+        out,
+        "granhet vs_lammps scene: {NX} x {NY} periodic hexagonal disks"
+    )?;
     writeln!(out)?;
     writeln!(out, "{} atoms", s.positions.len())?;
     writeln!(out, "1 atom types")?;

@@ -831,13 +831,7 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
                     };
                     let closing = (a.v[0] - b.v[0]) * nrm[0] + (a.v[1] - b.v[1]) * nrm[1];
                     let rstar = a.r * b.r / (a.r + b.r);
-                    kp[k] = stiffness(
-                        kn,
-                        a.r + b.r - d,
-                        closing,
-                        rstar,
-                        1.0 / (a.inv_m + b.inv_m),
-                    );
+                    kp[k] = stiffness(kn, a.r + b.r - d, closing, rstar, 1.0 / (a.inv_m + b.inv_m));
                 }
             });
         let kwall: Vec<[f64; 2]> = self

@@ -118,11 +118,19 @@ fn shape(rows: usize, cols: usize) -> Vec<usize> {
 /// to 192 KB chunks, large enough for deflate, small enough to read a slice.
 const CHUNK_ROWS: usize = 8192;
 
+/// Deflate level of every dataset [choice]: 1, after the byte shuffle. Shuffled
+/// doubles compress about as well at level 1 as unshuffled ones at level 4, and zlib's
+/// levels from 4 up (its slow match search) took 3 % of the paper preset's time.
+const DEFLATE: u8 = 1;
+
 fn write_f64(g: &hdf5::Group, name: &str, data: &[f64], cols: usize) -> hdf5::Result<()> {
     let rows = data.len() / cols;
     let mut b = g.new_dataset::<f64>().shape(shape(rows, cols));
     if rows > 0 {
-        b = b.chunk(shape(rows.min(CHUNK_ROWS), cols)).deflate(4);
+        b = b
+            .chunk(shape(rows.min(CHUNK_ROWS), cols))
+            .shuffle()
+            .deflate(DEFLATE);
     }
     b.create(name)?.write_raw(data)
 }
@@ -131,7 +139,10 @@ fn write_i64(g: &hdf5::Group, name: &str, data: &[i64], cols: usize) -> hdf5::Re
     let rows = data.len() / cols;
     let mut b = g.new_dataset::<i64>().shape(shape(rows, cols));
     if rows > 0 {
-        b = b.chunk(shape(rows.min(CHUNK_ROWS), cols)).deflate(4);
+        b = b
+            .chunk(shape(rows.min(CHUNK_ROWS), cols))
+            .shuffle()
+            .deflate(DEFLATE);
     }
     b.create(name)?.write_raw(data)
 }
@@ -187,7 +198,8 @@ impl RunWriter {
                 ts.new_dataset::<f64>()
                     .shape(0..)
                     .chunk(1024)
-                    .deflate(4)
+                    .shuffle()
+                    .deflate(DEFLATE)
                     .create(name)?;
             }
             file.create_group("snapshots")?;
