@@ -3,7 +3,12 @@
 # LAMMPS side by side). The scene is written once by granhet's `vs_lammps` example as a
 # LAMMPS data file, so both codes start from the same bits: a periodic hexagonal
 # packing of 46,400 disks (diameter 0.01 m, spacing 0.0099 m, jitter up to 2e-4 m,
-# density 2650), kn 5e9, ks 5e8, mu 0.3, no damping, dt 1e-6 s, 1000 steps.
+# density 2650, thickness 1 m), kn 5e9, ks 5e8, mu 0.3, no damping, dt 1e-6 s, 1000
+# steps. LAMMPS gives sphere atoms a ball's mass even in 2D, so the data file's
+# density is the one that gives the disks' masses (see the vs_lammps example); the
+# moments of inertia differ (ball 2/5 m r^2 in LAMMPS, disk 1/2 m r^2 here). As a
+# check that both run the same physics, the translational kinetic energy after the
+# run is printed for each.
 # LAMMPS: `pair_style gran/hertz/history` (the same force law), `fix nve/sphere`,
 # `fix enforce2d`, skin 0.001 m (granhet's default: 0.1 of the mean diameter), on 1
 # core and with `mpirun -np 2`. granhet with 1 and 2 threads.
@@ -52,6 +57,7 @@ neigh_modify delay 0 every 1 check yes
 fix 1 all nve/sphere
 fix 2 all enforce2d
 timestep 1e-6
+thermo_style custom step ke
 thermo $STEPS
 run $STEPS
 EOF
@@ -96,8 +102,9 @@ best_granhet() { # threads
     echo "$best $mem"
 }
 
-(cd "$WORK" && lmp -in in.hex -log log.lammps -screen none) # warm-up; gives the version
+(cd "$WORK" && lmp -in in.hex -log log.lammps -screen none) # warm-up; version, energy
 echo "$(head -1 "$WORK/log.lammps"), $(nproc) cores"
+LAMMPS_KE=$(awk '$1 == "Step" {getline; getline; print $2}' "$WORK/log.lammps")
 printf '%-8s %-8s %10s %14s %12s %10s\n' cores code loop_s particle_steps/s peak_B/part "ratio"
 for cores in 1 2; do
     read -r lt lkb < <(best_lammps "$cores")
@@ -108,3 +115,6 @@ for cores in 1 2; do
         printf "%-8s %-8s %10.3f %14.3e %12.0f %9.2fx\n", c, "granhet", gt, gps, gkb * 1024 / n, gps / lps
     }'
 done
+GRANHET_KE=$("$BIN" run 2 "$STEPS" | sed -E 's/.*kinetic_energy_j=([^ ]+).*/\1/')
+echo
+echo "translational kinetic energy after $STEPS steps: LAMMPS $LAMMPS_KE J, granhet $GRANHET_KE J"

@@ -5,7 +5,12 @@
 //! six overlapping neighbours.
 //!
 //! `vs_lammps data FILE` writes the scene as a LAMMPS data file (`atom_style
-//! sphere`; positions printed exactly, so LAMMPS reads the same bits);
+//! sphere`; positions printed exactly, so LAMMPS reads the same bits). LAMMPS gives
+//! a `sphere` atom the mass of a ball, `4/3 pi r^3 rho`, also in 2D (checked on
+//! LAMMPS 20220106 with `variable m equal mass[1]`), while a disk here has `pi r^2
+//! rho t` (`t` = 1 m): the data file carries the density `rho_L = 3 rho t / (4 r)`
+//! that gives the same masses. The moment of inertia cannot be matched: LAMMPS's
+//! `nve/sphere` uses a ball's `2/5 m r^2`, a disk here has `1/2 m r^2`;
 //! `vs_lammps run THREADS [STEPS] [frictionless]` runs it here and prints the loop
 //! time, particle-steps per second and the peak resident memory of this process.
 
@@ -72,13 +77,14 @@ fn write_data(path: &str) -> std::io::Result<()> {
     writeln!(out, "Atoms # sphere")?;
     writeln!(out)?;
     for (k, (p, r)) in s.positions.iter().zip(&s.radii).enumerate() {
-        // id type diameter density x y z
+        // id type diameter density x y z; the density of a ball of this disk's mass.
+        let rho = 0.75 * s.material.density * s.material.thickness / r;
         writeln!(
             out,
             "{} 1 {:?} {:?} {:?} {:?} 0",
             k + 1,
             2.0 * r,
-            s.material.density,
+            rho,
             p[0],
             p[1]
         )?;
@@ -99,10 +105,18 @@ fn run(threads: usize, steps: u64, frictional: bool) {
     let secs = start.elapsed().as_secs_f64();
     let rss = peak_rss_bytes().unwrap_or(0);
     let st = sim.stats();
+    // Translational kinetic energy, J, with the mean of the two half-step velocities
+    // around the last step approximated by the last half step (as LAMMPS's `ke`).
+    let ke: f64 = sim
+        .velocities()
+        .iter()
+        .zip(sim.masses())
+        .map(|(v, m)| 0.5 * m * (v[0] * v[0] + v[1] * v[1]))
+        .sum();
     println!(
         "granhet threads={threads} n={n} steps={steps} loop_s={secs:.4} \
          particle_steps_per_s={:.4e} peak_rss_bytes={rss} baseline_rss_bytes={baseline} \
-         contacts_per_particle={:.3}",
+         contacts_per_particle={:.3} kinetic_energy_j={ke:.6e}",
         n as f64 * steps as f64 / secs,
         2.0 * st.contacts as f64 / n as f64
     );
