@@ -127,3 +127,57 @@ fn experiment_resumed_from_file_equals_uninterrupted() {
     assert_eq!(f.status, "running");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn snapshot_reads_back_as_written() {
+    // A consolidating specimen has disk–disk and disk–wall contacts; the snapshot
+    // read from the file equals the one written, contact by contact.
+    let cfg = small();
+    let dir = std::env::temp_dir().join(format!("granhet-snap-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("run.h5");
+    let mut b = Biaxial::new(cfg.clone()).unwrap();
+    while b.phase() != Phase::Consolidate {
+        b.advance().unwrap();
+    }
+    advance(&mut b, 200);
+    let snap = b.snapshot();
+    let mut w = RunWriter::create(&path, &scene_to_toml(&cfg), cfg.seed, true).unwrap();
+    w.push_snapshot("test".into(), snap.clone());
+    w.checkpoint(&b.state()).unwrap();
+    let part = dem_core::io::partial_path(&path);
+    let f = RunFile::read(&part).unwrap();
+    assert_eq!(f.snapshots.len(), 1);
+    assert_eq!(f.snapshots[0].contacts, snap.contacts.len());
+    let d = dem_core::io::SnapshotDetail::read(&part, &f.snapshots[0].name).unwrap();
+    assert_eq!(d.velocities, snap.velocities);
+    assert_eq!(d.spins, snap.spins);
+    assert_eq!(d.wall_stress, snap.wall_stress.to_vec());
+    let walls: Vec<[f64; 2]> = snap.walls.iter().map(|w| w.force).collect();
+    assert_eq!(d.wall_forces, walls);
+    let (mut disk, mut wall) = (0, 0);
+    for c in &snap.contacts {
+        match c.j {
+            dem_core::Partner::Particle(j) => {
+                assert_eq!(d.pairs[disk], [c.i as i64, j as i64]);
+                assert_eq!(d.forces[disk], c.force);
+                assert_eq!(d.points[disk], c.point);
+                assert_eq!(d.normal_force[disk], c.normal_force);
+                assert_eq!(d.overlap[disk], c.overlap);
+                disk += 1;
+            }
+            dem_core::Partner::Wall(k) => {
+                assert_eq!(d.wall_particles[wall], c.i as i64);
+                assert_eq!(d.wall_index[wall], k as i64);
+                assert_eq!(d.wall_contact_forces[wall], c.force);
+                wall += 1;
+            }
+        }
+    }
+    assert!(disk > 100 && wall > 10, "{disk} disk and {wall} wall contacts");
+    assert_eq!((d.pairs.len(), d.wall_particles.len()), (disk, wall));
+    // A snapshot that is not in the file is an error naming the file.
+    let missing = dem_core::io::SnapshotDetail::read(&part, "999999").unwrap_err();
+    assert!(missing.to_string().contains("run.h5"), "{missing}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

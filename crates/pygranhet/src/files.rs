@@ -45,104 +45,6 @@ pub fn read_run<'py>(py: Python<'py>, path: &str) -> PyResult<Bound<'py, PyDict>
     Ok(d)
 }
 
-fn read_f64(g: &hdf5::Group, name: &str) -> hdf5::Result<Vec<f64>> {
-    g.dataset(name)?.read_raw::<f64>()
-}
-
-fn read_i64(g: &hdf5::Group, name: &str) -> hdf5::Result<Vec<i64>> {
-    g.dataset(name)?.read_raw::<i64>()
-}
-
-fn pairs_of(flat: &[f64]) -> Vec<[f64; 2]> {
-    flat.chunks_exact(2).map(|c| [c[0], c[1]]).collect()
-}
-
-/// What a snapshot holds beyond [`read_run`]'s summary, read from the layout that
-/// `dem_core::io` documents (`/snapshots/NNNNNN/{particles,walls,contacts}`):
-/// velocities and spins, the walls, and every contact split as
-/// `Simulation.contacts()` splits them (disk–disk force on the first particle).
-struct SnapshotArrays {
-    velocities: Vec<[f64; 2]>,
-    spins: Vec<f64>,
-    wall_points: Vec<[f64; 2]>,
-    wall_normals: Vec<[f64; 2]>,
-    wall_forces: Vec<[f64; 2]>,
-    wall_stress: Vec<f64>,
-    pairs: Vec<i64>,
-    points: Vec<[f64; 2]>,
-    forces: Vec<[f64; 2]>,
-    normal_force: Vec<f64>,
-    overlap: Vec<f64>,
-    wall_particles: Vec<i64>,
-    wall_index: Vec<i64>,
-    wall_contact_points: Vec<[f64; 2]>,
-    wall_contact_forces: Vec<[f64; 2]>,
-}
-
-fn read_snapshot_arrays(path: &Path, name: &str) -> hdf5::Result<SnapshotArrays> {
-    let file = hdf5::File::open(path)?;
-    let g = file.group(&format!("snapshots/{name}"))?;
-    let (p, w, c) = (
-        g.group("particles")?,
-        g.group("walls")?,
-        g.group("contacts")?,
-    );
-    let (i, j, kind) = (
-        read_i64(&c, "i")?,
-        read_i64(&c, "j")?,
-        read_i64(&c, "kind")?,
-    );
-    let point = pairs_of(&read_f64(&c, "point")?);
-    let force = pairs_of(&read_f64(&c, "force")?);
-    let (fnm, overlap) = (read_f64(&c, "normal_force")?, read_f64(&c, "overlap")?);
-    let m = i.len();
-    if [
-        j.len(),
-        kind.len(),
-        point.len(),
-        force.len(),
-        fnm.len(),
-        overlap.len(),
-    ]
-    .iter()
-    .any(|&l| l != m)
-    {
-        return Err(hdf5::Error::from("contact datasets of different lengths"));
-    }
-    let mut a = SnapshotArrays {
-        velocities: pairs_of(&read_f64(&p, "velocity")?),
-        spins: read_f64(&p, "spin")?,
-        wall_points: pairs_of(&read_f64(&w, "point")?),
-        wall_normals: pairs_of(&read_f64(&w, "normal")?),
-        wall_forces: pairs_of(&read_f64(&w, "force")?),
-        wall_stress: read_f64(&w, "stress")?,
-        pairs: Vec::new(),
-        points: Vec::new(),
-        forces: Vec::new(),
-        normal_force: Vec::new(),
-        overlap: Vec::new(),
-        wall_particles: Vec::new(),
-        wall_index: Vec::new(),
-        wall_contact_points: Vec::new(),
-        wall_contact_forces: Vec::new(),
-    };
-    for k in 0..m {
-        if kind[k] == 0 {
-            a.pairs.extend([i[k], j[k]]);
-            a.points.push(point[k]);
-            a.forces.push(force[k]);
-            a.normal_force.push(fnm[k]);
-            a.overlap.push(overlap[k]);
-        } else {
-            a.wall_particles.push(i[k]);
-            a.wall_index.push(j[k]);
-            a.wall_contact_points.push(point[k]);
-            a.wall_contact_forces.push(force[k]);
-        }
-    }
-    Ok(a)
-}
-
 /// Reads the snapshot group `name` (as listed by [`read_run`]) of a run file:
 /// `velocities`, `spins`, `walls` (`point`, `normal`, `force`, `stress`) and
 /// `contacts` with the keys of `Simulation.contacts()`.
@@ -150,7 +52,7 @@ fn read_snapshot_arrays(path: &Path, name: &str) -> hdf5::Result<SnapshotArrays>
 pub fn read_snapshot<'py>(py: Python<'py>, path: &str, name: &str) -> PyResult<Bound<'py, PyDict>> {
     let p = Path::new(path);
     let a = py
-        .detach(|| read_snapshot_arrays(p, name))
+        .detach(|| dem_core::io::SnapshotDetail::read(p, name))
         .map_err(|e| FileError::new_err(format!("{path}: snapshot {name:?}: {e}")))?;
     let d = PyDict::new(py);
     d.set_item("velocities", to_array2(py, a.velocities))?;
@@ -162,10 +64,10 @@ pub fn read_snapshot<'py>(py: Python<'py>, path: &str, name: &str) -> PyResult<B
     w.set_item("stress", a.wall_stress.into_pyarray(py))?;
     d.set_item("walls", w)?;
     let c = PyDict::new(py);
-    let n = a.pairs.len() / 2;
+    let n = a.pairs.len();
     c.set_item(
         "pairs",
-        ndarray::Array2::from_shape_vec((n, 2), a.pairs)
+        ndarray::Array2::from_shape_vec((n, 2), a.pairs.into_iter().flatten().collect())
             .expect("n x 2 elements")
             .into_pyarray(py),
     )?;

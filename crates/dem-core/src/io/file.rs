@@ -600,6 +600,108 @@ impl RunFile {
     }
 }
 
+/// Everything a snapshot holds beyond [`SnapshotInfo`]: velocities and spins, the
+/// walls, and every contact, split into disk–disk contacts (force on the first
+/// particle) and disk–wall contacts (force on the particle).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SnapshotDetail {
+    /// Velocities by particle id, m/s.
+    pub velocities: Vec<[f64; 2]>,
+    /// Spins by particle id, rad/s.
+    pub spins: Vec<f64>,
+    /// A point of each wall, m.
+    pub wall_points: Vec<[f64; 2]>,
+    /// Inward unit normal of each wall.
+    pub wall_normals: Vec<[f64; 2]>,
+    /// Force the particles exert on each wall, N.
+    pub wall_forces: Vec<[f64; 2]>,
+    /// Compression-positive stress on each wall, Pa.
+    pub wall_stress: Vec<f64>,
+    /// Disk–disk contacts: particle ids `[i, j]`.
+    pub pairs: Vec<[i64; 2]>,
+    /// Disk–disk contact points, m.
+    pub points: Vec<[f64; 2]>,
+    /// Disk–disk contact forces on `i`, N.
+    pub forces: Vec<[f64; 2]>,
+    /// Disk–disk normal force magnitudes, N.
+    pub normal_force: Vec<f64>,
+    /// Disk–disk overlaps, m.
+    pub overlap: Vec<f64>,
+    /// Disk–wall contacts: particle ids.
+    pub wall_particles: Vec<i64>,
+    /// Disk–wall contacts: wall indices.
+    pub wall_index: Vec<i64>,
+    /// Disk–wall contact points, m.
+    pub wall_contact_points: Vec<[f64; 2]>,
+    /// Disk–wall contact forces on the particle, N.
+    pub wall_contact_forces: Vec<[f64; 2]>,
+}
+
+impl SnapshotDetail {
+    /// Reads the snapshot group `name` (a [`SnapshotInfo::name`]) of a run's file.
+    pub fn read(path: &Path, name: &str) -> Result<SnapshotDetail, IoError> {
+        let e = |x: hdf5::Error| h5err(path, x);
+        let file = hdf5::File::open(path).map_err(e)?;
+        let g = file.group(&format!("snapshots/{name}")).map_err(e)?;
+        let f64s = |g: &hdf5::Group, n: &str| g.dataset(n)?.read_raw::<f64>();
+        let i64s = |g: &hdf5::Group, n: &str| g.dataset(n)?.read_raw::<i64>();
+        let two =
+            |v: Vec<f64>| -> Vec<[f64; 2]> { v.chunks_exact(2).map(|c| [c[0], c[1]]).collect() };
+        let (p, w, c) = (
+            g.group("particles").map_err(e)?,
+            g.group("walls").map_err(e)?,
+            g.group("contacts").map_err(e)?,
+        );
+        let (i, j, kind) = (
+            i64s(&c, "i").map_err(e)?,
+            i64s(&c, "j").map_err(e)?,
+            i64s(&c, "kind").map_err(e)?,
+        );
+        let point = two(f64s(&c, "point").map_err(e)?);
+        let force = two(f64s(&c, "force").map_err(e)?);
+        let fnm = f64s(&c, "normal_force").map_err(e)?;
+        let overlap = f64s(&c, "overlap").map_err(e)?;
+        let m = i.len();
+        let lengths = [
+            j.len(),
+            kind.len(),
+            point.len(),
+            force.len(),
+            fnm.len(),
+            overlap.len(),
+        ];
+        if lengths.iter().any(|&l| l != m) {
+            return Err(e(hdf5::Error::from(format!(
+                "snapshot {name}: contact datasets of different lengths"
+            ))));
+        }
+        let mut d = SnapshotDetail {
+            velocities: two(f64s(&p, "velocity").map_err(e)?),
+            spins: f64s(&p, "spin").map_err(e)?,
+            wall_points: two(f64s(&w, "point").map_err(e)?),
+            wall_normals: two(f64s(&w, "normal").map_err(e)?),
+            wall_forces: two(f64s(&w, "force").map_err(e)?),
+            wall_stress: f64s(&w, "stress").map_err(e)?,
+            ..SnapshotDetail::default()
+        };
+        for k in 0..m {
+            if kind[k] == 0 {
+                d.pairs.push([i[k], j[k]]);
+                d.points.push(point[k]);
+                d.forces.push(force[k]);
+                d.normal_force.push(fnm[k]);
+                d.overlap.push(overlap[k]);
+            } else {
+                d.wall_particles.push(i[k]);
+                d.wall_index.push(j[k]);
+                d.wall_contact_points.push(point[k]);
+                d.wall_contact_forces.push(force[k]);
+            }
+        }
+        Ok(d)
+    }
+}
+
 /// Phase names by code, for readers of the `phase` column.
 pub fn phase_name(code: f64) -> Option<&'static str> {
     Phase::from_code(code as i64).map(Phase::name)

@@ -7,7 +7,8 @@ pub mod state;
 mod xdmf;
 
 pub use file::{
-    FORMAT, FORMAT_VERSION, RunFile, RunWriter, SnapshotInfo, partial_path, phase_name,
+    FORMAT, FORMAT_VERSION, RunFile, RunWriter, SnapshotDetail, SnapshotInfo, partial_path,
+    phase_name,
 };
 pub use run::{RunSummary, Tick, drive, reopen, start};
 pub use xdmf::{sidecar_path, write_sidecar};
