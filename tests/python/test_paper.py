@@ -100,11 +100,12 @@ def test_summary_numbers_are_consistent(quick):
         assert first is not None, f"specimen {name} has no first peak"
         assert 0 < first["strain"] <= peak["strain"] and 0 < first["q"] <= peak["q"]
         assert s["final_axial_strain"] >= paper.QUICK["test"]["final_strain"] - 1e-6
-        # The servo holds the lateral walls at the confining stress: within 5 % over
-        # the whole shearing (the quick specimens measure 1.6-2.8 %; walls that did not
-        # follow would see the lateral stress grow with q, by tens of percent).
+        # The servo holds the lateral walls at the confining stress: within the 2 % of
+        # the biaxial issue over the whole shearing (the quick specimens measure
+        # 0.4-1.1 % with the servo's integral term; walls that did not follow would
+        # see the lateral stress grow with q, by tens of percent).
         assert s["confining_stress"] == 300e3
-        assert 0 <= s["lateral_stress_max_deviation"] < 0.05
+        assert 0 <= s["lateral_stress_max_deviation"] < 0.02
         band = s["band"]
         assert 0 <= band["inclination_deg"] < 180
         (x0, y0), (x1, y1) = s["reference_box"]
