@@ -384,12 +384,13 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
         self.wp = geometry::wall_pairs(&core.pos, &core.radius, core.skin, &walls);
         self.ij = pairs.iter().map(|&(i, j, _)| [i, j]).collect();
         self.shift = pairs.iter().map(|&(_, _, s)| s).collect();
-        self.slots = vec![Slot::default(); pairs.len()];
+        drop(pairs);
+        self.slots = vec![Slot::default(); self.ij.len()];
         self.wslots = vec![WallSlot::default(); self.wp.len()];
         if S::FRICTION {
             // Merge-join of two sorted key lists: histories survive the rebuild.
             let mut o = 0;
-            for (k, &(i, j, s)) in pairs.iter().enumerate() {
+            for (k, (&[i, j], &s)) in self.ij.iter().zip(&self.shift).enumerate() {
                 while o < old.len() && (old[o].0, old[o].1, old[o].2) < (i, j, s) {
                     o += 1;
                 }

@@ -1,9 +1,10 @@
-//! Broadphase: the Verlet pair list with a skin, built with parry's `Bvh`; periodic
-//! images; disk–wall candidates; the per-particle gather index; Morton sorting.
+//! Broadphase: the Verlet pair list with a skin, built with a uniform grid for
+//! near-monodisperse disks and parry's `Bvh` otherwise; periodic images; disk–wall
+//! candidates; the per-particle gather index; Morton sorting.
 //!
 //! The list holds every pair closer than `r_i + r_j + skin`, each once with `i < j`
 //! in the engine's internal order, sorted by `(i, j, shift)`, so that it does not
-//! depend on the order in which the tree reports pairs.
+//! depend on the broadphase or the order in which it reports pairs.
 
 use parry2d_f64::bounding_volume::Aabb;
 use parry2d_f64::math::Vector;
@@ -47,6 +48,17 @@ pub(crate) fn disk_pairs(
     skin: f64,
     periodic: [Option<[f64; 2]>; 2],
 ) -> Vec<(u32, u32, u8)> {
+    disk_pairs_by(pos, radius, skin, periodic, Broadphase::Auto)
+}
+
+/// [`disk_pairs`] with a chosen broadphase; every choice gives the same list.
+pub(crate) fn disk_pairs_by(
+    pos: &[[f64; 2]],
+    radius: &[f64],
+    skin: f64,
+    periodic: [Option<[f64; 2]>; 2],
+    broadphase: Broadphase,
+) -> Vec<(u32, u32, u8)> {
     let n = pos.len();
     if n < 2 {
         return Vec::new();
@@ -84,7 +96,6 @@ pub(crate) fn disk_pairs(
             }
         }
     }
-    let half = 0.5 * skin;
     let leaf = |k: usize| -> (u32, u8, [f64; 2]) {
         if k < n {
             (k as u32, NO_SHIFT, pos[k])
@@ -95,7 +106,163 @@ pub(crate) fn disk_pairs(
             (i, code, [x[0] + s[0], x[1] + s[1]])
         }
     };
-    let aabbs: Vec<Aabb> = (0..n + ghosts.len())
+    // A candidate pair of leaves `a`, `b` kept when the disks are closer than
+    // `r_i + r_j + skin`, as `(i, j, shift of j)` with `i < j`.
+    let accept = |a: usize, b: usize| -> Option<(u32, u32, u8)> {
+        if a >= n && b >= n {
+            return None;
+        }
+        let (ia, ca, xa) = leaf(a);
+        let (ib, cb, xb) = leaf(b);
+        if ia == ib {
+            return None;
+        }
+        let dx = xb[0] - xa[0];
+        let dy = xb[1] - xa[1];
+        let reach = radius[ia as usize] + radius[ib as usize] + skin;
+        if dx * dx + dy * dy >= reach * reach {
+            return None;
+        }
+        let (sa, sb) = (shift_offsets(ca), shift_offsets(cb));
+        Some(if ia < ib {
+            (ia, ib, shift_code(sb.0 - sa.0, sb.1 - sa.1))
+        } else {
+            (ib, ia, shift_code(sa.0 - sb.0, sa.1 - sb.1))
+        })
+    };
+    let leaves = n + ghosts.len();
+    let rmin = radius.iter().cloned().fold(f64::INFINITY, f64::min);
+    let grid = match broadphase {
+        Broadphase::Grid => true,
+        Broadphase::Bvh => false,
+        Broadphase::Auto => rmax <= GRID_RADIUS_RATIO * rmin,
+    };
+    let mut pairs = grid
+        .then(|| grid_pairs(leaves, &leaf, cut, &accept))
+        .flatten()
+        .unwrap_or_else(|| bvh_pairs(leaves, &leaf, radius, 0.5 * skin, &accept));
+    pairs.par_sort_unstable();
+    pairs.dedup();
+    pairs
+}
+
+/// How candidate pairs are found.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Broadphase {
+    /// The grid when the radii differ by at most [`GRID_RADIUS_RATIO`], else the Bvh.
+    Auto,
+    /// A uniform grid of cells of side `2 r_max + skin` (the Bvh when the grid would
+    /// have more than a few cells per disk). Chosen explicitly only by the tests.
+    #[cfg_attr(not(test), allow(dead_code))]
+    Grid,
+    /// parry's `Bvh` over the disks' boxes. Chosen explicitly only by the tests.
+    #[cfg_attr(not(test), allow(dead_code))]
+    Bvh,
+}
+
+/// Largest `r_max / r_min` for which the grid is used [choice]: its cells are sized by
+/// the largest disk, so with a wide size range a cell holds many small disks and the
+/// Bvh, which sizes each box by its own disk, tests fewer candidates.
+const GRID_RADIUS_RATIO: f64 = 3.0;
+
+type Leaf<'a> = dyn Fn(usize) -> (u32, u8, [f64; 2]) + Sync + 'a;
+type Accept<'a> = dyn Fn(usize, usize) -> Option<(u32, u32, u8)> + Sync + 'a;
+
+/// Candidates from a uniform grid: leaves binned by a counting sort into square cells
+/// of side `cut` (at least the reach of any pair), each cell meeting itself and four
+/// of its neighbours (the other four meet it). Eight bytes per leaf and four per cell,
+/// against the Bvh's tree of boxes. `None` when the leaves spread over more than four
+/// cells per leaf (disks flying far apart), where the Bvh is the better tool.
+fn grid_pairs(
+    leaves: usize,
+    leaf: &Leaf,
+    cut: f64,
+    accept: &Accept,
+) -> Option<Vec<(u32, u32, u8)>> {
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for k in 0..leaves {
+        let x = leaf(k).2;
+        for a in 0..2 {
+            lo[a] = lo[a].min(x[a]);
+            hi[a] = hi[a].max(x[a]);
+        }
+    }
+    if !(cut > 0.0 && lo.iter().chain(&hi).all(|v| v.is_finite())) {
+        return None;
+    }
+    let span = |a: usize| ((hi[a] - lo[a]) / cut).floor() + 1.0;
+    let (sx, sy) = (span(0), span(1));
+    if sx * sy > 4.0 * leaves as f64 + 16.0 {
+        return None;
+    }
+    let (nx, ny) = (sx as usize, sy as usize);
+    let cell_of = |x: [f64; 2]| -> usize {
+        let cx = (((x[0] - lo[0]) / cut) as usize).min(nx - 1);
+        let cy = (((x[1] - lo[1]) / cut) as usize).min(ny - 1);
+        cy * nx + cx
+    };
+    let cells: Vec<u32> = (0..leaves)
+        .into_par_iter()
+        .map(|k| cell_of(leaf(k).2) as u32)
+        .collect();
+    let mut start = vec![0u32; nx * ny + 1];
+    for &c in &cells {
+        start[c as usize + 1] += 1;
+    }
+    for c in 0..nx * ny {
+        start[c + 1] += start[c];
+    }
+    let mut order = vec![0u32; leaves];
+    {
+        let mut fill = start.clone();
+        for (k, &c) in cells.iter().enumerate() {
+            order[fill[c as usize] as usize] = k as u32;
+            fill[c as usize] += 1;
+        }
+    }
+    drop(cells);
+    let members = |c: usize| &order[start[c] as usize..start[c + 1] as usize];
+    let pairs = (0..ny)
+        .into_par_iter()
+        .flat_map_iter(|cy| {
+            let mut out = Vec::new();
+            for cx in 0..nx {
+                let here = members(cy * nx + cx);
+                for (k, &a) in here.iter().enumerate() {
+                    for &b in &here[k + 1..] {
+                        out.extend(accept(a as usize, b as usize));
+                    }
+                }
+                // The forward half of the 8 neighbours: (+1, 0), (-1, +1), (0, +1), (+1, +1).
+                for (dx, dy) in [(1isize, 0isize), (-1, 1), (0, 1), (1, 1)] {
+                    let (x, y) = (cx as isize + dx, cy as isize + dy);
+                    if x < 0 || x >= nx as isize || y >= ny as isize {
+                        continue;
+                    }
+                    let there = members(y as usize * nx + x as usize);
+                    for &a in here {
+                        for &b in there {
+                            out.extend(accept(a as usize, b as usize));
+                        }
+                    }
+                }
+            }
+            out
+        })
+        .collect();
+    Some(pairs)
+}
+
+/// Candidates from parry's `Bvh` over the leaves' boxes (`radius + half` around each
+/// centre).
+fn bvh_pairs(
+    leaves: usize,
+    leaf: &Leaf,
+    radius: &[f64],
+    half: f64,
+    accept: &Accept,
+) -> Vec<(u32, u32, u8)> {
+    let aabbs: Vec<Aabb> = (0..leaves)
         .into_par_iter()
         .map(|k| {
             let (i, _, x) = leaf(k);
@@ -108,33 +275,11 @@ pub(crate) fn disk_pairs(
         .collect();
     let bvh = Bvh::from_leaves(BvhBuildStrategy::Binned, &aabbs);
     drop(aabbs);
-    let mut pairs: Vec<(u32, u32, u8)> = Vec::with_capacity(4 * n);
+    let mut pairs: Vec<(u32, u32, u8)> = Vec::with_capacity(4 * leaves);
     let mut workspace = BvhWorkspace::default();
     bvh.traverse_bvtt_single_tree::<false>(&mut workspace, &mut |a, b| {
-        let (a, b) = (a as usize, b as usize);
-        if a >= n && b >= n {
-            return;
-        }
-        let (ia, ca, xa) = leaf(a);
-        let (ib, cb, xb) = leaf(b);
-        if ia == ib {
-            return;
-        }
-        let dx = xb[0] - xa[0];
-        let dy = xb[1] - xa[1];
-        let reach = radius[ia as usize] + radius[ib as usize] + skin;
-        if dx * dx + dy * dy >= reach * reach {
-            return;
-        }
-        let (sa, sb) = (shift_offsets(ca), shift_offsets(cb));
-        if ia < ib {
-            pairs.push((ia, ib, shift_code(sb.0 - sa.0, sb.1 - sa.1)));
-        } else {
-            pairs.push((ib, ia, shift_code(sa.0 - sb.0, sa.1 - sb.1)));
-        }
+        pairs.extend(accept(a as usize, b as usize));
     });
-    pairs.par_sort_unstable();
-    pairs.dedup();
     pairs
 }
 
@@ -266,18 +411,50 @@ mod tests {
             .collect();
         let r: Vec<f64> = (0..n).map(|_| rng.range(0.01, 0.03)).collect();
         let skin = 0.01;
-        assert_eq!(
-            disk_pairs(&pos, &r, skin, [None, None]),
-            brute(&pos, &r, skin, [0.0, 0.0])
-        );
-        let got = disk_pairs(&pos, &r, skin, [Some([0.0, 1.0]), Some([0.0, 1.0])]);
-        assert_eq!(got, brute(&pos, &r, skin, [1.0, 1.0]));
-        assert!(
-            got.iter().any(|p| p.2 != NO_SHIFT),
-            "the test must exercise images"
-        );
-        let got = disk_pairs(&pos, &r, skin, [Some([0.0, 1.0]), None]);
-        assert_eq!(got, brute(&pos, &r, skin, [1.0, 0.0]));
+        for bp in [Broadphase::Auto, Broadphase::Grid, Broadphase::Bvh] {
+            let p = |periodic| disk_pairs_by(&pos, &r, skin, periodic, bp);
+            assert_eq!(p([None, None]), brute(&pos, &r, skin, [0.0, 0.0]), "{bp:?}");
+            let got = p([Some([0.0, 1.0]), Some([0.0, 1.0])]);
+            assert_eq!(got, brute(&pos, &r, skin, [1.0, 1.0]), "{bp:?}");
+            assert!(
+                got.iter().any(|p| p.2 != NO_SHIFT),
+                "the test must exercise images"
+            );
+            let got = p([Some([0.0, 1.0]), None]);
+            assert_eq!(got, brute(&pos, &r, skin, [1.0, 0.0]), "{bp:?}");
+        }
+    }
+
+    #[test]
+    fn grid_gives_way_to_the_bvh_for_scattered_disks() {
+        // Two clusters 1e4 diameters apart: a grid would need ~1e8 cells for 40 disks.
+        let mut pos: Vec<[f64; 2]> = (0..20).map(|k| [0.01 * k as f64, 0.0]).collect();
+        pos.extend((0..20).map(|k| [100.0 + 0.01 * k as f64, 0.0]));
+        let r = vec![0.005; pos.len()];
+        let cut = 2.0 * 0.005 + 0.001;
+        let leaf = |k: usize| (k as u32, NO_SHIFT, pos[k]);
+        let accept = |_: usize, _: usize| None;
+        assert!(grid_pairs(pos.len(), &leaf, cut, &accept).is_none());
+        let got = disk_pairs_by(&pos, &r, 0.001, [None, None], Broadphase::Grid);
+        assert_eq!(got, brute(&pos, &r, 0.001, [0.0, 0.0]));
+        assert_eq!(got.len(), 38);
+    }
+
+    #[test]
+    fn the_grid_serves_near_monodisperse_disks_only() {
+        // A radius ratio of 100: Auto takes the Bvh; the grid, forced, holds ten
+        // small disks per large-disk cell and finds the same list.
+        let mut rng = crate::rng::Rng::new(5);
+        let pos: Vec<[f64; 2]> = (0..300)
+            .map(|_| [rng.range(0.0, 1.0), rng.range(0.0, 1.0)])
+            .collect();
+        let r: Vec<f64> = (0..300)
+            .map(|k| if k % 10 == 0 { 0.05 } else { 0.0005 })
+            .collect();
+        let want = brute(&pos, &r, 0.001, [0.0, 0.0]);
+        for bp in [Broadphase::Auto, Broadphase::Grid, Broadphase::Bvh] {
+            assert_eq!(disk_pairs_by(&pos, &r, 0.001, [None, None], bp), want);
+        }
     }
 
     #[test]
