@@ -174,7 +174,10 @@ fn snapshot_reads_back_as_written() {
             }
         }
     }
-    assert!(disk > 100 && wall > 10, "{disk} disk and {wall} wall contacts");
+    assert!(
+        disk > 100 && wall > 10,
+        "{disk} disk and {wall} wall contacts"
+    );
     assert_eq!((d.pairs.len(), d.wall_particles.len()), (disk, wall));
     // A snapshot that is not in the file is an error naming the file.
     let missing = dem_core::io::SnapshotDetail::read(&part, "999999").unwrap_err();
