@@ -10,8 +10,9 @@
 //!
 //! Sections: `impact` (Hertz normal impact against the analytic solution), `energy`
 //! (undamped periodic packings), and on one shared biaxial specimen `factor`, `noise`,
-//! `rate`, `damping`, `skin`, `threads`, `presets`. Every cost is the minimum wall
-//! clock of `N` runs (default 3), whose results must agree bit for bit.
+//! `rate`, `damping`, `skin`, `threads`, `presets`; `scatter` runs whole default
+//! experiments of other seeds. Every cost is the minimum wall clock of `N` runs
+//! (default 3), whose results must agree bit for bit.
 
 #[path = "../crates/dem-core/tests/common/mod.rs"]
 mod common;

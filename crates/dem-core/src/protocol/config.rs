@@ -270,15 +270,17 @@ impl Default for BiaxialConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
 pub enum Accuracy {
-    /// Twice the default time step at the default rate: the same biaxial response
-    /// within the chaotic spread of a trajectory, for half the steps; single collisions
-    /// and the energy of undamped scenes are integrated less accurately.
+    /// Twice the default time step at the default rate: half the steps for a biaxial
+    /// response within a percent or two of the default's (the time step hardly matters
+    /// to it; the rate does); single collisions and the energy of undamped scenes are
+    /// integrated less accurately (impact contact time about 1 % off).
     Fast,
     /// The SPEC defaults (factor 0.2, inertial number 1e-3).
     #[default]
     Default,
-    /// Half the default time step at a tenth of the default rate: within the chaotic
-    /// spread of the quasi-static limit, for 20 times the shearing steps.
+    /// Half the default time step at a tenth of the default rate: the quasi-static
+    /// limit within the chaotic spread of a trajectory, for 20 times the shearing steps
+    /// (the default rate's stresses are some 35 % above it).
     Accurate,
 }
 
