@@ -68,6 +68,10 @@ def run_measurements(repeats: int, sections: str | None) -> list[dict]:
     return records
 
 
+def paths(porcelain: str) -> list[str]:
+    return [line[3:] for line in porcelain.splitlines() if line.strip()]
+
+
 def machine() -> dict:
     model = "unknown CPU"
     try:
@@ -101,7 +105,8 @@ def machine() -> dict:
         "cores": os.cpu_count(),
         "system": f"{platform.system()} {platform.release()}",
         "rustc": out("rustc", "--version"),
-        "commit": out("git", "rev-parse", "--short", "HEAD") + (" (modified)" if dirty else ""),
+        "commit": out("git", "rev-parse", "--short", "HEAD")
+        + (f" with uncommitted changes to {', '.join(paths(dirty))}" if dirty else ""),
         "date": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC"),
     }
 
