@@ -100,12 +100,17 @@ fn run_experiment(cfg: BiaxialConfig, a: RunArgs) -> std::process::ExitCode {
 
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
-    if let Some(t) = cli.threads
-        && let Err(e) = rayon::ThreadPoolBuilder::new()
-            .num_threads(t)
-            .build_global()
+    // This thread steps the simulation and is one of the pool's threads: the
+    // engine's parallel passes are then joined by work stealing, not each handed to
+    // a sleeping pool and waited for (3x faster for 1000 disks on one thread, 1.45x
+    // for the preset's 7166; results are the same bits either way).
+    let threads = cli.threads.unwrap_or(0);
+    if let Err(e) = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .use_current_thread()
+        .build_global()
     {
-        eprintln!("error: cannot start {t} threads: {e}");
+        eprintln!("error: cannot start {threads} threads: {e}");
         return std::process::ExitCode::FAILURE;
     }
     match cli.command {

@@ -27,6 +27,11 @@ fn packing(side: usize, frictional: bool) -> Scene {
 }
 
 fn step(c: &mut Criterion) {
+    // The bench thread steps the simulation as one of the pool's threads (as the
+    // granhet command does); an error means a pool exists already, which is kept.
+    let _ = rayon::ThreadPoolBuilder::new()
+        .use_current_thread()
+        .build_global();
     let mut group = c.benchmark_group("step");
     group.sample_size(20);
     for side in [32usize, 100, 316] {

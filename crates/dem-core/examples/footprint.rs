@@ -21,6 +21,12 @@ fn main() {
     let steps: u64 = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(200);
     let side = (n as f64).sqrt().round() as usize;
     let side = side + side % 2;
+    // This thread steps the simulation: as one of the pool's threads its parallel
+    // passes are joined by work stealing instead of each waking the pool.
+    rayon::ThreadPoolBuilder::new()
+        .use_current_thread()
+        .build_global()
+        .expect("one global pool");
     let rss_before = peak_rss_bytes().unwrap_or(0);
     let mut material = Material::default();
     if !frictional {

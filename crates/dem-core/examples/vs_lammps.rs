@@ -93,8 +93,11 @@ fn write_data(path: &str) -> std::io::Result<()> {
 }
 
 fn run(threads: usize, steps: u64, frictional: bool) {
+    // This thread steps the simulation as one of the pool's threads (as the granhet
+    // command does), so parallel passes are joined by work stealing.
     rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
+        .use_current_thread()
         .build_global()
         .expect("one global pool");
     let baseline = peak_rss_bytes().unwrap_or(0);

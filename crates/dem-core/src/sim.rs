@@ -280,11 +280,21 @@ impl Simulation {
     }
 
     /// Advances `steps` steps, stopping at the first error.
+    ///
+    /// The steps run on a thread of rayon's pool (the calling thread if it is one):
+    /// the parallel passes of each step are then joined by work stealing rather than
+    /// each handed to the pool from outside and waited for, which for a thousand
+    /// disks cost more than the step itself. A program that steps one step at a time
+    /// gets the same by making its thread one of the pool's
+    /// (`rayon::ThreadPoolBuilder::use_current_thread`, as the `granhet` command
+    /// does). The results are the same bits either way.
     pub fn run(&mut self, steps: u64) -> Result<()> {
-        for _ in 0..steps {
-            self.step()?;
-        }
-        Ok(())
+        rayon::scope(|_| {
+            for _ in 0..steps {
+                self.step()?;
+            }
+            Ok(())
+        })
     }
 
     /// The seed of the scene.
