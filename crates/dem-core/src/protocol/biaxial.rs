@@ -184,6 +184,11 @@ pub struct ProtocolState {
     pub servo_integral: [f64; 4],
 }
 
+/// Largest displacement in a check interval, as a fraction of the mean radius, of
+/// a packing at rest [choice]: 1e-3, so a cycling packing whose disks still creep
+/// (at 1e-2 to 1e-1 m/s in the paper's specimen) is not taken for one at rest.
+const REST_FRACTION: f64 = 1e-3;
+
 /// A running biaxial experiment.
 #[derive(Debug)]
 pub struct Biaxial {
@@ -452,13 +457,22 @@ impl Biaxial {
         st.contacts > 0 && st.unbalanced_force_ratio(self.sim.len()) < tolerance
     }
 
-    /// Nothing touches and nothing moves (a lattice placed with gaps between its
-    /// sites): a trivial equilibrium that the contact-force ratio cannot measure, as
-    /// it needs contacts. Without this a hexagonal specimen would cycle until
-    /// `test.max_phase_steps` and fail.
-    fn at_rest_apart(&self) -> bool {
-        let st = self.sim.stats();
-        st.contacts == 0 && st.wall_contacts == 0 && st.kinetic_energy == 0.0
+    /// No disk moves more than [`REST_FRACTION`] of the mean radius in a check
+    /// interval: an equilibrium the contact-force ratio cannot measure. A lattice
+    /// placed with gaps between its sites has no contacts at all; a monodisperse
+    /// random packing at the target porosity can order locally and unjam while it
+    /// cycles, keeping a handful of contacts whose ratio of unbalanced to contact
+    /// force stays near 0.1 however still the disks are (the paper's specimen D did,
+    /// and cycled without end). Consolidation then compacts either under the servos.
+    /// Spins are left out: a disk that touches nothing keeps its spin undamped.
+    fn at_rest(&self) -> bool {
+        let dt = self.sim.dt();
+        let reach = REST_FRACTION * self.cfg.mean_radius();
+        let per_check = dt * self.cfg.test.check_interval as f64;
+        self.sim
+            .velocities()
+            .iter()
+            .all(|v| (v[0] * v[0] + v[1] * v[1]).sqrt() * per_check < reach)
     }
 
     fn check_due(&self) -> bool {
@@ -505,8 +519,7 @@ impl Biaxial {
                 self.sim.step()?;
                 self.phase_steps += 1;
                 if self.check_due()
-                    && (self.equilibrium(self.cfg.specimen.equilibrium_ratio)
-                        || self.at_rest_apart())
+                    && (self.equilibrium(self.cfg.specimen.equilibrium_ratio) || self.at_rest())
                 {
                     self.phase = Phase::Consolidate;
                     self.phase_steps = 0;
