@@ -20,10 +20,10 @@ mod common;
 use std::time::Instant;
 
 use common::{R, dense_periodic, max_energy_error};
+use dem_core::TimeStep;
 use dem_core::protocol::{
     Accuracy, BOTTOM, Biaxial, BiaxialConfig, Phase, ProtocolError, ProtocolState, TOP,
 };
-use dem_core::{Damping, Material, Scene, Simulation, TimeStep};
 use hetero_analysis::{PeakParams, find_peaks};
 
 /// Time-step factors of the sweep (fractions of the critical step).
@@ -127,80 +127,8 @@ fn with_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
 // ---------------------------------------------------------------------------------
 // Normal impact (the setup of crates/dem-core/tests/impact.rs, disk–disk)
 
-#[derive(Debug)]
-struct Impact {
-    delta_max: f64,
-    contact_time: f64,
-    restitution: f64,
-    expected_delta: f64,
-    expected_time: f64,
-    steps_in_contact: usize,
-}
-
-/// Two disks of the paper's size approach at 1 m/s under Eq. 2 with `ks = 0` and no
-/// damping; contact start and end from the overlap's zero crossings (linear
-/// interpolation), the peak from a parabola through the three largest samples.
-fn impact(factor: f64) -> Impact {
-    let v0 = 1.0;
-    let material = Material {
-        ks: 0.0,
-        friction: 0.0,
-        ..Material::default()
-    };
-    let gap = 2e-4;
-    let mut scene = Scene::new(
-        vec![[-R - gap / 2.0, 0.0], [R + gap / 2.0, 0.0]],
-        vec![R, R],
-    );
-    scene.velocities = vec![[v0 / 2.0, 0.0], [-v0 / 2.0, 0.0]];
-    scene.material = material;
-    scene.damping = Damping::none();
-    scene.time_step = TimeStep::auto(factor);
-    let m = material.mass(R);
-    let (mstar, rstar) = (m / 2.0, R / 2.0);
-    let k = material.kn * rstar.sqrt();
-    let expected_delta = (5.0 * mstar * v0 * v0 / (4.0 * k)).powf(0.4);
-    let expected_time = 2.943275 * expected_delta / v0;
-    let mut sim = Simulation::new(scene).expect("impact scene");
-    let overlap = |sim: &Simulation| {
-        let x = sim.positions();
-        2.0 * R - (x[1][0] - x[0][0]).hypot(x[1][1] - x[0][1])
-    };
-    let mut samples = vec![(sim.time(), overlap(&sim))];
-    let mut touched = false;
-    while samples.len() < 1_000_000 {
-        sim.step().expect("impact step");
-        let d = overlap(&sim);
-        samples.push((sim.time(), d));
-        touched |= d > 0.0;
-        if touched && d < -gap {
-            break;
-        }
-    }
-    let first = samples.iter().position(|s| s.1 > 0.0).expect("contact");
-    let last = samples.iter().rposition(|s| s.1 > 0.0).expect("contact");
-    let cross = |a: (f64, f64), b: (f64, f64)| a.0 - a.1 / (b.1 - a.1) * (b.0 - a.0);
-    let t_start = cross(samples[first - 1], samples[first]);
-    let t_end = cross(samples[last], samples[last + 1]);
-    let k = (first..=last)
-        .max_by(|&a, &b| samples[a].1.total_cmp(&samples[b].1))
-        .expect("peak");
-    let (t0, d0) = samples[k - 1];
-    let (t1, d1) = samples[k];
-    let (t2, d2) = samples[k + 1];
-    let denom = (t0 - t1) * (t0 - t2) * (t1 - t2);
-    let a = (t2 * (d1 - d0) + t1 * (d0 - d2) + t0 * (d2 - d1)) / denom;
-    let b = (t2 * t2 * (d0 - d1) + t1 * t1 * (d2 - d0) + t0 * t0 * (d1 - d2)) / denom;
-    let c = d1 - a * t1 * t1 - b * t1;
-    let v = sim.velocities();
-    Impact {
-        delta_max: c - b * b / (4.0 * a),
-        contact_time: t_end - t_start,
-        restitution: (v[1][0] - v[0][0]) / v0,
-        expected_delta,
-        expected_time,
-        steps_in_contact: last - first + 1,
-    }
+fn impact(factor: f64) -> dem_core::validation::NormalImpact {
+    dem_core::validation::normal_impact(false, factor, 0.0, R).expect("impact scene")
 }
 
 fn section_impact() {

@@ -5,26 +5,7 @@
 //! `cargo bench -p dem-core --bench step`
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use dem_core::{Damping, Material, Physics, Scene, Simulation, TimeStep, periodic_hex_packing};
-
-fn packing(side: usize, frictional: bool) -> Scene {
-    let mut material = Material::default();
-    if !frictional {
-        material.friction = 0.0;
-    }
-    Scene {
-        material,
-        damping: Damping::none(),
-        time_step: TimeStep::Fixed(1e-6),
-        physics: Some(Physics {
-            friction: frictional,
-            rotation: frictional,
-            viscous_damping: false,
-            track_energy: false,
-        }),
-        ..periodic_hex_packing(side, side, 0.0099, 0.005, 2e-4, 0.05, 1)
-    }
-}
+use dem_core::{Simulation, dense_periodic_packing};
 
 fn step(c: &mut Criterion) {
     // The bench thread steps the simulation as one of the pool's threads (as the
@@ -38,7 +19,8 @@ fn step(c: &mut Criterion) {
         let n = (side * side) as u64;
         group.throughput(Throughput::Elements(n));
         for (name, frictional) in [("frictional", true), ("frictionless", false)] {
-            let mut sim = Simulation::new(packing(side, frictional)).unwrap();
+            let mut sim =
+                Simulation::new(dense_periodic_packing(side, side, 0.05, frictional)).unwrap();
             group.bench_with_input(BenchmarkId::new(name, n), &n, |b, _| {
                 b.iter(|| sim.step().unwrap())
             });

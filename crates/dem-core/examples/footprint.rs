@@ -5,7 +5,7 @@
 //!
 //! `cargo run --release -p dem-core --example footprint -- 100000 frictional 200`
 
-use dem_core::{Damping, Material, Physics, Scene, Simulation, TimeStep, periodic_hex_packing};
+use dem_core::{Simulation, dense_periodic_packing};
 
 fn peak_rss_bytes() -> Option<u64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
@@ -28,22 +28,7 @@ fn main() {
         .build_global()
         .expect("one global pool");
     let rss_before = peak_rss_bytes().unwrap_or(0);
-    let mut material = Material::default();
-    if !frictional {
-        material.friction = 0.0;
-    }
-    let scene = Scene {
-        material,
-        damping: Damping::none(),
-        time_step: TimeStep::Fixed(1e-6),
-        physics: Some(Physics {
-            friction: frictional,
-            rotation: frictional,
-            viscous_damping: false,
-            track_energy: false,
-        }),
-        ..periodic_hex_packing(side, side, 0.0099, 0.005, 2e-4, 0.0, 1)
-    };
+    let scene = dense_periodic_packing(side, side, 0.0, frictional);
     let n = scene.positions.len();
     let mut sim = Simulation::new(scene).expect("valid scene");
     let start = std::time::Instant::now();

@@ -14,40 +14,14 @@
 //! `vs_lammps run THREADS [STEPS] [frictionless]` runs it here and prints the loop
 //! time, particle-steps per second and the peak resident memory of this process.
 
-use dem_core::{Damping, Material, Physics, Scene, Simulation, TimeStep, periodic_hex_packing};
+use dem_core::{Scene, Simulation, dense_periodic_packing};
 use std::io::Write;
 
 const NX: usize = 232;
 const NY: usize = 200;
-const SPACING: f64 = 0.0099;
-const RADIUS: f64 = 0.005;
-const JITTER: f64 = 2e-4;
-const SEED: u64 = 1;
 
 fn scene(frictional: bool) -> Scene {
-    let mut material = Material {
-        kn: 5e9,
-        ks: 5e8,
-        friction: 0.3,
-        density: 2650.0,
-        ..Material::default()
-    };
-    if !frictional {
-        material.friction = 0.0;
-        material.ks = 0.0;
-    }
-    Scene {
-        material,
-        damping: Damping::none(),
-        time_step: TimeStep::Fixed(1e-6),
-        physics: Some(Physics {
-            friction: frictional,
-            rotation: frictional,
-            viscous_damping: false,
-            track_energy: false,
-        }),
-        ..periodic_hex_packing(NX, NY, SPACING, RADIUS, JITTER, 0.0, SEED)
-    }
+    dense_periodic_packing(NX, NY, 0.0, frictional)
 }
 
 fn peak_rss_bytes() -> Option<u64> {

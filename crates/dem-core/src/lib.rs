@@ -23,12 +23,13 @@ pub mod rng;
 pub mod scene;
 mod sim;
 mod state;
+pub mod validation;
 
 pub use engine::{Contact, ListState};
 pub use error::{DemError, Partner, Result};
 pub use scene::{
     Damping, Limits, Material, Neighbor, Periodic, Physics, Scene, TimeStep, Wall,
-    hexagonal_lattice, periodic_hex_packing, perturb,
+    dense_periodic_packing, hexagonal_lattice, periodic_hex_packing, perturb,
 };
 pub use sim::{SimState, Simulation};
 pub use state::{EnergyBalance, StepStats, WallState};

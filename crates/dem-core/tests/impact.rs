@@ -6,100 +6,10 @@
 mod common;
 
 use common::R;
-use dem_core::{Damping, Material, Scene, Simulation, TimeStep, Wall};
+use dem_core::validation::{NormalImpact, normal_impact};
 
-struct Impact {
-    delta_max: f64,
-    contact_time: f64,
-    restitution: f64,
-    expected_delta: f64,
-    expected_time: f64,
-    steps_in_contact: usize,
-}
-
-/// Runs the collision and measures it from the sampled overlap: the start and end
-/// of contact by linear interpolation of the overlap's zero crossings (the overlap is
-/// linear in time there, force ~ delta^1.5), the peak by a parabola through the
-/// three largest samples.
-fn impact(wall: bool, factor: f64, offset: f64) -> Impact {
-    let v0 = 1.0;
-    let material = Material {
-        ks: 0.0,
-        friction: 0.0,
-        ..Material::default()
-    };
-    let gap = 2e-4;
-    let mut scene = if wall {
-        let mut s = Scene::new(vec![[offset, offset + R + gap]], vec![R]);
-        s.velocities = vec![[0.0, -v0]];
-        s.walls.push(Wall::new([offset, offset], [0.0, 1.0]));
-        s
-    } else {
-        let mut s = Scene::new(
-            vec![
-                [offset - R - gap / 2.0, offset],
-                [offset + R + gap / 2.0, offset],
-            ],
-            vec![R, R],
-        );
-        s.velocities = vec![[v0 / 2.0, 0.0], [-v0 / 2.0, 0.0]];
-        s
-    };
-    scene.material = material;
-    scene.damping = Damping::none();
-    scene.time_step = TimeStep::auto(factor);
-    let m = material.mass(R);
-    let (mstar, rstar) = if wall { (m, R) } else { (m / 2.0, R / 2.0) };
-    let k = material.kn * rstar.sqrt();
-    let expected_delta = (5.0 * mstar * v0 * v0 / (4.0 * k)).powf(0.4);
-    let expected_time = 2.943275 * expected_delta / v0;
-
-    let mut sim = Simulation::new(scene).unwrap();
-    let overlap = |sim: &Simulation| {
-        let x = sim.positions();
-        if wall {
-            R - (x[0][1] - offset)
-        } else {
-            2.0 * R - (x[1][0] - x[0][0]).hypot(x[1][1] - x[0][1])
-        }
-    };
-    let mut samples = vec![(sim.time(), overlap(&sim))];
-    while samples.len() < 100_000 {
-        sim.step().unwrap();
-        let d = overlap(&sim);
-        samples.push((sim.time(), d));
-        let touched = samples.iter().any(|s| s.1 > 0.0);
-        if touched && d < -gap {
-            break;
-        }
-    }
-    let first = samples.iter().position(|s| s.1 > 0.0).unwrap();
-    let last = samples.iter().rposition(|s| s.1 > 0.0).unwrap();
-    let cross = |a: (f64, f64), b: (f64, f64)| a.0 + (0.0 - a.1) / (b.1 - a.1) * (b.0 - a.0);
-    let t_start = cross(samples[first - 1], samples[first]);
-    let t_end = cross(samples[last], samples[last + 1]);
-    let k = (first..=last)
-        .max_by(|&a, &b| samples[a].1.total_cmp(&samples[b].1))
-        .unwrap();
-    let (t0, d0) = samples[k - 1];
-    let (t1, d1) = samples[k];
-    let (t2, d2) = samples[k + 1];
-    // Parabola through three (possibly unevenly spaced) samples: its vertex value.
-    let denom = (t0 - t1) * (t0 - t2) * (t1 - t2);
-    let a = (t2 * (d1 - d0) + t1 * (d0 - d2) + t0 * (d2 - d1)) / denom;
-    let b = (t2 * t2 * (d0 - d1) + t1 * t1 * (d2 - d0) + t0 * t0 * (d1 - d2)) / denom;
-    let c = d1 - a * t1 * t1 - b * t1;
-    let delta_max = c - b * b / (4.0 * a);
-    let v = sim.velocities();
-    let v_out = if wall { v[0][1] } else { v[1][0] - v[0][0] };
-    Impact {
-        delta_max,
-        contact_time: t_end - t_start,
-        restitution: v_out / v0,
-        expected_delta,
-        expected_time,
-        steps_in_contact: last - first + 1,
-    }
+fn impact(wall: bool, factor: f64, offset: f64) -> NormalImpact {
+    normal_impact(wall, factor, offset, R).unwrap()
 }
 
 fn check(wall: bool) {
@@ -144,7 +54,7 @@ fn disk_wall_impact_matches_hertz() {
 fn impact_errors_shrink_with_the_time_step() {
     let coarse = impact(false, 0.4, 0.0);
     let fine = impact(false, 0.1, 0.0);
-    let err = |r: &Impact| (r.contact_time - r.expected_time).abs() / r.expected_time;
+    let err = |r: &NormalImpact| (r.contact_time - r.expected_time).abs() / r.expected_time;
     assert!(
         err(&fine) < err(&coarse),
         "{} !< {}",

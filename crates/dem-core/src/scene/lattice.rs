@@ -92,3 +92,28 @@ pub fn periodic_hex_packing(
         ..super::Scene::default()
     }
 }
+
+/// The dense periodic packing of the step bench, the footprint example and the LAMMPS
+/// comparison: [`periodic_hex_packing`] of `nx * ny` disks of radius 0.005 m at
+/// spacing 0.0099 m, jittered by up to 2e-4 m, with velocities up to `speed`, seed 1;
+/// the default (paper) material, no damping, a fixed step of 1e-6 s. `frictional`
+/// keeps friction 0.3 with rotation (the general kernel); otherwise friction 0,
+/// rotation-free (the frictionless specialisation).
+pub fn dense_periodic_packing(nx: usize, ny: usize, speed: f64, frictional: bool) -> super::Scene {
+    let mut material = super::Material::default();
+    if !frictional {
+        material.friction = 0.0;
+    }
+    super::Scene {
+        material,
+        damping: super::Damping::none(),
+        time_step: super::TimeStep::Fixed(1e-6),
+        physics: Some(super::Physics {
+            friction: frictional,
+            rotation: frictional,
+            viscous_damping: false,
+            track_energy: false,
+        }),
+        ..periodic_hex_packing(nx, ny, 0.0099, 0.005, 2e-4, speed, 1)
+    }
+}

@@ -5,7 +5,9 @@
 mod lattice;
 mod validate;
 
-pub use lattice::{HexLattice, hexagonal_lattice, periodic_hex_packing, perturb};
+pub use lattice::{
+    HexLattice, dense_periodic_packing, hexagonal_lattice, periodic_hex_packing, perturb,
+};
 
 /// Contact law coefficients and the solid's density (SPEC section 2, Eq. 2).
 ///
