@@ -164,6 +164,7 @@ def run_biaxial(
     scene: str | None = None,
     seed: int | None = None,
     rate: float | None = None,
+    accuracy: str | None = None,
     force: bool = False,
     progress: Callable[[int, str, float, float], object] | None = None,
     every: int = 1000,

@@ -46,12 +46,16 @@ def biaxial(
     scene: str | os.PathLike[str] | None = None,
     seed: int | None = None,
     rate: float | None = None,
+    accuracy: str | None = None,
     force: bool = False,
     progress: bool | Progress = True,
     every: int = 1000,
 ) -> dict[str, Any]:
     """Run the biaxial test into the HDF5 file ``output``: the paper's preset, or
     the TOML ``scene`` file, with optional ``seed`` and axial strain ``rate`` (1/s).
+    ``accuracy`` (``"fast"``, ``"default"`` or ``"accurate"``, see
+    docs/speed-accuracy.md) replaces the scene's preset; keys the scene gives
+    explicitly still win.
 
     The GIL is released while the engine runs. ``progress`` is True (a tqdm bar,
     when tqdm is installed), False, or a callable ``f(step, phase, axial_strain, q)``
@@ -65,6 +69,8 @@ def biaxial(
     text = None if scene is None else Path(scene).read_text()
     if isinstance(every, bool) or not isinstance(every, int) or every < 1:
         raise ValueError(f"`every` must be a positive int, got {every!r}")
+    if accuracy is not None and not isinstance(accuracy, str):
+        raise TypeError(f"`accuracy` must be a str or None, got {accuracy!r}")
     close: Callable[[], None] | None = None
     callback: Progress | None
     if progress is True:
@@ -84,6 +90,7 @@ def biaxial(
             scene=text,
             seed=seed,
             rate=rate,
+            accuracy=accuracy,
             force=force,
             progress=callback,
             every=every,

@@ -66,3 +66,27 @@ def test_the_progress_bar_runs_to_the_scene_s_final_strain():
     # reports the scene's error itself).
     assert _final_strain(None) == 0.15 and _final_strain("seed = 1\n") == 0.15
     assert _final_strain("[test\n") == 0.15 and _final_strain("test = 3\n") == 0.15
+
+
+def test_accuracy_presets_apply_and_explicit_keys_win(tmp_path):
+    import tomllib
+
+    scene = tmp_path / "scene.toml"
+    scene.write_text(SCENE)
+    default = pygranhet.biaxial(tmp_path / "d.h5", scene=scene, progress=False)
+    fast = pygranhet.biaxial(tmp_path / "f.h5", scene=scene, accuracy="fast", progress=False)
+    stored = tomllib.loads(pygranhet.open(tmp_path / "f.h5").scene)
+    assert stored["accuracy"] == "fast"
+    # The fast preset doubles the time-step factor (0.4 against 0.2): the same strain
+    # in clearly fewer steps (the generation's length varies, so not exactly half).
+    assert fast["steps"] < 0.8 * default["steps"], (fast["steps"], default["steps"])
+    # A factor the scene gives explicitly wins over the preset's.
+    pinned = tmp_path / "pinned.toml"
+    pinned.write_text(SCENE + "[material]\ntime_step_factor = 0.2\n")
+    same = pygranhet.biaxial(tmp_path / "p.h5", scene=pinned, accuracy="fast", progress=False)
+    assert same["steps"] == default["steps"]
+    with pytest.raises(ValueError, match="`accuracy` must be one of fast, default, accurate"):
+        pygranhet.biaxial(tmp_path / "x.h5", accuracy="fastest", progress=False)
+    with pytest.raises(TypeError, match="`accuracy`"):
+        pygranhet.biaxial(tmp_path / "x.h5", accuracy=3, progress=False)
+    assert not (tmp_path / "x.h5").exists()

@@ -6,7 +6,7 @@ use std::ops::ControlFlow;
 use std::path::Path;
 
 use dem_core::io::{self, IoError};
-use dem_core::protocol::{BiaxialConfig, Phase};
+use dem_core::protocol::{Accuracy, BiaxialConfig, Phase};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -21,12 +21,14 @@ fn io_to_py(e: IoError) -> PyErr {
     }
 }
 
-/// Runs the paper's biaxial test (or the TOML `scene`) into `output`; calls
-/// `progress(step, phase, axial_strain, q)` every `every` steps. Returns the run's
+/// Runs the paper's biaxial test (or the TOML `scene`) into `output`, with the
+/// accuracy preset `accuracy` when given (it replaces the scene's; keys the scene
+/// gives explicitly still win); calls `progress(step, phase, axial_strain, q)` every
+/// `every` steps. Returns the run's
 /// summary. Ctrl-C (or an exception raised by `progress`) stops the run after a
 /// checkpoint; the exception is re-raised and the `.part` file can be resumed.
 #[pyfunction]
-#[pyo3(signature = (output, *, scene=None, seed=None, rate=None, force=false, progress=None, every=1000))]
+#[pyo3(signature = (output, *, scene=None, seed=None, rate=None, accuracy=None, force=false, progress=None, every=1000))]
 #[allow(clippy::too_many_arguments)]
 pub fn run_biaxial<'py>(
     py: Python<'py>,
@@ -34,13 +36,35 @@ pub fn run_biaxial<'py>(
     scene: Option<&str>,
     seed: Option<u64>,
     rate: Option<f64>,
+    accuracy: Option<&str>,
     force: bool,
     progress: Option<Py<PyAny>>,
     every: u64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let mut cfg = match scene {
-        Some(text) => io::parse_scene(text, "scene").map_err(io_to_py)?,
-        None => BiaxialConfig::default(),
+    let accuracy = accuracy
+        .map(|a| {
+            a.parse::<Accuracy>().map_err(|e| {
+                pyo3::exceptions::PyValueError::new_err(format!(
+                    "`accuracy` must be one of {}, got {:?}",
+                    Accuracy::ALL.map(Accuracy::name).join(", "),
+                    e.name
+                ))
+            })
+        })
+        .transpose()?;
+    let mut cfg = match (scene, accuracy) {
+        (Some(text), None) => io::parse_scene(text, "scene").map_err(io_to_py)?,
+        (Some(text), Some(a)) => {
+            // The scene as written first, for its errors' keys and lines.
+            io::parse_scene(text, "scene").map_err(io_to_py)?;
+            let cfg = BiaxialConfig::from_scene_with_accuracy(text, a)
+                .map_err(|e| SceneError::new_err(format!("scene: {}", e.message())))?;
+            cfg.validate()
+                .map_err(|e| SceneError::new_err(format!("scene: {e}")))?;
+            cfg
+        }
+        (None, Some(a)) => BiaxialConfig::with_accuracy(a),
+        (None, None) => BiaxialConfig::default(),
     };
     if let Some(s) = seed {
         cfg.seed = s;
