@@ -2,11 +2,15 @@
 //! partial file with every checkpoint before the kill, `granhet resume` finishes it,
 //! and the result is bitwise identical to a run that was never interrupted.
 
+use std::collections::BTreeMap;
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
-use granhet::dem::io::{RunFile, partial_path, state::Values, state::to_arrays};
+use granhet::dem::io::{RunFile, partial_path};
+
+#[path = "../crates/dem-core/tests/common/mod.rs"]
+mod common;
 
 const BIN: &str = env!("CARGO_BIN_EXE_granhet");
 
@@ -19,18 +23,9 @@ fn scene(dir: &Path) -> PathBuf {
     p
 }
 
-fn bits_of_last_state(path: &Path) -> Vec<(&'static str, Vec<u64>)> {
-    let s = RunFile::last_state(path).unwrap();
-    to_arrays(&s)
-        .into_iter()
-        .map(|a| {
-            let v = match a.values {
-                Values::F64(v) => v.iter().map(|x| x.to_bits()).collect(),
-                Values::I64(v) => v.iter().map(|&x| x as u64).collect(),
-            };
-            (a.name, v)
-        })
-        .collect()
+/// The last checkpoint's state as bit patterns (the dem-core tests' helper).
+fn bits_of_last_state(path: &Path) -> BTreeMap<&'static str, Vec<u64>> {
+    common::bits(&RunFile::last_state(path).unwrap())
 }
 
 #[test]

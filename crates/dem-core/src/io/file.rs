@@ -123,21 +123,15 @@ const CHUNK_ROWS: usize = 8192;
 /// levels from 4 up (its slow match search) took 3 % of the paper preset's time.
 const DEFLATE: u8 = 1;
 
-fn write_f64(g: &hdf5::Group, name: &str, data: &[f64], cols: usize) -> hdf5::Result<()> {
+/// A chunked, shuffled, deflated dataset of `cols` columns (none when empty).
+fn write<T: hdf5::H5Type>(
+    g: &hdf5::Group,
+    name: &str,
+    data: &[T],
+    cols: usize,
+) -> hdf5::Result<()> {
     let rows = data.len() / cols;
-    let mut b = g.new_dataset::<f64>().shape(shape(rows, cols));
-    if rows > 0 {
-        b = b
-            .chunk(shape(rows.min(CHUNK_ROWS), cols))
-            .shuffle()
-            .deflate(DEFLATE);
-    }
-    b.create(name)?.write_raw(data)
-}
-
-fn write_i64(g: &hdf5::Group, name: &str, data: &[i64], cols: usize) -> hdf5::Result<()> {
-    let rows = data.len() / cols;
-    let mut b = g.new_dataset::<i64>().shape(shape(rows, cols));
+    let mut b = g.new_dataset::<T>().shape(shape(rows, cols));
     if rows > 0 {
         b = b
             .chunk(shape(rows.min(CHUNK_ROWS), cols))
@@ -388,8 +382,8 @@ impl RunWriter {
 
 fn write_array(g: &hdf5::Group, a: &NamedArray) -> hdf5::Result<()> {
     match &a.values {
-        Values::F64(v) => write_f64(g, a.name, v, a.cols),
-        Values::I64(v) => write_i64(g, a.name, v, a.cols),
+        Values::F64(v) => write(g, a.name, v, a.cols),
+        Values::I64(v) => write(g, a.name, v, a.cols),
     }
 }
 
@@ -415,25 +409,25 @@ fn write_snapshot(g: &hdf5::Group, label: &str, s: &Snapshot) -> hdf5::Result<()
     set_f64(g, "axial_strain", s.axial_strain)?;
     set_str(g, "label", label)?;
     let p = g.create_group("particles")?;
-    write_f64(&p, "position", &flat2(s.positions.iter().copied()), 2)?;
-    write_f64(&p, "velocity", &flat2(s.velocities.iter().copied()), 2)?;
-    write_f64(&p, "spin", &s.spins, 1)?;
-    write_f64(&p, "angle", &s.angles, 1)?;
-    write_f64(&p, "radius", &s.radii, 1)?;
+    write(&p, "position", &flat2(s.positions.iter().copied()), 2)?;
+    write(&p, "velocity", &flat2(s.velocities.iter().copied()), 2)?;
+    write(&p, "spin", &s.spins, 1)?;
+    write(&p, "angle", &s.angles, 1)?;
+    write(&p, "radius", &s.radii, 1)?;
     let w = g.create_group("walls")?;
-    write_f64(&w, "point", &flat2(s.walls.iter().map(|w| w.point)), 2)?;
-    write_f64(&w, "normal", &flat2(s.walls.iter().map(|w| w.normal)), 2)?;
-    write_f64(
+    write(&w, "point", &flat2(s.walls.iter().map(|w| w.point)), 2)?;
+    write(&w, "normal", &flat2(s.walls.iter().map(|w| w.normal)), 2)?;
+    write(
         &w,
         "velocity",
         &flat2(s.walls.iter().map(|w| w.velocity)),
         2,
     )?;
-    write_f64(&w, "force", &flat2(s.walls.iter().map(|w| w.force)), 2)?;
-    write_f64(&w, "stress", &s.wall_stress, 1)?;
+    write(&w, "force", &flat2(s.walls.iter().map(|w| w.force)), 2)?;
+    write(&w, "stress", &s.wall_stress, 1)?;
     let c = g.create_group("contacts")?;
     let cs = &s.contacts;
-    write_i64(
+    write(
         &c,
         "i",
         &cs.iter().map(|c| c.i as i64).collect::<Vec<_>>(),
@@ -446,31 +440,31 @@ fn write_snapshot(g: &hdf5::Group, label: &str, s: &Snapshot) -> hdf5::Result<()
             Partner::Wall(w) => (w as i64, 1),
         })
         .unzip();
-    write_i64(&c, "j", &j, 1)?;
-    write_i64(&c, "kind", &kind, 1)?;
-    write_f64(&c, "point", &flat2(cs.iter().map(|c| c.point)), 2)?;
-    write_f64(&c, "normal", &flat2(cs.iter().map(|c| c.normal)), 2)?;
-    write_f64(
+    write(&c, "j", &j, 1)?;
+    write(&c, "kind", &kind, 1)?;
+    write(&c, "point", &flat2(cs.iter().map(|c| c.point)), 2)?;
+    write(&c, "normal", &flat2(cs.iter().map(|c| c.normal)), 2)?;
+    write(
         &c,
         "tangential_force",
         &flat2(cs.iter().map(|c| c.tangential_force)),
         2,
     )?;
-    write_f64(&c, "force", &flat2(cs.iter().map(|c| c.force)), 2)?;
-    write_f64(&c, "history", &flat2(cs.iter().map(|c| c.history)), 2)?;
-    write_f64(
+    write(&c, "force", &flat2(cs.iter().map(|c| c.force)), 2)?;
+    write(&c, "history", &flat2(cs.iter().map(|c| c.history)), 2)?;
+    write(
         &c,
         "normal_force",
         &cs.iter().map(|c| c.normal_force).collect::<Vec<_>>(),
         1,
     )?;
-    write_f64(
+    write(
         &c,
         "overlap",
         &cs.iter().map(|c| c.overlap).collect::<Vec<_>>(),
         1,
     )?;
-    write_i64(
+    write(
         &c,
         "image",
         &cs.iter()
