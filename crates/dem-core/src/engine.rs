@@ -8,9 +8,11 @@
 
 use rayon::prelude::*;
 
+use crate::contact::lanes::{LANES, PairIn, PairOut};
 use crate::contact::{self, Body, KernelOut, Slot, Spec, StepCtx, Store2, WallSlot};
 use crate::error::{DemError, Partner, Result};
 use crate::geometry::{self, NO_SHIFT, WALL_BIT};
+use crate::scene::TimeStep;
 use crate::state::{Core, StepStats};
 
 /// Fixed chunk length of every parallel loop (independent of the thread count).
@@ -44,8 +46,10 @@ pub struct Contact {
 /// Smallest time-step scales found by a scan over the contact lists.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct DtScan {
-    /// min sqrt(m/k) with overlaps predicted from closing speeds, and its particle.
-    pub predicted: (f64, usize),
+    /// min sqrt(m/k) with overlaps predicted from closing speeds, and its particle;
+    /// `None` when the time step is fixed (only the automatic step uses it, and its
+    /// fifth root per pair was half the cost of the scan).
+    pub predicted: Option<(f64, usize)>,
     /// min sqrt(2 m / k) with current overlaps (the stability limit), and its particle.
     pub critical: (f64, usize),
     /// Largest particle or wall speed, m/s.
@@ -228,6 +232,162 @@ fn body(core: &Core, i: usize, shift: [f64; 2]) -> Body {
         r: core.radius[i],
         inv_m: core.inv_mass[i],
     }
+}
+
+/// One chunk of the pair pass with the scalar kernel, energies included.
+fn pair_chunk_scalar<S: Spec, const V: bool>(
+    core: &Core,
+    ctx: &StepCtx,
+    limit: f64,
+    slots: &mut [Slot<S::H, S::Q>],
+    ij: &[[u32; 2]],
+    sh: &[u8],
+    base: usize,
+) -> PassChunk {
+    let mut acc = PassChunk::default();
+    for k in 0..slots.len() {
+        let [i, j] = ij[k];
+        let s = if sh[k] == NO_SHIFT {
+            [0.0, 0.0]
+        } else {
+            geometry::shift_vector(sh[k], core.len)
+        };
+        let a = body(core, i as usize, [0.0, 0.0]);
+        let b = body(core, j as usize, s);
+        let slot = &mut slots[k];
+        let out = contact::pair::<S, V>(&core.law, ctx, &a, &b, slot);
+        acc.absorb(&out, slot.fn_mag, slot.f, limit, base + k);
+    }
+    acc
+}
+
+/// One chunk of the pair pass with the lane kernel (no energies): the same bits as
+/// [`pair_chunk_scalar`], in vector instructions where the processor has them.
+///
+/// The one `unsafe` of the crate: calling a function compiled for instructions the
+/// processor may lack, right after asking the processor whether it has them.
+#[allow(unsafe_code)]
+fn pair_chunk_lanes<S: Spec, const V: bool>(
+    core: &Core,
+    dt: f64,
+    limit: f64,
+    slots: &mut [Slot<S::H, S::Q>],
+    ij: &[[u32; 2]],
+    sh: &[u8],
+    base: usize,
+) -> PassChunk {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the processor has AVX-512F, checked on the line above.
+            return unsafe { pair_chunk_avx512::<S, V>(core, dt, limit, slots, ij, sh, base) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor has AVX2, checked on the line above.
+            return unsafe { pair_chunk_avx2::<S, V>(core, dt, limit, slots, ij, sh, base) };
+        }
+    }
+    pair_chunk_generic::<S, V>(core, dt, limit, slots, ij, sh, base)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn pair_chunk_avx512<S: Spec, const V: bool>(
+    core: &Core,
+    dt: f64,
+    limit: f64,
+    slots: &mut [Slot<S::H, S::Q>],
+    ij: &[[u32; 2]],
+    sh: &[u8],
+    base: usize,
+) -> PassChunk {
+    pair_chunk_generic::<S, V>(core, dt, limit, slots, ij, sh, base)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn pair_chunk_avx2<S: Spec, const V: bool>(
+    core: &Core,
+    dt: f64,
+    limit: f64,
+    slots: &mut [Slot<S::H, S::Q>],
+    ij: &[[u32; 2]],
+    sh: &[u8],
+    base: usize,
+) -> PassChunk {
+    pair_chunk_generic::<S, V>(core, dt, limit, slots, ij, sh, base)
+}
+
+#[inline(always)]
+fn pair_chunk_generic<S: Spec, const V: bool>(
+    core: &Core,
+    dt: f64,
+    limit: f64,
+    slots: &mut [Slot<S::H, S::Q>],
+    ij: &[[u32; 2]],
+    sh: &[u8],
+    base: usize,
+) -> PassChunk {
+    let mut acc = PassChunk::default();
+    let mut p = PairIn::default();
+    let mut o = PairOut::default();
+    for start in (0..slots.len()).step_by(LANES) {
+        // A short last block leaves the lanes past `m` with the previous block's
+        // inputs: they are computed and ignored.
+        let m = LANES.min(slots.len() - start);
+        for l in 0..m {
+            let k = start + l;
+            let [i, j] = ij[k];
+            let (i, j) = (i as usize, j as usize);
+            let s = if sh[k] == NO_SHIFT {
+                [0.0, 0.0]
+            } else {
+                geometry::shift_vector(sh[k], core.len)
+            };
+            // `+ 0.0` and `+ s` as in `body`, so the bits are the scalar kernel's.
+            let (xi, xj) = (core.pos[i], core.pos[j]);
+            p.ax[l] = xi[0] + 0.0;
+            p.ay[l] = xi[1] + 0.0;
+            p.bx[l] = xj[0] + s[0];
+            p.by[l] = xj[1] + s[1];
+            let (vi, vj) = (core.vel[i], core.vel[j]);
+            p.avx[l] = vi[0];
+            p.avy[l] = vi[1];
+            p.bvx[l] = vj[0];
+            p.bvy[l] = vj[1];
+            p.ar[l] = core.radius[i];
+            p.br[l] = core.radius[j];
+            if S::ROTATION {
+                p.aw[l] = core.spin[i];
+                p.bw[l] = core.spin[j];
+            }
+            if V {
+                p.aim[l] = core.inv_mass[i];
+                p.bim[l] = core.inv_mass[j];
+            }
+            if S::FRICTION {
+                let h = slots[k].h.get();
+                p.hx[l] = h[0];
+                p.hy[l] = h[1];
+            }
+        }
+        contact::lanes::pair_lanes::<S, V>(&core.law, dt, &p, &mut o);
+        for l in 0..m {
+            let k = start + l;
+            let slot = &mut slots[k];
+            slot.f = [o.fx[l], o.fy[l]];
+            slot.q.set([o.qi[l], o.qj[l]]);
+            slot.h.set([o.hx[l], o.hy[l]]);
+            slot.fn_mag = o.fnm[l];
+            let out = KernelOut {
+                ratio: o.ratio[l],
+                sliding: o.sliding[l],
+                ..Default::default()
+            };
+            acc.absorb(&out, slot.fn_mag, slot.f, limit, base + k);
+        }
+    }
+    acc
 }
 
 impl<S: Spec, const V: bool> Engine<S, V> {
@@ -473,7 +633,6 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
         let law = core.law;
         let limit = core.limits.max_overlap_ratio;
         let track = core.physics.track_energy;
-        let len = core.len;
         let ctx = StepCtx {
             dt,
             dt_prev: core.dt_prev,
@@ -488,21 +647,11 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
                 .zip(self.shift.par_chunks(CHUNK))
                 .enumerate()
                 .map(|(c, ((slots, ij), sh))| {
-                    let mut acc = PassChunk::default();
-                    for k in 0..slots.len() {
-                        let [i, j] = ij[k];
-                        let s = if sh[k] == NO_SHIFT {
-                            [0.0, 0.0]
-                        } else {
-                            geometry::shift_vector(sh[k], len)
-                        };
-                        let a = body(core_ref, i as usize, [0.0, 0.0]);
-                        let b = body(core_ref, j as usize, s);
-                        let slot = &mut slots[k];
-                        let out = contact::pair::<S, V>(&law, &ctx, &a, &b, slot);
-                        acc.absorb(&out, slot.fn_mag, slot.f, limit, c * CHUNK + k);
+                    if track {
+                        pair_chunk_scalar::<S, V>(core_ref, &ctx, limit, slots, ij, sh, c * CHUNK)
+                    } else {
+                        pair_chunk_lanes::<S, V>(core_ref, dt, limit, slots, ij, sh, c * CHUNK)
                     }
-                    acc
                 })
                 .collect(),
         );
@@ -798,13 +947,21 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
         // the current one. A pair's stiffness is the same seen from either disk, so
         // it is computed once per pair (in list order, in parallel chunks) and then
         // summed per particle over the CSR entries in their fixed order.
+        let predict = matches!(core.time_step, TimeStep::Auto { .. });
         #[inline(always)]
-        fn stiffness(kn: f64, delta: f64, closing: f64, rstar: f64, meff: f64) -> [f64; 2] {
+        fn stiffness(
+            kn: f64,
+            delta: f64,
+            closing: f64,
+            rstar: f64,
+            meff: f64,
+            predict: bool,
+        ) -> [f64; 2] {
             let kk = kn * rstar.sqrt();
             let dp = delta.max(0.0);
             let sq = dp.sqrt();
             // (delta_e)^0.5 with delta_e = X^0.4 is X^0.2.
-            let pred = if closing > 0.0 {
+            let pred = if predict && closing > 0.0 {
                 (dp * dp * sq + 1.25 * meff * closing * closing / kk).powf(0.2)
             } else {
                 sq
@@ -832,7 +989,8 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
                     };
                     let closing = (a.v[0] - b.v[0]) * nrm[0] + (a.v[1] - b.v[1]) * nrm[1];
                     let rstar = a.r * b.r / (a.r + b.r);
-                    kp[k] = stiffness(kn, a.r + b.r - d, closing, rstar, 1.0 / (a.inv_m + b.inv_m));
+                    let meff = 1.0 / (a.inv_m + b.inv_m);
+                    kp[k] = stiffness(kn, a.r + b.r - d, closing, rstar, meff, predict);
                 }
             });
         let kwall: Vec<[f64; 2]> = self
@@ -845,7 +1003,7 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
                     + (a.x[1] - wall.point[1]) * wall.normal[1];
                 let closing = -((a.v[0] - wall.velocity[0]) * wall.normal[0]
                     + (a.v[1] - wall.velocity[1]) * wall.normal[1]);
-                stiffness(kn, a.r - dist, closing, a.r, 1.0 / a.inv_m)
+                stiffness(kn, a.r - dist, closing, a.r, 1.0 / a.inv_m, predict)
             })
             .collect();
         let (kpair, kwall) = (&kpair, &kwall);
@@ -882,14 +1040,15 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
                 best
             })
             .collect();
+        let mut predicted = (f64::INFINITY, 0);
         let mut scan = DtScan {
-            predicted: (f64::INFINITY, 0),
+            predicted: None,
             critical: (f64::INFINITY, 0),
             max_speed: 0.0,
         };
         for (tp, ip, tc, ic, v) in chunks {
-            if tp < scan.predicted.0 {
-                scan.predicted = (tp, ip);
+            if tp < predicted.0 {
+                predicted = (tp, ip);
             }
             if tc < scan.critical.0 {
                 scan.critical = (tc, ic);
@@ -898,6 +1057,9 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
         }
         for w in &core.walls {
             scan.max_speed = scan.max_speed.max(w.velocity[0].hypot(w.velocity[1]));
+        }
+        if predict {
+            scan.predicted = Some(predicted);
         }
         scan
     }

@@ -191,7 +191,9 @@ impl Simulation {
                 factor,
                 reference_pressure,
             } => {
-                let mut dt = factor * scan.predicted.0;
+                // The scan predicts whenever the step is automatic.
+                let predicted = scan.predicted.map_or(f64::INFINITY, |p| p.0);
+                let mut dt = factor * predicted;
                 if !dt.is_finite() {
                     // No contact yet: one contact with an equal disk at the expected
                     // overlap (SPEC section 2).

@@ -1,6 +1,7 @@
 //! Results are bitwise identical for 1, 2 and 4 threads: forces are computed per
 //! pair into a buffer and gathered per particle in a fixed order, and every sum runs
-//! over fixed chunks combined in order.
+//! over fixed chunks combined in order. Tracking energy takes the scalar contact
+//! kernel, not tracking it the lane kernel; both give the same trajectory.
 
 mod common;
 
@@ -8,9 +9,16 @@ use common::dense_periodic;
 use dem_core::{Material, Simulation, Wall};
 
 /// Everything the run produces that must not depend on the thread count.
-type Outcome = (Vec<[f64; 2]>, Vec<[f64; 2]>, Vec<f64>, f64, u64, [f64; 2]);
+type Outcome = (
+    Vec<[f64; 2]>,
+    Vec<[f64; 2]>,
+    Vec<f64>,
+    Option<f64>,
+    u64,
+    [f64; 2],
+);
 
-fn run(threads: usize) -> Outcome {
+fn run(threads: usize, track: bool) -> Outcome {
     // 60 x 60 = 3600 disks: several chunks of the parallel loops.
     let mut scene = dense_periodic(60, 60, 0.0099, 2e-4, 0.2, 21);
     scene.material = Material::default();
@@ -24,7 +32,7 @@ fn run(threads: usize) -> Outcome {
     top.velocity = [0.0, -0.05];
     scene.walls = vec![Wall::new([0.0, lo - 0.005], [0.0, 1.0]), top];
     let mut physics = scene.physics();
-    physics.track_energy = true;
+    physics.track_energy = track;
     scene.physics = Some(physics);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -37,7 +45,7 @@ fn run(threads: usize) -> Outcome {
             sim.rebuilds() > 2,
             "rebuilds and re-sorting must be exercised"
         );
-        let e = sim.energy().unwrap().total();
+        let e = sim.energy().map(|e| e.total());
         (
             sim.positions(),
             sim.velocities(),
@@ -51,7 +59,23 @@ fn run(threads: usize) -> Outcome {
 
 #[test]
 fn bitwise_equal_for_1_2_4_threads() {
-    let one = run(1);
-    assert_eq!(one, run(2));
-    assert_eq!(one, run(4));
+    let one = run(1, true);
+    assert!(one.3.is_some());
+    assert_eq!(one, run(2, true));
+    assert_eq!(one, run(4, true));
+    let lanes = run(1, false);
+    assert_eq!(lanes, run(2, false));
+    assert_eq!(lanes, run(4, false));
+}
+
+#[test]
+fn lane_kernel_gives_the_scalar_kernels_trajectory() {
+    let scalar = run(2, true);
+    let lanes = run(2, false);
+    assert_eq!(lanes.3, None);
+    assert_eq!(
+        (&lanes.0, &lanes.1, &lanes.2),
+        (&scalar.0, &scalar.1, &scalar.2)
+    );
+    assert_eq!((lanes.4, lanes.5), (scalar.4, scalar.5));
 }

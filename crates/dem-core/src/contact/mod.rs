@@ -10,6 +10,8 @@
 //! hold no history and no torque ([`Nothing`] is zero-sized), and the tangential code
 //! is not compiled into its loop.
 
+pub(crate) mod lanes;
+
 /// Storage of two numbers that may be absent: `[f64; 2]` or the zero-sized [`Nothing`].
 pub(crate) trait Store2: Copy + Default + Send + Sync + 'static {
     fn get(&self) -> [f64; 2];

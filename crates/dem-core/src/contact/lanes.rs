@@ -1,0 +1,270 @@
+//! The disk–disk kernel of [`super::pair`] over [`LANES`] pairs at once, for the steps
+//! that do not track energy (all but diagnostic runs).
+//!
+//! The same operations in the same order as `pair`, without branches: every lane
+//! computes its pair as if the disks touched, and the lanes that are apart select
+//! zeros at the end. Each lane's result is therefore bit for bit that of `pair`: IEEE
+//! square root and division are exactly rounded in vector and scalar units alike, and
+//! Rust never fuses a multiply and an add. The tests below check it on random pairs of
+//! every kind (apart, sticking, sliding, coincident, viscous). Written as loops over
+//! fixed-size lanes, the kernel compiles to vector instructions; the engine calls it
+//! from functions compiled for AVX2 or AVX-512 where the processor has them.
+
+use super::{LawParams, Spec};
+
+/// Pairs per kernel call: two AVX-512 registers of f64, four of AVX2, so that
+/// independent square roots and divisions overlap (16 ran 1.15x faster than 8 on the
+/// LAMMPS comparison scene; 32 no faster than 16).
+pub(crate) const LANES: usize = 16;
+
+/// The two bodies of each lane's pair (`b` already shifted to the periodic image that
+/// `a` meets) and the pair's tangential history.
+#[derive(Clone, Copy, Default)]
+pub(crate) struct PairIn {
+    pub ax: [f64; LANES],
+    pub ay: [f64; LANES],
+    pub avx: [f64; LANES],
+    pub avy: [f64; LANES],
+    pub aw: [f64; LANES],
+    pub ar: [f64; LANES],
+    pub aim: [f64; LANES],
+    pub bx: [f64; LANES],
+    pub by: [f64; LANES],
+    pub bvx: [f64; LANES],
+    pub bvy: [f64; LANES],
+    pub bw: [f64; LANES],
+    pub br: [f64; LANES],
+    pub bim: [f64; LANES],
+    pub hx: [f64; LANES],
+    pub hy: [f64; LANES],
+}
+
+/// Each lane's slot contents and what `pair` reports besides the energies.
+#[derive(Clone, Copy, Default)]
+pub(crate) struct PairOut {
+    /// Force on `a`, N.
+    pub fx: [f64; LANES],
+    pub fy: [f64; LANES],
+    /// Torques on `a` and `b`, N m.
+    pub qi: [f64; LANES],
+    pub qj: [f64; LANES],
+    /// New tangential history, m.
+    pub hx: [f64; LANES],
+    pub hy: [f64; LANES],
+    /// Normal force magnitude, N.
+    pub fnm: [f64; LANES],
+    /// Overlap over the smaller radius (0 when apart).
+    pub ratio: [f64; LANES],
+    /// Whether the contact slides.
+    pub sliding: [bool; LANES],
+}
+
+/// `pair::<S, V>` without energy terms, over all lanes (see the module comment).
+#[inline(always)]
+pub(crate) fn pair_lanes<S: Spec, const V: bool>(
+    law: &LawParams,
+    dt: f64,
+    p: &PairIn,
+    o: &mut PairOut,
+) {
+    for l in 0..LANES {
+        let dx = [p.bx[l] - p.ax[l], p.by[l] - p.ay[l]];
+        let d2 = dx[0] * dx[0] + dx[1] * dx[1];
+        let (ar, br) = (p.ar[l], p.br[l]);
+        let rsum = ar + br;
+        let apart = d2 >= rsum * rsum;
+        let d = d2.sqrt();
+        let ratio = (rsum - d) / ar.min(br);
+        let inv_d = 1.0 / d;
+        let n = if d > 0.0 {
+            [dx[0] * inv_d, dx[1] * inv_d]
+        } else {
+            [1.0, 0.0]
+        };
+        let delta = rsum - d;
+        let rstar = ar * br / rsum;
+        let sq = (delta * rstar).sqrt();
+        let mut fn_mag = law.kn * delta * sq;
+        let vr = [p.avx[l] - p.bvx[l], p.avy[l] - p.bvy[l]];
+        let vn = vr[0] * n[0] + vr[1] * n[1];
+        if V {
+            let meff = 1.0 / (p.aim[l] + p.bim[l]);
+            let c = sq * meff * law.gamma_n;
+            fn_mag += c * vn;
+        }
+        let mut f = [-fn_mag * n[0], -fn_mag * n[1]];
+        let (mut q, mut h, mut sliding) = ([0.0, 0.0], [0.0, 0.0], false);
+        if S::FRICTION {
+            let li = ar - 0.5 * delta;
+            let lj = br - 0.5 * delta;
+            let t = [-n[1], n[0]];
+            let mut vt = [vr[0] - vn * n[0], vr[1] - vn * n[1]];
+            if S::ROTATION {
+                let ws = p.aw[l] * li + p.bw[l] * lj;
+                vt = [vt[0] + ws * t[0], vt[1] + ws * t[1]];
+            }
+            let kt = law.ks * sq;
+            let cap = law.mu * fn_mag.abs();
+            let s1 = [p.hx[l] + vt[0] * dt, p.hy[l] + vt[1] * dt];
+            let sn = s1[0] * n[0] + s1[1] * n[1];
+            let s = [s1[0] - sn * n[0], s1[1] - sn * n[1]];
+            let ft = [-kt * s[0], -kt * s[1]];
+            let fs2 = ft[0] * ft[0] + ft[1] * ft[1];
+            sliding = fs2 > cap * cap;
+            let fs = fs2.sqrt();
+            let scale = if fs > 0.0 { cap / fs } else { 0.0 };
+            let (s, ft) = if sliding {
+                ([s[0] * scale, s[1] * scale], [ft[0] * scale, ft[1] * scale])
+            } else {
+                (s, ft)
+            };
+            h = s;
+            f = [f[0] + ft[0], f[1] + ft[1]];
+            if S::ROTATION {
+                let c = n[0] * ft[1] - n[1] * ft[0];
+                q = [li * c, lj * c];
+            }
+        }
+        let keep = |v: f64| if apart { 0.0 } else { v };
+        o.fx[l] = keep(f[0]);
+        o.fy[l] = keep(f[1]);
+        o.qi[l] = keep(q[0]);
+        o.qj[l] = keep(q[1]);
+        o.hx[l] = keep(h[0]);
+        o.hy[l] = keep(h[1]);
+        o.fnm[l] = keep(fn_mag);
+        o.ratio[l] = keep(ratio);
+        o.sliding[l] = !apart && sliding;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{
+        Body, FrictionNoSpin, FrictionSpin, Frictionless, Slot, StepCtx, Store2, pair,
+    };
+    use super::*;
+    use crate::rng::Rng;
+
+    fn law() -> LawParams {
+        LawParams {
+            kn: 5e9,
+            ks: 5e8,
+            mu: 0.3,
+            mu_wall: 0.0,
+            gamma_n: 0.4,
+        }
+    }
+
+    /// Random pairs of every kind: radii 1–5 mm, centre distances from coincident to
+    /// well apart, speeds up to 2 m/s, spins up to 300 rad/s, histories up to 5e-6 m
+    /// (steps of 1e-7 and 1e-5 s stick, 1e-3 s slides).
+    fn random_lanes(rng: &mut Rng) -> PairIn {
+        let mut p = PairIn::default();
+        for l in 0..LANES {
+            let ar = 1e-3 + 4e-3 * rng.uniform();
+            let br = 1e-3 + 4e-3 * rng.uniform();
+            let kind = rng.uniform();
+            let dist = if kind < 0.05 {
+                0.0
+            } else {
+                (ar + br) * (0.9 + 0.2 * rng.uniform())
+            };
+            let phi = std::f64::consts::TAU * rng.uniform();
+            let x = [rng.uniform() - 0.5, rng.uniform() - 0.5];
+            p.ax[l] = x[0];
+            p.ay[l] = x[1];
+            p.bx[l] = x[0] + dist * phi.cos();
+            p.by[l] = x[1] + dist * phi.sin();
+            p.avx[l] = 4.0 * rng.uniform() - 2.0;
+            p.avy[l] = 4.0 * rng.uniform() - 2.0;
+            p.bvx[l] = 4.0 * rng.uniform() - 2.0;
+            p.bvy[l] = 4.0 * rng.uniform() - 2.0;
+            p.aw[l] = 600.0 * rng.uniform() - 300.0;
+            p.bw[l] = 600.0 * rng.uniform() - 300.0;
+            p.ar[l] = ar;
+            p.br[l] = br;
+            p.aim[l] = 10.0 + 100.0 * rng.uniform();
+            p.bim[l] = 10.0 + 100.0 * rng.uniform();
+            p.hx[l] = 1e-5 * rng.uniform() - 5e-6;
+            p.hy[l] = 1e-5 * rng.uniform() - 5e-6;
+        }
+        p
+    }
+
+    /// Compares every lane with `pair` bit for bit; returns how many lanes touched
+    /// and how many slid, so the caller can check that the cases were exercised.
+    fn compare<S: Spec, const V: bool>(p: &PairIn, dt: f64) -> (usize, usize) {
+        let law = law();
+        let ctx = StepCtx {
+            dt,
+            dt_prev: dt,
+            track: false,
+        };
+        let mut o = PairOut::default();
+        pair_lanes::<S, V>(&law, dt, p, &mut o);
+        let (mut touching, mut slid) = (0, 0);
+        for l in 0..LANES {
+            let a = Body {
+                x: [p.ax[l] + 0.0, p.ay[l] + 0.0],
+                v: [p.avx[l], p.avy[l]],
+                w: p.aw[l],
+                r: p.ar[l],
+                inv_m: p.aim[l],
+            };
+            let b = Body {
+                x: [p.bx[l], p.by[l]],
+                v: [p.bvx[l], p.bvy[l]],
+                w: p.bw[l],
+                r: p.br[l],
+                inv_m: p.bim[l],
+            };
+            let mut slot = Slot::<S::H, S::Q>::default();
+            slot.h.set([p.hx[l], p.hy[l]]);
+            let out = pair::<S, V>(&law, &ctx, &a, &b, &mut slot);
+            let bits = |v: [f64; 2]| [v[0].to_bits(), v[1].to_bits()];
+            assert_eq!(bits(slot.f), bits([o.fx[l], o.fy[l]]), "force, lane {l}");
+            assert_eq!(
+                bits(slot.q.get()),
+                bits([o.qi[l], o.qj[l]]),
+                "torque, lane {l}"
+            );
+            assert_eq!(
+                bits(slot.h.get()),
+                bits([o.hx[l], o.hy[l]]),
+                "history, lane {l}"
+            );
+            assert_eq!(
+                slot.fn_mag.to_bits(),
+                o.fnm[l].to_bits(),
+                "normal force, lane {l}"
+            );
+            assert_eq!(out.ratio.to_bits(), o.ratio[l].to_bits(), "ratio, lane {l}");
+            assert_eq!(out.sliding, o.sliding[l], "sliding, lane {l}");
+            touching += (out.ratio > 0.0) as usize;
+            slid += out.sliding as usize;
+        }
+        (touching, slid)
+    }
+
+    #[test]
+    fn lanes_equal_the_scalar_kernel_bit_for_bit() {
+        let mut rng = Rng::new(11);
+        let mut totals = [0usize; 3];
+        for _ in 0..500 {
+            let p = random_lanes(&mut rng);
+            for dt in [1e-7, 1e-5, 1e-3] {
+                let (t, s) = compare::<FrictionSpin, false>(&p, dt);
+                compare::<FrictionSpin, true>(&p, dt);
+                compare::<FrictionNoSpin, false>(&p, dt);
+                compare::<Frictionless, false>(&p, dt);
+                compare::<Frictionless, true>(&p, dt);
+                totals[0] += t;
+                totals[1] += s;
+                totals[2] += LANES - t;
+            }
+        }
+        // Every case occurred many times: touching, sliding and apart lanes.
+        assert!(totals.iter().all(|&c| c > 500), "{totals:?}");
+    }
+}
