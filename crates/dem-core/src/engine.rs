@@ -568,6 +568,10 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
                 }
             }
         }
+        // The histories are in the new slots: free them before the gather index is
+        // built (held to the end of the function, they set a run's peak memory).
+        drop(old);
+        drop(old_w);
         let (offsets, entries) = geometry::gather_index(n, &self.ij, &self.wp);
         self.offsets = offsets;
         self.entries = entries;
@@ -944,9 +948,11 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
         // Normal stiffness of a contact: `k_pred` at the overlap its closing speed
         // would reach (all of the pair's relative kinetic energy stored in the Hertz
         // spring, `delta^2.5 + 1.25 m* v^2 / (kn sqrt(R*))` raised to 0.4), `k_act` at
-        // the current one. A pair's stiffness is the same seen from either disk, so
-        // it is computed once per pair (in list order, in parallel chunks) and then
-        // summed per particle over the CSR entries in their fixed order.
+        // the current one. A pair's stiffness is computed for each of its two disks,
+        // both times in the pair's own orientation (so the same bits from either
+        // side), and summed per particle over the CSR entries in their fixed order.
+        // Computing it twice costs less than its buffer: 16 bytes per pair, 48 per
+        // particle, were the peak of a run's memory.
         let predict = matches!(core.time_step, TimeStep::Auto { .. });
         #[inline(always)]
         fn stiffness(
@@ -969,30 +975,24 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
             [1.5 * kk * pred, 1.5 * kk * sq]
         }
         let len = core.len;
-        let mut kpair = vec![[0.0f64; 2]; self.ij.len()];
-        kpair
-            .par_chunks_mut(CHUNK)
-            .zip(self.ij.par_chunks(CHUNK))
-            .zip(self.shift.par_chunks(CHUNK))
-            .for_each(|((kp, ij), sh)| {
-                for k in 0..kp.len() {
-                    let [i, j] = ij[k];
-                    let s = geometry::shift_vector(sh[k], len);
-                    let a = body(core, i as usize, [0.0, 0.0]);
-                    let b = body(core, j as usize, s);
-                    let dx = [b.x[0] - a.x[0], b.x[1] - a.x[1]];
-                    let d = (dx[0] * dx[0] + dx[1] * dx[1]).sqrt();
-                    let nrm = if d > 0.0 {
-                        [dx[0] / d, dx[1] / d]
-                    } else {
-                        [1.0, 0.0]
-                    };
-                    let closing = (a.v[0] - b.v[0]) * nrm[0] + (a.v[1] - b.v[1]) * nrm[1];
-                    let rstar = a.r * b.r / (a.r + b.r);
-                    let meff = 1.0 / (a.inv_m + b.inv_m);
-                    kp[k] = stiffness(kn, a.r + b.r - d, closing, rstar, meff, predict);
-                }
-            });
+        let (ij, shift) = (&self.ij, &self.shift);
+        let kpair = |k: usize| -> [f64; 2] {
+            let [i, j] = ij[k];
+            let s = geometry::shift_vector(shift[k], len);
+            let a = body(core, i as usize, [0.0, 0.0]);
+            let b = body(core, j as usize, s);
+            let dx = [b.x[0] - a.x[0], b.x[1] - a.x[1]];
+            let d = (dx[0] * dx[0] + dx[1] * dx[1]).sqrt();
+            let nrm = if d > 0.0 {
+                [dx[0] / d, dx[1] / d]
+            } else {
+                [1.0, 0.0]
+            };
+            let closing = (a.v[0] - b.v[0]) * nrm[0] + (a.v[1] - b.v[1]) * nrm[1];
+            let rstar = a.r * b.r / (a.r + b.r);
+            let meff = 1.0 / (a.inv_m + b.inv_m);
+            stiffness(kn, a.r + b.r - d, closing, rstar, meff, predict)
+        };
         let kwall: Vec<[f64; 2]> = self
             .wp
             .iter()
@@ -1019,7 +1019,7 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
                         let k = if e & WALL_BIT != 0 {
                             kwall[(e & !WALL_BIT) as usize]
                         } else {
-                            kpair[(e >> 1) as usize]
+                            kpair((e >> 1) as usize)
                         };
                         k_pred += k[0];
                         k_act += k[1];

@@ -70,7 +70,7 @@ fn engine_for(friction: bool, rotation: bool, viscous: bool) -> Box<dyn ContactE
 impl Simulation {
     /// Validates the scene and prepares the first step. Initial overlaps beyond
     /// `limits.max_overlap_ratio` (coincident centres among them) are an error.
-    pub fn new(scene: Scene) -> Result<Self> {
+    pub fn new(mut scene: Scene) -> Result<Self> {
         scene.validate()?;
         let n = scene.positions.len();
         let physics = scene.physics();
@@ -92,27 +92,38 @@ impl Simulation {
             })
             .collect();
         let periodic = [scene.periodic.x, scene.periodic.y];
+        let skin = if n == 0 { 1.0 } else { scene.skin() };
+        // The scene's arrays move into the state instead of being copied: the first
+        // list build below set the peak memory of a run while the scene's copies
+        // were still held.
+        let pos = std::mem::take(&mut scene.positions);
+        let ref_pos = pos.clone();
+        let vel = if scene.velocities.is_empty() {
+            vec![[0.0; 2]; n]
+        } else {
+            std::mem::take(&mut scene.velocities)
+        };
+        let spin = if scene.spins.is_empty() || !physics.rotation {
+            vec![0.0; n]
+        } else {
+            std::mem::take(&mut scene.spins)
+        };
+        let radius = std::mem::take(&mut scene.radii);
+        let inv_mass = radius.iter().map(|&r| 1.0 / m.mass(r)).collect();
+        let inv_inertia = radius.iter().map(|&r| 1.0 / m.inertia(r)).collect();
         let core = Core {
             id: (0..n as u32).collect(),
-            pos: scene.positions.clone(),
-            vel: if scene.velocities.is_empty() {
-                vec![[0.0; 2]; n]
-            } else {
-                scene.velocities.clone()
-            },
-            spin: if scene.spins.is_empty() || !physics.rotation {
-                vec![0.0; n]
-            } else {
-                scene.spins.clone()
-            },
+            pos,
+            vel,
+            spin,
             angle: vec![0.0; n],
             force: vec![[0.0; 2]; n],
             torque: vec![0.0; n],
-            radius: scene.radii.clone(),
-            inv_mass: scene.radii.iter().map(|&r| 1.0 / m.mass(r)).collect(),
-            inv_inertia: scene.radii.iter().map(|&r| 1.0 / m.inertia(r)).collect(),
+            radius,
+            inv_mass,
+            inv_inertia,
             image: vec![[0; 2]; n],
-            ref_pos: scene.positions.clone(),
+            ref_pos,
             walls,
             damp_impulse: Vec::new(),
             law: LawParams {
@@ -129,7 +140,7 @@ impl Simulation {
                 periodic[0].map_or(0.0, |[lo, hi]| hi - lo),
                 periodic[1].map_or(0.0, |[lo, hi]| hi - lo),
             ],
-            skin: if n == 0 { 1.0 } else { scene.skin() },
+            skin,
             time_step: scene.time_step,
             limits: scene.limits,
             neighbor: scene.neighbor,
