@@ -948,11 +948,9 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
         // Normal stiffness of a contact: `k_pred` at the overlap its closing speed
         // would reach (all of the pair's relative kinetic energy stored in the Hertz
         // spring, `delta^2.5 + 1.25 m* v^2 / (kn sqrt(R*))` raised to 0.4), `k_act` at
-        // the current one. A pair's stiffness is computed for each of its two disks,
-        // both times in the pair's own orientation (so the same bits from either
-        // side), and summed per particle over the CSR entries in their fixed order.
-        // Computing it twice costs less than its buffer: 16 bytes per pair, 48 per
-        // particle, were the peak of a run's memory.
+        // the current one. A pair's stiffness is computed in the pair's own
+        // orientation (the same bits seen from either disk) and summed per particle
+        // over the CSR entries in their fixed order.
         let predict = matches!(core.time_step, TimeStep::Auto { .. });
         #[inline(always)]
         fn stiffness(
@@ -976,7 +974,7 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
         }
         let len = core.len;
         let (ij, shift) = (&self.ij, &self.shift);
-        let kpair = |k: usize| -> [f64; 2] {
+        let stiffness_of = |k: usize| -> [f64; 2] {
             let [i, j] = ij[k];
             let s = geometry::shift_vector(shift[k], len);
             let a = body(core, i as usize, [0.0, 0.0]);
@@ -993,6 +991,19 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
             let meff = 1.0 / (a.inv_m + b.inv_m);
             stiffness(kn, a.r + b.r - d, closing, rstar, meff, predict)
         };
+        // With an automatic step each pair's predicted stiffness takes a fifth root,
+        // so it is computed once per pair into a buffer (16 bytes per pair, only in
+        // such runs); with a fixed step the square roots are cheaper than the buffer.
+        let kbuf: Vec<[f64; 2]> = if predict {
+            (0..ij.len())
+                .into_par_iter()
+                .with_min_len(CHUNK)
+                .map(stiffness_of)
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let kpair = |k: usize| -> [f64; 2] { if predict { kbuf[k] } else { stiffness_of(k) } };
         let kwall: Vec<[f64; 2]> = self
             .wp
             .iter()
