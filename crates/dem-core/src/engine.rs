@@ -371,20 +371,26 @@ fn pair_chunk_generic<S: Spec, const V: bool>(
                 p.hy[l] = h[1];
             }
         }
-        contact::lanes::pair_lanes::<S, V>(&core.law, dt, &p, &mut o);
+        contact::lanes::pair_lanes::<S, V>(&core.law, dt, limit, &p, &mut o);
         for l in 0..m {
-            let k = start + l;
-            let slot = &mut slots[k];
+            let slot = &mut slots[start + l];
             slot.f = [o.fx[l], o.fy[l]];
             slot.q.set([o.qi[l], o.qj[l]]);
             slot.h.set([o.hx[l], o.hy[l]]);
             slot.fn_mag = o.fnm[l];
-            let out = KernelOut {
-                ratio: o.ratio[l],
-                sliding: o.sliding[l],
-                ..Default::default()
-            };
-            acc.absorb(&out, slot.fn_mag, slot.f, limit, base + k);
+            // `PassChunk::absorb` without branches on the data and without the
+            // energies: adding +0.0 leaves `sum_fn` (never -0.0) and `max_ratio`
+            // (never below +0.0) as they are, so the bits are the same.
+            let touching = o.ratio[l] > 0.0;
+            acc.contacts += touching as u64;
+            acc.sum_fn += if touching { o.fnm[l].abs() } else { 0.0 };
+            acc.max_ratio = acc.max_ratio.max(if touching { o.ratio[l] } else { 0.0 });
+            acc.sliding += o.sliding[l] as u64;
+        }
+        if acc.first_bad.is_none()
+            && let Some(l) = (0..m).find(|&l| o.bad[l])
+        {
+            acc.first_bad = Some(base + start + l);
         }
     }
     acc

@@ -57,6 +57,8 @@ pub(crate) struct PairOut {
     pub ratio: [f64; LANES],
     /// Whether the contact slides.
     pub sliding: [bool; LANES],
+    /// Whether the overlap ratio exceeds the limit or the force is not finite.
+    pub bad: [bool; LANES],
 }
 
 /// `pair::<S, V>` without energy terms, over all lanes (see the module comment).
@@ -64,6 +66,7 @@ pub(crate) struct PairOut {
 pub(crate) fn pair_lanes<S: Spec, const V: bool>(
     law: &LawParams,
     dt: f64,
+    limit: f64,
     p: &PairIn,
     o: &mut PairOut,
 ) {
@@ -135,6 +138,7 @@ pub(crate) fn pair_lanes<S: Spec, const V: bool>(
         o.fnm[l] = keep(fn_mag);
         o.ratio[l] = keep(ratio);
         o.sliding[l] = !apart && sliding;
+        o.bad[l] = o.ratio[l] > limit || !(o.fx[l].is_finite() && o.fy[l].is_finite());
     }
 }
 
@@ -202,7 +206,7 @@ mod tests {
             track: false,
         };
         let mut o = PairOut::default();
-        pair_lanes::<S, V>(&law, dt, p, &mut o);
+        pair_lanes::<S, V>(&law, dt, 0.5, p, &mut o);
         let (mut touching, mut slid) = (0, 0);
         for l in 0..LANES {
             let a = Body {
@@ -241,6 +245,8 @@ mod tests {
             );
             assert_eq!(out.ratio.to_bits(), o.ratio[l].to_bits(), "ratio, lane {l}");
             assert_eq!(out.sliding, o.sliding[l], "sliding, lane {l}");
+            let bad = out.ratio > 0.5 || !slot.f.iter().all(|f| f.is_finite());
+            assert_eq!(bad, o.bad[l], "bad, lane {l}");
             touching += (out.ratio > 0.0) as usize;
             slid += out.sliding as usize;
         }
