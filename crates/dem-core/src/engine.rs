@@ -815,7 +815,11 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
                         f[0] += m * g[0];
                         f[1] += m * g[1];
                         force[k] = f;
-                        torque[k] = t;
+                        if S::ROTATION {
+                            // Without rotation no contact has a torque: the array
+                            // keeps its zeros and is not written each step.
+                            torque[k] = t;
+                        }
                         acc.unbalanced += (f[0] * f[0] + f[1] * f[1]).sqrt();
                         let v = vel[k];
                         let fd = [
@@ -987,15 +991,19 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
             let b = body(core, j as usize, s);
             let dx = [b.x[0] - a.x[0], b.x[1] - a.x[1]];
             let d = (dx[0] * dx[0] + dx[1] * dx[1]).sqrt();
+            let rstar = a.r * b.r / (a.r + b.r);
+            if !predict {
+                // The current stiffness needs no normal, closing speed or mass.
+                return stiffness(kn, a.r + b.r - d, 0.0, rstar, 0.0, false);
+            }
             let nrm = if d > 0.0 {
                 [dx[0] / d, dx[1] / d]
             } else {
                 [1.0, 0.0]
             };
             let closing = (a.v[0] - b.v[0]) * nrm[0] + (a.v[1] - b.v[1]) * nrm[1];
-            let rstar = a.r * b.r / (a.r + b.r);
             let meff = 1.0 / (a.inv_m + b.inv_m);
-            stiffness(kn, a.r + b.r - d, closing, rstar, meff, predict)
+            stiffness(kn, a.r + b.r - d, closing, rstar, meff, true)
         };
         // With an automatic step each pair's predicted stiffness takes a fifth root,
         // so it is computed once per pair into a buffer (16 bytes per pair, only in
