@@ -350,11 +350,14 @@ fn pair_chunk_generic<S: Spec, const V: bool>(
             p.ay[l] = xi[1] + 0.0;
             p.bx[l] = xj[0] + s[0];
             p.by[l] = xj[1] + s[1];
-            let (vi, vj) = (core.vel[i], core.vel[j]);
-            p.avx[l] = vi[0];
-            p.avy[l] = vi[1];
-            p.bvx[l] = vj[0];
-            p.bvy[l] = vj[1];
+            if S::FRICTION || V {
+                // Only friction and viscous damping depend on the velocities.
+                let (vi, vj) = (core.vel[i], core.vel[j]);
+                p.avx[l] = vi[0];
+                p.avy[l] = vi[1];
+                p.bvx[l] = vj[0];
+                p.bvy[l] = vj[1];
+            }
             p.ar[l] = core.radius[i];
             p.br[l] = core.radius[j];
             if S::ROTATION {
