@@ -19,6 +19,10 @@ type Outcome = (
 );
 
 fn run(threads: usize, track: bool) -> Outcome {
+    run_with(threads, track, true)
+}
+
+fn run_with(threads: usize, track: bool, friction: bool) -> Outcome {
     // 60 x 60 = 3600 disks: several chunks of the parallel loops.
     let mut scene = dense_periodic(60, 60, 0.0099, 2e-4, 0.2, 21);
     scene.material = Material::default();
@@ -31,8 +35,17 @@ fn run(threads: usize, track: bool) -> Outcome {
     let mut top = Wall::new([0.0, hi + 0.005], [0.0, -1.0]);
     top.velocity = [0.0, -0.05];
     scene.walls = vec![Wall::new([0.0, lo - 0.005], [0.0, 1.0]), top];
+    if !friction {
+        scene.material.friction = 0.0;
+        scene.material.wall_friction = 0.0;
+    }
     let mut physics = scene.physics();
     physics.track_energy = track;
+    if !friction {
+        // The frictionless, rotation-free engine (its own lane kernel and gather).
+        physics.friction = false;
+        physics.rotation = false;
+    }
     scene.physics = Some(physics);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -77,5 +90,13 @@ fn lane_kernel_gives_the_scalar_kernels_trajectory() {
         (&lanes.0, &lanes.1, &lanes.2),
         (&scalar.0, &scalar.1, &scalar.2)
     );
+    assert_eq!((lanes.4, lanes.5), (scalar.4, scalar.5));
+}
+
+#[test]
+fn frictionless_lane_kernel_gives_the_scalar_kernels_trajectory() {
+    let scalar = run_with(2, true, false);
+    let lanes = run_with(2, false, false);
+    assert_eq!((&lanes.0, &lanes.1), (&scalar.0, &scalar.1));
     assert_eq!((lanes.4, lanes.5), (scalar.4, scalar.5));
 }
