@@ -253,6 +253,68 @@ mod tests {
         (touching, slid)
     }
 
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn lanes_avx2<S: Spec, const V: bool>(p: &PairIn, dt: f64, o: &mut PairOut) {
+        pair_lanes::<S, V>(&law(), dt, 0.5, p, o);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    fn lanes_avx512<S: Spec, const V: bool>(p: &PairIn, dt: f64, o: &mut PairOut) {
+        pair_lanes::<S, V>(&law(), dt, 0.5, p, o);
+    }
+
+    /// The kernel compiled for AVX2 and for AVX-512 (where this processor has them)
+    /// gives the bits of the kernel compiled for the baseline instruction set.
+    #[cfg(target_arch = "x86_64")]
+    #[allow(unsafe_code)]
+    fn compare_instruction_sets<S: Spec, const V: bool>(p: &PairIn, dt: f64) -> usize {
+        let bits = |o: &PairOut| {
+            let mut v = Vec::new();
+            for a in [o.fx, o.fy, o.qi, o.qj, o.hx, o.hy, o.fnm, o.ratio] {
+                v.extend(a.iter().map(|x| x.to_bits()));
+            }
+            v.extend(o.sliding.iter().chain(&o.bad).map(|&b| b as u64));
+            v
+        };
+        let mut base = PairOut::default();
+        pair_lanes::<S, V>(&law(), dt, 0.5, p, &mut base);
+        let mut checked = 0;
+        if std::arch::is_x86_feature_detected!("avx2") {
+            let mut o = PairOut::default();
+            // SAFETY: the processor has AVX2, checked on the line above.
+            unsafe { lanes_avx2::<S, V>(p, dt, &mut o) };
+            assert_eq!(bits(&o), bits(&base), "AVX2");
+            checked += 1;
+        }
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            let mut o = PairOut::default();
+            // SAFETY: the processor has AVX-512F, checked on the line above.
+            unsafe { lanes_avx512::<S, V>(p, dt, &mut o) };
+            assert_eq!(bits(&o), bits(&base), "AVX-512");
+            checked += 1;
+        }
+        checked
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn lanes_give_the_same_bits_for_every_instruction_set() {
+        let mut rng = Rng::new(12);
+        let mut checked = 0;
+        for _ in 0..200 {
+            let p = random_lanes(&mut rng);
+            for dt in [1e-7, 1e-3] {
+                checked += compare_instruction_sets::<FrictionSpin, false>(&p, dt);
+                checked += compare_instruction_sets::<FrictionSpin, true>(&p, dt);
+                checked += compare_instruction_sets::<Frictionless, false>(&p, dt);
+            }
+        }
+        // Zero only on a processor with neither extension (nothing to compare).
+        eprintln!("{checked} comparisons across instruction sets");
+    }
+
     #[test]
     fn lanes_equal_the_scalar_kernel_bit_for_bit() {
         let mut rng = Rng::new(11);
