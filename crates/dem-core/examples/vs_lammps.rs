@@ -93,9 +93,10 @@ fn run(threads: usize, steps: u64, frictional: bool) {
     println!(
         "granhet threads={threads} n={n} steps={steps} loop_s={secs:.4} \
          particle_steps_per_s={:.4e} peak_rss_bytes={rss} baseline_rss_bytes={baseline} \
-         contacts_per_particle={:.3} kinetic_energy_j={ke:.6e}",
+         contacts_per_particle={:.3} rebuilds={} kinetic_energy_j={ke:.6e}",
         n as f64 * steps as f64 / secs,
-        2.0 * st.contacts as f64 / n as f64
+        2.0 * st.contacts as f64 / n as f64,
+        sim.rebuilds()
     );
 }
 
