@@ -264,8 +264,9 @@ fn pair_chunk_scalar<S: Spec, const V: bool>(
 /// One chunk of the pair pass with the lane kernel (no energies): the same bits as
 /// [`pair_chunk_scalar`], in vector instructions where the processor has them.
 ///
-/// The one `unsafe` of the crate: calling a function compiled for instructions the
-/// processor may lack, right after asking the processor whether it has them.
+/// `unsafe` here (and, outside the tests, nowhere else in the crate) only calls a
+/// function compiled for instructions the processor may lack, right after asking the
+/// processor whether it has them.
 #[allow(unsafe_code)]
 fn pair_chunk_lanes<S: Spec, const V: bool>(
     core: &Core,

@@ -19,10 +19,10 @@ type Outcome = (
 );
 
 fn run(threads: usize, track: bool) -> Outcome {
-    run_with(threads, track, true)
+    run_with(threads, track, true, 0.0)
 }
 
-fn run_with(threads: usize, track: bool, friction: bool) -> Outcome {
+fn run_with(threads: usize, track: bool, friction: bool, viscous: f64) -> Outcome {
     // 60 x 60 = 3600 disks: several chunks of the parallel loops.
     let mut scene = dense_periodic(60, 60, 0.0099, 2e-4, 0.2, 21);
     scene.material = Material::default();
@@ -35,6 +35,7 @@ fn run_with(threads: usize, track: bool, friction: bool) -> Outcome {
     let mut top = Wall::new([0.0, hi + 0.005], [0.0, -1.0]);
     top.velocity = [0.0, -0.05];
     scene.walls = vec![Wall::new([0.0, lo - 0.005], [0.0, 1.0]), top];
+    scene.damping.viscous_normal = viscous;
     if !friction {
         scene.material.friction = 0.0;
         scene.material.wall_friction = 0.0;
@@ -95,8 +96,23 @@ fn lane_kernel_gives_the_scalar_kernels_trajectory() {
 
 #[test]
 fn frictionless_lane_kernel_gives_the_scalar_kernels_trajectory() {
-    let scalar = run_with(2, true, false);
-    let lanes = run_with(2, false, false);
+    let scalar = run_with(2, true, false, 0.0);
+    let lanes = run_with(2, false, false, 0.0);
     assert_eq!((&lanes.0, &lanes.1), (&scalar.0, &scalar.1));
     assert_eq!((lanes.4, lanes.5), (scalar.4, scalar.5));
+}
+
+#[test]
+fn viscous_lane_kernel_gives_the_scalar_kernels_trajectory() {
+    // Viscous normal damping on the frictional engine: the lanes gather inverse masses.
+    let scalar = run_with(2, true, true, 10.0);
+    let lanes = run_with(2, false, true, 10.0);
+    assert_eq!(
+        (&lanes.0, &lanes.1, &lanes.2),
+        (&scalar.0, &scalar.1, &scalar.2)
+    );
+    assert_eq!((lanes.4, lanes.5), (scalar.4, scalar.5));
+    // The damping term ran (mild at this coefficient, but the bits differ from the
+    // undamped run).
+    assert_ne!(lanes.0, run(2, false).0);
 }

@@ -205,6 +205,14 @@ mod tests {
             dt_prev: dt,
             track: false,
         };
+        // The engine's gather adds +0.0 to the first body's position, as `body` does
+        // (it turns -0.0 into +0.0): both sides here get that input.
+        let mut p = *p;
+        for l in 0..LANES {
+            p.ax[l] += 0.0;
+            p.ay[l] += 0.0;
+        }
+        let p = &p;
         let mut o = PairOut::default();
         pair_lanes::<S, V>(&law, dt, 0.5, p, &mut o);
         let (mut touching, mut slid) = (0, 0);
@@ -226,7 +234,9 @@ mod tests {
             let mut slot = Slot::<S::H, S::Q>::default();
             slot.h.set([p.hx[l], p.hy[l]]);
             let out = pair::<S, V>(&law, &ctx, &a, &b, &mut slot);
-            let bits = |v: [f64; 2]| [v[0].to_bits(), v[1].to_bits()];
+            // Bits, except that any NaN equals any NaN: neither IEEE nor Rust fixes
+            // the sign or payload of a NaN a vector unit produces.
+            let bits = |v: [f64; 2]| v.map(|x| if x.is_nan() { u64::MAX } else { x.to_bits() });
             assert_eq!(bits(slot.f), bits([o.fx[l], o.fy[l]]), "force, lane {l}");
             assert_eq!(
                 bits(slot.q.get()),
@@ -239,11 +249,10 @@ mod tests {
                 "history, lane {l}"
             );
             assert_eq!(
-                slot.fn_mag.to_bits(),
-                o.fnm[l].to_bits(),
-                "normal force, lane {l}"
+                bits([slot.fn_mag, out.ratio]),
+                bits([o.fnm[l], o.ratio[l]]),
+                "normal force and overlap ratio, lane {l}"
             );
-            assert_eq!(out.ratio.to_bits(), o.ratio[l].to_bits(), "ratio, lane {l}");
             assert_eq!(out.sliding, o.sliding[l], "sliding, lane {l}");
             let bad = out.ratio > 0.5 || !slot.f.iter().all(|f| f.is_finite());
             assert_eq!(bad, o.bad[l], "bad, lane {l}");
@@ -315,6 +324,40 @@ mod tests {
         eprintln!("{checked} comparisons across instruction sets");
     }
 
+    /// Lanes at the edges: signed zeros, pairs exactly touching, a NaN position, an
+    /// infinite velocity, a huge history (sliding at once) and a zero history.
+    #[test]
+    fn lanes_equal_the_scalar_kernel_on_special_values() {
+        let mut rng = Rng::new(13);
+        let mut p = random_lanes(&mut rng);
+        let r = 0.005;
+        for l in 0..LANES {
+            p.ar[l] = r;
+            p.br[l] = r;
+            p.ax[l] = -0.0;
+            p.ay[l] = -0.0;
+            p.bx[l] = 2.0 * r * (1.0 - 0.01 * l as f64);
+            p.by[l] = -0.0;
+        }
+        p.bx[0] = 2.0 * r; // touching exactly: apart (d2 >= rsum^2)
+        p.bx[1] = -0.0; // coincident, signed zeros
+        p.ax[2] = f64::NAN;
+        p.avx[3] = f64::INFINITY;
+        p.hx[4] = 1.0;
+        p.hy[4] = -1.0;
+        p.hx[5] = 0.0;
+        p.hy[5] = -0.0;
+        p.aw[6] = -0.0;
+        p.bw[6] = 0.0;
+        for dt in [1e-7, 1e-3] {
+            compare::<FrictionSpin, false>(&p, dt);
+            compare::<FrictionSpin, true>(&p, dt);
+            compare::<FrictionNoSpin, true>(&p, dt);
+            compare::<Frictionless, false>(&p, dt);
+            compare::<Frictionless, true>(&p, dt);
+        }
+    }
+
     #[test]
     fn lanes_equal_the_scalar_kernel_bit_for_bit() {
         let mut rng = Rng::new(11);
@@ -325,6 +368,7 @@ mod tests {
                 let (t, s) = compare::<FrictionSpin, false>(&p, dt);
                 compare::<FrictionSpin, true>(&p, dt);
                 compare::<FrictionNoSpin, false>(&p, dt);
+                compare::<FrictionNoSpin, true>(&p, dt);
                 compare::<Frictionless, false>(&p, dt);
                 compare::<Frictionless, true>(&p, dt);
                 totals[0] += t;
