@@ -234,16 +234,26 @@ fn body(core: &Core, i: usize, shift: [f64; 2]) -> Body {
     }
 }
 
-/// One chunk of the pair pass with the scalar kernel, energies included.
-fn pair_chunk_scalar<S: Spec, const V: bool>(
-    core: &Core,
-    ctx: &StepCtx,
+/// One chunk of the pair pass: its pairs, their slots, and where it starts in the list.
+struct PairChunk<'a, S: Spec> {
+    core: &'a Core,
     limit: f64,
-    slots: &mut [Slot<S::H, S::Q>],
-    ij: &[[u32; 2]],
-    sh: &[u8],
+    slots: &'a mut [Slot<S::H, S::Q>],
+    ij: &'a [[u32; 2]],
+    sh: &'a [u8],
     base: usize,
-) -> PassChunk {
+}
+
+/// One chunk of the pair pass with the scalar kernel, energies included.
+fn pair_chunk_scalar<S: Spec, const V: bool>(c: PairChunk<'_, S>, ctx: &StepCtx) -> PassChunk {
+    let PairChunk {
+        core,
+        limit,
+        slots,
+        ij,
+        sh,
+        base,
+    } = c;
     let mut acc = PassChunk::default();
     for k in 0..slots.len() {
         let [i, j] = ij[k];
@@ -268,67 +278,43 @@ fn pair_chunk_scalar<S: Spec, const V: bool>(
 /// function compiled for instructions the processor may lack, right after asking the
 /// processor whether it has them.
 #[allow(unsafe_code)]
-fn pair_chunk_lanes<S: Spec, const V: bool>(
-    core: &Core,
-    dt: f64,
-    limit: f64,
-    slots: &mut [Slot<S::H, S::Q>],
-    ij: &[[u32; 2]],
-    sh: &[u8],
-    base: usize,
-) -> PassChunk {
+fn pair_chunk_lanes<S: Spec, const V: bool>(c: PairChunk<'_, S>, dt: f64) -> PassChunk {
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx512f") {
             // SAFETY: the processor has AVX-512F, checked on the line above.
-            return unsafe { pair_chunk_avx512::<S, V>(core, dt, limit, slots, ij, sh, base) };
+            return unsafe { pair_chunk_avx512::<S, V>(c, dt) };
         }
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the processor has AVX2, checked on the line above.
-            return unsafe { pair_chunk_avx2::<S, V>(core, dt, limit, slots, ij, sh, base) };
+            return unsafe { pair_chunk_avx2::<S, V>(c, dt) };
         }
     }
-    pair_chunk_generic::<S, V>(core, dt, limit, slots, ij, sh, base)
+    pair_chunk_generic::<S, V>(c, dt)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
-fn pair_chunk_avx512<S: Spec, const V: bool>(
-    core: &Core,
-    dt: f64,
-    limit: f64,
-    slots: &mut [Slot<S::H, S::Q>],
-    ij: &[[u32; 2]],
-    sh: &[u8],
-    base: usize,
-) -> PassChunk {
-    pair_chunk_generic::<S, V>(core, dt, limit, slots, ij, sh, base)
+fn pair_chunk_avx512<S: Spec, const V: bool>(c: PairChunk<'_, S>, dt: f64) -> PassChunk {
+    pair_chunk_generic::<S, V>(c, dt)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn pair_chunk_avx2<S: Spec, const V: bool>(
-    core: &Core,
-    dt: f64,
-    limit: f64,
-    slots: &mut [Slot<S::H, S::Q>],
-    ij: &[[u32; 2]],
-    sh: &[u8],
-    base: usize,
-) -> PassChunk {
-    pair_chunk_generic::<S, V>(core, dt, limit, slots, ij, sh, base)
+fn pair_chunk_avx2<S: Spec, const V: bool>(c: PairChunk<'_, S>, dt: f64) -> PassChunk {
+    pair_chunk_generic::<S, V>(c, dt)
 }
 
 #[inline(always)]
-fn pair_chunk_generic<S: Spec, const V: bool>(
-    core: &Core,
-    dt: f64,
-    limit: f64,
-    slots: &mut [Slot<S::H, S::Q>],
-    ij: &[[u32; 2]],
-    sh: &[u8],
-    base: usize,
-) -> PassChunk {
+fn pair_chunk_generic<S: Spec, const V: bool>(c: PairChunk<'_, S>, dt: f64) -> PassChunk {
+    let PairChunk {
+        core,
+        limit,
+        slots,
+        ij,
+        sh,
+        base,
+    } = c;
     let mut acc = PassChunk::default();
     let mut p = PairIn::default();
     let mut o = PairOut::default();
@@ -661,10 +647,18 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
                 .zip(self.shift.par_chunks(CHUNK))
                 .enumerate()
                 .map(|(c, ((slots, ij), sh))| {
+                    let chunk = PairChunk {
+                        core: core_ref,
+                        limit,
+                        slots,
+                        ij,
+                        sh,
+                        base: c * CHUNK,
+                    };
                     if track {
-                        pair_chunk_scalar::<S, V>(core_ref, &ctx, limit, slots, ij, sh, c * CHUNK)
+                        pair_chunk_scalar::<S, V>(chunk, &ctx)
                     } else {
-                        pair_chunk_lanes::<S, V>(core_ref, dt, limit, slots, ij, sh, c * CHUNK)
+                        pair_chunk_lanes::<S, V>(chunk, dt)
                     }
                 })
                 .collect(),

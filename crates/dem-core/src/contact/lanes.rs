@@ -150,13 +150,11 @@ mod tests {
     use super::*;
     use crate::rng::Rng;
 
+    /// The contact tests' law with viscous damping (used by the `V = true` kernels).
     fn law() -> LawParams {
         LawParams {
-            kn: 5e9,
-            ks: 5e8,
-            mu: 0.3,
-            mu_wall: 0.0,
             gamma_n: 0.4,
+            ..super::super::tests::law()
         }
     }
 

@@ -421,10 +421,11 @@ pub(crate) fn wall<S: Spec, const V: bool>(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
-    fn law() -> LawParams {
+    /// The LAMMPS comparison scene's law, undamped, with no wall friction.
+    pub(crate) fn law() -> LawParams {
         LawParams {
             kn: 5e9,
             ks: 5e8,
