@@ -658,6 +658,15 @@ impl Simulation {
                 });
             }
         }
+        // A rotation-free engine never writes torques (they are zero in every state
+        // it saves); a nonzero one would be reported forever.
+        if !s.physics.rotation && s.torque.iter().any(|&t| t != 0.0) {
+            return Err(DemError::InvalidParameter {
+                field: "state.torque",
+                value: "nonzero".to_string(),
+                reason: "a scene without rotation has no torques",
+            });
+        }
         let mut seen = vec![false; n];
         for &i in &s.id {
             if (i as usize) >= n || seen[i as usize] {

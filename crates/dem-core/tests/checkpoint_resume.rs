@@ -184,3 +184,28 @@ fn snapshot_reads_back_as_written() {
     assert!(missing.to_string().contains("run.h5"), "{missing}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_rotation_free_state_with_torques_is_rejected() {
+    let positions: Vec<[f64; 2]> = (0..10).map(|i| [0.0099 * i as f64, 0.0]).collect();
+    let n = positions.len();
+    let mut scene = dem_core::Scene::new(positions, vec![0.005; n]);
+    scene.material.friction = 0.0;
+    let mut physics = scene.physics();
+    physics.friction = false;
+    physics.rotation = false;
+    scene.physics = Some(physics);
+    let mut sim = Simulation::new(scene).unwrap();
+    sim.run(10).unwrap();
+    let state = sim.state();
+    assert!(state.torque.iter().all(|&t| t == 0.0));
+    Simulation::from_state(state.clone()).expect("the engine's own state is accepted");
+    let mut edited = state;
+    edited.torque[3] = 1e-3;
+    match Simulation::from_state(edited) {
+        Err(dem_core::DemError::InvalidParameter { field, .. }) => {
+            assert_eq!(field, "state.torque")
+        }
+        other => panic!("expected the torque to be rejected, got {other:?}"),
+    }
+}
