@@ -14,4 +14,4 @@ cargo build --release --bin granhet
 maturin develop --release --quiet
 echo "== stubs against the built module"
 python -m mypy.stubtest pygranhet._native
-GRANHET_BIN="$ROOT/target/release/granhet" python -m pytest -q tests/python
+GRANHET_BIN="${CARGO_TARGET_DIR:-$ROOT/target}/release/granhet" python -m pytest -q tests/python

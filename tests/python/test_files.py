@@ -1,18 +1,14 @@
 """pygranhet.open reads a run file through the engine's HDF5 code; h5py, an
 independent reader, must see the same numbers."""
 
-import os
 import subprocess
-from pathlib import Path
 
 import h5py
 import numpy as np
 import pytest
+from granhet_bin import granhet_bin
 
 import pygranhet
-
-ROOT = Path(__file__).resolve().parents[2]
-BIN = Path(os.environ.get("GRANHET_BIN", ROOT / "target" / "release" / "granhet"))
 
 SCENE = """seed = 7
 [specimen]
@@ -27,8 +23,7 @@ snapshot_strains = [0.0, 0.01]
 
 @pytest.fixture(scope="module")
 def run_file(tmp_path_factory):
-    if not BIN.exists():
-        pytest.skip(f"granhet binary not built at {BIN} (set GRANHET_BIN)")
+    BIN = granhet_bin()
     d = tmp_path_factory.mktemp("files")
     scene = d / "scene.toml"
     scene.write_text(SCENE)

@@ -7,7 +7,6 @@ does not go through the writer's own bookkeeping: the wall stresses stored in ea
 snapshot equal the sum of the stored wall-contact forces over the wall's length.
 """
 
-import os
 import signal
 import subprocess
 import xml.etree.ElementTree as ET
@@ -16,9 +15,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 import pytest
-
-ROOT = Path(__file__).resolve().parents[2]
-BIN = Path(os.environ.get("GRANHET_BIN", ROOT / "target" / "release" / "granhet"))
+from granhet_bin import granhet_bin
 
 SCENE = """seed = 5
 [specimen]
@@ -34,8 +31,7 @@ snapshot_strains = [0.0, 0.01, 0.02]
 
 @pytest.fixture(scope="module")
 def run(tmp_path_factory):
-    if not BIN.exists():
-        pytest.skip(f"granhet binary not built at {BIN} (set GRANHET_BIN)")
+    BIN = granhet_bin()
     d = tmp_path_factory.mktemp("granhet")
     scene = d / "scene.toml"
     scene.write_text(SCENE)
