@@ -142,6 +142,17 @@ def rel(x, ref):
     return x / ref - 1.0
 
 
+def peak_cells(r: dict, ref: dict) -> list[str]:
+    """A biaxial run's first peak (kPa, strain %) and its first peak and mean q
+    relative to the reference run `ref`: the columns every sweep table shares."""
+    return [
+        kpa(r.get("first_peak")),
+        fmt(r.get("first_strain") and 100 * r["first_strain"], ".2f"),
+        pct(rel(r.get("first_peak"), ref.get("first_peak")), 1),
+        pct(rel(r.get("mean_q"), ref.get("mean_q")), 1),
+    ]
+
+
 def q_at(r: dict, strain: float):
     """q of a stored curve at an axial strain (linear interpolation), Pa."""
     es, qs = r.get("curve_strain") or [], r.get("curve_q") or []
@@ -856,10 +867,7 @@ def render(records: list[dict], images: list[str]) -> str:
                 fmt(r["factor"], "g"),
                 fmt(r.get("steps"), "d"),
                 cost(r),
-                kpa(r.get("first_peak")),
-                fmt(r.get("first_strain") and 100 * r["first_strain"], ".2f"),
-                pct(rel(r.get("first_peak"), f0.get("first_peak")), 1),
-                pct(rel(r.get("mean_q"), f0.get("mean_q")), 1),
+                *peak_cells(r, f0),
                 kpa(r.get("global_peak")),
             ]
         )
@@ -897,10 +905,7 @@ def render(records: list[dict], images: list[str]) -> str:
             [
                 sci(r["inertial_number"]),
                 fmt(r["perturb"], "+.0e"),
-                kpa(r.get("first_peak")),
-                fmt(r.get("first_strain") and 100 * r["first_strain"], ".2f"),
-                pct(rel(r.get("first_peak"), base.get("first_peak")), 1),
-                pct(rel(r.get("mean_q"), base.get("mean_q")), 1),
+                *peak_cells(r, base),
                 kpa(r.get("global_peak")),
             ]
         )
@@ -942,10 +947,7 @@ def render(records: list[dict], images: list[str]) -> str:
                 fmt(strain_rate(i), ".3g"),
                 fmt(r.get("steps"), "d"),
                 cost(r),
-                kpa(r.get("first_peak")),
-                fmt(r.get("first_strain") and 100 * r["first_strain"], ".2f"),
-                pct(rel(r.get("first_peak"), slow.get("first_peak")), 1),
-                pct(rel(r.get("mean_q"), slow.get("mean_q")), 1),
+                *peak_cells(r, slow),
                 kpa(r.get("global_peak")),
             ]
         )
@@ -986,10 +988,7 @@ def render(records: list[dict], images: list[str]) -> str:
             [
                 fmt(a, "g"),
                 cost(r),
-                kpa(r.get("first_peak")),
-                fmt(r.get("first_strain") and 100 * r["first_strain"], ".2f"),
-                pct(rel(r.get("first_peak"), slow.get("first_peak")), 1),
-                pct(rel(r.get("mean_q"), slow.get("mean_q")), 1),
+                *peak_cells(r, slow),
                 fmt(p.get("prepare_steps"), "d") if "error" not in p else "did not settle",
                 cost(p),
             ]
