@@ -960,20 +960,15 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
         // orientation (the same bits seen from either disk) and summed per particle
         // over the CSR entries in their fixed order.
         let predict = matches!(core.time_step, TimeStep::Auto { .. });
+        // `closing` is 0 when nothing is predicted: the first number is then the
+        // current stiffness too, and unused.
         #[inline(always)]
-        fn stiffness(
-            kn: f64,
-            delta: f64,
-            closing: f64,
-            rstar: f64,
-            meff: f64,
-            predict: bool,
-        ) -> [f64; 2] {
+        fn stiffness(kn: f64, delta: f64, closing: f64, rstar: f64, meff: f64) -> [f64; 2] {
             let kk = kn * rstar.sqrt();
             let dp = delta.max(0.0);
             let sq = dp.sqrt();
             // (delta_e)^0.5 with delta_e = X^0.4 is X^0.2.
-            let pred = if predict && closing > 0.0 {
+            let pred = if closing > 0.0 {
                 (dp * dp * sq + 1.25 * meff * closing * closing / kk).powf(0.2)
             } else {
                 sq
@@ -992,7 +987,7 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
             let rstar = a.r * b.r / (a.r + b.r);
             if !predict {
                 // The current stiffness needs no normal, closing speed or mass.
-                return stiffness(kn, a.r + b.r - d, 0.0, rstar, 0.0, false);
+                return stiffness(kn, a.r + b.r - d, 0.0, rstar, 0.0);
             }
             let nrm = if d > 0.0 {
                 [dx[0] / d, dx[1] / d]
@@ -1001,7 +996,7 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
             };
             let closing = (a.v[0] - b.v[0]) * nrm[0] + (a.v[1] - b.v[1]) * nrm[1];
             let meff = 1.0 / (a.inv_m + b.inv_m);
-            stiffness(kn, a.r + b.r - d, closing, rstar, meff, true)
+            stiffness(kn, a.r + b.r - d, closing, rstar, meff)
         };
         // With an automatic step each pair's predicted stiffness takes a fifth root,
         // so it is computed once per pair into a buffer (16 bytes per pair, only in
@@ -1024,9 +1019,13 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
                 let wall = &core.walls[w as usize];
                 let dist = (a.x[0] - wall.point[0]) * wall.normal[0]
                     + (a.x[1] - wall.point[1]) * wall.normal[1];
-                let closing = -((a.v[0] - wall.velocity[0]) * wall.normal[0]
-                    + (a.v[1] - wall.velocity[1]) * wall.normal[1]);
-                stiffness(kn, a.r - dist, closing, a.r, 1.0 / a.inv_m, predict)
+                let closing = if predict {
+                    -((a.v[0] - wall.velocity[0]) * wall.normal[0]
+                        + (a.v[1] - wall.velocity[1]) * wall.normal[1])
+                } else {
+                    0.0
+                };
+                stiffness(kn, a.r - dist, closing, a.r, 1.0 / a.inv_m)
             })
             .collect();
         let (kpair, kwall) = (&kpair, &kwall);
