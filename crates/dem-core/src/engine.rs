@@ -68,6 +68,9 @@ pub(crate) trait ContactEngine: Send + Sync {
     fn dt_scan(&self, core: &Core) -> DtScan;
     fn first_excessive_overlap(&self, core: &Core) -> Option<(usize, Partner, f64)>;
     fn contacts(&self, core: &Core) -> Vec<Contact>;
+    /// Net forces (contacts and gravity, before local damping) and torques of the last
+    /// pair pass, in internal order: the values the last integration used.
+    fn net_forces(&self, core: &Core) -> (Vec<[f64; 2]>, Vec<f64>);
     fn pair_count(&self) -> usize;
     fn heap_bytes(&self) -> usize;
 }
@@ -232,6 +235,56 @@ fn body(core: &Core, i: usize, shift: [f64; 2]) -> Body {
         r: core.radius[i],
         inv_m: core.inv_mass[i],
     }
+}
+
+/// Net force (contacts and gravity `m g`) and contact torque (0 without rotation) on
+/// internal particle `i`, summed from the slots of the last pair pass in the gather
+/// index's fixed order. The integration and [`ContactEngine::net_forces`] both call
+/// it, so the forces a user reads are the bits that moved the particle; they are not
+/// stored per particle (24 bytes per particle, and their writes each step).
+#[inline(always)]
+fn net_force<S: Spec>(
+    i: usize,
+    offsets: &[u32],
+    entries: &[u32],
+    slots: &[Slot<S::H, S::Q>],
+    wslots: &[WallSlot<S::H>],
+    inv_mass: &[f64],
+    g: [f64; 2],
+) -> ([f64; 2], f64) {
+    let mut f = [0.0f64; 2];
+    let mut t = 0.0f64;
+    for &e in &entries[offsets[i] as usize..offsets[i + 1] as usize] {
+        if e & WALL_BIT != 0 {
+            let s = &wslots[(e & !WALL_BIT) as usize];
+            f[0] += s.f[0];
+            f[1] += s.f[1];
+            if S::ROTATION {
+                t += s.t;
+            }
+        } else {
+            let s = &slots[(e >> 1) as usize];
+            // Without rotation the torque stays 0 (a checkpoint's list torques of a
+            // rotation-free scene are not read).
+            if e & 1 == 0 {
+                f[0] += s.f[0];
+                f[1] += s.f[1];
+                if S::ROTATION {
+                    t += s.q.get()[0];
+                }
+            } else {
+                f[0] -= s.f[0];
+                f[1] -= s.f[1];
+                if S::ROTATION {
+                    t += s.q.get()[1];
+                }
+            }
+        }
+    }
+    let m = 1.0 / inv_mass[i];
+    f[0] += m * g[0];
+    f[1] += m * g[1];
+    (f, t)
 }
 
 /// One chunk of the pair pass: its pairs, their slots, and where it starts in the list.
@@ -750,8 +803,6 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
                 vel,
                 spin,
                 angle,
-                force,
-                torque,
                 radius: _,
                 inv_mass,
                 inv_inertia,
@@ -777,47 +828,18 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
                 vel.par_chunks_mut(CHUNK),
                 spin.par_chunks_mut(CHUNK),
                 angle.par_chunks_mut(CHUNK),
-                force.par_chunks_mut(CHUNK),
-                torque.par_chunks_mut(CHUNK),
                 impulse_chunks.into_par_iter(),
             )
                 .into_par_iter()
                 .enumerate()
-                .map(|(c, (pos, vel, spin, angle, force, torque, impulse))| {
+                .map(|(c, (pos, vel, spin, angle, impulse))| {
                     let mut acc = IntChunk::default();
                     for k in 0..pos.len() {
                         let i = c * CHUNK + k;
-                        let mut f = [0.0f64; 2];
-                        let mut t = 0.0f64;
-                        for &e in &entries[offsets[i] as usize..offsets[i + 1] as usize] {
-                            if e & WALL_BIT != 0 {
-                                let s = &wslots[(e & !WALL_BIT) as usize];
-                                f[0] += s.f[0];
-                                f[1] += s.f[1];
-                                t += s.t;
-                            } else {
-                                let s = &slots[(e >> 1) as usize];
-                                if e & 1 == 0 {
-                                    f[0] += s.f[0];
-                                    f[1] += s.f[1];
-                                    t += s.q.get()[0];
-                                } else {
-                                    f[0] -= s.f[0];
-                                    f[1] -= s.f[1];
-                                    t += s.q.get()[1];
-                                }
-                            }
-                        }
+                        let (f, t) =
+                            net_force::<S>(i, offsets, entries, slots, wslots, inv_mass, g);
                         let im = inv_mass[i];
                         let m = 1.0 / im;
-                        f[0] += m * g[0];
-                        f[1] += m * g[1];
-                        force[k] = f;
-                        if S::ROTATION {
-                            // Without rotation no contact has a torque: the array
-                            // keeps its zeros and is not written each step.
-                            torque[k] = t;
-                        }
                         acc.unbalanced += (f[0] * f[0] + f[1] * f[1]).sqrt();
                         let v = vel[k];
                         let fd = [
@@ -1217,6 +1239,27 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
         }
         out.sort_by(|a, b| key_cmp((a.i, a.j), (b.i, b.j)).then(a.image.cmp(&b.image)));
         out
+    }
+
+    fn net_forces(&self, core: &Core) -> (Vec<[f64; 2]>, Vec<f64>) {
+        let n = core.n();
+        if self.offsets.len() != n + 1 {
+            // No list yet (an empty scene).
+            return (vec![[0.0; 2]; n], vec![0.0; n]);
+        }
+        (0..n)
+            .map(|i| {
+                net_force::<S>(
+                    i,
+                    &self.offsets,
+                    &self.entries,
+                    &self.slots,
+                    &self.wslots,
+                    &core.inv_mass,
+                    core.gravity,
+                )
+            })
+            .unzip()
     }
 
     fn pair_count(&self) -> usize {

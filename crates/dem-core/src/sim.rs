@@ -117,8 +117,6 @@ impl Simulation {
             vel,
             spin,
             angle: vec![0.0; n],
-            force: vec![[0.0; 2]; n],
-            torque: vec![0.0; n],
             radius,
             inv_mass,
             inv_inertia,
@@ -370,8 +368,8 @@ impl Simulation {
         use std::mem::size_of;
         let c = &self.core;
         let per = size_of::<u32>()
-            + 4 * size_of::<[f64; 2]>()
-            + 6 * size_of::<f64>()
+            + 3 * size_of::<[f64; 2]>()
+            + 5 * size_of::<f64>()
             + size_of::<[i32; 2]>();
         per * c.pos.capacity() + self.engine.heap_bytes()
     }
@@ -432,14 +430,30 @@ impl Simulation {
         self.by_id(&self.core.angle)
     }
 
-    /// Net forces (contacts and gravity, before damping) by id, N.
+    /// Net forces (contacts and gravity, before damping) of the last force evaluation
+    /// by id, N: the forces the last step integrated (of the failed evaluation after
+    /// a step that stopped on a bad contact), zero before the first step. They are
+    /// summed from the contact list on each call (the same bits as the step's; the
+    /// gravity term uses the current masses), so a call costs a pass over the
+    /// contacts.
     pub fn forces(&self) -> Vec<[f64; 2]> {
-        self.by_id(&self.core.force)
+        self.by_id(&self.net_forces().0)
     }
 
-    /// Net torques by id, N m.
+    /// Net torques of the last force evaluation by id, N m (zero without rotation and
+    /// before the first step); see [`Simulation::forces`].
     pub fn torques(&self) -> Vec<f64> {
-        self.by_id(&self.core.torque)
+        self.by_id(&self.net_forces().1)
+    }
+
+    /// Net forces and torques in internal order.
+    fn net_forces(&self) -> (Vec<[f64; 2]>, Vec<f64>) {
+        let n = self.core.n();
+        if self.core.step == 0 {
+            // No evaluation yet: the list exists but its slots hold no forces.
+            return (vec![[0.0; 2]; n], vec![0.0; n]);
+        }
+        self.engine.net_forces(&self.core)
     }
 
     /// Radii by id, m.
@@ -491,8 +505,9 @@ impl Simulation {
 /// it with [`Simulation::from_state`] continues bit for bit as the original would.
 ///
 /// Per-particle arrays are in the engine's internal order (`id[k]` is the scene index
-/// of internal particle `k`); the Verlet lists refer to internal indices. Nothing here
-/// is derived data that the restore could recompute differently.
+/// of internal particle `k`); the Verlet lists refer to internal indices. The only
+/// derived data are `force` and `torque`, which the restore recomputes with the same
+/// bits and checks.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimState {
     /// Scene index of each internal particle.
@@ -505,9 +520,11 @@ pub struct SimState {
     pub spin: Vec<f64>,
     /// Rotation angles, rad.
     pub angle: Vec<f64>,
-    /// Net forces of the last evaluation, N.
+    /// Net forces of the last evaluation, N: derived from `lists`, carried for
+    /// readers of a checkpoint; [`Simulation::from_state`] refuses values that
+    /// differ from the lists' sum.
     pub force: Vec<[f64; 2]>,
-    /// Net torques of the last evaluation, N m.
+    /// Net torques of the last evaluation, N m (derived, like `force`).
     pub torque: Vec<f64>,
     /// Radii, m.
     pub radius: Vec<f64>,
@@ -575,14 +592,15 @@ impl Simulation {
     /// The complete state, for a checkpoint.
     pub fn state(&self) -> SimState {
         let c = &self.core;
+        let (force, torque) = self.net_forces();
         SimState {
             id: c.id.clone(),
             pos: c.pos.clone(),
             vel: c.vel.clone(),
             spin: c.spin.clone(),
             angle: c.angle.clone(),
-            force: c.force.clone(),
-            torque: c.torque.clone(),
+            force,
+            torque,
             radius: c.radius.clone(),
             inv_mass: c.inv_mass.clone(),
             inv_inertia: c.inv_inertia.clone(),
@@ -658,15 +676,6 @@ impl Simulation {
                 });
             }
         }
-        // A rotation-free engine never writes torques (they are zero in every state
-        // it saves); a nonzero one would be reported forever.
-        if !s.physics.rotation && s.torque.iter().any(|&t| t != 0.0) {
-            return Err(DemError::InvalidParameter {
-                field: "state.torque",
-                value: "nonzero".to_string(),
-                reason: "a scene without rotation has no torques",
-            });
-        }
         let mut seen = vec![false; n];
         for &i in &s.id {
             if (i as usize) >= n || seen[i as usize] {
@@ -726,8 +735,6 @@ impl Simulation {
             vel: s.vel,
             spin: s.spin,
             angle: s.angle,
-            force: s.force,
-            torque: s.torque,
             radius: s.radius,
             inv_mass: s.inv_mass,
             inv_inertia: s.inv_inertia,
@@ -768,13 +775,37 @@ impl Simulation {
         let p = s.physics;
         let mut engine = engine_for(p.friction, p.rotation, p.viscous_damping);
         engine.import_lists(&s.lists, n);
-        Ok(Simulation {
+        let sim = Simulation {
             core,
             engine,
             failed: None,
             seed: s.seed,
             n_walls_moving_at_start: s.external_input_at_start,
-        })
+        };
+        // Forces and torques are not state: they are summed from the lists' slots
+        // (see `Simulation::forces`). A checkpoint carries them for its readers; one
+        // that disagrees with its own lists was edited, and is refused rather than
+        // silently replaced.
+        let (force, torque) = sim.net_forces();
+        let same = |a: f64, b: f64| a.to_bits() == b.to_bits();
+        if let Some(k) = (0..n)
+            .find(|&k| !(same(force[k][0], s.force[k][0]) && same(force[k][1], s.force[k][1])))
+        {
+            return Err(DemError::InvalidParameter {
+                field: "state.force",
+                value: format!("particle {}: {:?}", sim.core.id[k], s.force[k]),
+                reason: "differs from the net force summed from the state's contact lists",
+            });
+        }
+        if let Some(k) = (0..n).find(|&k| !same(torque[k], s.torque[k])) {
+            return Err(DemError::InvalidParameter {
+                field: "state.torque",
+                value: format!("particle {}: {}", sim.core.id[k], s.torque[k]),
+                reason: "differs from the net torque summed from the state's contact lists \
+                         (zero without rotation)",
+            });
+        }
+        Ok(sim)
     }
 
     /// Sets the particle–particle friction coefficient from the next step on (for

@@ -118,9 +118,6 @@ pub(crate) struct Core {
     pub vel: Vec<[f64; 2]>,
     pub spin: Vec<f64>,
     pub angle: Vec<f64>,
-    /// Net force (contacts and gravity, before local damping) at the last evaluation.
-    pub force: Vec<[f64; 2]>,
-    pub torque: Vec<f64>,
     pub radius: Vec<f64>,
     pub inv_mass: Vec<f64>,
     pub inv_inertia: Vec<f64>,
@@ -170,8 +167,6 @@ impl Core {
         apply(&mut self.vel, perm);
         apply(&mut self.spin, perm);
         apply(&mut self.angle, perm);
-        apply(&mut self.force, perm);
-        apply(&mut self.torque, perm);
         apply(&mut self.radius, perm);
         apply(&mut self.inv_mass, perm);
         apply(&mut self.inv_inertia, perm);

@@ -209,3 +209,61 @@ fn a_rotation_free_state_with_torques_is_rejected() {
         other => panic!("expected the torque to be rejected, got {other:?}"),
     }
 }
+
+/// Forces are summed from the contact list on demand, not stored: they are zero before
+/// the first step, are the ones the step integrated, and a checkpoint whose forces
+/// disagree with its own lists is refused by name.
+#[test]
+fn forces_are_the_integrated_ones_and_an_edited_force_is_rejected() {
+    // A frictional, rotating column on a floor under gravity, undamped, so that
+    // v_(k+1/2) - v_(k-1/2) = F_k dt / m exactly up to rounding (constant step).
+    let positions: Vec<[f64; 2]> = (0..12)
+        .map(|i| [0.0003 * (i % 3) as f64, 0.005 + 0.0098 * i as f64])
+        .collect();
+    let n = positions.len();
+    let mut scene = dem_core::Scene::new(positions, vec![0.005; n]);
+    scene.gravity = [0.0, -9.81];
+    scene.damping.local = 0.0;
+    scene.time_step = dem_core::TimeStep::Fixed(1e-6);
+    scene.walls.push(Wall::new([0.0, 0.0], [0.0, 1.0]));
+    let mut sim = Simulation::new(scene).unwrap();
+    assert!(
+        sim.forces().iter().all(|f| *f == [0.0, 0.0]),
+        "no evaluation yet"
+    );
+    sim.run(200).unwrap();
+    let v0 = sim.velocities();
+    sim.run(1).unwrap();
+    let (v1, f, m) = (sim.velocities(), sim.forces(), sim.masses());
+    let touching = f.iter().filter(|f| f[0] != 0.0).count();
+    assert!(touching > 3, "contacts carry forces: {touching}");
+    for k in 0..n {
+        for a in 0..2 {
+            let dv = v1[k][a] - v0[k][a];
+            let expect = f[k][a] / m[k] * 1e-6;
+            // Rounding of v (|v| <= ~0.1 m/s, 1e-17 absolute) against dv >= 1e-11.
+            assert!(
+                (dv - expect).abs() <= 1e-9 * expect.abs() + 1e-16,
+                "particle {k} axis {a}: dv {dv} against F dt / m {expect}"
+            );
+        }
+    }
+    let state = sim.state();
+    assert_eq!(state.force.len(), n);
+    let back = Simulation::from_state(state.clone()).expect("the engine's own state");
+    let b = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(b(&back.forces().concat()), b(&f.concat()));
+    assert_eq!(b(&back.torques()), b(&sim.torques()));
+    assert!(
+        sim.torques().iter().any(|&t| t != 0.0),
+        "frictional contacts twist"
+    );
+    let mut edited = state;
+    edited.force[5][1] += 1e-9;
+    match Simulation::from_state(edited) {
+        Err(dem_core::DemError::InvalidParameter { field, .. }) => {
+            assert_eq!(field, "state.force")
+        }
+        other => panic!("expected the force to be rejected, got {other:?}"),
+    }
+}
