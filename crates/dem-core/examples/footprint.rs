@@ -1,9 +1,14 @@
 //! Memory footprint and throughput of the engine on the dense periodic packing of the
 //! step bench: bytes per particle held by the state and contact lists, peak resident
-//! memory per particle (VmHWM of this process, Linux), pairs per particle, and
+//! memory per particle (VmHWM of this process, Linux), the peak of the bytes allocated
+//! on the heap (counted by this example's allocator: what RSS holds beyond it is the
+//! process itself and the allocator's free lists), pairs per particle, and
 //! particle-steps per second over a run.
 //!
 //! `cargo run --release -p dem-core --example footprint -- 100000 frictional 200`
+
+#[path = "common/counting_alloc.rs"]
+mod counting_alloc;
 
 use dem_core::{Simulation, dense_periodic_packing};
 
@@ -28,6 +33,7 @@ fn main() {
         .build_global()
         .expect("one global pool");
     let rss_before = peak_rss_bytes().unwrap_or(0);
+    let heap_before = counting_alloc::reset_peak();
     let scene = dense_periodic_packing(side, side, 0.0, frictional);
     let n = scene.positions.len();
     let mut sim = Simulation::new(scene).expect("valid scene");
@@ -55,6 +61,10 @@ fn main() {
         rss as f64 / n as f64,
         rss as f64 / 1048576.0,
         rss_before as f64 / 1048576.0
+    );
+    println!(
+        "peak heap {:.0} B/particle (allocated from the scene's construction on)",
+        (counting_alloc::peak() - heap_before) as f64 / n as f64
     );
     println!(
         "{steps} steps in {secs:.3} s: {:.3e} particle-steps/s",

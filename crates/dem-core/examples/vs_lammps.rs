@@ -12,7 +12,11 @@
 //! that gives the same masses. The moment of inertia cannot be matched: LAMMPS's
 //! `nve/sphere` uses a ball's `2/5 m r^2`, a disk here has `1/2 m r^2`;
 //! `vs_lammps run THREADS [STEPS] [frictionless]` runs it here and prints the loop
-//! time, particle-steps per second and the peak resident memory of this process.
+//! time, particle-steps per second, the peak resident memory of this process and the
+//! peak of the bytes it allocated from the scene's construction on.
+
+#[path = "common/counting_alloc.rs"]
+mod counting_alloc;
 
 use dem_core::{Scene, Simulation, dense_periodic_packing};
 use std::io::Write;
@@ -75,12 +79,14 @@ fn run(threads: usize, steps: u64, frictional: bool) {
         .build_global()
         .expect("one global pool");
     let baseline = peak_rss_bytes().unwrap_or(0);
+    let heap_before = counting_alloc::reset_peak();
     let mut sim = Simulation::new(scene(frictional)).expect("valid scene");
     let n = sim.len();
     let start = std::time::Instant::now();
     sim.run(steps).expect("stable run");
     let secs = start.elapsed().as_secs_f64();
     let rss = peak_rss_bytes().unwrap_or(0);
+    let heap = counting_alloc::peak() - heap_before;
     let st = sim.stats();
     // Translational kinetic energy, J, with the mean of the two half-step velocities
     // around the last step approximated by the last half step (as LAMMPS's `ke`).
@@ -93,6 +99,7 @@ fn run(threads: usize, steps: u64, frictional: bool) {
     println!(
         "granhet threads={threads} n={n} steps={steps} loop_s={secs:.4} \
          particle_steps_per_s={:.4e} peak_rss_bytes={rss} baseline_rss_bytes={baseline} \
+         peak_heap_bytes={heap} \
          contacts_per_particle={:.3} rebuilds={} kinetic_energy_j={ke:.6e}",
         n as f64 * steps as f64 / secs,
         2.0 * st.contacts as f64 / n as f64,

@@ -522,13 +522,21 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
     fn rebuild(&mut self, core: &mut Core) {
         let n = core.n();
         let delta = Self::wrap(core);
-        // Old lists, keyed for the history transfer, in old internal indices.
+        // Old lists, keyed for the history transfer, in old internal indices. The
+        // gather index goes first, and the keys take exactly the room they need:
+        // grown by doubling next to the old lists, they would set a run's peak
+        // memory.
+        self.offsets = Vec::new();
+        self.entries = Vec::new();
         let mut old: Vec<(u32, u32, u8, [f64; 2])> = Vec::new();
         let mut old_w: Vec<(u32, u32, [f64; 2])> = Vec::new();
         if S::FRICTION {
+            let kept = |h: [f64; 2]| h != [0.0, 0.0];
+            old.reserve_exact(self.slots.iter().filter(|s| kept(s.h.get())).count());
+            old_w.reserve_exact(self.wslots.iter().filter(|s| kept(s.h.get())).count());
             for (k, &[i, j]) in self.ij.iter().enumerate() {
                 let h = self.slots[k].h.get();
-                if h == [0.0, 0.0] {
+                if !kept(h) {
                     continue;
                 }
                 let mut code = self.shift[k];
@@ -545,11 +553,13 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
             }
             for (k, &(p, w)) in self.wp.iter().enumerate() {
                 let h = self.wslots[k].h.get();
-                if h != [0.0, 0.0] {
+                if kept(h) {
                     old_w.push((p, w, h));
                 }
             }
         }
+        // The wraps' image changes (8 bytes per particle) served only the keys.
+        drop(delta);
         // The old lists are no longer needed (their histories are in `old`): free
         // them before the new ones are built, so a rebuild does not hold two copies
         // of the per-pair state at once (it set the peak memory of a run).
@@ -558,8 +568,6 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
         self.slots = Vec::new();
         self.wp = Vec::new();
         self.wslots = Vec::new();
-        self.offsets = Vec::new();
-        self.entries = Vec::new();
         let sort_now = core.neighbor.sort_interval > 0
             && core
                 .rebuilds

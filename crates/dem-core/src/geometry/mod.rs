@@ -324,19 +324,23 @@ pub(crate) fn gather_index(
     for k in 0..n {
         offsets[k + 1] += offsets[k];
     }
-    let mut fill = offsets.clone();
+    // `offsets[k]` (k's start) serves as k's fill cursor, so no second array is
+    // needed (a copy set the peak memory of a rebuild). Filled, it holds k's end,
+    // k + 1's start: shifting up by one puts every start back.
     let mut entries = vec![0u32; offsets[n] as usize];
     for (p, &[i, j]) in pairs.iter().enumerate() {
         let p = p as u32;
-        entries[fill[i as usize] as usize] = p << 1;
-        fill[i as usize] += 1;
-        entries[fill[j as usize] as usize] = (p << 1) | 1;
-        fill[j as usize] += 1;
+        entries[offsets[i as usize] as usize] = p << 1;
+        offsets[i as usize] += 1;
+        entries[offsets[j as usize] as usize] = (p << 1) | 1;
+        offsets[j as usize] += 1;
     }
     for (q, &(i, _)) in wall_pairs.iter().enumerate() {
-        entries[fill[i as usize] as usize] = WALL_BIT | q as u32;
-        fill[i as usize] += 1;
+        entries[offsets[i as usize] as usize] = WALL_BIT | q as u32;
+        offsets[i as usize] += 1;
     }
+    offsets.copy_within(0..n, 1);
+    offsets[0] = 0;
     (offsets, entries)
 }
 
