@@ -264,20 +264,17 @@ fn net_force<S: Spec>(
             }
         } else {
             let s = &slots[(e >> 1) as usize];
+            // The j side gets the opposite force: flipping the sign bit is exact, and
+            // `a + (-b)` is `a - b` bit for bit, so this branch-free sum is the
+            // branching one's (the side bit is data, and mispredicted).
+            let side = (e & 1) as usize;
+            let flip = (side as u64) << 63;
+            f[0] += f64::from_bits(s.f[0].to_bits() ^ flip);
+            f[1] += f64::from_bits(s.f[1].to_bits() ^ flip);
             // Without rotation the torque stays 0 (a checkpoint's list torques of a
             // rotation-free scene are not read).
-            if e & 1 == 0 {
-                f[0] += s.f[0];
-                f[1] += s.f[1];
-                if S::ROTATION {
-                    t += s.q.get()[0];
-                }
-            } else {
-                f[0] -= s.f[0];
-                f[1] -= s.f[1];
-                if S::ROTATION {
-                    t += s.q.get()[1];
-                }
+            if S::ROTATION {
+                t += s.q.get()[side];
             }
         }
     }
