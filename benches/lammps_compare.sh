@@ -16,7 +16,9 @@
 # Prints, for each run, the loop time (LAMMPS's "Loop time", granhet's time of the
 # 1000 steps; setup and the first neighbour build excluded in both), particle-steps
 # per second, the ratio granhet / LAMMPS, and peak resident memory per particle (GNU
-# time's maximum RSS of each process, summed over MPI ranks).
+# time's maximum RSS of each process, summed over MPI ranks); for granhet also the peak
+# of the bytes it held on the heap (its RSS less the process itself and the pages the
+# allocator keeps).
 #
 #   bash benches/lammps_compare.sh [STEPS]
 #
@@ -88,33 +90,38 @@ best_lammps() { # ranks
 }
 
 best_granhet() { # threads
-    local threads=$1 best="" mem=""
+    local threads=$1 best="" mem="" heap=""
     for _ in $(seq "$REPEATS"); do
-        local line t b
+        local line t b h
         line=$("$BIN" run "$threads" "$STEPS")
         t=$(sed -E 's/.*loop_s=([^ ]+).*/\1/' <<<"$line")
         b=$(sed -E 's/.*peak_rss_bytes=([^ ]+).*/\1/' <<<"$line")
+        h=$(sed -E 's/.*peak_heap_bytes=([^ ]+).*/\1/' <<<"$line")
         if [ -z "$best" ] || awk -v a="$t" -v b="$best" 'BEGIN {exit !(a < b)}'; then
             best=$t
             mem=$((b / 1024))
+            heap=$h
         fi
     done
-    echo "$best $mem"
+    echo "$best $mem $heap"
 }
 
 (cd "$WORK" && lmp -in in.hex -log log.lammps -screen none) # warm-up; version, energy
 echo "$(head -1 "$WORK/log.lammps"), $(nproc) cores"
 LAMMPS_KE=$(awk '$1 == "Step" {getline; getline; print $2}' "$WORK/log.lammps")
 printf '%-8s %-8s %10s %14s %12s %10s\n' cores code loop_s particle_steps/s peak_B/part "ratio"
+HEAPS=""
 for cores in 1 2; do
     read -r lt lkb < <(best_lammps "$cores")
-    read -r gt gkb < <(best_granhet "$cores")
+    read -r gt gkb gheap < <(best_granhet "$cores")
+    HEAPS="$HEAPS $cores core(s) $((gheap / N)) B/particle;"
     awk -v c="$cores" -v n="$N" -v s="$STEPS" -v lt="$lt" -v lkb="$lkb" -v gt="$gt" -v gkb="$gkb" 'BEGIN {
         lps = n * s / lt; gps = n * s / gt
         printf "%-8s %-8s %10.3f %14.3e %12.0f %10s\n", c, "LAMMPS", lt, lps, lkb * 1024 / n, ""
         printf "%-8s %-8s %10.3f %14.3e %12.0f %9.2fx\n", c, "granhet", gt, gps, gkb * 1024 / n, gps / lps
     }'
 done
+echo "granhet's peak heap (bytes allocated at once, from the scene on):$HEAPS"
 GRANHET_KE=$("$BIN" run 2 "$STEPS" | sed -E 's/.*kinetic_energy_j=([^ ]+).*/\1/')
 echo
 echo "translational kinetic energy after $STEPS steps: LAMMPS $LAMMPS_KE J, granhet $GRANHET_KE J"

@@ -51,9 +51,10 @@ fn main() {
         rayon::current_num_threads()
     );
     println!(
-        "pairs/particle {:.2}  contacts/particle {:.2}",
+        "pairs/particle {:.2}  contacts/particle {:.2}  list builds {}",
         sim.pair_count() as f64 / n as f64,
-        2.0 * sim.stats().contacts as f64 / n as f64
+        2.0 * sim.stats().contacts as f64 / n as f64,
+        sim.rebuilds()
     );
     println!(
         "state+lists {:.0} B/particle  peak RSS {:.0} B/particle (process total {:.1} MiB, before the scene {:.1} MiB)",
