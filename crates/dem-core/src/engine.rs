@@ -412,19 +412,27 @@ fn pair_chunk_generic<S: Spec, const V: bool>(c: PairChunk<'_, S>, dt: f64) -> P
             }
         }
         contact::lanes::pair_lanes::<S, V>(&core.law, dt, limit, &p, &mut o);
+        // `PassChunk::absorb` without branches on the data and without the
+        // energies: adding +0.0 leaves `sum_fn` (never -0.0) and `max_ratio` (never
+        // below +0.0) as they are, so the bits are the same. The selects run over
+        // all the lanes first, where they compile to vector blends; inside the
+        // sequential loop below the compiler made the normal-force one a branch,
+        // mispredicted on about a third of the pairs (those of the list apart).
+        let (mut sel_fn, mut sel_ratio) = ([0.0f64; LANES], [0.0f64; LANES]);
+        for l in 0..LANES {
+            let touching = o.ratio[l] > 0.0;
+            sel_fn[l] = if touching { o.fnm[l].abs() } else { 0.0 };
+            sel_ratio[l] = if touching { o.ratio[l] } else { 0.0 };
+        }
         for l in 0..m {
             let slot = &mut slots[start + l];
             slot.f = [o.fx[l], o.fy[l]];
             slot.q.set([o.qi[l], o.qj[l]]);
             slot.h.set([o.hx[l], o.hy[l]]);
             slot.fn_mag = o.fnm[l];
-            // `PassChunk::absorb` without branches on the data and without the
-            // energies: adding +0.0 leaves `sum_fn` (never -0.0) and `max_ratio`
-            // (never below +0.0) as they are, so the bits are the same.
-            let touching = o.ratio[l] > 0.0;
-            acc.contacts += touching as u64;
-            acc.sum_fn += if touching { o.fnm[l].abs() } else { 0.0 };
-            acc.max_ratio = acc.max_ratio.max(if touching { o.ratio[l] } else { 0.0 });
+            acc.contacts += (o.ratio[l] > 0.0) as u64;
+            acc.sum_fn += sel_fn[l];
+            acc.max_ratio = acc.max_ratio.max(sel_ratio[l]);
             acc.sliding += o.sliding[l] as u64;
         }
         if acc.first_bad.is_none()
