@@ -9,7 +9,7 @@
 use rayon::prelude::*;
 
 use crate::contact::lanes::{LANES, PairIn, PairOut};
-use crate::contact::{self, Body, KernelOut, Slot, Spec, StepCtx, Store2, WallSlot};
+use crate::contact::{self, Body, KernelOut, PairForce, Slot, Spec, StepCtx, Store2, WallSlot};
 use crate::error::{DemError, Partner, Result};
 use crate::geometry::{self, NO_SHIFT, WALL_BIT};
 use crate::scene::TimeStep;
@@ -109,7 +109,10 @@ pub struct ListState {
 pub(crate) struct Engine<S: Spec, const V: bool> {
     ij: Vec<[u32; 2]>,
     shift: Vec<u8>,
-    slots: Vec<Slot<S::H, S::Q>>,
+    /// Per pair: the forces of the last pass, and (apart, so that a rebuild can free
+    /// the forces before it builds the new list) the tangential history.
+    slots: Vec<PairForce<S::Q>>,
+    hist: Vec<S::H>,
     wp: Vec<(u32, u32)>,
     wslots: Vec<WallSlot<S::H>>,
     offsets: Vec<u32>,
@@ -122,6 +125,7 @@ impl<S: Spec, const V: bool> Engine<S, V> {
             ij: Vec::new(),
             shift: Vec::new(),
             slots: Vec::new(),
+            hist: Vec::new(),
             wp: Vec::new(),
             wslots: Vec::new(),
             offsets: vec![0],
@@ -247,7 +251,7 @@ fn net_force<S: Spec>(
     i: usize,
     offsets: &[u32],
     entries: &[u32],
-    slots: &[Slot<S::H, S::Q>],
+    slots: &[PairForce<S::Q>],
     wslots: &[WallSlot<S::H>],
     inv_mass: &[f64],
     g: [f64; 2],
@@ -288,7 +292,8 @@ fn net_force<S: Spec>(
 struct PairChunk<'a, S: Spec> {
     core: &'a Core,
     limit: f64,
-    slots: &'a mut [Slot<S::H, S::Q>],
+    slots: &'a mut [PairForce<S::Q>],
+    hist: &'a mut [S::H],
     ij: &'a [[u32; 2]],
     sh: &'a [u8],
     base: usize,
@@ -300,6 +305,7 @@ fn pair_chunk_scalar<S: Spec, const V: bool>(c: PairChunk<'_, S>, ctx: &StepCtx)
         core,
         limit,
         slots,
+        hist,
         ij,
         sh,
         base,
@@ -314,9 +320,15 @@ fn pair_chunk_scalar<S: Spec, const V: bool>(c: PairChunk<'_, S>, ctx: &StepCtx)
         };
         let a = body(core, i as usize, [0.0, 0.0]);
         let b = body(core, j as usize, s);
-        let slot = &mut slots[k];
-        let out = contact::pair::<S, V>(&core.law, ctx, &a, &b, slot);
+        // The kernel reads only the history of its slot and writes all of it.
+        let mut slot = Slot::<S::H, S::Q> {
+            h: hist[k],
+            ..Default::default()
+        };
+        let out = contact::pair::<S, V>(&core.law, ctx, &a, &b, &mut slot);
         acc.absorb(&out, slot.fn_mag, slot.f, limit, base + k);
+        slots[k] = PairForce::of(&slot);
+        hist[k] = slot.h;
     }
     acc
 }
@@ -361,6 +373,7 @@ fn pair_chunk_generic<S: Spec, const V: bool>(c: PairChunk<'_, S>, dt: f64) -> P
         core,
         limit,
         slots,
+        hist,
         ij,
         sh,
         base,
@@ -406,7 +419,7 @@ fn pair_chunk_generic<S: Spec, const V: bool>(c: PairChunk<'_, S>, dt: f64) -> P
                 p.bim[l] = core.inv_mass[j];
             }
             if S::FRICTION {
-                let h = slots[k].h.get();
+                let h = hist[k].get();
                 p.hx[l] = h[0];
                 p.hy[l] = h[1];
             }
@@ -428,8 +441,8 @@ fn pair_chunk_generic<S: Spec, const V: bool>(c: PairChunk<'_, S>, dt: f64) -> P
             let slot = &mut slots[start + l];
             slot.f = [o.fx[l], o.fy[l]];
             slot.q.set([o.qi[l], o.qj[l]]);
-            slot.h.set([o.hx[l], o.hy[l]]);
             slot.fn_mag = o.fnm[l];
+            hist[start + l].set([o.hx[l], o.hy[l]]);
             acc.contacts += (o.ratio[l] > 0.0) as u64;
             acc.sum_fn += sel_fn[l];
             acc.max_ratio = acc.max_ratio.max(sel_ratio[l]);
@@ -528,19 +541,20 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
         let n = core.n();
         let delta = Self::wrap(core);
         // Old lists, keyed for the history transfer, in old internal indices. The
-        // gather index goes first, and the keys take exactly the room they need:
-        // grown by doubling next to the old lists, they would set a run's peak
-        // memory.
+        // gather index and the pair forces go first, and the keys take exactly the
+        // room they need: held beside the old lists, or grown by doubling, they
+        // would set a run's peak memory.
         self.offsets = Vec::new();
         self.entries = Vec::new();
+        self.slots = Vec::new();
         let mut old: Vec<(u32, u32, u8, [f64; 2])> = Vec::new();
         let mut old_w: Vec<(u32, u32, [f64; 2])> = Vec::new();
         if S::FRICTION {
             let kept = |h: [f64; 2]| h != [0.0, 0.0];
-            old.reserve_exact(self.slots.iter().filter(|s| kept(s.h.get())).count());
+            old.reserve_exact(self.hist.iter().filter(|h| kept(h.get())).count());
             old_w.reserve_exact(self.wslots.iter().filter(|s| kept(s.h.get())).count());
             for (k, &[i, j]) in self.ij.iter().enumerate() {
-                let h = self.slots[k].h.get();
+                let h = self.hist[k].get();
                 if !kept(h) {
                     continue;
                 }
@@ -570,7 +584,7 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
         // of the per-pair state at once (it set the peak memory of a run).
         self.ij = Vec::new();
         self.shift = Vec::new();
-        self.slots = Vec::new();
+        self.hist = Vec::new();
         self.wp = Vec::new();
         self.wslots = Vec::new();
         let sort_now = core.neighbor.sort_interval > 0
@@ -607,8 +621,8 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
         self.ij = pairs.iter().map(|&(i, j, _)| [i, j]).collect();
         self.shift = pairs.iter().map(|&(_, _, s)| s).collect();
         drop(pairs);
-        self.slots = vec![Slot::default(); self.ij.len()];
         self.wslots = vec![WallSlot::default(); self.wp.len()];
+        self.hist = vec![S::H::default(); self.ij.len()];
         if S::FRICTION {
             // Merge-join of two sorted key lists: histories survive the rebuild.
             let mut o = 0;
@@ -617,7 +631,7 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
                     o += 1;
                 }
                 if o < old.len() && (old[o].0, old[o].1, old[o].2) == (i, j, s) {
-                    self.slots[k].h.set(old[o].3);
+                    self.hist[k].set(old[o].3);
                 }
             }
             let mut o = 0;
@@ -630,10 +644,11 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
                 }
             }
         }
-        // The histories are in the new slots: free them before the gather index is
-        // built (held to the end of the function, they set a run's peak memory).
+        // The histories are in place: free the keys before the pair forces and the
+        // gather index are allocated.
         drop(old);
         drop(old_w);
+        self.slots = vec![PairForce::default(); self.ij.len()];
         let (offsets, entries) = geometry::gather_index(n, &self.ij, &self.wp);
         self.offsets = offsets;
         self.entries = entries;
@@ -651,7 +666,7 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
             pair_shift: self.shift.clone(),
             pair_force: self.slots.iter().map(|s| s.f).collect(),
             pair_torque: self.slots.iter().map(|s| s.q.get()).collect(),
-            pair_history: self.slots.iter().map(|s| s.h.get()).collect(),
+            pair_history: self.hist.iter().map(|h| h.get()).collect(),
             pair_normal_force: self.slots.iter().map(|s| s.fn_mag).collect(),
             wall_pairs: self.wp.iter().map(|&(p, w)| [p, w]).collect(),
             wall_force: self.wslots.iter().map(|s| s.f).collect(),
@@ -666,14 +681,22 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
         self.shift.clone_from(&l.pair_shift);
         self.slots = (0..l.pairs.len())
             .map(|k| {
-                let mut s = Slot::<S::H, S::Q> {
+                let mut s = PairForce::<S::Q> {
                     f: l.pair_force[k],
                     fn_mag: l.pair_normal_force[k],
                     ..Default::default()
                 };
                 s.q.set(l.pair_torque[k]);
-                s.h.set(l.pair_history[k]);
                 s
+            })
+            .collect();
+        self.hist = l
+            .pair_history
+            .iter()
+            .map(|&h| {
+                let mut x = S::H::default();
+                x.set(h);
+                x
             })
             .collect();
         self.wp = l.wall_pairs.iter().map(|&[p, w]| (p, w)).collect();
@@ -709,14 +732,16 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
         let pair_sum = PassChunk::fold(
             self.slots
                 .par_chunks_mut(CHUNK)
+                .zip(self.hist.par_chunks_mut(CHUNK))
                 .zip(self.ij.par_chunks(CHUNK))
                 .zip(self.shift.par_chunks(CHUNK))
                 .enumerate()
-                .map(|(c, ((slots, ij), sh))| {
+                .map(|(c, (((slots, hist), ij), sh))| {
                     let chunk = PairChunk {
                         core: core_ref,
                         limit,
                         slots,
+                        hist,
                         ij,
                         sh,
                         base: c * CHUNK,
@@ -1200,7 +1225,7 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
                 normal_force: slot.fn_mag,
                 tangential_force: ft,
                 force: slot.f,
-                history: slot.h.get(),
+                history: self.hist[k].get(),
                 image: [sx, sy],
             };
             // Report each contact from its lower id, as scene users number them.
@@ -1283,7 +1308,8 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
         use std::mem::size_of;
         self.ij.capacity() * size_of::<[u32; 2]>()
             + self.shift.capacity()
-            + self.slots.capacity() * size_of::<Slot<S::H, S::Q>>()
+            + self.slots.capacity() * size_of::<PairForce<S::Q>>()
+            + self.hist.capacity() * size_of::<S::H>()
             + self.wp.capacity() * size_of::<(u32, u32)>()
             + self.wslots.capacity() * size_of::<WallSlot<S::H>>()
             + (self.offsets.capacity() + self.entries.capacity()) * 4

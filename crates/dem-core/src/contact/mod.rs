@@ -94,6 +94,31 @@ pub(crate) struct Slot<H: Store2, Q: Store2> {
     pub fn_mag: f64,
 }
 
+/// What the engine keeps of a pair's [`Slot`] besides its history (which it keeps in
+/// an array of its own, so that a list rebuild can free these outputs first and a
+/// gather reads only them).
+#[derive(Clone, Copy, Default, Debug)]
+pub(crate) struct PairForce<Q: Store2> {
+    /// Contact force on particle i (j gets the opposite), N.
+    pub f: [f64; 2],
+    /// Torques on i and j, N m.
+    pub q: Q,
+    /// Normal force magnitude, N (0 when apart).
+    pub fn_mag: f64,
+}
+
+impl<Q: Store2> PairForce<Q> {
+    /// The outputs of a slot the kernel wrote.
+    #[inline(always)]
+    pub fn of<H: Store2>(slot: &Slot<H, Q>) -> Self {
+        PairForce {
+            f: slot.f,
+            q: slot.q,
+            fn_mag: slot.fn_mag,
+        }
+    }
+}
+
 /// Per-wall-contact state and output.
 #[derive(Clone, Copy, Default, Debug)]
 pub(crate) struct WallSlot<H: Store2> {
