@@ -99,6 +99,9 @@ fn run_experiment(cfg: BiaxialConfig, a: RunArgs) -> std::process::ExitCode {
 }
 
 fn main() -> std::process::ExitCode {
+    // Freed per-pair arrays go back to the system instead of staying resident in
+    // the allocator's heap (see `dem_core::memory`).
+    dem_core::memory::map_large_blocks();
     let cli = Cli::parse();
     // This thread steps the simulation and is one of the pool's threads: the
     // engine's parallel passes are then joined by work stealing, not each handed to

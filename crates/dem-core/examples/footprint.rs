@@ -28,6 +28,8 @@ fn main() {
     let side = side + side % 2;
     // This thread steps the simulation: as one of the pool's threads its parallel
     // passes are joined by work stealing instead of each waking the pool.
+    // As the `granhet` command does: freed large blocks go back to the system.
+    dem_core::memory::map_large_blocks();
     rayon::ThreadPoolBuilder::new()
         .use_current_thread()
         .build_global()

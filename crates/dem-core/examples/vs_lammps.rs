@@ -73,6 +73,8 @@ fn write_data(path: &str) -> std::io::Result<()> {
 fn run(threads: usize, steps: u64, frictional: bool) {
     // This thread steps the simulation as one of the pool's threads (as the granhet
     // command does), so parallel passes are joined by work stealing.
+    // As the `granhet` command does: freed large blocks go back to the system.
+    dem_core::memory::map_large_blocks();
     rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .use_current_thread()

@@ -18,6 +18,7 @@ mod engine;
 mod error;
 mod geometry;
 pub mod io;
+pub mod memory;
 pub mod protocol;
 pub mod rng;
 pub mod scene;
