@@ -166,7 +166,11 @@ class Simulation:
 
     @property
     def forces(self) -> NDArray[np.float64]:
-        """Net contact and body forces at the last step, shape (N, 2), N."""
+        """Net contact and body forces of the last step, shape (N, 2), N.
+
+        Zero before the first step. They are summed from the contact list on each
+        access (the same values the step integrated), so read them once per step.
+        """
         return self._native.forces
 
     @property
