@@ -109,9 +109,10 @@ pub struct ListState {
 pub(crate) struct Engine<S: Spec, const V: bool> {
     ij: Vec<[u32; 2]>,
     shift: Vec<u8>,
-    /// Per pair: the forces of the last pass, and (apart, so that a rebuild can free
-    /// the forces before it builds the new list) the tangential history.
+    /// Per pair: the forces of the last pass.
     slots: Vec<PairForce<S::Q>>,
+    /// Per pair: the tangential history, apart from the forces so that a rebuild can
+    /// free the forces before it keys the histories.
     hist: Vec<S::H>,
     wp: Vec<(u32, u32)>,
     wslots: Vec<WallSlot<S::H>>,
@@ -429,8 +430,9 @@ fn pair_chunk_generic<S: Spec, const V: bool>(c: PairChunk<'_, S>, dt: f64) -> P
         // energies: adding +0.0 leaves `sum_fn` (never -0.0) and `max_ratio` (never
         // below +0.0) as they are, so the bits are the same. The selects run over
         // all the lanes first, where they compile to vector blends; inside the
-        // sequential loop below the compiler made the normal-force one a branch,
-        // mispredicted on about a third of the pairs (those of the list apart).
+        // sequential loop below the compiler made the normal-force one a branch on
+        // whether the pair touches, which callgrind's branch simulation found
+        // mispredicted once in three pairs.
         let (mut sel_fn, mut sel_ratio) = ([0.0f64; LANES], [0.0f64; LANES]);
         for l in 0..LANES {
             let touching = o.ratio[l] > 0.0;
