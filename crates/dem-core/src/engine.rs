@@ -337,9 +337,9 @@ fn pair_chunk_scalar<S: Spec, const V: bool>(c: PairChunk<'_, S>, ctx: &StepCtx)
 /// One chunk of the pair pass with the lane kernel (no energies): the same bits as
 /// [`pair_chunk_scalar`], in vector instructions where the processor has them.
 ///
-/// `unsafe` here (and, outside the tests, nowhere else in the crate) only calls a
-/// function compiled for instructions the processor may lack, right after asking the
-/// processor whether it has them.
+/// `unsafe` here only calls a function compiled for instructions the processor may
+/// lack, right after asking the processor whether it has them (the library's one other
+/// `unsafe`, outside the tests, is the allocator call of [`crate::memory`]).
 #[allow(unsafe_code)]
 fn pair_chunk_lanes<S: Spec, const V: bool>(c: PairChunk<'_, S>, dt: f64) -> PassChunk {
     #[cfg(target_arch = "x86_64")]
