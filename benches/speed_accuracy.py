@@ -354,9 +354,9 @@ def apply_findings(text: str, records: list[dict]) -> str:
         "**Findings.** 1 thread "
         f"{cost(threads.get(1, {}))} s, 2 threads {cost(threads.get(2, {}))} s "
         f"(speed-up {fmt(ratio(threads.get(1, {}), threads.get(2, {})), '.2f')}) with bitwise "
-        "equal results, at about 1,800 disks on this machine (a VM, whose second core is "
-        "often slowed by other load on its host); the engine's scaling on large scenes is "
-        "measured by the step bench (README, Performance)."
+        "equal results, at about 1,800 disks on this machine (a VM whose timings vary "
+        "between identical runs, two-thread ones more); the engine's scaling on large "
+        "scenes is measured by the step bench (README, Performance)."
     )
 
     def scat():
@@ -696,7 +696,7 @@ def render(records: list[dict], images: list[str]) -> str:
     )
     w(
         f"- **Machine**: {m.get('cpu')}, {m.get('cores')} cores, {m.get('system')}; "
-        f"{m.get('rustc')}; a VM whose host's load moves its timings.\n"
+        f"{m.get('rustc')}; a VM whose timings vary between identical runs.\n"
         f"- **Date**: {m.get('date')}, commit {m.get('commit')}.\n"
         f"- **Run time** of the whole study: {fmt(total and total / 60, '.1f')} min "
         f"({setup.get('threads')} threads unless stated).\n"
