@@ -11,7 +11,7 @@ use rayon::prelude::*;
 use crate::contact::lanes::{LANES, PairIn, PairOut};
 use crate::contact::{self, Body, KernelOut, PairForce, Slot, Spec, StepCtx, Store2, WallSlot};
 use crate::error::{DemError, Partner, Result};
-use crate::geometry::{self, NO_SHIFT, WALL_BIT};
+use crate::geometry::{self, WALL_BIT};
 use crate::scene::TimeStep;
 use crate::state::{Core, StepStats};
 
@@ -314,11 +314,7 @@ fn pair_chunk_scalar<S: Spec, const V: bool>(c: PairChunk<'_, S>, ctx: &StepCtx)
     let mut acc = PassChunk::default();
     for k in 0..slots.len() {
         let [i, j] = ij[k];
-        let s = if sh[k] == NO_SHIFT {
-            [0.0, 0.0]
-        } else {
-            geometry::shift_vector(sh[k], core.len)
-        };
+        let s = geometry::shift_vector(sh[k], core.len);
         let a = body(core, i as usize, [0.0, 0.0]);
         let b = body(core, j as usize, s);
         // The kernel reads only the history of its slot and writes all of it.
@@ -390,11 +386,7 @@ fn pair_chunk_generic<S: Spec, const V: bool>(c: PairChunk<'_, S>, dt: f64) -> P
             let k = start + l;
             let [i, j] = ij[k];
             let (i, j) = (i as usize, j as usize);
-            let s = if sh[k] == NO_SHIFT {
-                [0.0, 0.0]
-            } else {
-                geometry::shift_vector(sh[k], core.len)
-            };
+            let s = geometry::shift_vector(sh[k], core.len);
             // `+ 0.0` and `+ s` as in `body`, so the bits are the scalar kernel's.
             let (xi, xj) = (core.pos[i], core.pos[j]);
             p.ax[l] = xi[0] + 0.0;
@@ -1108,12 +1100,14 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
                         k_pred += k[0];
                         k_act += k[1];
                     }
-                    let tp = (m / k_pred).sqrt();
-                    let tc = (2.0 * m / k_act).sqrt();
-                    if tp < best.0 {
-                        best.0 = tp;
-                        best.1 = i;
+                    if predict {
+                        let tp = (m / k_pred).sqrt();
+                        if tp < best.0 {
+                            best.0 = tp;
+                            best.1 = i;
+                        }
                     }
+                    let tc = (2.0 * m / k_act).sqrt();
                     if tc < best.2 {
                         best.2 = tc;
                         best.3 = i;
@@ -1282,12 +1276,7 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
     }
 
     fn net_forces(&self, core: &Core) -> (Vec<[f64; 2]>, Vec<f64>) {
-        let n = core.n();
-        if self.offsets.len() != n + 1 {
-            // No list yet (an empty scene).
-            return (vec![[0.0; 2]; n], vec![0.0; n]);
-        }
-        (0..n)
+        (0..core.n())
             .map(|i| {
                 net_force::<S>(
                     i,

@@ -433,10 +433,9 @@ impl Simulation {
     /// Net forces (contacts and gravity, before damping) of the last force evaluation
     /// by id, N: the forces the last step integrated (of the failed evaluation after
     /// a later step that stopped on a bad contact), zero until a first step has
-    /// completed. They are
-    /// summed from the contact list on each call (the same bits as the step's; the
-    /// gravity term uses the current masses), so a call costs a pass over the
-    /// contacts.
+    /// completed. They are summed from the contact list on each call (the same bits
+    /// as the step's; the gravity term uses the current masses), so a call costs a
+    /// pass over the contacts.
     pub fn forces(&self) -> Vec<[f64; 2]> {
         self.by_id(&self.net_forces().0)
     }

@@ -37,6 +37,11 @@ pub(crate) fn shift_offsets(code: u8) -> (i32, i32) {
 /// Translation of a shift code for periodic lengths `len` (0 on a non-periodic axis).
 #[inline(always)]
 pub(crate) fn shift_vector(code: u8, len: [f64; 2]) -> [f64; 2] {
+    // Most pairs are not across a periodic boundary: skip the table and the
+    // products (the result is the same +0.0s).
+    if code == NO_SHIFT {
+        return [0.0, 0.0];
+    }
     let (sx, sy) = shift_offsets(code);
     [sx as f64 * len[0], sy as f64 * len[1]]
 }
