@@ -796,7 +796,12 @@ def render(records: list[dict], images: list[str]) -> str:
         f"every rate), smoothed over {setup.get('smoothing')} samples, and the first local "
         "maximum with a prominence of at least "
         f"{100 * setup.get('prominence', 0.05):.0f} % of the largest q is taken "
-        "(`hetero_analysis::find_peaks`). With the detector's defaults (every sample, 2 %) "
+        + (
+            f"if at least {setup['min_rows_before']} samples precede it "
+            if setup.get("min_rows_before")
+            else ""
+        )
+        + "(`hetero_analysis::find_peaks`). With every sample and 2 % "
         "the wiggle of the platens' sudden start at 0.03–0.05 % strain counted as the first "
         "peak while this study was set up, and 2 % is within the chaotic spread of q. "
         "**Mean q** is q averaged over "

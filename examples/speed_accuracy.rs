@@ -44,8 +44,9 @@ const FINAL_STRAIN: f64 = 0.15;
 const MAX_PHASE_STEPS: u64 = 400_000;
 /// The first peak is searched on q sampled every `GRID` of axial strain (0.1 %: the
 /// same resolution at every rate), smoothed over `SMOOTHING` samples, with a
-/// prominence of at least `PROMINENCE` of the largest q up to the final strain. The
-/// detector's defaults (every sample, 2 %) take the wiggle of the platens' start at
+/// prominence of at least `PROMINENCE` of the largest q up to the final strain, and the
+/// detector's other defaults (at least 10 grid rows, 1 % strain, before a first peak).
+/// With every sample and 2 % the detector took the wiggle of the platens' start at
 /// 0.03-0.05 % strain as the first peak; on this grid it is gone, and 5 % (15-20 kPa)
 /// is above the spread of q between trajectories that differ only by rounding.
 const GRID: f64 = 1e-3;
@@ -268,6 +269,7 @@ fn peaks(strain: &[f64], q: &[f64]) -> (f64, f64, f64) {
     let params = PeakParams {
         smoothing_window: SMOOTHING,
         prominence_fraction: PROMINENCE,
+        ..PeakParams::default()
     };
     let global = q.iter().copied().fold(f64::NAN, f64::max);
     match find_peaks(&gs, &gq, &params) {
@@ -450,6 +452,10 @@ fn main() {
             ("prominence", V::F(PROMINENCE)),
             ("grid", V::F(GRID)),
             ("smoothing", V::I(SMOOTHING as u64)),
+            (
+                "min_rows_before",
+                V::I(PeakParams::default().min_rows_before as u64),
+            ),
             ("max_phase_steps", V::I(MAX_PHASE_STEPS)),
         ],
     );

@@ -21,6 +21,8 @@ __all__ = [
     "heterogeneity",
     "particle_strain",
     "find_peaks",
+    "replicate_spread",
+    "replicate_peak_stats",
     "linear_fit",
     "love_weber_stress",
     "force_chains",
@@ -108,9 +110,18 @@ def find_peaks(
     strain: NDArray[np.float64],
     q: NDArray[np.float64],
     *,
+    volumetric: NDArray[np.float64] | None = None,
+    sliding: NDArray[np.float64] | None = None,
     smoothing_window: int = 1,
     prominence_fraction: float = 0.02,
+    min_prominence: float | None = None,
+    min_rows_before: int = 10,
+    marker_window: int = 5,
 ) -> dict[str, Any]: ...
+def replicate_spread(
+    curves: list[tuple[NDArray[np.float64], NDArray[np.float64]]],
+) -> dict[str, Any]: ...
+def replicate_peak_stats(peaks: NDArray[np.float64]) -> dict[str, Any]: ...
 def linear_fit(x: NDArray[np.float64], y: NDArray[np.float64]) -> dict[str, Any]: ...
 def love_weber_stress(
     positions: NDArray[np.float64],

@@ -196,7 +196,12 @@ class _Specimen:
         self.rows = run.shear_rows()
         self.het = Heterogeneity().compute(self.reference.positions, self.reference.radii, self.box)
         e = self.rows["axial_strain"]
-        self.peak = FirstPeak().compute(e, self.rows["q"])
+        self.peak = FirstPeak().compute(
+            e,
+            self.rows["q"],
+            volumetric=self.rows["volumetric_strain"],
+            sliding=self.rows["sliding_fraction"],
+        )
         self.first = self.peak.first
         lateral = self.rows["sigma_lateral"]
         self.lateral_deviation = float(np.max(np.abs(lateral - self.confining)) / self.confining)
@@ -227,6 +232,10 @@ class _Specimen:
             if self.first is None
             else {"strain": self.first["strain"], "q": self.first["stress"]},
             "global_peak": {"strain": self.peak.global_strain, "q": self.peak.global_stress},
+            "peak_markers": {
+                k: getattr(self.peak, k)
+                for k in ("dilatancy_onset", "max_dilatancy_rate", "sliding_jump")
+            },
             "final_axial_strain": float(self.rows["axial_strain"][-1]),
             "final_volumetric_strain": float(self.rows["volumetric_strain"][-1]),
             "lateral_stress_max_deviation": self.lateral_deviation,
@@ -478,7 +487,13 @@ def run(
         "software_version": _native.__version__,
         "parameters": {
             "heterogeneity": {"n_neighbors": 6, "margin_diameters": 2.0, "std": "population"},
-            "first_peak": {"smoothing_window": 1, "prominence_fraction": 0.02},
+            "first_peak": {
+                "smoothing_window": 1,
+                "prominence_fraction": 0.02,
+                "min_prominence": None,
+                "min_rows_before": 10,
+                "marker_window": 5,
+            },
             "shear_band": {"k_std": 2.0, "strain_from": "reference state"},
             "couple_stress": {"n_radii": 50, "n_centres": 100, "threshold": 0.05, "seed": 0},
             "lateral_stress_max_deviation": "max |sigma_lateral - confining| / confining "

@@ -121,6 +121,153 @@ def test_first_peak_is_the_first_not_the_global_maximum():
         FirstPeak(prominence_fraction=1.5)
 
 
+# The synthetic specimen of the first-peak tests: 601 rows on [0, 0.15] (spacing
+# 2.5e-4). q loads to 300 kPa at 2 %, softens to 240 kPa at 3 %, hardens to the global
+# 400 kPa at 12 % and falls to 380 kPa at 15 %; the volumetric strain (compression
+# positive) has slope 312.5 (e - 0.01)(e - 0.09): its maximum at 1 %, the fastest
+# dilatancy (-0.5) at 5 %; the sliding fraction rises as a logistic from 0.05 to 0.30
+# centred on 2 %.
+E = np.linspace(0.0, 0.15, 601)
+DE = 0.15 / 600
+Q = np.interp(E, [0.0, 0.02, 0.03, 0.12, 0.15], [0.0, 3.0e5, 2.4e5, 4.0e5, 3.8e5])
+EV = 312.5 * (E**3 / 3 - 0.1 * E**2 / 2 + 0.0009 * E)
+SLIDING = 0.05 + 0.25 / (1 + np.exp(-(E - 0.02) / 1e-3))
+
+
+def test_first_peak_is_found_with_its_markers():
+    mpl = pytest.importorskip("matplotlib")
+    mpl.use("Agg")
+    from pygranhet.analysis import FirstPeak
+
+    p = FirstPeak().compute(E, Q, volumetric=EV, sliding=SLIDING)
+    # The kink at 2 % is sample 80: found exactly, with its 60 kPa drop to the dip.
+    assert p.first["index"] == 80 and p.first_strain == pytest.approx(0.02, abs=1e-12)
+    assert p.first_stress == pytest.approx(3.0e5, abs=1e-6)
+    assert p.first["drop"] == pytest.approx(6.0e4, abs=1e-6)
+    assert p.global_peak["index"] == 480 and p.global_stress == pytest.approx(4.0e5, abs=1e-6)
+    assert p.threshold == pytest.approx(0.02 * 4.0e5, rel=1e-12)
+    # The Rust tests bound the window-5 slope's bias at 4.6e-5: the onset moves by
+    # under 1e-5 in strain, the fastest rate by under 1e-4.
+    assert p.dilatancy_onset["strain"] == pytest.approx(0.01, abs=1e-5)
+    assert p.dilatancy_onset["index"] == 40
+    assert p.dilatancy_onset["value"] == pytest.approx(EV[40], abs=1e-12)
+    assert p.max_dilatancy_rate["index"] == 200
+    assert p.max_dilatancy_rate["value"] == pytest.approx(-0.5, abs=1e-4)
+    # The logistic is symmetric about 2 %: the largest increase is a pair beside it.
+    assert p.sliding_jump["strain"] == pytest.approx(0.02, abs=0.5 * DE + 1e-12)
+    # An absolute threshold above the fraction's is the one used; one above the
+    # 60 kPa drop (and the global peak's 20 kPa fall) leaves no first peak.
+    assert FirstPeak(min_prominence=1e4).compute(E, Q).threshold == 1e4
+    high = FirstPeak(min_prominence=7e4).compute(E, Q)
+    assert high.first is None and high.first_strain is None and high.first_stress is None
+    # Plot: curve, first peak, threshold bar, global peak, then the three markers.
+    ax = p.plot()
+    assert len(ax.lines) == 7
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert labels == [
+        "first peak",
+        "global peak",
+        "onset of dilatancy",
+        "max dilatancy rate",
+        "sliding jump",
+    ]
+    ax = p.plot(color="C1", label="A")
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == [
+        "A",
+        "first peak A",
+        "global peak A",
+    ]
+    assert "min_rows_before=10" in repr(p) and "min_prominence=None" in repr(p)
+
+
+def test_first_peak_rejects_start_up_and_noise():
+    from pygranhet.analysis import FirstPeak
+
+    # A spike to 200 kPa at row 3 decaying onto the loading branch by row 8.
+    q = Q.copy()
+    q[:8] = [0.0, 7e4, 1.4e5, 2.0e5, 1.5e5, 1.0e5, 6e4, 4e4]
+    assert FirstPeak(min_rows_before=3).compute(E, q).first["index"] == 3
+    assert FirstPeak().compute(E, q).first["index"] == 80
+    # A linear rise to 400 kPa with noise of +-3 kPa: a maximum falls by at most the
+    # 6 kPa noise range before q exceeds it, below the 8 kPa threshold.
+    rng = np.random.default_rng(3)
+    for _ in range(10):
+        q = 4e5 * E / 0.15 + rng.uniform(-3e3, 3e3, E.size)
+        assert FirstPeak().compute(E, q).first is None
+        low = FirstPeak(prominence_fraction=0.0, min_prominence=1e3).compute(E, q)
+        assert low.first is not None
+    # Monotone: no first peak, the global peak at the end, no markers without series.
+    p = FirstPeak().compute(E, 4e5 * (1 - np.exp(-E / 0.01)))
+    assert p.first is None and p.global_peak["index"] == E.size - 1
+    assert p.dilatancy_onset is None and p.max_dilatancy_rate is None and p.sliding_jump is None
+
+
+def test_first_peak_bad_parameters_and_input():
+    import pygranhet
+    from pygranhet.analysis import FirstPeak
+
+    for kwargs, name in [
+        ({"smoothing_window": 2}, "smoothing_window"),
+        ({"prominence_fraction": float("nan")}, "prominence_fraction"),
+        ({"min_prominence": -1.0}, "min_prominence"),
+        ({"min_prominence": float("inf")}, "min_prominence"),
+        ({"min_rows_before": -1}, "min_rows_before"),
+        ({"min_rows_before": 2.5}, "min_rows_before"),
+        ({"marker_window": 4}, "marker_window"),
+    ]:
+        with pytest.raises(ValueError, match=f"`{name}`"):
+            FirstPeak(**kwargs)
+    with pytest.raises(ValueError, match="`volumetric`"):
+        FirstPeak().compute(E, Q, volumetric=EV[:-1])
+    with pytest.raises(pygranhet.AnalysisError, match="`strain`"):
+        FirstPeak().compute(E[::-1], Q)
+    with pytest.raises(pygranhet.AnalysisError, match=r"`sliding\[401\]` is not finite"):
+        FirstPeak().compute(E, Q, sliding=np.where(E > 0.1, np.nan, 0.1))
+    with pytest.raises(NotComputedError):
+        _ = FirstPeak().threshold
+    with pytest.raises(NotComputedError):
+        _ = FirstPeak().dilatancy_onset
+
+
+def test_replicate_spread_and_peak_statistics():
+    mpl = pytest.importorskip("matplotlib")
+    mpl.use("Agg")
+    import pygranhet
+    from pygranhet.analysis import FirstPeak, ReplicatePeakStats, ReplicateSpread
+
+    # Three linear curves on different grids (interpolation is exact on them); on the
+    # common range [0.0005, 0.09] the spread is 3 kPa + max(0, 1 kPa - 4e4 e).
+    ea = np.arange(101) * 0.001
+    eb = 0.0005 + np.arange(68) * 0.0015
+    ec = np.arange(101) * 0.0009
+    a = lambda e: 1e5 + 1e6 * e  # noqa: E731
+    s = ReplicateSpread().compute([(ea, a(ea)), (eb, a(eb) + 3e3), (ec, a(ec) - 1e3 + 4e4 * ec)])
+    assert s.n_replicates == 3 and s.strain[0] == 0.0005 and s.strain[-1] == ec[-1]
+    assert s.max == pytest.approx(3980.0, abs=1e-6) and s.strain_at_max == 0.0005
+    assert s.median == pytest.approx(3000.0, abs=1e-6)
+    np.testing.assert_allclose(s.spread, 3e3 + np.maximum(0.0, 1e3 - 4e4 * s.strain), atol=1e-6)
+    assert len(s.plot().lines) == 3
+    with pytest.raises(pygranhet.AnalysisError, match="`curves`"):
+        ReplicateSpread().compute([(ea, a(ea))])
+    with pytest.raises(NotComputedError):
+        _ = ReplicateSpread().max
+
+    st = ReplicatePeakStats().compute([(0.02, 3.0e5), (0.022, 3.1e5), (0.018, 2.9e5)])
+    assert st.n == 3 and st.n_missing == 0
+    assert st.mean_strain == pytest.approx(0.02, abs=1e-15)
+    assert st.std_strain == pytest.approx(0.002, abs=1e-15)
+    assert st.mean_stress == pytest.approx(3.0e5, abs=1e-9)
+    assert st.std_stress == pytest.approx(1.0e4, abs=1e-9)
+    assert st.sem_stress == pytest.approx(1.0e4 / np.sqrt(3), rel=1e-12)
+    # From FirstPeak objects: one without a first peak is counted, not averaged.
+    peaks = [FirstPeak().compute(E, Q), FirstPeak().compute(E, 4e5 * E)]
+    st = ReplicatePeakStats().compute(peaks)
+    assert (st.n, st.n_missing) == (1, 1) and st.mean_stress == pytest.approx(3.0e5, abs=1e-6)
+    assert np.isnan(st.std_stress)
+    with pytest.raises(pygranhet.AnalysisError, match="`peaks`"):
+        ReplicatePeakStats().compute([])
+
+
 def test_peak_regression_recovers_a_known_line_and_plots():
     mpl = pytest.importorskip("matplotlib")
     mpl.use("Agg")
@@ -134,7 +281,8 @@ def test_peak_regression_recovers_a_known_line_and_plots():
     assert len(r.plot().lines) == 2
     e = np.linspace(0, 0.1, 101)
     ax = FirstPeak().compute(e, np.sin(30 * e) + 2 * e).plot()
-    assert len(ax.lines) == 3
+    # The curve, the first peak, the bar of the threshold below it, the global peak.
+    assert len(ax.lines) == 4
     x0 = np.random.default_rng(0).uniform(0, 1, (50, 2))
     ax = ParticleStrain().compute(x0, 1.01 * x0).plot(0.01, field="volumetric")
     assert len(ax.collections[0].get_paths()) == 50

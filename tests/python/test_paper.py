@@ -140,8 +140,16 @@ def test_summary_agrees_with_the_run_files(quick):
         assert run.status == "complete" and run.seed == s["seed"]
         rows = run.shear_rows()
         assert s["global_peak"]["q"] == rows["q"].max()
-        peak = FirstPeak().compute(rows["axial_strain"], rows["q"])
+        peak = FirstPeak().compute(
+            rows["axial_strain"],
+            rows["q"],
+            volumetric=rows["volumetric_strain"],
+            sliding=rows["sliding_fraction"],
+        )
         assert s["first_peak"] == {"strain": peak.first_strain, "q": peak.first_stress}
+        # The markers round-trip through JSON exactly (floats are written by repr).
+        for key in ("dilatancy_onset", "max_dilatancy_rate", "sliding_jump"):
+            assert s["peak_markers"][key] == getattr(peak, key), key
         lateral = np.abs(rows["sigma_lateral"] - 300e3).max() / 300e3
         assert s["lateral_stress_max_deviation"] == lateral
         scene = tomllib.loads(run.scene)

@@ -4,7 +4,7 @@
 //! wall geometry — no simulation types — so specimens from any source (this workspace's
 //! engine, LAMMPS, PFC, image analysis) can be analysed. Formulas follow the project
 //! specification (heterogeneity §1, particle strain and shear bands §3, force chains §4,
-//! first peak §5, couple stress §6).
+//! first peak, its markers and replicate statistics §5, couple stress §6).
 //!
 //! Conventions: SI units; tensors are tension-positive inside the crate and reported
 //! compression-positive through [`to_compression_positive`] / [`principal_stress`]; 2D
@@ -67,7 +67,9 @@ pub use heterogeneity::{
 };
 pub use neighbors::{Neighborhoods, contact_neighbors, delaunay_neighbors, k_nearest};
 pub use peak::{
-    LinearFit, Peak, PeakParams, Peaks, find_peaks, linear_fit, local_maxima, moving_average,
+    LinearFit, Marker, Peak, PeakMarkers, PeakParams, PeakReport, Peaks, ReplicatePeakStats,
+    ReplicateSpread, find_peaks, linear_fit, local_maxima, moving_average, peak_markers,
+    peak_report, replicate_peak_stats, replicate_spread,
 };
 pub use rng::SplitMix64;
 pub use shear_band::{

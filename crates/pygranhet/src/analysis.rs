@@ -103,32 +103,124 @@ fn peak_dict<'py>(py: Python<'py>, p: &hetero_analysis::Peak) -> PyResult<Bound<
     d.set_item("strain", p.strain)?;
     d.set_item("stress", p.stress)?;
     d.set_item("prominence", p.prominence)?;
+    d.set_item("drop", p.drop)?;
     Ok(d)
 }
 
-/// The first and the global peak of a stress–strain curve (SPEC section 5).
+fn marker_item<'py>(
+    py: Python<'py>,
+    m: &Option<hetero_analysis::Marker>,
+) -> PyResult<Bound<'py, PyAny>> {
+    match m {
+        None => Ok(py.None().into_bound(py)),
+        Some(m) => {
+            let d = PyDict::new(py);
+            d.set_item("index", m.index)?;
+            d.set_item("strain", m.strain)?;
+            d.set_item("value", m.value)?;
+            Ok(d.into_any())
+        }
+    }
+}
+
+/// The first and the global peak of a stress–strain curve with the markers beside them:
+/// onset of dilatancy and maximum dilatancy rate from `volumetric` (compression
+/// positive), the jump of the `sliding` fraction (SPEC section 5).
 #[pyfunction]
-#[pyo3(signature = (strain, q, *, smoothing_window=1, prominence_fraction=0.02))]
+#[pyo3(signature = (
+    strain, q, *, volumetric=None, sliding=None, smoothing_window=1, prominence_fraction=0.02,
+    min_prominence=None, min_rows_before=10, marker_window=5
+))]
+#[allow(clippy::too_many_arguments)]
 pub fn find_peaks<'py>(
     py: Python<'py>,
     strain: PyReadonlyArray1<'py, f64>,
     q: PyReadonlyArray1<'py, f64>,
+    volumetric: Option<PyReadonlyArray1<'py, f64>>,
+    sliding: Option<PyReadonlyArray1<'py, f64>>,
     smoothing_window: usize,
     prominence_fraction: f64,
+    min_prominence: Option<f64>,
+    min_rows_before: usize,
+    marker_window: usize,
 ) -> PyResult<Bound<'py, PyDict>> {
     let params = hetero_analysis::PeakParams {
         smoothing_window,
         prominence_fraction,
+        min_prominence,
+        min_rows_before,
+        marker_window,
     };
     let (e, s) = (strain.as_array().to_vec(), q.as_array().to_vec());
-    let p = hetero_analysis::find_peaks(&e, &s, &params).map_err(analysis_to_py)?;
+    let v = volumetric.map(|a| a.as_array().to_vec());
+    let f = sliding.map(|a| a.as_array().to_vec());
+    let r = py
+        .detach(|| hetero_analysis::peak_report(&e, &s, v.as_deref(), f.as_deref(), &params))
+        .map_err(analysis_to_py)?;
     let d = PyDict::new(py);
-    match &p.first {
+    match &r.first {
         Some(f) => d.set_item("first", peak_dict(py, f)?)?,
         None => d.set_item("first", py.None())?,
     }
-    d.set_item("global", peak_dict(py, &p.global)?)?;
-    d.set_item("min_prominence", p.min_prominence)?;
+    d.set_item("global", peak_dict(py, &r.global)?)?;
+    d.set_item("threshold", r.threshold)?;
+    d.set_item(
+        "dilatancy_onset",
+        marker_item(py, &r.markers.dilatancy_onset)?,
+    )?;
+    d.set_item(
+        "max_dilatancy_rate",
+        marker_item(py, &r.markers.max_dilatancy_rate)?,
+    )?;
+    d.set_item("sliding_jump", marker_item(py, &r.markers.sliding_jump)?)?;
+    Ok(d)
+}
+
+/// How far replicate curves `q(eps)` lie apart at the same strain: `curves` is a list
+/// of `(strain, q)` pairs, possibly on different grids (SPEC section 5).
+#[pyfunction]
+pub fn replicate_spread<'py>(
+    py: Python<'py>,
+    curves: Vec<(PyReadonlyArray1<'py, f64>, PyReadonlyArray1<'py, f64>)>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let owned: Vec<(Vec<f64>, Vec<f64>)> = curves
+        .iter()
+        .map(|(e, q)| (e.as_array().to_vec(), q.as_array().to_vec()))
+        .collect();
+    let r = py
+        .detach(|| {
+            let views: Vec<(&[f64], &[f64])> = owned
+                .iter()
+                .map(|(e, q)| (e.as_slice(), q.as_slice()))
+                .collect();
+            hetero_analysis::replicate_spread(&views)
+        })
+        .map_err(analysis_to_py)?;
+    let d = PyDict::new(py);
+    d.set_item("strain", r.strain.into_pyarray(py))?;
+    d.set_item("spread", r.spread.into_pyarray(py))?;
+    d.set_item("max", r.max)?;
+    d.set_item("median", r.median)?;
+    d.set_item("strain_at_max", r.strain_at_max)?;
+    d.set_item("n_replicates", r.n_replicates)?;
+    Ok(d)
+}
+
+/// Mean, sample standard deviation and count of the replicates' first peaks, given as
+/// an `(N, 2)` array of `(strain, stress)` rows (SPEC section 5).
+#[pyfunction]
+pub fn replicate_peak_stats<'py>(
+    py: Python<'py>,
+    peaks: PyReadonlyArray2<'py, f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let p = rows2("peaks", &peaks)?;
+    let r = hetero_analysis::replicate_peak_stats(&p).map_err(analysis_to_py)?;
+    let d = PyDict::new(py);
+    d.set_item("n", r.n)?;
+    d.set_item("mean_strain", r.mean_strain)?;
+    d.set_item("std_strain", r.std_strain)?;
+    d.set_item("mean_stress", r.mean_stress)?;
+    d.set_item("std_stress", r.std_stress)?;
     Ok(d)
 }
 

@@ -28,6 +28,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(analysis::heterogeneity, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::particle_strain, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::find_peaks, m)?)?;
+    m.add_function(wrap_pyfunction!(analysis::replicate_spread, m)?)?;
+    m.add_function(wrap_pyfunction!(analysis::replicate_peak_stats, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::linear_fit, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::love_weber_stress, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::force_chains, m)?)?;
