@@ -3,7 +3,9 @@
 use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
-use granhet::biaxial::{Overrides, apply, default_output, load_scene, run_new, run_resume};
+use granhet::biaxial::{
+    Overrides, apply, apply_sets, default_output, load_scene, run_new, run_resume,
+};
 use granhet::dem::protocol::{Accuracy, BiaxialConfig};
 use granhet::demo::{DemoParams, run_demo};
 
@@ -72,6 +74,11 @@ struct RunArgs {
     /// or --rate give explicitly win.
     #[arg(long, value_name = "PRESET")]
     accuracy: Option<Accuracy>,
+    /// Sets a scene key, KEY=VALUE with KEY dotted as in a scene file (for instance
+    /// `--set test.shear_damping=0.1 --set material.thickness=0.01`); repeatable,
+    /// applied after the scene and the preset, before --seed and --rate.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
     /// Output HDF5 file (default biaxial-seed<seed>.h5).
     #[arg(long, short)]
     output: Option<PathBuf>,
@@ -81,6 +88,13 @@ struct RunArgs {
 }
 
 fn run_experiment(cfg: BiaxialConfig, a: RunArgs) -> std::process::ExitCode {
+    let cfg = match apply_sets(cfg, &a.set) {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return std::process::ExitCode::FAILURE;
+        }
+    };
     let cfg = apply(
         cfg,
         &Overrides {

@@ -827,6 +827,7 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
             core.damp_impulse = vec![[0.0; 3]; core.n()];
         }
         let alpha = core.alpha;
+        let flow = core.damping_flow;
         let g = core.gravity;
         let rotation = core.physics.rotation;
         let int_sum = {
@@ -874,9 +875,22 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
                         let m = 1.0 / im;
                         acc.unbalanced += (f[0] * f[0] + f[1] * f[1]).sqrt();
                         let v = vel[k];
+                        // Local damping opposes the velocity relative to the mean
+                        // flow when one is set (the affine field the walls impose
+                        // while shearing), the absolute velocity otherwise.
+                        let vd = match flow {
+                            None => v,
+                            Some(l) => {
+                                let x = pos[k];
+                                [
+                                    v[0] - (l[0] + l[2] * x[0] + l[3] * x[1]),
+                                    v[1] - (l[1] + l[4] * x[0] + l[5] * x[1]),
+                                ]
+                            }
+                        };
                         let fd = [
-                            -alpha * f[0].abs() * sign(v[0]),
-                            -alpha * f[1].abs() * sign(v[1]),
+                            -alpha * f[0].abs() * sign(vd[0]),
+                            -alpha * f[1].abs() * sign(vd[1]),
                         ];
                         let vn = [
                             v[0] + (f[0] + fd[0]) * im * dt_avg,

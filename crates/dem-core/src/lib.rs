@@ -32,5 +32,5 @@ pub use scene::{
     Damping, Limits, Material, Neighbor, Periodic, Physics, Scene, TimeStep, Wall,
     dense_periodic_packing, hexagonal_lattice, periodic_hex_packing, perturb,
 };
-pub use sim::{SimState, Simulation};
+pub use sim::{PackingSummary, SimState, Simulation};
 pub use state::{EnergyBalance, StepStats, WallState};

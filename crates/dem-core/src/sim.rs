@@ -132,6 +132,7 @@ impl Simulation {
                 gamma_n: scene.damping.viscous_normal,
             },
             alpha: scene.damping.local,
+            damping_flow: None,
             gravity: scene.gravity,
             periodic,
             len: [
@@ -546,6 +547,9 @@ pub struct SimState {
     pub law: [f64; 5],
     /// Local damping coefficient.
     pub local_damping: f64,
+    /// The mean flow local damping acts against (see
+    /// [`Simulation::set_damping_flow`]); `None`: the absolute velocity.
+    pub damping_flow: Option<[f64; 6]>,
     /// Gravity, m/s^2.
     pub gravity: [f64; 2],
     /// Periodic intervals.
@@ -611,6 +615,7 @@ impl Simulation {
             damp_impulse: c.damp_impulse.clone(),
             law: [c.law.kn, c.law.ks, c.law.mu, c.law.mu_wall, c.law.gamma_n],
             local_damping: c.alpha,
+            damping_flow: c.damping_flow,
             gravity: c.gravity,
             periodic: c.periodic,
             skin: c.skin,
@@ -750,6 +755,7 @@ impl Simulation {
                 gamma_n: s.law[4],
             },
             alpha: s.local_damping,
+            damping_flow: s.damping_flow,
             gravity: s.gravity,
             periodic,
             len: [
@@ -835,6 +841,104 @@ impl Simulation {
         self.core.law.mu
     }
 
+    /// Sets the local (Cundall) damping coefficient from the next step on, in [0, 1).
+    pub fn set_local_damping(&mut self, alpha: f64) -> Result<()> {
+        if !(alpha.is_finite() && (0.0..1.0).contains(&alpha)) {
+            return Err(DemError::InvalidParameter {
+                field: "damping.local",
+                value: alpha.to_string(),
+                reason: "must be in [0, 1)",
+            });
+        }
+        self.core.alpha = alpha;
+        Ok(())
+    }
+
+    /// The local damping coefficient in force.
+    pub fn local_damping(&self) -> f64 {
+        self.core.alpha
+    }
+
+    /// Sets the mean flow that local damping is measured against, from the next step
+    /// on: `flow = [b_x, b_y, L_xx, L_xy, L_yx, L_yy]` gives the reference velocity
+    /// `v_ref(x) = b + L x`, and the damping force on a disk becomes
+    /// `-alpha |F_i| sign(v_i - v_ref_i(x))` per component (moments keep the absolute
+    /// spin: a velocity gradient without rotation has no mean spin). This is YADE's
+    /// damping of the fluctuation velocity in a deforming cell: the body force of
+    /// local damping then resists the particles' departures from the affine motion
+    /// instead of the motion itself, so it no longer loads the walls that drive the
+    /// flow (SPEC section 2, biaxial item 4). `None` damps the absolute velocity.
+    pub fn set_damping_flow(&mut self, flow: Option<[f64; 6]>) -> Result<()> {
+        if let Some(l) = flow
+            && l.iter().any(|x| !x.is_finite())
+        {
+            return Err(DemError::InvalidParameter {
+                field: "damping.flow",
+                value: format!("{l:?}"),
+                reason: "must be finite",
+            });
+        }
+        self.core.damping_flow = flow;
+        Ok(())
+    }
+
+    /// The mean flow local damping is measured against, if any.
+    pub fn damping_flow(&self) -> Option<[f64; 6]> {
+        self.core.damping_flow
+    }
+
+    /// Sets the viscous normal damping coefficient (`damping.viscous_normal`) from the
+    /// next step on. A positive value needs a scene built with viscous physics.
+    pub fn set_viscous_damping(&mut self, gamma_n: f64) -> Result<()> {
+        if !(gamma_n.is_finite() && gamma_n >= 0.0) {
+            return Err(DemError::InvalidParameter {
+                field: "damping.viscous_normal",
+                value: gamma_n.to_string(),
+                reason: "must be finite and >= 0",
+            });
+        }
+        if gamma_n > 0.0 && !self.core.physics.viscous_damping {
+            return Err(DemError::InvalidParameter {
+                field: "damping.viscous_normal",
+                value: gamma_n.to_string(),
+                reason: "the scene was built without viscous damping physics \
+                         (declare physics.viscous_damping)",
+            });
+        }
+        self.core.law.gamma_n = gamma_n;
+        Ok(())
+    }
+
+    /// Moves every particle by `by_id[id]`, m (a small perturbation: velocities,
+    /// contact histories and the Verlet list are kept; the list is rebuilt as usual
+    /// once anything has moved half the skin since the last build).
+    pub fn displace(&mut self, by_id: &[[f64; 2]]) -> Result<()> {
+        let c = &mut self.core;
+        if by_id.len() != c.n() {
+            return Err(DemError::LengthMismatch {
+                field: "displacements",
+                got: by_id.len(),
+                expected: c.n(),
+            });
+        }
+        if let Some(d) = by_id
+            .iter()
+            .find(|d| !(d[0].is_finite() && d[1].is_finite()))
+        {
+            return Err(DemError::InvalidParameter {
+                field: "displacements",
+                value: format!("{d:?}"),
+                reason: "must be finite",
+            });
+        }
+        for k in 0..c.n() {
+            let d = by_id[c.id[k] as usize];
+            c.pos[k][0] += d[0];
+            c.pos[k][1] += d[1];
+        }
+        Ok(())
+    }
+
     /// Multiplies every radius by `factor` (radius expansion of specimen generation);
     /// masses follow as `factor^2` and moments of inertia as `factor^4` (constant
     /// density). The Verlet list is rebuilt before the next step, which also
@@ -868,6 +972,17 @@ impl Simulation {
     /// and within a sliver's area at corners]. Entry `[a][b]` is `sum (x_c - x_p)_a
     /// f_b`; it is symmetric when every particle is torque-balanced.
     pub fn love_weber_stress(&self, region: [f64; 4]) -> Result<[[f64; 2]; 2]> {
+        self.love_weber_stress_of(region, &self.contacts())
+    }
+
+    /// [`Simulation::love_weber_stress`] over `contacts`, the list
+    /// [`Simulation::contacts`] returned for the current state (so one list serves
+    /// several figures of a time-series row).
+    pub fn love_weber_stress_of(
+        &self,
+        region: [f64; 4],
+        contacts: &[Contact],
+    ) -> Result<[[f64; 2]; 2]> {
         let [x0, y0, x1, y1] = region;
         if !(region.iter().all(|v| v.is_finite()) && x1 > x0 && y1 > y0) {
             return Err(DemError::InvalidParameter {
@@ -903,7 +1018,7 @@ impl Simulation {
                 }
             }
         };
-        for ct in self.engine.contacts(c) {
+        for ct in contacts {
             let ki = by_id[ct.i as usize];
             add(ki, c.pos[ki], ct.point, ct.force);
             if let Partner::Particle(j) = ct.j {
@@ -920,6 +1035,65 @@ impl Simulation {
             [s[0][0] / vol, s[0][1] / vol],
             [s[1][0] / vol, s[1][1] / vol],
         ])
+    }
+}
+
+/// Contact figures of a packing (SPEC section 2, the recorded row).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PackingSummary {
+    /// Mechanical coordination number without rattlers (Thornton 2000):
+    /// `(sum_p c_p - N_1) / (N - N_0 - N_1)`, `c_p` the contacts of particle p (walls
+    /// included), `N_0` and `N_1` the particles with no contact and with one. 0 when
+    /// every particle is a rattler.
+    pub mechanical_coordination: f64,
+    /// Particles with fewer than 2 contacts.
+    pub rattlers: usize,
+    /// Mean over touching contacts of overlap / d, `d = r_i + r_j` the pair's mean
+    /// diameter (`2 r_i` against a wall); 0 without contacts.
+    pub mean_overlap: f64,
+    /// Largest overlap / d over touching contacts.
+    pub max_overlap: f64,
+}
+
+impl PackingSummary {
+    /// The summary of `contacts` (as [`Simulation::contacts`] returns them) among `n`
+    /// particles of radii `radii` by scene id.
+    pub fn of(contacts: &[Contact], radii_by_id: &[f64]) -> PackingSummary {
+        let n = radii_by_id.len();
+        let mut count = vec![0u32; n];
+        let (mut sum, mut max) = (0.0f64, 0.0f64);
+        for ct in contacts {
+            let ri = radii_by_id[ct.i as usize];
+            count[ct.i as usize] += 1;
+            let d = match ct.j {
+                Partner::Particle(j) => {
+                    count[j as usize] += 1;
+                    ri + radii_by_id[j as usize]
+                }
+                Partner::Wall(_) => 2.0 * ri,
+            };
+            let o = ct.overlap / d;
+            sum += o;
+            max = max.max(o);
+        }
+        let n0 = count.iter().filter(|&&c| c == 0).count();
+        let n1 = count.iter().filter(|&&c| c == 1).count();
+        let total: u64 = count.iter().map(|&c| u64::from(c)).sum();
+        let active = n - n0 - n1;
+        PackingSummary {
+            mechanical_coordination: if active == 0 {
+                0.0
+            } else {
+                (total - n1 as u64) as f64 / active as f64
+            },
+            rattlers: n0 + n1,
+            mean_overlap: if contacts.is_empty() {
+                0.0
+            } else {
+                sum / contacts.len() as f64
+            },
+            max_overlap: max,
+        }
     }
 }
 

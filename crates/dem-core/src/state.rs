@@ -131,6 +131,9 @@ pub(crate) struct Core {
     pub damp_impulse: Vec<[f64; 3]>,
     pub law: LawParams,
     pub alpha: f64,
+    /// The mean flow local damping is measured against, `[b_x, b_y, L_xx, L_xy,
+    /// L_yx, L_yy]` for `v_ref(x) = b + L x`; `None` damps the absolute velocity.
+    pub damping_flow: Option<[f64; 6]>,
     pub gravity: [f64; 2],
     pub periodic: [Option<[f64; 2]>; 2],
     pub len: [f64; 2],

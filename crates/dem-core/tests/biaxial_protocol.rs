@@ -3,7 +3,7 @@
 //! reaches the confining stress with wall and interior stresses in agreement, and the
 //! lateral servo holds the confining stress during shearing.
 
-use dem_core::protocol::{Biaxial, BiaxialConfig, COLUMNS, Phase, SpecimenKind, porosity};
+use dem_core::protocol::{Biaxial, BiaxialConfig, COLUMNS, Phase, Row, SpecimenKind, porosity};
 
 /// A specimen of about 640 disks of the paper's material (0.2 m x 0.3 m), sheared
 /// to 4 % axial strain: a few seconds.
@@ -20,7 +20,7 @@ fn col(name: &str) -> usize {
 }
 
 /// Runs until `stop` holds after a step; returns the rows of every step.
-fn run_until(b: &mut Biaxial, mut stop: impl FnMut(&Biaxial) -> bool) -> Vec<[f64; 26]> {
+fn run_until(b: &mut Biaxial, mut stop: impl FnMut(&Biaxial) -> bool) -> Vec<Row> {
     let mut rows = Vec::new();
     loop {
         let p = b.advance().unwrap();
@@ -76,7 +76,7 @@ fn consolidation_reaches_confining_stress_and_interior_agrees() {
     // disks) give 0.5 / sqrt(280) * 0.19 / 0.81 = 0.7 %, safely inside the issue's
     // 2 %. (The default margin 0.1 with 640 disks gives about 2 %: too close.)
     let mut cfg = small();
-    cfg.test.interior_margin = 0.05;
+    cfg.test.interior_margin = Some(0.05);
     cfg.specimen.width = 0.3;
     cfg.specimen.height = 0.45;
     let target = cfg.test.confining_stress;

@@ -34,7 +34,12 @@ use super::state::{NamedArray, Values, from_arrays, to_arrays};
 /// The format name in the root attribute `format`.
 pub const FORMAT: &str = "granhet-biaxial";
 /// The format version in the root attribute `format_version`.
-pub const FORMAT_VERSION: i64 = 1;
+/// Version 2 added the shearing keys of the scene (`test.shear_damping*`,
+/// `test.ramp_strain`, `output.strain_interval`) and five time-series columns
+/// (`q_interior` to `porosity`); a version 1 file resumes with its shearing as it
+/// began ([`crate::protocol::BiaxialConfig::legacy_shearing`]) and reads its missing
+/// columns as NaN.
+pub const FORMAT_VERSION: i64 = 2;
 
 /// The path a run writes to until it completes: `<path>.part`.
 pub fn partial_path(path: &Path) -> PathBuf {
@@ -155,6 +160,7 @@ pub struct RunWriter {
     rows_written: usize,
     snapshots_written: usize,
     checkpoints_written: usize,
+    format_version: i64,
 }
 
 impl RunWriter {
@@ -210,6 +216,7 @@ impl RunWriter {
             rows_written: 0,
             snapshots_written: 0,
             checkpoints_written: 0,
+            format_version: FORMAT_VERSION,
         })
     }
 
@@ -221,6 +228,12 @@ impl RunWriter {
     /// The path written until completion.
     pub fn partial(&self) -> &Path {
         &self.part
+    }
+
+    /// The format version of the file (older than [`FORMAT_VERSION`] for a resumed
+    /// file written by an earlier version).
+    pub fn format_version(&self) -> i64 {
+        self.format_version
     }
 
     /// Checkpoints written so far.
@@ -320,12 +333,19 @@ impl RunWriter {
             });
         }
         let file = hdf5::File::open_rw(&part).map_err(|e| h5err(&part, e))?;
-        let read = || -> Result<(String, ProtocolState, usize, usize, usize), IoError> {
+        let read = || -> Result<(String, ProtocolState, usize, usize, usize, i64), IoError> {
             let e = |x: hdf5::Error| h5err(&part, x);
             let format = get_str(&file, "format").map_err(e)?;
             if format != FORMAT {
                 return Err(IoError::Checkpoint(format!(
                     "{} is a `{format}` file, not `{FORMAT}`",
+                    part.display()
+                )));
+            }
+            let version = get_i64(&file, "format_version").map_err(e)?;
+            if !(1..=FORMAT_VERSION).contains(&version) {
+                return Err(IoError::Checkpoint(format!(
+                    "{} has format version {version}; this granhet reads versions 1 to {FORMAT_VERSION}",
                     part.display()
                 )));
             }
@@ -351,7 +371,21 @@ impl RunWriter {
             // Anything after the last checkpoint (a kill during a write) is cut.
             let ts = file.group("timeseries").map_err(e)?;
             for name in COLUMNS {
-                ts.dataset(name).map_err(e)?.resize(rows).map_err(e)?;
+                if ts.link_exists(name) {
+                    ts.dataset(name).map_err(e)?.resize(rows).map_err(e)?;
+                } else {
+                    // A column an older version did not record: NaN up to here.
+                    let ds = ts
+                        .new_dataset::<f64>()
+                        .shape(0..)
+                        .chunk(1024)
+                        .shuffle()
+                        .deflate(DEFLATE)
+                        .create(name)
+                        .map_err(e)?;
+                    ds.resize(rows).map_err(e)?;
+                    ds.write_slice(&vec![f64::NAN; rows], 0..rows).map_err(e)?;
+                }
             }
             let sg = file.group("snapshots").map_err(e)?;
             for n in sg.member_names().map_err(e)? {
@@ -359,11 +393,11 @@ impl RunWriter {
                     sg.unlink(&n).map_err(e)?;
                 }
             }
-            Ok((scene, state, rows, snaps, names.len()))
+            Ok((scene, state, rows, snaps, names.len(), version))
         };
         let result = read();
         file.close().map_err(|e| h5err(&part, e))?;
-        let (scene, state, rows, snaps, ncp) = result?;
+        let (scene, state, rows, snaps, ncp, format_version) = result?;
         Ok((
             RunWriter {
                 path: final_path,
@@ -373,6 +407,7 @@ impl RunWriter {
                 rows_written: rows,
                 snapshots_written: snaps,
                 checkpoints_written: ncp,
+                format_version,
             },
             scene,
             state,
@@ -522,11 +557,15 @@ impl RunFile {
         let file = hdf5::File::open(path).map_err(e)?;
         let ts = file.group("timeseries").map_err(e)?;
         let mut timeseries = BTreeMap::new();
+        let rows = ts.dataset("step").map_err(e)?.size();
         for name in COLUMNS {
-            timeseries.insert(
-                name.to_string(),
-                ts.dataset(name).map_err(e)?.read_raw::<f64>().map_err(e)?,
-            );
+            // Columns a version 1 file lacks read as NaN.
+            let col = if ts.link_exists(name) {
+                ts.dataset(name).map_err(e)?.read_raw::<f64>().map_err(e)?
+            } else {
+                vec![f64::NAN; rows]
+            };
+            timeseries.insert(name.to_string(), col);
         }
         let sg = file.group("snapshots").map_err(e)?;
         let mut names = sg.member_names().map_err(e)?;

@@ -64,7 +64,11 @@ pub fn start(
 /// Reopens an interrupted run (its final name or its `.part` file).
 pub fn reopen(path: &Path) -> Result<(Biaxial, RunWriter), IoError> {
     let (writer, toml, state) = RunWriter::resume(path)?;
-    let cfg = parse_scene(&toml, "scene stored in the file")?;
+    let mut cfg = parse_scene(&toml, "scene stored in the file")?;
+    if writer.format_version() < 2 {
+        // Written before the shearing had keys of its own: it continues as it began.
+        cfg.legacy_shearing();
+    }
     let b = Biaxial::resume(cfg, state)?;
     Ok((b, writer))
 }
@@ -90,7 +94,7 @@ pub fn drive(
             let e = b.config().output.snapshot_strains[k];
             w.push_snapshot(format!("axial strain {e}"), b.snapshot());
         }
-        if p.phase_changed || step.is_multiple_of(record) {
+        if p.phase_changed || p.strain_row || step.is_multiple_of(record) {
             w.push_row(b.row()?);
         }
         if p.done {

@@ -124,6 +124,11 @@ pub fn to_arrays(p: &ProtocolState) -> Vec<NamedArray> {
         ),
         f("law", 1, s.law.to_vec()),
         f("local_damping", 1, vec![s.local_damping]),
+        f(
+            "damping_flow",
+            1,
+            s.damping_flow.map_or(vec![], |v| v.to_vec()),
+        ),
         f("gravity", 1, s.gravity.to_vec()),
         f(
             "periodic_x",
@@ -253,6 +258,7 @@ pub fn to_arrays(p: &ProtocolState) -> Vec<NamedArray> {
         ),
         i("rng", 1, p.rng.iter().map(|&x| x as i64).collect()),
         f("servo_integral", 1, p.servo_integral.to_vec()),
+        i("strain_rows", 1, vec![p.strain_rows as i64]),
     ]
 }
 
@@ -301,6 +307,22 @@ impl Lookup {
             1 => Ok(Some(v[0])),
             _ => Err(IoError::Checkpoint(format!(
                 "dataset `{name}` must hold 0 or 1 values"
+            ))),
+        }
+    }
+
+    /// An optional array of 6 (empty when absent; a checkpoint written before the
+    /// dataset existed has none, and damped the absolute velocity).
+    fn flow_option(&self, name: &'static str) -> Result<Option<[f64; 6]>, IoError> {
+        if !self.map.contains_key(name) {
+            return Ok(None);
+        }
+        let v = self.f(name)?;
+        match v.len() {
+            0 => Ok(None),
+            6 => Ok(Some([v[0], v[1], v[2], v[3], v[4], v[5]])),
+            _ => Err(IoError::Checkpoint(format!(
+                "dataset `{name}` must hold 0 or 6 values"
             ))),
         }
     }
@@ -407,6 +429,7 @@ pub fn from_arrays(map: BTreeMap<String, Values>) -> Result<ProtocolState, IoErr
             .collect(),
         law: lk.fixed::<5>("law")?,
         local_damping: lk.fixed::<1>("local_damping")?[0],
+        damping_flow: lk.flow_option("damping_flow")?,
         gravity: lk.fixed::<2>("gravity")?,
         periodic: [lk.pair_option("periodic_x")?, lk.pair_option("periodic_y")?],
         skin: lk.fixed::<1>("skin")?[0],
@@ -496,6 +519,13 @@ pub fn from_arrays(map: BTreeMap<String, Values>) -> Result<ProtocolState, IoErr
         reference,
         next_snapshot: proto[3] as usize,
         rng: rng.map(|x| x as u64),
+        // Absent from checkpoints written before rows by strain existed (they record
+        // none: the legacy shearing turns them off).
+        strain_rows: if lk.map.contains_key("strain_rows") {
+            lk.fixed_i::<1>("strain_rows")?[0] as u64
+        } else {
+            0
+        },
         servo_integral: lk.fixed::<4>("servo_integral")?,
     })
 }

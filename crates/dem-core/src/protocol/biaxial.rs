@@ -6,10 +6,11 @@
 use crate::control::{WallServo, wall_stress};
 use crate::rng::Rng;
 use crate::scene::{Damping, Material, Neighbor, Physics, Scene, TimeStep, Wall};
+use crate::sim::PackingSummary;
 use crate::{Contact, SimState, Simulation, WallState};
 
 use super::ProtocolError;
-use super::config::BiaxialConfig;
+use super::config::{BiaxialConfig, DampingFrame};
 use super::specimen;
 
 /// Wall indices of the specimen box (the order of [`Wall::rectangle`]).
@@ -87,8 +88,12 @@ pub struct Reference {
 /// Names of the time-series columns, in [`Biaxial::row`] order. Stresses are
 /// compression positive, Pa; strains compression positive, relative to the reference
 /// state (NaN before it); the interior stress is the Love–Weber stress of the
-/// particles inside the specimen less `test.interior_margin` at each side.
-pub const COLUMNS: [&str; 26] = [
+/// particles inside the specimen less the interior margin at each side
+/// ([`BiaxialConfig::interior_margins`]) and `q_interior` its deviator
+/// `interior_yy - interior_xx`; `coordination` counts every contact (walls once),
+/// `mechanical_coordination` leaves rattlers out ([`PackingSummary`]); overlaps are
+/// over the pair's mean diameter; `porosity` is `1 - sum(pi r^2) / (W H)`.
+pub const COLUMNS: [&str; 31] = [
     "step",
     "time",
     "phase",
@@ -115,10 +120,15 @@ pub const COLUMNS: [&str; 26] = [
     "kinetic_energy",
     "sliding_fraction",
     "inertial_number",
+    "q_interior",
+    "mechanical_coordination",
+    "overlap_mean",
+    "overlap_max",
+    "porosity",
 ];
 
 /// One time-series row, in [`COLUMNS`] order.
-pub type Row = [f64; 26];
+pub type Row = [f64; 31];
 
 /// What a step did besides stepping.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -130,6 +140,9 @@ pub struct Progress {
     pub snapshot: Option<usize>,
     /// The experiment is complete.
     pub done: bool,
+    /// The shearing crossed a multiple of `output.strain_interval` at this step: a
+    /// time-series row is due.
+    pub strain_row: bool,
 }
 
 /// A snapshot: particles by id, walls and every contact.
@@ -182,6 +195,8 @@ pub struct ProtocolState {
     pub rng: [u64; 4],
     /// Integral terms of the four wall servos (bottom, top, left, right), m/s.
     pub servo_integral: [f64; 4],
+    /// Multiples of `output.strain_interval` the shearing has recorded rows at.
+    pub strain_rows: u64,
 }
 
 /// Largest displacement in a check interval, as a fraction of the mean radius, of
@@ -203,6 +218,7 @@ pub struct Biaxial {
     rng: Rng,
     servo: WallServo,
     servo_integral: [f64; 4],
+    strain_rows: u64,
 }
 
 impl Biaxial {
@@ -239,7 +255,7 @@ impl Biaxial {
             physics: Some(Physics {
                 friction: friction_physics,
                 rotation: true,
-                viscous_damping: m.viscous_damping > 0.0,
+                viscous_damping: m.viscous_damping > 0.0 || cfg.test.shear_viscous_damping > 0.0,
                 track_energy: false,
             }),
             neighbor: Neighbor {
@@ -279,6 +295,7 @@ impl Biaxial {
             rng,
             servo,
             servo_integral: [0.0; 4],
+            strain_rows: 0,
         })
     }
 
@@ -313,6 +330,7 @@ impl Biaxial {
             rng: Rng::from_state(state.rng),
             servo,
             servo_integral: state.servo_integral,
+            strain_rows: state.strain_rows,
         })
     }
 
@@ -328,6 +346,7 @@ impl Biaxial {
             next_snapshot: self.next_snapshot,
             rng: self.rng.state(),
             servo_integral: self.servo_integral,
+            strain_rows: self.strain_rows,
         }
     }
 
@@ -400,22 +419,74 @@ impl Biaxial {
         let w = self.sim.walls();
         let (x0, x1) = (w[LEFT].point[0], w[RIGHT].point[0]);
         let (y0, y1) = (w[BOTTOM].point[1], w[TOP].point[1]);
-        let f = self.cfg.test.interior_margin;
-        let (mx, my) = (f * (x1 - x0), f * (y1 - y0));
+        let [mx, my] = self.cfg.interior_margins(x1 - x0, y1 - y0);
         [x0 + mx, y0 + my, x1 - mx, y1 - my]
     }
 
     /// Interior Love–Weber stress, compression positive, Pa (`-sigma` of
     /// [`Simulation::love_weber_stress`]).
     pub fn interior_stress(&self) -> Result<[[f64; 2]; 2], ProtocolError> {
-        let s = self.sim.love_weber_stress(self.interior())?;
+        self.interior_stress_of(&self.sim.contacts())
+    }
+
+    fn interior_stress_of(&self, contacts: &[Contact]) -> Result<[[f64; 2]; 2], ProtocolError> {
+        let s = self.sim.love_weber_stress_of(self.interior(), contacts)?;
         Ok([[-s[0][0], -s[0][1]], [-s[1][0], -s[1][1]]])
+    }
+
+    /// Speed factor of the smooth start at `t` seconds into the shearing: `(1 -
+    /// cos(pi t / T)) / 2` for `t < T = 2 test.ramp_strain / rate`, then 1 (and 1
+    /// without a ramp), so the platens reach the full rate at axial strain
+    /// `test.ramp_strain` with no jump in speed or acceleration.
+    pub fn ramp_factor(&self, t: f64) -> f64 {
+        let e = self.cfg.test.ramp_strain;
+        if e <= 0.0 {
+            return 1.0;
+        }
+        let period = 2.0 * e / self.cfg.strain_rate();
+        if t >= period {
+            1.0
+        } else {
+            0.5 * (1.0 - (std::f64::consts::PI * t.max(0.0) / period).cos())
+        }
+    }
+
+    /// The affine velocity field `[b_x, b_y, L_xx, L_xy, L_yx, L_yy]` the four walls
+    /// impose: along x linear between the lateral walls' speeds, along y between the
+    /// platens'.
+    pub fn mean_flow(&self) -> [f64; 6] {
+        let w = self.sim.walls();
+        let (xl, xr) = (w[LEFT].point[0], w[RIGHT].point[0]);
+        let (yb, yt) = (w[BOTTOM].point[1], w[TOP].point[1]);
+        let lxx = (w[RIGHT].velocity[0] - w[LEFT].velocity[0]) / (xr - xl);
+        let lyy = (w[TOP].velocity[1] - w[BOTTOM].velocity[1]) / (yt - yb);
+        [
+            w[LEFT].velocity[0] - lxx * xl,
+            w[BOTTOM].velocity[1] - lyy * yb,
+            lxx,
+            0.0,
+            0.0,
+            lyy,
+        ]
     }
 
     /// Sets the servo velocity of the walls `which`; `integral` adds each wall's
     /// integral term (the lateral walls while shearing).
-    fn servo_walls(&mut self, which: &[usize], integral: bool) -> Result<(), ProtocolError> {
+    fn servo_walls(
+        &mut self,
+        which: &[usize],
+        integral: bool,
+        cap_factor: f64,
+    ) -> Result<(), ProtocolError> {
         let target = self.cfg.test.confining_stress;
+        let servo = if cap_factor == 1.0 {
+            self.servo
+        } else {
+            WallServo {
+                max_speed: self.servo.max_speed * cap_factor,
+                ..self.servo
+            }
+        };
         let (wd, ht) = self.size();
         let t = self.cfg.material.thickness;
         let dt = self.sim.dt();
@@ -424,7 +495,7 @@ impl Biaxial {
             let wall = self.sim.walls()[k];
             let measured = wall_stress(&wall, area);
             let s = if integral {
-                self.servo.outward_speed_pi(
+                servo.outward_speed_pi(
                     measured,
                     target,
                     area,
@@ -433,8 +504,7 @@ impl Biaxial {
                     &mut self.servo_integral[k],
                 )
             } else {
-                self.servo
-                    .outward_speed(measured, target, area, wall.stiffness, dt)
+                servo.outward_speed(measured, target, area, wall.stiffness, dt)
             };
             self.sim
                 .set_wall_velocity(k, [-s * wall.normal[0], -s * wall.normal[1]])?;
@@ -529,7 +599,7 @@ impl Biaxial {
                 }
             }
             Phase::Consolidate | Phase::Equilibrate => {
-                self.servo_walls(&[BOTTOM, TOP, LEFT, RIGHT], false)?;
+                self.servo_walls(&[BOTTOM, TOP, LEFT, RIGHT], false, 1.0)?;
                 self.sim.step()?;
                 self.phase_steps += 1;
                 if self.check_due() && self.consolidated() {
@@ -550,9 +620,23 @@ impl Biaxial {
                 }
             }
             Phase::Shear => {
-                self.servo_walls(&[LEFT, RIGHT], true)?;
+                let t = self.reference.map_or(0.0, |r| self.sim.time() - r.time);
+                let ramp = self.ramp_factor(t);
+                self.servo_walls(&[LEFT, RIGHT], true, ramp)?;
+                self.set_platen_speed(ramp)?;
+                if self.cfg.test.shear_damping_frame == DampingFrame::MeanFlow {
+                    self.sim.set_damping_flow(Some(self.mean_flow()))?;
+                }
                 self.sim.step()?;
                 self.phase_steps += 1;
+                let every = self.cfg.output.strain_interval;
+                if every > 0.0 {
+                    let k = (self.axial_strain() / every).floor();
+                    if k >= 1.0 && k as u64 > self.strain_rows {
+                        self.strain_rows = k as u64;
+                        p.strain_row = true;
+                    }
+                }
                 if self.snapshot_due() {
                     p.snapshot = Some(self.next_snapshot);
                     self.next_snapshot += 1;
@@ -586,11 +670,32 @@ impl Biaxial {
             step: self.sim.step_count(),
             time: self.sim.time(),
         });
-        // Axial strain rate 2 v / H0: each platen moves at v = rate H0 / 2.
-        let v = 0.5 * self.cfg.strain_rate() * h;
+        let t = &self.cfg.test;
+        if t.replicate > 0 {
+            // A generator of its own, so the experiment's stream is untouched.
+            let mut rng = Rng::new(self.cfg.seed ^ t.replicate.wrapping_mul(0x9E37_79B9_7F4A_7C15));
+            let eps = 1e-12 * 2.0 * self.cfg.mean_radius();
+            let d: Vec<[f64; 2]> = (0..self.sim.len())
+                .map(|_| [rng.range(-eps, eps), rng.range(-eps, eps)])
+                .collect();
+            self.sim.displace(&d)?;
+        }
+        let t = &self.cfg.test;
+        self.sim.set_local_damping(t.shear_damping)?;
+        self.sim.set_viscous_damping(t.shear_viscous_damping)?;
+        self.sim.set_damping_flow(None)?;
+        self.set_platen_speed(self.ramp_factor(0.0))?;
+        self.phase = Phase::Shear;
+        Ok(())
+    }
+
+    /// Platens at `factor` of the full speed: the axial strain rate is `2 v / H0`, so
+    /// each platen moves at `v = rate H0 / 2`.
+    fn set_platen_speed(&mut self, factor: f64) -> Result<(), ProtocolError> {
+        let h = self.reference.map_or(self.size().1, |r| r.height);
+        let v = 0.5 * self.cfg.strain_rate() * h * factor;
         self.sim.set_wall_velocity(BOTTOM, [0.0, v])?;
         self.sim.set_wall_velocity(TOP, [0.0, -v])?;
-        self.phase = Phase::Shear;
         Ok(())
     }
 
@@ -611,7 +716,14 @@ impl Biaxial {
             ),
             None => (f64::NAN, f64::NAN, f64::NAN),
         };
-        let li = self.interior_stress()?;
+        let contacts = sim.contacts();
+        let li = self.interior_stress_of(&contacts)?;
+        let pack = PackingSummary::of(&contacts, &sim.radii());
+        let solid: f64 = sim
+            .radii()
+            .iter()
+            .map(|r| std::f64::consts::PI * r * r)
+            .sum();
         let nc = st.contacts + st.wall_contacts;
         let inertial = if self.phase == Phase::Shear && p_mean > 0.0 {
             self.cfg.strain_rate()
@@ -656,6 +768,11 @@ impl Biaxial {
                 st.sliding as f64 / nc as f64
             },
             inertial,
+            li[1][1] - li[0][0],
+            pack.mechanical_coordination,
+            pack.mean_overlap,
+            pack.max_overlap,
+            1.0 - solid / (w * h),
         ])
     }
 

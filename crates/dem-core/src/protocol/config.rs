@@ -172,9 +172,60 @@ pub struct TestConfig {
     /// Default 2000000 [choice].
     pub max_phase_steps: u64,
     /// Margin excluded at each side for the interior Love–Weber stress, as a fraction
-    /// of the specimen's width and height. Default 0.1 [choice]: away from the layered
-    /// packing next to the walls.
-    pub interior_margin: f64,
+    /// of the specimen's width and height. Absent (the default): the margin is
+    /// `interior_margin_diameters` mean diameters. Files written before that key
+    /// existed carry 0.1 here and keep it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub interior_margin: Option<f64>,
+    /// Margin excluded at each side for the interior Love–Weber stress, in mean
+    /// diameters (at most a quarter of the side), when `interior_margin` is absent.
+    /// Default 3 [choice] (SPEC section 2,
+    /// item 3): past the layered packing next to a flat wall (two to three layers),
+    /// while the region still spans nearly the whole specimen, so in equilibrium it
+    /// carries the platen force (a region cut at a tenth of the width can differ from
+    /// it by the stress heterogeneity of a shear band).
+    pub interior_margin_diameters: f64,
+    /// Local (Cundall) damping coefficient while shearing, in [0, 1); generation and
+    /// consolidation keep `material.local_damping`. Default 0.7 [choice, measured in
+    /// docs/validation.md]: with `shear_damping_frame = "mean_flow"` it damps only the
+    /// departures from the affine flow, so it does not load the platens.
+    pub shear_damping: f64,
+    /// What the shearing's local damping acts against: `mean_flow` (the default), the
+    /// velocity relative to the affine field the four walls impose (YADE's
+    /// fluctuation-velocity damping; SPEC section 2, item 4), or `absolute`, the
+    /// velocity itself (Cundall's and PFC's form, which over a tall specimen adds a
+    /// body force against the flow of about `alpha <|F_unbalanced|>` per disk; the
+    /// form of files written before this key existed).
+    pub shear_damping_frame: DampingFrame,
+    /// Viscous normal damping while shearing, 1/(s m^0.5) (as
+    /// `material.viscous_damping`). Default 0.
+    pub shear_viscous_damping: f64,
+    /// Axial strain over which the platens (and the servo speed cap of the lateral
+    /// walls) start smoothly: their speed follows `v (1 - cos(pi t / T)) / 2` for
+    /// `t < T = 2 ramp_strain / rate`, so the full rate is reached exactly at this
+    /// strain and neither speed nor acceleration jumps. 0: full speed at once (files
+    /// written before this key existed). Default 1e-3 [choice, measured in
+    /// docs/validation.md].
+    pub ramp_strain: f64,
+    /// Replicate number of a rounding-perturbed replicate: when > 0, every disk is
+    /// displaced at the start of shearing by a seeded random vector with components
+    /// uniform in `[-1e-12 d, 1e-12 d]` (`d` the mean diameter; some 100 units in the
+    /// last place of a coordinate of the paper's specimen), from a generator seeded by
+    /// `seed` and this number. Replicates differ only by that rounding-size change, so
+    /// their spread is the chaotic spread of the trajectory (SPEC section 2, item 3 b).
+    /// Default 0: none.
+    pub replicate: u64,
+}
+
+/// The velocity that local damping opposes while shearing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum DampingFrame {
+    /// The velocity relative to the affine flow the walls impose.
+    #[default]
+    MeanFlow,
+    /// The absolute velocity.
+    Absolute,
 }
 
 impl Default for TestConfig {
@@ -191,7 +242,13 @@ impl Default for TestConfig {
             equilibrium_ratio: 1e-3,
             check_interval: 50,
             max_phase_steps: 2_000_000,
-            interior_margin: 0.1,
+            interior_margin: None,
+            interior_margin_diameters: 3.0,
+            shear_damping: 0.7,
+            shear_damping_frame: DampingFrame::MeanFlow,
+            shear_viscous_damping: 0.0,
+            ramp_strain: 1e-3,
+            replicate: 0,
         }
     }
 }
@@ -208,6 +265,11 @@ pub struct OutputConfig {
     /// Steps between checkpoints. Default 2000 [choice]: a checkpoint of the paper's
     /// specimen is about 2 MB and takes milliseconds.
     pub checkpoint_interval: u64,
+    /// Axial strain between time-series rows during shearing, besides the rows every
+    /// `record_interval` steps: a row is recorded at the first step at or past each
+    /// multiple of it. Default 2e-4 (0.02 %, SPEC section 2 [choice]); 0 turns it off
+    /// (files written before this key existed).
+    pub strain_interval: f64,
 }
 
 impl Default for OutputConfig {
@@ -216,6 +278,7 @@ impl Default for OutputConfig {
             record_interval: 100,
             snapshot_strains: vec![0.0, 0.01, 0.02, 0.03, 0.04, 0.05, 0.075, 0.1, 0.125, 0.15],
             checkpoint_interval: 2000,
+            strain_interval: 2e-4,
         }
     }
 }
@@ -604,11 +667,28 @@ impl BiaxialConfig {
         if t.max_phase_steps == 0 {
             return Err(bad("test.max_phase_steps", 0, "must be >= 1"));
         }
-        if !(t.interior_margin.is_finite() && (0.0..0.5).contains(&t.interior_margin)) {
+        if let Some(f) = t.interior_margin
+            && !(f.is_finite() && (0.0..0.5).contains(&f))
+        {
+            return Err(bad("test.interior_margin", f, "must be in [0, 0.5)"));
+        }
+        non_negative(
+            "test.interior_margin_diameters",
+            t.interior_margin_diameters,
+        )?;
+        if !(t.shear_damping.is_finite() && (0.0..1.0).contains(&t.shear_damping)) {
             return Err(bad(
-                "test.interior_margin",
-                t.interior_margin,
-                "must be in [0, 0.5)",
+                "test.shear_damping",
+                t.shear_damping,
+                "must be in [0, 1)",
+            ));
+        }
+        non_negative("test.shear_viscous_damping", t.shear_viscous_damping)?;
+        if !(t.ramp_strain.is_finite() && (0.0..t.final_strain).contains(&t.ramp_strain)) {
+            return Err(bad(
+                "test.ramp_strain",
+                t.ramp_strain,
+                "must be finite, >= 0 and below test.final_strain",
             ));
         }
         let o = &self.output;
@@ -618,6 +698,7 @@ impl BiaxialConfig {
         if o.checkpoint_interval == 0 {
             return Err(bad("output.checkpoint_interval", 0, "must be >= 1"));
         }
+        non_negative("output.strain_interval", o.strain_interval)?;
         let mut last = -1.0;
         for &e in &o.snapshot_strains {
             if !(e.is_finite() && e >= 0.0 && e > last) {
@@ -630,6 +711,35 @@ impl BiaxialConfig {
             last = e;
         }
         Ok(())
+    }
+
+    /// Makes the shearing that of files written before the shearing keys existed
+    /// (format version 1): local damping `material.local_damping` of the absolute
+    /// velocity, viscous damping `material.viscous_damping`, full platen speed at
+    /// once, no rows by strain. A run resumed from such a file continues as it
+    /// started.
+    pub fn legacy_shearing(&mut self) {
+        self.test.shear_damping = self.material.local_damping;
+        self.test.shear_damping_frame = DampingFrame::Absolute;
+        self.test.shear_viscous_damping = self.material.viscous_damping;
+        self.test.ramp_strain = 0.0;
+        self.output.strain_interval = 0.0;
+        if self.test.interior_margin.is_none() {
+            self.test.interior_margin = Some(0.1);
+        }
+    }
+
+    /// The interior margins `[mx, my]`, m, of a specimen `width` x `height`.
+    pub fn interior_margins(&self, width: f64, height: f64) -> [f64; 2] {
+        match self.test.interior_margin {
+            Some(f) => [f * width, f * height],
+            None => {
+                // At most a quarter of the side, so a specimen a few disks across
+                // keeps an interior.
+                let m = 2.0 * self.mean_radius() * self.test.interior_margin_diameters;
+                [m.min(0.25 * width), m.min(0.25 * height)]
+            }
+        }
     }
 
     /// Mean radius of the size distribution, m.

@@ -11,8 +11,8 @@ pub use biaxial::{
     Snapshot, TOP,
 };
 pub use config::{
-    Accuracy, BiaxialConfig, HEXAGONAL_SOLID_FRACTION, MAX_PLACEMENT_FRACTION, MaterialConfig,
-    OutputConfig, SpecimenConfig, SpecimenKind, TestConfig, UnknownAccuracy,
+    Accuracy, BiaxialConfig, DampingFrame, HEXAGONAL_SOLID_FRACTION, MAX_PLACEMENT_FRACTION,
+    MaterialConfig, OutputConfig, SpecimenConfig, SpecimenKind, TestConfig, UnknownAccuracy,
 };
 pub use specimen::{Placement, place, porosity};
 
