@@ -29,56 +29,6 @@ pub fn apply(mut cfg: BiaxialConfig, o: &Overrides) -> BiaxialConfig {
     cfg
 }
 
-/// Sets scene keys from `--set KEY=VALUE` arguments (`test.shear_damping=0.1`,
-/// `test.shear_damping_frame=absolute`): each value is read as a TOML value, or as a
-/// string when it is not one, and the result is checked as a scene is, its errors
-/// naming the key.
-pub fn apply_sets(cfg: BiaxialConfig, sets: &[String]) -> Result<BiaxialConfig, IoError> {
-    if sets.is_empty() {
-        return Ok(cfg);
-    }
-    let failed = |key: Option<String>, message: String| IoError::Scene {
-        source_name: "--set".to_string(),
-        line: None,
-        key,
-        message,
-    };
-    let mut table: toml::Table = toml::from_str(&io::scene_to_toml(&cfg))
-        .map_err(|e| failed(None, e.message().to_string()))?;
-    for arg in sets {
-        let Some((key, value)) = arg.split_once('=') else {
-            return Err(failed(
-                None,
-                format!("`{arg}` is not KEY=VALUE (for instance test.shear_damping=0.1)"),
-            ));
-        };
-        let key = key.trim();
-        let value = value.trim();
-        let parsed = toml::from_str::<toml::Table>(&format!("v = {value}"))
-            .ok()
-            .and_then(|mut t| t.remove("v"))
-            .unwrap_or_else(|| toml::Value::String(value.to_string()));
-        let mut parts: Vec<&str> = key.split('.').collect();
-        let last = parts
-            .pop()
-            .filter(|k| !k.is_empty())
-            .ok_or_else(|| failed(Some(key.to_string()), "empty key".to_string()))?;
-        let mut at = &mut table;
-        for p in parts {
-            at = at
-                .entry(p.to_string())
-                .or_insert_with(|| toml::Value::Table(toml::Table::new()))
-                .as_table_mut()
-                .ok_or_else(|| failed(Some(key.to_string()), format!("`{p}` is not a table")))?;
-        }
-        at.insert(last.to_string(), parsed);
-    }
-    let text = toml::to_string(&table).map_err(|e| failed(None, e.to_string()))?;
-    let cfg = io::parse_scene(&text, "--set")?;
-    cfg.validate().map_err(|e| failed(None, e.to_string()))?;
-    Ok(cfg)
-}
-
 /// Reads a scene file (`granhet run`); `accuracy`, when given, replaces the preset the
 /// scene names, and the keys the scene gives explicitly still win over it.
 pub fn load_scene(path: &Path, accuracy: Option<Accuracy>) -> Result<BiaxialConfig, IoError> {

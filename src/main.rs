@@ -3,9 +3,7 @@
 use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
-use granhet::biaxial::{
-    Overrides, apply, apply_sets, default_output, load_scene, run_new, run_resume,
-};
+use granhet::biaxial::{Overrides, apply, default_output, load_scene, run_new, run_resume};
 use granhet::dem::protocol::{Accuracy, BiaxialConfig};
 use granhet::demo::{DemoParams, run_demo};
 
@@ -88,7 +86,7 @@ struct RunArgs {
 }
 
 fn run_experiment(cfg: BiaxialConfig, a: RunArgs) -> std::process::ExitCode {
-    let cfg = match apply_sets(cfg, &a.set) {
+    let cfg = match granhet::dem::io::apply_sets(cfg, &a.set) {
         Ok(c) => c,
         Err(e) => {
             eprintln!("error: {e}");

@@ -176,6 +176,7 @@ def run_biaxial(
     seed: int | None = None,
     rate: float | None = None,
     accuracy: str | None = None,
+    overrides: list[str] | None = None,
     force: bool = False,
     progress: Callable[[int, str, float, float], object] | None = None,
     every: int = 1000,

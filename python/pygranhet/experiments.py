@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import json
+import math
 import os
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -47,6 +49,7 @@ def biaxial(
     seed: int | None = None,
     rate: float | None = None,
     accuracy: str | None = None,
+    overrides: Mapping[str, float | int | str | bool] | None = None,
     force: bool = False,
     progress: bool | Progress = True,
     every: int = 1000,
@@ -55,7 +58,11 @@ def biaxial(
     the TOML ``scene`` file, with optional ``seed`` and axial strain ``rate`` (1/s).
     ``accuracy`` (``"fast"``, ``"default"`` or ``"accurate"``, see
     docs/speed-accuracy.md) replaces the scene's preset; keys the scene gives
-    explicitly still win.
+    explicitly still win. ``overrides`` sets scene keys by their dotted names, as
+    ``granhet --set`` does, after the scene and the preset and before ``seed`` and
+    ``rate``: ``overrides={"test.shear_damping": 0.1, "test.shear_damping_frame":
+    "absolute", "material.thickness": 0.01}``; a bad key or value raises
+    :class:`~pygranhet.SceneError` naming it.
 
     The GIL is released while the engine runs. ``progress`` is True (a tqdm bar,
     when tqdm is installed), False, or a callable ``f(step, phase, axial_strain, q)``
@@ -71,6 +78,7 @@ def biaxial(
         raise ValueError(f"`every` must be a positive int, got {every!r}")
     if accuracy is not None and not isinstance(accuracy, str):
         raise TypeError(f"`accuracy` must be a str or None, got {accuracy!r}")
+    sets = None if overrides is None else _override_strings(overrides)
     close: Callable[[], None] | None = None
     callback: Progress | None
     if progress is True:
@@ -91,6 +99,7 @@ def biaxial(
             seed=seed,
             rate=rate,
             accuracy=accuracy,
+            overrides=sets,
             force=force,
             progress=callback,
             every=every,
@@ -98,3 +107,23 @@ def biaxial(
     finally:
         if close is not None:
             close()
+
+
+def _override_strings(overrides: Mapping[str, Any]) -> list[str]:
+    """``{"test.shear_damping": 0.1}`` as the engine's ``KEY=VALUE`` strings, each value
+    a TOML literal (a JSON number, string or boolean is one)."""
+    if not isinstance(overrides, Mapping):
+        raise TypeError(f"`overrides` must be a mapping of scene keys to values, got {overrides!r}")
+    out = []
+    for key, value in overrides.items():
+        if not isinstance(key, str) or not key:
+            raise TypeError(f"`overrides` keys must be dotted scene keys (str), got {key!r}")
+        if isinstance(value, bool) or isinstance(value, (int, float, str)):
+            if isinstance(value, float) and not math.isfinite(value):
+                raise ValueError(f"`overrides[{key!r}]` must be finite, got {value!r}")
+            out.append(f"{key}={json.dumps(value)}")
+        else:
+            raise TypeError(
+                f"`overrides[{key!r}]` must be a number, str or bool, got {type(value).__name__}"
+            )
+    return out

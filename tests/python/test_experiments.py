@@ -77,16 +77,61 @@ def test_accuracy_presets_apply_and_explicit_keys_win(tmp_path):
     fast = pygranhet.biaxial(tmp_path / "f.h5", scene=scene, accuracy="fast", progress=False)
     stored = tomllib.loads(pygranhet.open(tmp_path / "f.h5").scene)
     assert stored["accuracy"] == "fast"
-    # The fast preset doubles the time-step factor (0.4 against 0.2): the same strain
-    # in clearly fewer steps (the generation's length varies, so not exactly half).
+    # The fast preset doubles the time-step factor (0.4 against 0.2) and shears at
+    # 3.3 times the rate (inertial number 1e-3 against 3e-4): the same strain in clearly
+    # fewer steps (the generation's length varies, so not by a fixed ratio).
     assert fast["steps"] < 0.8 * default["steps"], (fast["steps"], default["steps"])
-    # A factor the scene gives explicitly wins over the preset's.
+    # A factor and an inertial number the scene gives explicitly win over the preset's.
     pinned = tmp_path / "pinned.toml"
-    pinned.write_text(SCENE + "[material]\ntime_step_factor = 0.2\n")
+    pinned.write_text(
+        SCENE.replace("[test]\n", "[test]\ninertial_number = 3e-4\n")
+        + "[material]\ntime_step_factor = 0.2\n"
+    )
     same = pygranhet.biaxial(tmp_path / "p.h5", scene=pinned, accuracy="fast", progress=False)
     assert same["steps"] == default["steps"]
     with pytest.raises(ValueError, match="`accuracy` must be one of fast, default, accurate"):
         pygranhet.biaxial(tmp_path / "x.h5", accuracy="fastest", progress=False)
     with pytest.raises(TypeError, match="`accuracy`"):
         pygranhet.biaxial(tmp_path / "x.h5", accuracy=3, progress=False)
+    assert not (tmp_path / "x.h5").exists()
+
+
+def test_overrides_set_scene_keys_by_their_dotted_names(tmp_path):
+    import tomllib
+
+    import numpy as np
+
+    scene = tmp_path / "scene.toml"
+    scene.write_text(SCENE)
+    out = tmp_path / "o.h5"
+    pygranhet.biaxial(
+        out,
+        scene=scene,
+        overrides={
+            "test.shear_damping_frame": "absolute",
+            "test.ramp_strain": 0,
+            "test.shear_damping": 0.5,
+        },
+        progress=False,
+    )
+    run = pygranhet.open(out)
+    stored = tomllib.loads(run.scene)["test"]
+    assert stored["shear_damping_frame"] == "absolute"
+    assert stored["ramp_strain"] == 0 and stored["shear_damping"] == 0.5
+    # The new columns of the shearing: the interior deviator is its stresses' difference.
+    ts = run.timeseries
+    shear = ts["phase"] == 4
+    np.testing.assert_array_equal(
+        ts["q_interior"][shear], ts["interior_yy"][shear] - ts["interior_xx"][shear]
+    )
+    for name in ["mechanical_coordination", "overlap_mean", "overlap_max", "porosity"]:
+        assert np.isfinite(ts[name][shear]).all(), name
+    with pytest.raises(pygranhet.SceneError, match="shear_dampin"):
+        pygranhet.biaxial(tmp_path / "x.h5", overrides={"test.shear_dampin": 0.1}, progress=False)
+    with pytest.raises(pygranhet.SceneError, match="shear_damping"):
+        pygranhet.biaxial(tmp_path / "x.h5", overrides={"test.shear_damping": 1.5}, progress=False)
+    with pytest.raises(TypeError, match="overrides"):
+        pygranhet.biaxial(tmp_path / "x.h5", overrides={"test.shear_damping": [1]}, progress=False)
+    with pytest.raises(TypeError, match="mapping"):
+        pygranhet.biaxial(tmp_path / "x.h5", overrides=["test.shear_damping=1"], progress=False)
     assert not (tmp_path / "x.h5").exists()

@@ -103,3 +103,24 @@ def test_snapshot_contacts_walls_and_shear_rows_match_h5py(run_file):
         run.contacts("nonexistent")
     with pytest.raises(TypeError, match="`snapshot`"):
         run.box(3)
+
+
+def test_a_format_version_1_file_reads_its_missing_columns_as_nan():
+    # Written by granhet 0.1.0 at format version 1 (see crates/dem-core/tests/shearing.rs).
+    from pathlib import Path
+
+    part = Path(__file__).resolve().parents[2] / "crates/dem-core/tests/data/format_v1_tiny.h5.part"
+    run = pygranhet.open(part)
+    ts = run.timeseries
+    with h5py.File(part, "r") as f:
+        assert f.attrs["format_version"] == 1
+        assert "q_interior" not in f["timeseries"]
+        np.testing.assert_array_equal(ts["q"], f["timeseries"]["q"][:])
+    for name in [
+        "q_interior",
+        "mechanical_coordination",
+        "overlap_mean",
+        "overlap_max",
+        "porosity",
+    ]:
+        assert ts[name].shape == ts["q"].shape and np.isnan(ts[name]).all(), name

@@ -77,7 +77,7 @@ def test_killed_file_opens_with_every_checkpoint(run):
 def test_complete_file_layout(run):
     with h5py.File(run["out"], "r") as f:
         assert f.attrs["format"] == "granhet-biaxial"
-        assert f.attrs["format_version"] == 1
+        assert f.attrs["format_version"] == 2
         assert f.attrs["status"] == "complete"
         assert int(f.attrs["seed"]) == 5
         assert "seed = 5" in f.attrs["scene"]
@@ -96,6 +96,11 @@ def test_complete_file_layout(run):
             "inertial_number",
             "interior_xx",
             "interior_xy",
+            "q_interior",
+            "mechanical_coordination",
+            "overlap_mean",
+            "overlap_max",
+            "porosity",
         ):
             assert ts[name].shape == (n,), name
         step = ts["step"][:]
@@ -153,5 +158,13 @@ def test_xdmf_sidecar_points_at_snapshot_datasets(run):
                 assert fname == run["out"].name
                 dims = tuple(int(x) for x in item.attrib["Dimensions"].split())
                 assert f[path].shape == dims
+            snap = f["snapshots"][g.attrib["Name"]]
             t = float(g.find("Time").attrib["Value"])
-            assert t == pytest.approx(f["snapshots"][g.attrib["Name"]].attrs["time"])
+            assert t == pytest.approx(snap.attrs["time"])
+            info = {i.attrib["Name"]: i.attrib["Value"] for i in g.findall("Information")}
+            assert info["label"] == snap.attrs["label"]
+            assert int(info["step"]) == snap.attrs["step"]
+            e = float(info["axial_strain"])
+            assert (np.isnan(e) and np.isnan(snap.attrs["axial_strain"])) or e == snap.attrs[
+                "axial_strain"
+            ]

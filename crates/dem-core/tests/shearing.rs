@@ -60,19 +60,30 @@ fn walls_carry_the_specimens_stress_at_the_default_shearing_damping() {
     // In equilibrium the Love–Weber stress of the whole specimen is the platen force
     // over the area exactly; what separates them is body force — local damping of
     // the absolute velocity acting against the mean flow, and inertia. Measured on
-    // this specimen to 6 % strain: the default (mean-flow damping 0.7, smooth start)
-    // 0.7 % over the full 15 %, the absolute-velocity damping of format version 1
-    // files 6.2 %. The bound, 2 %, is met by the default with room and missed by the
-    // old damping by a factor of three.
-    let new = wall_against_whole_box(small(), 0.06);
-    let mut old = small();
-    old.legacy_shearing();
-    let old = wall_against_whole_box(old, 0.06);
-    eprintln!("median (q_wall - q_box) / q_box: default {new:.4}, absolute damping {old:.4}");
-    assert!(new.abs() < 0.02, "default shearing damping: {new}");
+    // this specimen to 6 % strain: the default shearing (mean-flow damping 0.7,
+    // smooth start, inertial number 3e-4) 0.35 %; at the previous default rate
+    // (inertial number 1e-3) the mean-flow damping 0.85 % and the absolute-velocity
+    // damping of format version 1 files 4.1 % (6.1 % with that version's servo cap).
+    // The bounds (1 % for the default, 2 % for the mean-flow damping at the faster
+    // rate, 3 % the old damping must exceed) tell the two dampings apart.
+    let default = wall_against_whole_box(small(), 0.06);
+    let mut fast = small();
+    fast.test.inertial_number = 1e-3;
+    let mean_flow = wall_against_whole_box(fast.clone(), 0.06);
+    fast.test.shear_damping_frame = DampingFrame::Absolute;
+    let absolute = wall_against_whole_box(fast, 0.06);
+    eprintln!(
+        "median (q_wall - q_box) / q_box: default {default:.4}; at I = 1e-3 mean flow \
+         {mean_flow:.4}, absolute {absolute:.4}"
+    );
+    assert!(default.abs() < 0.01, "default shearing: {default}");
     assert!(
-        old > 0.02,
-        "the absolute-velocity damping loads the platens: {old}"
+        mean_flow.abs() < 0.02,
+        "mean-flow damping at I = 1e-3: {mean_flow}"
+    );
+    assert!(
+        absolute > 0.03,
+        "the absolute-velocity damping loads the platens: {absolute}"
     );
 }
 
@@ -83,6 +94,8 @@ fn absolute_damping_reproduces_the_bits_of_format_version_1() {
     // version 1 (commit 05981f0, before the shearing had keys of its own), read
     // from its file with h5py as IEEE bits.
     let mut cfg = small();
+    // The default rate of that version (a version 1 file stores it explicitly).
+    cfg.test.inertial_number = 1e-3;
     cfg.legacy_shearing();
     assert_eq!(cfg.test.shear_damping_frame, DampingFrame::Absolute);
     let mut b = Biaxial::new(cfg).unwrap();

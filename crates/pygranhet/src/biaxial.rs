@@ -23,12 +23,12 @@ fn io_to_py(e: IoError) -> PyErr {
 
 /// Runs the paper's biaxial test (or the TOML `scene`) into `output`, with the
 /// accuracy preset `accuracy` when given (it replaces the scene's; keys the scene
-/// gives explicitly still win); calls `progress(step, phase, axial_strain, q)` every
+/// gives explicitly still win), then the `KEY=VALUE` scene keys of `overrides`; calls `progress(step, phase, axial_strain, q)` every
 /// `every` steps. Returns the run's
 /// summary. Ctrl-C (or an exception raised by `progress`) stops the run after a
 /// checkpoint; the exception is re-raised and the `.part` file can be resumed.
 #[pyfunction]
-#[pyo3(signature = (output, *, scene=None, seed=None, rate=None, accuracy=None, force=false, progress=None, every=1000))]
+#[pyo3(signature = (output, *, scene=None, seed=None, rate=None, accuracy=None, overrides=None, force=false, progress=None, every=1000))]
 #[allow(clippy::too_many_arguments)]
 pub fn run_biaxial<'py>(
     py: Python<'py>,
@@ -37,6 +37,7 @@ pub fn run_biaxial<'py>(
     seed: Option<u64>,
     rate: Option<f64>,
     accuracy: Option<&str>,
+    overrides: Option<Vec<String>>,
     force: bool,
     progress: Option<Py<PyAny>>,
     every: u64,
@@ -66,6 +67,9 @@ pub fn run_biaxial<'py>(
         (None, Some(a)) => BiaxialConfig::with_accuracy(a),
         (None, None) => BiaxialConfig::default(),
     };
+    if let Some(sets) = overrides {
+        cfg = io::apply_sets(cfg, &sets).map_err(io_to_py)?;
+    }
     if let Some(s) = seed {
         cfg.seed = s;
     }

@@ -35,7 +35,7 @@ use super::state::{NamedArray, Values, from_arrays, to_arrays};
 pub const FORMAT: &str = "granhet-biaxial";
 /// The format version in the root attribute `format_version`.
 /// Version 2 added the shearing keys of the scene (`test.shear_damping*`,
-/// `test.ramp_strain`, `output.strain_interval`) and five time-series columns
+/// `test.ramp_strain`, `test.shear_servo_cap`, `output.strain_interval`) and five time-series columns
 /// (`q_interior` to `porosity`); a version 1 file resumes with its shearing as it
 /// began ([`crate::protocol::BiaxialConfig::legacy_shearing`]) and reads its missing
 /// columns as NaN.
@@ -109,6 +109,11 @@ fn get_i64(loc: &hdf5::Location, name: &str) -> hdf5::Result<i64> {
 
 fn get_str(loc: &hdf5::Location, name: &str) -> hdf5::Result<String> {
     Ok(loc.attr(name)?.read_scalar::<VarLenUnicode>()?.to_string())
+}
+
+/// A string attribute (for the sidecar writer).
+pub(super) fn read_str_attr(loc: &hdf5::Location, name: &str) -> hdf5::Result<String> {
+    get_str(loc, name)
 }
 
 fn shape(rows: usize, cols: usize) -> Vec<usize> {

@@ -177,3 +177,54 @@ pub fn scene_to_toml(cfg: &BiaxialConfig) -> String {
     // Serialising plain structs of numbers, strings and arrays cannot fail.
     toml::to_string(cfg).unwrap_or_default()
 }
+
+/// Sets scene keys from `KEY=VALUE` strings (`granhet --set`, the `overrides` of
+/// `pygranhet.biaxial`; `test.shear_damping=0.1`,
+/// `test.shear_damping_frame=absolute`): each value is read as a TOML value, or as a
+/// string when it is not one, and the result is checked as a scene is, its errors
+/// naming the key.
+pub fn apply_sets(cfg: BiaxialConfig, sets: &[String]) -> Result<BiaxialConfig, IoError> {
+    if sets.is_empty() {
+        return Ok(cfg);
+    }
+    let failed = |key: Option<String>, message: String| IoError::Scene {
+        source_name: "--set".to_string(),
+        line: None,
+        key,
+        message,
+    };
+    let mut table: toml::Table =
+        toml::from_str(&scene_to_toml(&cfg)).map_err(|e| failed(None, e.message().to_string()))?;
+    for arg in sets {
+        let Some((key, value)) = arg.split_once('=') else {
+            return Err(failed(
+                None,
+                format!("`{arg}` is not KEY=VALUE (for instance test.shear_damping=0.1)"),
+            ));
+        };
+        let key = key.trim();
+        let value = value.trim();
+        let parsed = toml::from_str::<toml::Table>(&format!("v = {value}"))
+            .ok()
+            .and_then(|mut t| t.remove("v"))
+            .unwrap_or_else(|| toml::Value::String(value.to_string()));
+        let mut parts: Vec<&str> = key.split('.').collect();
+        let last = parts
+            .pop()
+            .filter(|k| !k.is_empty())
+            .ok_or_else(|| failed(Some(key.to_string()), "empty key".to_string()))?;
+        let mut at = &mut table;
+        for p in parts {
+            at = at
+                .entry(p.to_string())
+                .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+                .as_table_mut()
+                .ok_or_else(|| failed(Some(key.to_string()), format!("`{p}` is not a table")))?;
+        }
+        at.insert(last.to_string(), parsed);
+    }
+    let text = toml::to_string(&table).map_err(|e| failed(None, e.to_string()))?;
+    let cfg = parse_scene(&text, "--set")?;
+    cfg.validate().map_err(|e| failed(None, e.to_string()))?;
+    Ok(cfg)
+}

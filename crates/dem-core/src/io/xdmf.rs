@@ -30,11 +30,25 @@ pub fn write_sidecar(h5: &Path) -> Result<PathBuf, IoError> {
     for n in &names {
         let g = sg.group(n).map_err(e)?;
         let time: f64 = g.attr("time").map_err(e)?.read_scalar().map_err(e)?;
+        let strain: f64 = g
+            .attr("axial_strain")
+            .map_err(e)?
+            .read_scalar()
+            .map_err(e)?;
+        let step: i64 = g.attr("step").map_err(e)?.read_scalar().map_err(e)?;
+        let label = super::file::read_str_attr(&g, "label").map_err(e)?;
         let np = g.dataset("particles/radius").map_err(e)?.size();
         let base = format!("{href}:/snapshots/{n}/particles");
         let _ = write!(
             x,
             "      <Grid Name=\"{n}\" GridType=\"Uniform\">\n        <Time Value=\"{time:e}\"/>\n        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{np}\" NodesPerElement=\"1\"/>\n        <Geometry GeometryType=\"XY\">\n          <DataItem Dimensions=\"{np} 2\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{base}/position</DataItem>\n        </Geometry>\n"
+        );
+        // What the snapshot is, for the reader's information panel: its label, step
+        // and axial strain from the reference state (NaN before it).
+        let _ = write!(
+            x,
+            "        <Information Name=\"label\" Value=\"{}\"/>\n        <Information Name=\"step\" Value=\"{step}\"/>\n        <Information Name=\"axial_strain\" Value=\"{strain:e}\"/>\n",
+            xml_escape(&label)
         );
         for (name, kind, dims, ds) in [
             ("radius", "Scalar", format!("{np}"), "radius"),

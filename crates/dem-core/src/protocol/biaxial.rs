@@ -622,7 +622,7 @@ impl Biaxial {
             Phase::Shear => {
                 let t = self.reference.map_or(0.0, |r| self.sim.time() - r.time);
                 let ramp = self.ramp_factor(t);
-                self.servo_walls(&[LEFT, RIGHT], true, ramp)?;
+                self.servo_walls(&[LEFT, RIGHT], true, ramp * self.cfg.test.shear_servo_cap)?;
                 self.set_platen_speed(ramp)?;
                 if self.cfg.test.shear_damping_frame == DampingFrame::MeanFlow {
                     self.sim.set_damping_flow(Some(self.mean_flow()))?;

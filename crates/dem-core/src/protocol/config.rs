@@ -141,8 +141,9 @@ pub struct TestConfig {
     /// number is `inertial_number` at the confining stress.
     pub strain_rate: Option<f64>,
     /// Inertial number `I = rate d sqrt(rho / p)` that sets the default rate. Absent
-    /// from a scene: the accuracy preset's ([`Accuracy::inertial_number`]; 1e-3 for
-    /// `default`, SPEC [choice]: quasi-static).
+    /// from a scene: the accuracy preset's ([`Accuracy::inertial_number`]; 3e-4 for
+    /// `default` [choice, measured: the slowest of the SPEC section 2 criteria for the
+    /// paper-size specimen, docs/validation.md]).
     #[serde(default = "preset_pending", deserialize_with = "given")]
     pub inertial_number: f64,
     /// Final axial strain. Default 0.15 (SPEC [choice]).
@@ -160,6 +161,15 @@ pub struct TestConfig {
     /// Largest servo wall speed, m/s. Absent: `rate * H0`, twice the platen speed
     /// [choice], so the lateral walls can follow a dilating specimen.
     pub servo_max_speed: Option<f64>,
+    /// Speed cap of the lateral servos while shearing, as a multiple of the cap of
+    /// consolidation (`servo_max_speed`). Default 8 [choice, measured]: a dilating
+    /// shear band pushes a lateral wall outward faster than twice the platen speed
+    /// once the shearing's damping no longer resists the mean flow, and a capped wall
+    /// then carries its excess for hundreds of steps (on examples/small.toml at the
+    /// default rate the largest lateral stress error after 0.2 % strain was 6.8 % at 1,
+    /// 3.6 % at 2, 2.1 % at 4 and 0.59 % at 8). The proportional gain, not the cap,
+    /// keeps the servo stable. Files written before this key existed used 1.
+    pub shear_servo_cap: f64,
     /// Relative tolerance on the four wall stresses for the consolidated state.
     /// Default 0.005 [choice].
     pub stress_tolerance: f64,
@@ -233,11 +243,12 @@ impl Default for TestConfig {
         TestConfig {
             confining_stress: 300e3,
             strain_rate: None,
-            inertial_number: 1e-3,
+            inertial_number: 3e-4,
             final_strain: 0.15,
             servo_alpha: 0.5,
             servo_integral_steps: 200.0,
             servo_max_speed: None,
+            shear_servo_cap: 8.0,
             stress_tolerance: 0.005,
             equilibrium_ratio: 1e-3,
             check_interval: 50,
@@ -328,7 +339,7 @@ impl Default for BiaxialConfig {
 /// | preset | `material.time_step_factor` | `test.inertial_number` |
 /// | --- | --- | --- |
 /// | `fast` | 0.4 | 1e-3 |
-/// | `default` | 0.2 | 1e-3 |
+/// | `default` | 0.2 | 3e-4 |
 /// | `accurate` | 0.1 | 1e-4 |
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
@@ -338,7 +349,8 @@ pub enum Accuracy {
     /// to it; the rate does); single collisions and the energy of undamped scenes are
     /// integrated less accurately (impact contact time about 1 % off).
     Fast,
-    /// The SPEC defaults (factor 0.2, inertial number 1e-3).
+    /// Factor 0.2 (SPEC) at inertial number 3e-4: the rate at which the paper-size
+    /// specimen's shearing meets SPEC's quasi-static criteria (docs/validation.md).
     #[default]
     Default,
     /// Half the default time step at a tenth of the default rate: the quasi-static
@@ -373,7 +385,7 @@ impl Accuracy {
     pub fn inertial_number(self) -> f64 {
         match self {
             Accuracy::Fast => 1e-3,
-            Accuracy::Default => 1e-3,
+            Accuracy::Default => 3e-4,
             Accuracy::Accurate => 1e-4,
         }
     }
@@ -659,6 +671,13 @@ impl BiaxialConfig {
         if let Some(v) = t.servo_max_speed {
             positive("test.servo_max_speed", v)?;
         }
+        if !(t.shear_servo_cap.is_finite() && t.shear_servo_cap >= 1.0) {
+            return Err(bad(
+                "test.shear_servo_cap",
+                t.shear_servo_cap,
+                "must be finite and >= 1 (a multiple of the consolidation's cap)",
+            ));
+        }
         positive("test.stress_tolerance", t.stress_tolerance)?;
         positive("test.equilibrium_ratio", t.equilibrium_ratio)?;
         if t.check_interval == 0 {
@@ -723,6 +742,7 @@ impl BiaxialConfig {
         self.test.shear_damping_frame = DampingFrame::Absolute;
         self.test.shear_viscous_damping = self.material.viscous_damping;
         self.test.ramp_strain = 0.0;
+        self.test.shear_servo_cap = 1.0;
         self.output.strain_interval = 0.0;
         if self.test.interior_margin.is_none() {
             self.test.interior_margin = Some(0.1);
