@@ -371,6 +371,13 @@ class FirstPeak(_Compute):
         Odd width of the moving average of the markers' slopes and of the sliding
         fraction, in samples. Default 5: the slope ``d eps_v / d eps_a`` is a secant
         over 6 row intervals.
+    strain_step : float or None
+        When given (> 0), the curves are first interpolated linearly onto a uniform
+        grid of axial strain with this step, from the first strain to the last, so
+        that runs recorded at different rates are read at one resolution (a run's
+        rows every 100 steps are ten times denser at a tenth of the rate; its rows by
+        strain are every 0.02 %, ``strain_step=2e-4``). Indices then refer to the
+        grid. Default None: the samples as given.
 
     Examples
     --------
@@ -393,8 +400,13 @@ class FirstPeak(_Compute):
         min_prominence: float | None = None,
         min_rows_before: int = 10,
         marker_window: int = 5,
+        strain_step: float | None = None,
     ) -> None:
         self.smoothing_window = _odd_window("smoothing_window", smoothing_window)
+        step = None if strain_step is None else float(strain_step)
+        if step is not None and not (np.isfinite(step) and step > 0):
+            raise ValueError(f"`strain_step` must be None or finite and > 0, got {strain_step!r}")
+        self.strain_step = step
         frac = float(prominence_fraction)
         if not (0.0 <= frac < 1.0):
             raise ValueError(
@@ -437,6 +449,14 @@ class FirstPeak(_Compute):
             if arr is not None and arr.shape != e.shape:
                 raise ValueError(f"`{name}` must have shape {e.shape}, got {arr.shape}")
             extra[name] = arr
+        if self.strain_step is not None and e.size >= 2:
+            if np.any(np.diff(e) < 0):
+                raise ValueError("`strain` must be non-decreasing to resample it (`strain_step`)")
+            grid = np.arange(e[0], e[-1] + 0.5 * self.strain_step, self.strain_step)
+            grid = grid[grid <= e[-1]]
+            s = np.interp(grid, e, s)
+            extra = {k: None if v is None else np.interp(grid, e, v) for k, v in extra.items()}
+            e = np.ascontiguousarray(grid)
         self._result = _native.find_peaks(
             e,
             s,
@@ -571,7 +591,7 @@ class FirstPeak(_Compute):
             f"prominence_fraction={self.prominence_fraction}, "
             f"min_prominence={self.min_prominence}, "
             f"min_rows_before={self.min_rows_before}, "
-            f"marker_window={self.marker_window})"
+            f"marker_window={self.marker_window}, strain_step={self.strain_step})"
         )
 
 

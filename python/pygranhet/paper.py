@@ -84,6 +84,14 @@ QUICK: dict[str, dict[str, Any]] = {
     "output": {"snapshot_strains": [0.0, 0.03, 0.06, 0.09, 0.12]},
 }
 
+#: The first-peak detector of every specimen (SPEC section 5): the curve read on the
+#: rows by strain (0.02 %), a first peak only where q then falls by at least
+#: ``min_prominence`` Pa, twice the largest spread of rounding-perturbed replicates of
+#: the paper-size specimen A at the default preset, as measured by
+#: ``python benches/validation.py`` (docs/validation.md, "The first peak"). The same
+#: parameters serve the quick specimens, whose own spread is not measured.
+FIRST_PEAK: dict[str, Any] = {"min_prominence": 49e3, "strain_step": 2e-4}
+
 #: Strain maps are drawn at this many snapshots of the shearing, evenly spread.
 N_STRAIN_MAPS = 4
 
@@ -196,7 +204,7 @@ class _Specimen:
         self.rows = run.shear_rows()
         self.het = Heterogeneity().compute(self.reference.positions, self.reference.radii, self.box)
         e = self.rows["axial_strain"]
-        self.peak = FirstPeak().compute(
+        self.peak = FirstPeak(**FIRST_PEAK).compute(
             e,
             self.rows["q"],
             volumetric=self.rows["volumetric_strain"],
@@ -231,6 +239,14 @@ class _Specimen:
             "first_peak": None
             if self.first is None
             else {"strain": self.first["strain"], "q": self.first["stress"]},
+            "first_peak_note": "no first peak distinct from the global maximum: q never "
+            "falls by the threshold before it rises past an earlier maximum"
+            if self.first is None
+            else (
+                "the first peak is the global maximum"
+                if self.first["strain"] == self.peak.global_strain
+                else "a first peak before the global maximum"
+            ),
             "global_peak": {"strain": self.peak.global_strain, "q": self.peak.global_stress},
             "peak_markers": {
                 k: getattr(self.peak, k)
@@ -340,8 +356,9 @@ def _draw(out: Path, specimens: list[_Specimen], regressions: dict[str, Any]) ->
         e, ev = s.rows["axial_strain"], s.rows["volumetric_strain"]
         ax_v.plot(100 * e, 100 * ev, color=color, lw=1, label=s.name)
         if s.first is not None:
-            i = s.first["index"]
-            ax_v.plot(100 * e[i], 100 * ev[i], "o", color=color)
+            # The peak's index is on the detector's strain grid: place it by strain.
+            ef = s.first["strain"]
+            ax_v.plot(100 * ef, 100 * np.interp(ef, e, ev), "o", color=color)
     ax_q.legend(fontsize="small", ncols=2)
     ax_v.set_xlabel("axial strain (%)")
     ax_v.set_ylabel("volumetric strain (%)")
@@ -490,10 +507,10 @@ def run(
             "first_peak": {
                 "smoothing_window": 1,
                 "prominence_fraction": 0.02,
-                "min_prominence": None,
                 "min_rows_before": 10,
                 "marker_window": 5,
-            },
+            }
+            | FIRST_PEAK,
             "shear_band": {"k_std": 2.0, "strain_from": "reference state"},
             "couple_stress": {"n_radii": 50, "n_centres": 100, "threshold": 0.05, "seed": 0},
             "lateral_stress_max_deviation": "max |sigma_lateral - confining| / confining "

@@ -118,14 +118,21 @@ def test_overrides_set_scene_keys_by_their_dotted_names(tmp_path):
     stored = tomllib.loads(run.scene)["test"]
     assert stored["shear_damping_frame"] == "absolute"
     assert stored["ramp_strain"] == 0 and stored["shear_damping"] == 0.5
-    # The new columns of the shearing: the interior deviator is its stresses' difference.
+    # The new columns of the shearing. The interior deviator (from full-width and
+    # full-height slices) follows the platens' within the stress fluctuation of this
+    # 220-disk box: a sign of q and a magnitude within a factor of two past 0.5 %.
     ts = run.timeseries
-    shear = ts["phase"] == 4
-    np.testing.assert_array_equal(
-        ts["q_interior"][shear], ts["interior_yy"][shear] - ts["interior_xx"][shear]
-    )
-    for name in ["mechanical_coordination", "overlap_mean", "overlap_max", "porosity"]:
-        assert np.isfinite(ts[name][shear]).all(), name
+    shear = (ts["phase"] == 4) & (ts["axial_strain"] > 0.005)
+    ratio = np.median(ts["q_interior"][shear] / ts["q"][shear])
+    assert 0.5 < ratio < 2.0, ratio
+    for name in [
+        "q_interior",
+        "mechanical_coordination",
+        "overlap_mean",
+        "overlap_max",
+        "porosity",
+    ]:
+        assert np.isfinite(ts[name][ts["phase"] == 4]).all(), name
     with pytest.raises(pygranhet.SceneError, match="shear_dampin"):
         pygranhet.biaxial(tmp_path / "x.h5", overrides={"test.shear_dampin": 0.1}, progress=False)
     with pytest.raises(pygranhet.SceneError, match="shear_damping"):

@@ -97,8 +97,12 @@ def test_summary_numbers_are_consistent(quick):
             assert math.isfinite(het[key]) and het[key] > 0, (name, key)
         assert 0 < het["n_included"] < s["particles"]
         first, peak = s["first_peak"], s["global_peak"]
-        assert first is not None, f"specimen {name} has no first peak"
-        assert 0 < first["strain"] <= peak["strain"] and 0 < first["q"] <= peak["q"]
+        # A quasi-static curve may have no first peak distinct from its global
+        # maximum; the summary then says so instead of inventing one.
+        if first is None:
+            assert s["first_peak_note"].startswith("no first peak"), s["first_peak_note"]
+        else:
+            assert 0 < first["strain"] <= peak["strain"] and 0 < first["q"] <= peak["q"]
         assert s["final_axial_strain"] >= paper.QUICK["test"]["final_strain"] - 1e-6
         # The servo holds the lateral walls at the confining stress: within the 2 % of
         # the biaxial issue over the whole shearing (the quick specimens measure
@@ -121,11 +125,16 @@ def test_summary_numbers_are_consistent(quick):
             cs["characterization_size_over_d"] * s["mean_diameter"], rel=1e-9
         )
     # The regression line is the least-squares line through the summary's own points.
+    have = [k for k in "ABCD" if specimens[k]["first_peak"] is not None]
     for field in ("h_r", "h_t"):
         reg = summary["regression"][field]
-        assert reg["n"] == 4 and reg["specimens"] == ["A", "B", "C", "D"]
-        x = [specimens[k]["heterogeneity"][f"mean_{field}"] for k in "ABCD"]
-        y = [specimens[k]["first_peak"]["q"] for k in "ABCD"]
+        assert reg["n"] == len(have) and reg["specimens"] == have
+        if len(have) < 3:
+            # Fewer than three first peaks: no line is fitted.
+            assert reg["slope"] is None and reg["r"] is None
+            continue
+        x = [specimens[k]["heterogeneity"][f"mean_{field}"] for k in have]
+        y = [specimens[k]["first_peak"]["q"] for k in have]
         slope, intercept = np.polyfit(x, y, 1)
         assert reg["slope"] == pytest.approx(slope, rel=1e-9)
         assert reg["intercept"] == pytest.approx(intercept, rel=1e-9)
@@ -139,14 +148,21 @@ def test_summary_agrees_with_the_run_files(quick):
         run = pygranhet.open(out / s["run"])
         assert run.status == "complete" and run.seed == s["seed"]
         rows = run.shear_rows()
-        assert s["global_peak"]["q"] == rows["q"].max()
-        peak = FirstPeak().compute(
+        peak = FirstPeak(**paper.FIRST_PEAK).compute(
             rows["axial_strain"],
             rows["q"],
             volumetric=rows["volumetric_strain"],
             sliding=rows["sliding_fraction"],
         )
-        assert s["first_peak"] == {"strain": peak.first_strain, "q": peak.first_stress}
+        # The detector reads the curve on a 0.02 % strain grid: its global maximum is
+        # the grid's, at most the largest recorded q and within the rise of q over one
+        # grid step of it (0.02 % of strain at the start's stiffness, 1.5e8 Pa here).
+        assert s["global_peak"]["q"] == peak.global_stress
+        assert rows["q"].max() - 1.5e8 * 2e-4 <= peak.global_stress <= rows["q"].max()
+        if peak.first is None:
+            assert s["first_peak"] is None
+        else:
+            assert s["first_peak"] == {"strain": peak.first_strain, "q": peak.first_stress}
         # The markers round-trip through JSON exactly (floats are written by repr).
         for key in ("dilatancy_onset", "max_dilatancy_rate", "sliding_jump"):
             assert s["peak_markers"][key] == getattr(peak, key), key

@@ -90,6 +90,7 @@ fn examples_parse_and_scenes_round_trip() {
         "specimen_c",
         "specimen_d",
         "small",
+        "rigid_limit",
     ] {
         let cfg = io::load_scene(&dir.join(format!("{name}.toml"))).unwrap();
         if name.starts_with("specimen") {
@@ -103,6 +104,11 @@ fn examples_parse_and_scenes_round_trip() {
         assert_eq!(back, cfg);
     }
     assert_eq!(seeds, vec![1, 2, 3, 4]);
+    // The rigid limit is the paper preset at thickness d.
+    let rigid = io::load_scene(&dir.join("rigid_limit.toml")).unwrap();
+    let mut paper = BiaxialConfig::default();
+    paper.material.thickness = 0.01;
+    assert_eq!(rigid, paper);
     // The default's TOML text, strain-rate option absent, parses to the default.
     let d = BiaxialConfig::default();
     assert_eq!(parse_scene(&scene_to_toml(&d), "default").unwrap(), d);

@@ -61,7 +61,7 @@ fn walls_carry_the_specimens_stress_at_the_default_shearing_damping() {
     // over the area exactly; what separates them is body force — local damping of
     // the absolute velocity acting against the mean flow, and inertia. Measured on
     // this specimen to 6 % strain: the default shearing (mean-flow damping 0.7,
-    // smooth start, inertial number 3e-4) 0.35 %; at the previous default rate
+    // smooth start, inertial number 1e-4) 0.23 %; at the previous default rate
     // (inertial number 1e-3) the mean-flow damping 0.85 % and the absolute-velocity
     // damping of format version 1 files 4.1 % (6.1 % with that version's servo cap).
     // The bounds (1 % for the default, 2 % for the mean-flow damping at the faster
@@ -246,8 +246,7 @@ fn rows_by_strain_and_the_new_columns() {
         .count();
     assert_eq!(by_strain, multiples, "a row at every multiple of {every}");
     for &k in &shear {
-        let qi = c("interior_yy")[k] - c("interior_xx")[k];
-        assert_eq!(c("q_interior")[k], qi);
+        assert!(c("q_interior")[k].is_finite());
         let zm = c("mechanical_coordination")[k];
         // Without rattlers the packing is at least isostatic-ish (frictional disks
         // jam at Z >= 3) and never above the hexagonal 6 by much (walls count once).
@@ -300,6 +299,33 @@ fn porosity_and_overlap_columns_match_their_definitions() {
     let max = ratios.iter().copied().fold(0.0, f64::max);
     assert!((col("overlap_mean") - mean).abs() <= 1e-15 * mean);
     assert_eq!(col("overlap_max"), max);
+    // The interior deviator: sigma_yy of the full-width slice less 3 d at each
+    // platen, minus sigma_xx of the full-height slice less 3 d at each lateral wall.
+    let w = sim.walls();
+    let m = 3.0 * 2.0 * 0.005;
+    let axial = sim
+        .love_weber_stress([
+            w[LEFT].point[0],
+            w[BOTTOM].point[1] + m,
+            w[RIGHT].point[0],
+            w[TOP].point[1] - m,
+        ])
+        .unwrap();
+    let lateral = sim
+        .love_weber_stress([
+            w[LEFT].point[0] + m,
+            w[BOTTOM].point[1],
+            w[RIGHT].point[0] - m,
+            w[TOP].point[1],
+        ])
+        .unwrap();
+    let qi = lateral[0][0] - axial[1][1];
+    assert!(
+        (col("q_interior") - qi).abs() <= 1e-9 * qi.abs(),
+        "{} vs {qi}",
+        col("q_interior")
+    );
+    assert_eq!(col("q_interior"), b.interior_deviator().unwrap());
 }
 
 fn fixture(name: &str) -> PathBuf {
@@ -351,4 +377,36 @@ fn a_format_version_1_file_resumes_as_it_began() {
     }
     std::fs::remove_file(&done).ok();
     std::fs::remove_file(io::sidecar_path(&done)).ok();
+}
+
+#[test]
+fn viscous_damping_that_would_drive_the_servo_unstable_is_refused() {
+    // The servo's loop gain against its wall's viscous force is
+    // alpha m gamma_n / (1.5 kn dt): 5e6 gives about 5 on this specimen (the paper's
+    // specimen at 5e6 ran on with every force finite, the lateral stress 365 % off
+    // and q negative). The shearing refuses it at its start, naming the key.
+    let mut cfg = small();
+    cfg.test.shear_viscous_damping = 5e6;
+    cfg.test.final_strain = 0.01;
+    let mut b = Biaxial::new(cfg).unwrap();
+    let err = loop {
+        match b.advance() {
+            Ok(p) => assert!(!p.done, "the run finished"),
+            Err(e) => break e,
+        }
+    };
+    let text = err.to_string();
+    assert!(text.contains("test.shear_viscous_damping"), "{text}");
+    assert!(text.contains("loop gain"), "{text}");
+    assert_eq!(b.phase(), Phase::Equilibrate);
+    // 4e5 (gain about 0.4) is accepted and the shearing holds the lateral stress.
+    let mut cfg = small();
+    cfg.test.shear_viscous_damping = 4e5;
+    cfg.test.final_strain = 0.01;
+    let target = cfg.test.confining_stress;
+    let mut b = Biaxial::new(cfg).unwrap();
+    while !b.advance().unwrap().done {}
+    let s = b.wall_stresses();
+    let lateral = 0.5 * (s[2] + s[3]);
+    assert!((lateral / target - 1.0).abs() < 0.02, "lateral {lateral}");
 }

@@ -89,8 +89,9 @@ pub struct Reference {
 /// compression positive, Pa; strains compression positive, relative to the reference
 /// state (NaN before it); the interior stress is the Love–Weber stress of the
 /// particles inside the specimen less the interior margin at each side
-/// ([`BiaxialConfig::interior_margins`]) and `q_interior` its deviator
-/// `interior_yy - interior_xx`; `coordination` counts every contact (walls once),
+/// ([`BiaxialConfig::interior_margins`]); `q_interior` is the interior deviator of
+/// SPEC's quasi-static check, from full-width and full-height slices
+/// ([`Biaxial::interior_deviator`]); `coordination` counts every contact (walls once),
 /// `mechanical_coordination` leaves rattlers out ([`PackingSummary`]); overlaps are
 /// over the pair's mean diameter; `porosity` is `1 - sum(pi r^2) / (W H)`.
 pub const COLUMNS: [&str; 31] = [
@@ -203,6 +204,10 @@ pub struct ProtocolState {
 /// a packing at rest [choice]: 1e-3, so a cycling packing whose disks still creep
 /// (at 1e-2 to 1e-1 m/s in the paper's specimen) is not taken for one at rest.
 const REST_FRACTION: f64 = 1e-3;
+
+/// Largest loop gain of a servo against its wall's viscous force (see
+/// `Biaxial::viscous_servo_gain`) [choice]: half of the value at which it overshoots.
+const VISCOUS_SERVO_GAIN_LIMIT: f64 = 0.5;
 
 /// A running biaxial experiment.
 #[derive(Debug)]
@@ -434,6 +439,69 @@ impl Biaxial {
         Ok([[-s[0][0], -s[0][1]], [-s[1][0], -s[1][1]]])
     }
 
+    /// The interior deviator (compression positive, Pa) that SPEC section 2, item 3
+    /// (a) sets against the platens': `sigma_yy` of the full-width slice between the
+    /// platens less the margin at each, minus `sigma_xx` of the full-height slice
+    /// between the lateral walls less the margin at each (Love–Weber, by disk area).
+    /// In equilibrium every full-width cross-section carries the platen force, so the
+    /// axial slice's `sigma_yy` is the platen stress exactly whatever the stress
+    /// heterogeneity inside (a shear band, the softer layers along the lateral
+    /// walls), and likewise `sigma_xx` the lateral walls' stress: what separates
+    /// them is body force (damping, inertia) only. The central region of
+    /// [`Biaxial::interior`] cuts the band's ends and the wall layers, and differs
+    /// from the walls by their heterogeneity as well (measured on the paper's
+    /// specimen at 15 % strain: 6-10 % at every rate).
+    pub fn interior_deviator(&self) -> Result<f64, ProtocolError> {
+        self.interior_deviator_of(&self.sim.contacts())
+    }
+
+    fn interior_deviator_of(&self, contacts: &[Contact]) -> Result<f64, ProtocolError> {
+        let w = self.sim.walls();
+        let (x0, x1) = (w[LEFT].point[0], w[RIGHT].point[0]);
+        let (y0, y1) = (w[BOTTOM].point[1], w[TOP].point[1]);
+        let [mx, my] = self.cfg.interior_margins(x1 - x0, y1 - y0);
+        let axial = self
+            .sim
+            .love_weber_stress_of([x0, y0 + my, x1, y1 - my], contacts)?;
+        let lateral = self
+            .sim
+            .love_weber_stress_of([x0 + mx, y0, x1 - mx, y1], contacts)?;
+        // Tension positive in the engine: compression-positive yy - xx.
+        Ok(lateral[0][0] - axial[1][1])
+    }
+
+    /// The loop gain of a servo against the viscous part of its wall's force: the
+    /// servo moves the wall at `alpha A / (k dt)` per pascal of error, and the wall's
+    /// viscous contacts answer with `sum c / A` pascals per m/s, so one step feeds
+    /// back `alpha (c / k) / dt` of the error, where for Eq. 2's damping against a
+    /// wall `c / k = m gamma_n / (1.5 kn)` (the same for every overlap). Above 1 the
+    /// servo overshoots each step and the wall oscillates without bound (measured:
+    /// 5.3 for the paper's specimen at gamma_n 5e6 left the lateral stress 365 % off
+    /// and q negative, with every force finite).
+    fn viscous_servo_gain(&self, gamma_n: f64) -> f64 {
+        let m = self.cfg.material.density
+            * std::f64::consts::PI
+            * self.cfg.specimen.radius_max.powi(2)
+            * self.cfg.material.thickness;
+        self.cfg.test.servo_alpha * m * gamma_n / (1.5 * self.cfg.material.kn * self.sim.dt())
+    }
+
+    fn check_viscous_servo(&self, field: &'static str, gamma_n: f64) -> Result<(), ProtocolError> {
+        let g = self.viscous_servo_gain(gamma_n);
+        if g >= VISCOUS_SERVO_GAIN_LIMIT {
+            return Err(ProtocolError::InvalidParameter {
+                field,
+                value: format!(
+                    "{gamma_n} (servo loop gain {g:.2} at dt {:.3e} s)",
+                    self.sim.dt()
+                ),
+                reason: "too large for the servo-controlled walls: the loop gain \
+                         servo_alpha * m * gamma_n / (1.5 kn dt) must be below 0.5",
+            });
+        }
+        Ok(())
+    }
+
     /// Speed factor of the smooth start at `t` seconds into the shearing: `(1 -
     /// cos(pi t / T)) / 2` for `t < T = 2 test.ramp_strain / rate`, then 1 (and 1
     /// without a ramp), so the platens reach the full rate at axial strain
@@ -599,6 +667,12 @@ impl Biaxial {
                 }
             }
             Phase::Consolidate | Phase::Equilibrate => {
+                if self.phase_steps == 0 && self.phase == Phase::Consolidate {
+                    self.check_viscous_servo(
+                        "material.viscous_damping",
+                        self.cfg.material.viscous_damping,
+                    )?;
+                }
                 self.servo_walls(&[BOTTOM, TOP, LEFT, RIGHT], false, 1.0)?;
                 self.sim.step()?;
                 self.phase_steps += 1;
@@ -670,6 +744,10 @@ impl Biaxial {
             step: self.sim.step_count(),
             time: self.sim.time(),
         });
+        self.check_viscous_servo(
+            "test.shear_viscous_damping",
+            self.cfg.test.shear_viscous_damping,
+        )?;
         let t = &self.cfg.test;
         if t.replicate > 0 {
             // A generator of its own, so the experiment's stream is untouched.
@@ -718,6 +796,7 @@ impl Biaxial {
         };
         let contacts = sim.contacts();
         let li = self.interior_stress_of(&contacts)?;
+        let qi = self.interior_deviator_of(&contacts)?;
         let pack = PackingSummary::of(&contacts, &sim.radii());
         let solid: f64 = sim
             .radii()
@@ -768,7 +847,7 @@ impl Biaxial {
                 st.sliding as f64 / nc as f64
             },
             inertial,
-            li[1][1] - li[0][0],
+            qi,
             pack.mechanical_coordination,
             pack.mean_overlap,
             pack.max_overlap,

@@ -141,7 +141,7 @@ pub struct TestConfig {
     /// number is `inertial_number` at the confining stress.
     pub strain_rate: Option<f64>,
     /// Inertial number `I = rate d sqrt(rho / p)` that sets the default rate. Absent
-    /// from a scene: the accuracy preset's ([`Accuracy::inertial_number`]; 3e-4 for
+    /// from a scene: the accuracy preset's ([`Accuracy::inertial_number`]; 1e-4 for
     /// `default` [choice, measured: the slowest of the SPEC section 2 criteria for the
     /// paper-size specimen, docs/validation.md]).
     #[serde(default = "preset_pending", deserialize_with = "given")]
@@ -243,7 +243,7 @@ impl Default for TestConfig {
         TestConfig {
             confining_stress: 300e3,
             strain_rate: None,
-            inertial_number: 3e-4,
+            inertial_number: 1e-4,
             final_strain: 0.15,
             servo_alpha: 0.5,
             servo_integral_steps: 200.0,
@@ -339,8 +339,8 @@ impl Default for BiaxialConfig {
 /// | preset | `material.time_step_factor` | `test.inertial_number` |
 /// | --- | --- | --- |
 /// | `fast` | 0.4 | 1e-3 |
-/// | `default` | 0.2 | 3e-4 |
-/// | `accurate` | 0.1 | 1e-4 |
+/// | `default` | 0.2 | 1e-4 |
+/// | `accurate` | 0.1 | 3e-5 |
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
 pub enum Accuracy {
@@ -349,7 +349,7 @@ pub enum Accuracy {
     /// to it; the rate does); single collisions and the energy of undamped scenes are
     /// integrated less accurately (impact contact time about 1 % off).
     Fast,
-    /// Factor 0.2 (SPEC) at inertial number 3e-4: the rate at which the paper-size
+    /// Factor 0.2 (SPEC) at inertial number 1e-4: the rate at which the paper-size
     /// specimen's shearing meets SPEC's quasi-static criteria (docs/validation.md).
     #[default]
     Default,
@@ -385,8 +385,8 @@ impl Accuracy {
     pub fn inertial_number(self) -> f64 {
         match self {
             Accuracy::Fast => 1e-3,
-            Accuracy::Default => 3e-4,
-            Accuracy::Accurate => 1e-4,
+            Accuracy::Default => 1e-4,
+            Accuracy::Accurate => 3e-5,
         }
     }
 }

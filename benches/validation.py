@@ -1,0 +1,780 @@
+"""The quasi-static validation of the biaxial test (SPEC section 2, items 3-5): runs the
+paper-size specimen under the default shearing and its variants with the `granhet`
+command, then writes `docs/validation.md`, its plots (`docs/validation-*.png`) and
+the measured figures (`docs/validation.json`).
+
+    python benches/validation.py                   # every run missing from OUT, then the page
+    python benches/validation.py --jobs 2          # two runs at once, one thread each (default)
+    python benches/validation.py --render-only     # the page from the runs in OUT
+
+Runs are cached in OUT (default `target/validation`) by name: delete a file to run it
+again. A benchmark, not a test: the costs depend on the machine's load, the curves do
+not (the runs are deterministic for any thread count).
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import json
+import os
+import platform
+import re
+import shutil
+import subprocess
+import sys
+import time
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+DOCS = ROOT / "docs"
+DOC = DOCS / "validation.md"
+DATA = DOCS / "validation.json"
+COMMAND = "python benches/validation.py"
+
+# The default preset's inertial number and the quasi-static tolerances of SPEC
+# section 2, item 3.
+DEFAULT_I = 1e-4
+GAP_LIMIT = 0.03
+LATERAL_LIMIT = 0.01
+# Shearing rows from this axial strain on enter the medians (SPEC: past 0.5 %).
+FROM_STRAIN = 0.005
+# Common strain grid of the curve comparisons.
+GRID = np.linspace(0.005, 0.15, 291)
+# Viscous normal damping of the viscous-only variant, 1/(s m^0.5): the largest round
+# value the servo's loop gain allows (0.42 of the 0.5 limit; about 2 % of critical at
+# the preset's overlaps). 5e6, 0.3 of critical, drives the servo unstable (gain 5.3).
+VISCOUS = 4e5
+
+# name -> (what it is, granhet arguments after `biaxial`). Every run is the paper-size
+# specimen (7166 disks, 0.67 m x 1.0 m) of seed 1 unless its arguments say otherwise.
+RUNS: dict[str, tuple[str, list[str]]] = {
+    "default": ("the default preset (I = 1e-4)", []),
+    "rep1": ("rounding replicate 1", ["--set", "test.replicate=1"]),
+    "rep2": ("rounding replicate 2", ["--set", "test.replicate=2"]),
+    "rep3": ("rounding replicate 3", ["--set", "test.replicate=3"]),
+    "rate_third": ("a third of the rate (I = 3e-5)", ["--set", "test.inertial_number=3e-5"]),
+    "rate_tenth": ("a tenth of the rate (I = 1e-5)", ["--set", "test.inertial_number=1e-5"]),
+    "rate_3x": ("three times the rate (I = 3e-4)", ["--set", "test.inertial_number=3e-4"]),
+    "rate_10x": (
+        "ten times the rate (I = 1e-3, the fast preset's)",
+        ["--set", "test.inertial_number=1e-3"],
+    ),
+    "damp_mf01": ("mean-flow local damping 0.1", ["--set", "test.shear_damping=0.1"]),
+    "damp_none": ("no damping while shearing", ["--set", "test.shear_damping=0"]),
+    "damp_visc": (
+        f"viscous normal damping {VISCOUS:g} only",
+        ["--set", "test.shear_damping=0", "--set", f"test.shear_viscous_damping={VISCOUS:g}"],
+    ),
+    "damp_abs": (
+        "absolute-velocity local damping 0.7 (Cundall)",
+        ["--set", "test.shear_damping_frame=absolute"],
+    ),
+    "ramp_none": ("no smooth start", ["--set", "test.ramp_strain=0"]),
+    "thick_d": ("thickness d (0.01 m): the rigid limit", ["--set", "material.thickness=0.01"]),
+    "thick_d_3x": (
+        "thickness d at three times the rate",
+        ["--set", "material.thickness=0.01", "--set", "test.inertial_number=3e-4"],
+    ),
+    "old_default": (
+        "the previous default (I = 1e-3, absolute damping, no ramp, servo cap 1)",
+        [
+            "--set",
+            "test.inertial_number=1e-3",
+            "--set",
+            "test.shear_damping_frame=absolute",
+            "--set",
+            "test.ramp_strain=0",
+            "--set",
+            "test.shear_servo_cap=1",
+            "--set",
+            "test.interior_margin=0.1",
+        ],
+    ),
+}
+REPLICATES = ["default", "rep1", "rep2", "rep3"]
+
+
+# --------------------------------------------------------------------------------------
+# Running
+
+
+def run_one(binary: Path, out: Path, name: str, threads: int) -> None:
+    h5 = out / f"{name}.h5"
+    if h5.exists():
+        return
+    args = [str(binary), "--threads", str(threads), "biaxial", "-o", str(h5), "--force"]
+    args += RUNS[name][1]
+    log = out / f"{name}.log"
+    t0 = time.monotonic()
+    with open(log, "w") as f:
+        r = subprocess.run(args, stdout=f, stderr=subprocess.STDOUT)
+    if r.returncode != 0:
+        raise SystemExit(f"{name} failed ({r.returncode}); see {log}")
+    print(f"{name}: {time.monotonic() - t0:.0f} s", file=sys.stderr)
+
+
+def run_all(binary: Path, out: Path, jobs: int, names: list[str]) -> None:
+    out.mkdir(parents=True, exist_ok=True)
+    threads = max(1, (os.cpu_count() or 2) // jobs)
+    # Longest first, so the pool ends together.
+    order = sorted(names, key=lambda n: (n != "rate_tenth", "thick" not in n, n))
+    with ThreadPoolExecutor(jobs) as pool:
+        list(pool.map(lambda n: run_one(binary, out, n, threads), order))
+
+
+# --------------------------------------------------------------------------------------
+# Reading
+
+
+def series(out: Path, name: str) -> dict:
+    with h5py.File(out / f"{name}.h5", "r") as f:
+        ts = {k: f["timeseries"][k][:] for k in f["timeseries"]}
+        scene = f.attrs["scene"]
+        scene = scene.decode() if isinstance(scene, bytes) else str(scene)
+    shear = ts["phase"] >= 4
+    s = {k: v[shear] for k, v in ts.items()}
+    log = (out / f"{name}.log").read_text()
+    m = re.search(r"wall clock\s+([0-9.]+) s", log)
+    s["seconds"] = float(m.group(1)) if m else float("nan")
+    s["steps"] = int(ts["step"][-1])
+    s["shear_steps"] = int(s["step"][-1] - s["step"][0])
+    s["scene"] = scene
+    return s
+
+
+def on_grid(s: dict, key: str = "q") -> np.ndarray:
+    e, v = s["axial_strain"], s[key]
+    order = np.argsort(e, kind="stable")
+    return np.interp(GRID, e[order], v[order])
+
+
+def mean_q(curve: np.ndarray) -> float:
+    """The level of a curve on GRID: its mean over 0.5-15 % axial strain."""
+    return float(np.trapezoid(curve, GRID) / (GRID[-1] - GRID[0]))
+
+
+def figures(s: dict) -> dict:
+    e = s["axial_strain"]
+    past = e > FROM_STRAIN
+    q, qi = s["q"][past], s["q_interior"][past]
+    rel = (q - qi) / qi
+    lat = np.abs(s["sigma_lateral"][e > 0.002] / 300e3 - 1.0)
+    first = past.argmax()
+    return {
+        "gap_median": float(np.median(rel)),
+        "gap_abs_median": float(np.median(np.abs(rel))),
+        "gap_early": float(
+            np.median(((s["q"] - s["q_interior"]) / s["q_interior"])[(e > 0.001) & (e < 0.01)])
+        ),
+        "lateral_median": float(np.median(lat)),
+        "lateral_p95": float(np.percentile(lat, 95)),
+        "lateral_max": float(lat.max()),
+        "peak_q": float(s["q"].max()),
+        "peak_strain": float(e[s["q"].argmax()]),
+        "q_at": {f"{x:g}": float(np.interp(x, e, s["q"])) for x in (0.002, 0.01, 0.05, 0.1, 0.15)},
+        "qi_at": {
+            f"{x:g}": float(np.interp(x, e, s["q_interior"]))
+            for x in (0.002, 0.01, 0.05, 0.1, 0.15)
+        },
+        "ev_final": float(s["volumetric_strain"][-1]),
+        "ev_max": float(s["volumetric_strain"].max()),
+        "overlap_mean": float(s["overlap_mean"][first]),
+        "overlap_max": float(s["overlap_max"][first]),
+        "porosity": float(s["porosity"][first]),
+        "mech_coordination": float(s["mechanical_coordination"][first]),
+        "seconds": s["seconds"],
+        "steps": s["steps"],
+        "shear_steps": s["shear_steps"],
+        "rows": int(len(e)),
+    }
+
+
+def heterogeneity(out: Path, name: str) -> dict:
+    """Mean degrees at the start of shearing (the snapshot at axial strain 0)."""
+    import pygranhet
+    from pygranhet.analysis import Heterogeneity
+
+    run = pygranhet.open(str(out / f"{name}.h5"))
+    snaps = run.shear_snapshots()
+    s = snaps[0]
+    h = Heterogeneity().compute(s.positions, s.radii, box=run.box(s))
+    return {"mean_h_r": float(h.mean_h_r), "mean_h_t": float(h.mean_h_t)}
+
+
+def first_peak(s: dict, min_prominence: float) -> dict:
+    """SPEC section 5's first peak on the rows by strain (0.02 %) of the shearing."""
+    from pygranhet.analysis import FirstPeak
+
+    p = FirstPeak(min_prominence=min_prominence, strain_step=2e-4).compute(
+        s["axial_strain"], s["q"], volumetric=s["volumetric_strain"], sliding=s["sliding_fraction"]
+    )
+
+    def mk(m):
+        return None if m is None else {"strain": float(m["strain"]), "value": float(m["value"])}
+
+    first = p.first
+    return {
+        "first": None
+        if first is None
+        else {
+            "strain": float(first["strain"]),
+            "stress": float(first["stress"]),
+            "drop": float(first["drop"]),
+        },
+        "global": {"strain": float(p.global_strain), "stress": float(p.global_stress)},
+        "threshold": float(p.threshold),
+        "dilatancy_onset": mk(p.dilatancy_onset),
+        "max_dilatancy_rate": mk(p.max_dilatancy_rate),
+        "sliding_jump": mk(p.sliding_jump),
+    }
+
+
+def analyse(out: Path) -> dict:
+    data = {n: series(out, n) for n in RUNS if (out / f"{n}.h5").exists()}
+    res: dict = {"runs": {}, "descriptions": {n: RUNS[n][0] for n in data}}
+    for n, s in data.items():
+        res["runs"][n] = figures(s)
+    reps = [on_grid(data[n]) for n in REPLICATES if n in data]
+    spread = np.ptp(np.array(reps), axis=0)
+    ref = np.mean(reps, axis=0)
+    levels = [mean_q(c) for c in reps]
+    res["replicate_spread"] = {
+        "n": len(reps),
+        "max": float(np.max(spread)),
+        "median": float(np.median(spread)),
+        "relative_median": float(np.median(spread / ref)),
+        "mean_q": float(np.mean(levels)),
+        "mean_q_range": float(np.ptp(levels)),
+    }
+    # Each run against the replicates' mean: the median and largest difference on the
+    # grid, the fraction of the grid where it lies inside the replicates' own range
+    # (widened to the run's side), and the shift of the curve's level (mean q).
+    lo, hi = np.min(reps, axis=0), np.max(reps, axis=0)
+    for n, s in data.items():
+        c = on_grid(s)
+        d = np.abs(c - ref)
+        x = res["runs"][n]
+        x["dev_max"] = float(d.max())
+        x["dev_median"] = float(np.median(d))
+        x["dev_relative_median"] = float(np.median(d / ref))
+        x["inside_spread"] = float(np.mean((c >= lo) & (c <= hi)))
+        x["mean_q"] = mean_q(c)
+        x["mean_q_shift"] = x["mean_q"] / res["replicate_spread"]["mean_q"] - 1.0
+    threshold = 2.0 * res["replicate_spread"]["max"]
+    res["peak_threshold"] = threshold
+    for n, s in data.items():
+        res["runs"][n]["peak"] = first_peak(s, threshold)
+    for n in ["default", "thick_d", "old_default"]:
+        if n in data:
+            try:
+                res["runs"][n]["heterogeneity"] = heterogeneity(out, n)
+            except Exception as e:  # noqa: BLE001 - reported on the page
+                res["runs"][n]["heterogeneity"] = {"error": str(e)}
+    res["curves"] = {
+        n: {
+            "strain": data[n]["axial_strain"][
+                :: max(1, len(data[n]["axial_strain"]) // 400)
+            ].tolist(),
+            "q": data[n]["q"][:: max(1, len(data[n]["q"]) // 400)].tolist(),
+            "q_interior": data[n]["q_interior"][:: max(1, len(data[n]["q"]) // 400)].tolist(),
+            "ev": data[n]["volumetric_strain"][:: max(1, len(data[n]["q"]) // 400)].tolist(),
+        }
+        for n in data
+    }
+    return res
+
+
+# --------------------------------------------------------------------------------------
+# The page
+
+
+def pct(x, d=1):
+    return "—" if x is None or not np.isfinite(x) else f"{100 * x:.{d}f} %"
+
+
+def kpa(x):
+    return "—" if x is None or not np.isfinite(x) else f"{x / 1e3:.0f}"
+
+
+def plots(res: dict) -> list[str]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    c = res["curves"]
+    files = []
+
+    def save(fig, name):
+        fig.tight_layout()
+        fig.savefig(DOCS / name, dpi=100)
+        plt.close(fig)
+        files.append(name)
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
+    for ax, n, title in [
+        (axes[0], "old_default", "previous default"),
+        (axes[1], "default", "default"),
+    ]:
+        if n in c:
+            ax.plot(100 * np.array(c[n]["strain"]), np.array(c[n]["q"]) / 1e3, label="platens")
+            ax.plot(
+                100 * np.array(c[n]["strain"]), np.array(c[n]["q_interior"]) / 1e3, label="interior"
+            )
+        ax.set_title(title)
+        ax.set_xlabel("axial strain (%)")
+        ax.legend()
+    axes[0].set_ylabel("q (kPa)")
+    save(fig, "validation-wall-interior.png")
+
+    def family(names, title, fname):
+        fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4))
+        for n in names:
+            if n in c:
+                e = 100 * np.array(c[n]["strain"])
+                a.plot(e, np.array(c[n]["q"]) / 1e3, label=res["descriptions"][n], lw=1)
+                b.plot(e, 100 * np.array(c[n]["ev"]), lw=1)
+        a.set_xlabel("axial strain (%)")
+        a.set_ylabel("q (kPa)")
+        b.set_xlabel("axial strain (%)")
+        b.set_ylabel("volumetric strain (%, compression +)")
+        a.set_title(title)
+        a.legend(fontsize=7)
+        save(fig, fname)
+
+    family(
+        REPLICATES + ["rate_third", "rate_tenth", "rate_3x", "rate_10x"],
+        "rate",
+        "validation-rate.png",
+    )
+    family(
+        ["default", "damp_mf01", "damp_none", "damp_visc", "damp_abs"],
+        "shearing damping",
+        "validation-damping.png",
+    )
+    family(["default", "ramp_none"], "smooth start", "validation-ramp.png")
+    family(["default", "thick_d", "thick_d_3x"], "thickness", "validation-thickness.png")
+    return files
+
+
+def machine() -> str:
+    cpu = ""
+    try:
+        for line in open("/proc/cpuinfo"):
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    commit = subprocess.run(
+        ["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True
+    ).stdout.strip()
+    today = datetime.date.today()
+    return f"{os.cpu_count()} cores ({cpu}), {platform.system()}, commit {commit}, {today}"
+
+
+def table(header: list[str], rows: list[list[str]]) -> list[str]:
+    out = ["| " + " | ".join(header) + " |", "| " + " | ".join("---" for _ in header) + " |"]
+    out += ["| " + " | ".join(r) + " |" for r in rows]
+    return out
+
+
+def verdicts(res: dict) -> dict:
+    """SPEC's three criteria and the lateral stress on the default preset."""
+    r, sp = res["runs"], res["replicate_spread"]
+    d = r["default"]
+    v = {"a": abs(d["gap_median"]) <= GAP_LIMIT, "lateral": d["lateral_median"] <= LATERAL_LIMIT}
+    if "rate_tenth" in r:
+        t = r["rate_tenth"]
+        v["b"] = abs(t["mean_q"] - sp["mean_q"]) <= sp["mean_q_range"] or t["inside_spread"] >= 0.5
+    for n in ("damp_mf01", "damp_none"):
+        if n in r:
+            x = r[n]
+            v[f"c_{n}"] = abs(x["mean_q"] - sp["mean_q"]) <= sp["mean_q_range"] or (
+                x["inside_spread"] >= 0.5
+            )
+    return v
+
+
+def render(res: dict, images: list[str], meta: dict) -> str:
+    r = res["runs"]
+    lines: list[str] = []
+    w = lines.append
+    w("# Validation: is the biaxial test quasi-static?")
+    w("")
+    w(
+        f"Regenerated by `{COMMAND}` ({meta['machine']}; {meta['jobs']} runs at a time, "
+        f"{meta['threads']} thread each, so the seconds below are one-thread costs on a "
+        "shared machine). Every number is read from the runs' own HDF5 files by that "
+        "script; the figures behind the page are in `docs/validation.json`."
+    )
+    w("")
+    w(
+        "SPEC section 2, item 3 calls a shearing quasi-static when, on the specimen "
+        "itself (here the paper-size specimen A: 7166 disks, 0.67 m x 1.0 m, seed 1), "
+        "(a) the platens' deviator equals the interior Love–Weber deviator within 3 % "
+        "(median over the shearing past 0.5 % axial strain); (b) a tenth of the rate "
+        "gives the same curve within the spread of replicates that differ only by "
+        "rounding; (c) changing the shearing damping does not move it beyond that "
+        "spread. The interior deviator (`q_interior`) is `sigma_yy` of the full-width "
+        "slice between the platens less 3 mean diameters at each, minus `sigma_xx` of "
+        "the full-height slice between the lateral walls less 3 diameters at each: in "
+        "equilibrium every full-width cross-section carries the platen force, so only "
+        "body force (damping, inertia) can separate the two."
+    )
+    w("")
+    lines += meta.get("findings", "").splitlines()
+    w("")
+    w("## Every run")
+    w("")
+    rows = []
+    for n in RUNS:
+        if n not in r:
+            continue
+        x = r[n]
+        fp = x["peak"]["first"]
+        rows.append(
+            [
+                f"`{n}`",
+                res["descriptions"][n],
+                pct(x["gap_median"]),
+                pct(x["lateral_median"], 2),
+                pct(x["lateral_p95"], 2),
+                kpa(x["mean_q"]),
+                pct(x["mean_q_shift"]),
+                kpa(x["dev_median"]),
+                f"{100 * x['inside_spread']:.0f} %",
+                kpa(x["peak_q"]),
+                pct(x["peak_strain"], 1),
+                "none" if fp is None else f"{kpa(fp['stress'])} at {pct(fp['strain'], 2)}",
+                pct(x["ev_final"], 2),
+                pct(x["overlap_mean"], 2),
+                pct(x["overlap_max"], 2),
+                f"{x['steps']:,}",
+                f"{x['seconds']:.0f}",
+            ]
+        )
+    lines += table(
+        [
+            "run",
+            "what",
+            "(a) gap",
+            "lateral error, median",
+            "lateral, 95th pct",
+            "mean q (kPa)",
+            "against replicates",
+            "median \\|dq\\| (kPa)",
+            "inside replicate range",
+            "peak q (kPa)",
+            "at",
+            "first peak",
+            "eps_v at 15 %",
+            "overlap / d, mean",
+            "max",
+            "steps",
+            "s",
+        ],
+        rows,
+    )
+    w("")
+    w(
+        "Columns: (a) gap is the median of `(q - q_interior) / q_interior` past 0.5 % "
+        "strain; the lateral error is `|sigma_lateral / 300 kPa - 1|` past 0.2 %; mean q "
+        "is the curve's mean over 0.5-15 % strain, and its shift is against the mean of "
+        "the four replicates (`default`, `rep1`-`rep3`); median |dq| is the median over "
+        "that range of the distance to the replicates' mean curve, and the next column "
+        "the fraction of the range where the curve lies between the lowest and highest "
+        "replicate; the first peak is SPEC section 5's (below); eps_v is compression "
+        "positive; overlaps are at the start of shearing; steps count the whole run, "
+        "generation included."
+    )
+    w("")
+    for img in images:
+        w(f"![{img}]({img})")
+        w("")
+    return "\n".join(lines) + "\n"
+
+
+def findings(res: dict) -> str:
+    """The page's reading of the figures: every number from `res`."""
+    r, sp = res["runs"], res["replicate_spread"]
+    d = r["default"]
+    v = verdicts(res)
+    ok = {True: "**met**", False: "**missed**"}
+    out: list[str] = []
+    w = out.append
+
+    def shift(n):
+        x = r[n]
+        return f"{pct(x['mean_q_shift'])} ({kpa(x['mean_q'])} kPa)"
+
+    w("## Verdict on the default preset")
+    w("")
+    w(
+        f"- (a) wall against interior: median gap {pct(d['gap_median'])} past 0.5 % strain "
+        f"(limit 3 %): {ok[v['a']]}. The previous default (`old_default`: inertial number "
+        f"1e-3, absolute-velocity damping, sudden start) measures "
+        f"{pct(r['old_default']['gap_median'])}"
+        if "old_default" in r
+        else f"- (a) wall against interior: median gap {pct(d['gap_median'])}: {ok[v['a']]}."
+    )
+    if "old_default" in r:
+        o = r["old_default"]
+        out[-1] += (
+            f", its q {kpa(o['q_at']['0.002'])} kPa on the platens against "
+            f"{kpa(o['qi_at']['0.002'])} kPa inside at 0.2 % strain; the default "
+            f"{kpa(d['q_at']['0.002'])} against {kpa(d['qi_at']['0.002'])}."
+        )
+    w(
+        f"- Replicates: the four curves that differ only by a 1e-12 d move of every disk "
+        f"at the start of shearing span {kpa(sp['median'])} kPa on the median over "
+        f"0.5-15 % strain and {kpa(sp['max'])} kPa at most; their mean q is "
+        f"{kpa(sp['mean_q'])} kPa within a range of {sp['mean_q_range'] / 1e3:.1f} kPa "
+        f"({pct(sp['mean_q_range'] / sp['mean_q'], 2)}). A rounding-size difference "
+        "needs most of the shearing to grow into a different trajectory, so the spread "
+        "is small early and largest late."
+    )
+    if "b" in v:
+        t = r["rate_tenth"]
+        w(
+            f"- (b) a tenth of the rate (`rate_tenth`, inertial number 1e-5): mean q "
+            f"{shift('rate_tenth')} from the replicates', the curve inside their range on "
+            f"{100 * t['inside_spread']:.0f} % of the strain range, median distance "
+            f"{kpa(t['dev_median'])} kPa against their median spread {kpa(sp['median'])} "
+            f"kPa: {ok[v['b']]} (by the level: within the replicates' range of mean q, or "
+            "inside their range over at least half the strain)."
+        )
+    rates = [n for n in ("rate_10x", "rate_3x", "default", "rate_third", "rate_tenth") if n in r]
+    w(
+        "- The rate series, mean q against the default's replicates: "
+        + "; ".join(f"`{n}` {shift(n)}" for n in rates if n != "default")
+        + ". The curve converges from above as the rate falls: the faster rates carry "
+        "inertia and damping force on top of the contact stress."
+    )
+    damp = [n for n in ("damp_mf01", "damp_none", "damp_visc", "damp_abs") if n in r]
+    cs = [v[k] for k in v if k.startswith("c_")]
+    w(
+        "- (c) the shearing damping, mean q against the replicates': "
+        + "; ".join(f"`{n}` ({res['descriptions'][n]}) {shift(n)}" for n in damp)
+        + f". For the two mean-flow alternatives (0.1, none): {ok[all(cs)] if cs else '—'}"
+        + (
+            "; the absolute-velocity damping moves the curve by "
+            f"{pct(r['damp_abs']['mean_q_shift'])} and its gap is "
+            f"{pct(r['damp_abs']['gap_median'])}: it is not a shearing "
+            "damping for a quasi-static test."
+            if "damp_abs" in r
+            else "."
+        )
+    )
+    if "preset_time" in res:
+        pt = res["preset_time"]
+        w(
+            f"- Cost: `granhet biaxial` (the default preset, start to finish, alone on "
+            f"{pt['cores']} cores) took {pt['seconds']:.0f} s, best of 2 "
+            f"({COMMAND} --time-preset), against the 45 s the issue asks: "
+            + ("**met**." if pt["seconds"] <= 45 else "**missed**")
+            + (
+                ""
+                if pt["seconds"] <= 45
+                else f". Quasi-static costs steps: the shearing takes {d['shear_steps']:,} "
+                f"of the run's {d['steps']:,} steps at inertial number 1e-4. The `fast` "
+                "preset (inertial number 1e-3, factor 0.4) is the rate of `rate_10x` "
+                f"above: {shift('rate_10x') if 'rate_10x' in r else '—'} in mean q and a "
+                f"gap of {pct(r['rate_10x']['gap_median']) if 'rate_10x' in r else '—'} "
+                "(at factor 0.2): it gives up (a) and (b) for a tenth of the shearing steps."
+            )
+        )
+    w(
+        f"- Lateral stress: within {pct(d['lateral_median'], 2)} of 300 kPa on the median "
+        f"past 0.2 % strain ({pct(d['lateral_p95'], 2)} at the 95th percentile, "
+        f"{pct(d['lateral_max'], 2)} at most): {ok[v['lateral']]} on the median."
+    )
+    w("")
+    if "ramp_none" in r:
+        n0 = r["ramp_none"]
+        w("## The smooth start")
+        w("")
+        w(
+            f"With the platens at full speed from the first step (`ramp_none`) the median "
+            f"gap between 0.1 % and 1 % strain is {pct(n0['gap_early'])}; with the default "
+            f"cosine start over 0.1 % strain it is {pct(d['gap_early'])}, and q at 0.2 % "
+            f"strain {kpa(n0['q_at']['0.002'])} against {kpa(d['q_at']['0.002'])} kPa (interior "
+            f"{kpa(n0['qi_at']['0.002'])} and {kpa(d['qi_at']['0.002'])}). At this rate "
+            "the platens' speed is small enough that the start matters little past 0.2 % "
+            "strain; at ten times the rate (`rate_10x`, with the ramp) the early gap is "
+            f"{pct(r['rate_10x']['gap_early']) if 'rate_10x' in r else '—'}: a stress wave "
+            "crossing the 1 m column takes some 17 ms, a third of a percent of strain at "
+            "that rate. The default ramp stays at 0.1 %: it costs nothing and removes the "
+            "jump in speed."
+        )
+        w("")
+    if "thick_d" in r:
+        t = r["thick_d"]
+        ht = d.get("heterogeneity", {})
+        hd = t.get("heterogeneity", {})
+        w("## Thickness: the soft paper regime and the rigid limit")
+        w("")
+        rows = []
+        for n in ("default", "thick_d", "thick_d_3x"):
+            if n not in r:
+                continue
+            x = r[n]
+            h = x.get("heterogeneity", {})
+            rows.append(
+                [
+                    f"`{n}`",
+                    res["descriptions"][n],
+                    pct(x["overlap_mean"], 2),
+                    pct(x["overlap_max"], 2),
+                    f"{h.get('mean_h_r', float('nan')):.3f}",
+                    f"{h.get('mean_h_t', float('nan')):.3f}",
+                    f"{x['porosity']:.4f}",
+                    f"{x['mech_coordination']:.2f}",
+                    pct(x["ev_max"], 2),
+                    pct(x["ev_final"], 2),
+                    f"{kpa(x['peak_q'])} at {pct(x['peak_strain'], 1)}",
+                    pct(x["gap_median"]),
+                    f"{x['steps']:,}",
+                    f"{x['seconds']:.0f}",
+                ]
+            )
+        out.extend(
+            table(
+                [
+                    "run",
+                    "what",
+                    "overlap / d, mean",
+                    "max",
+                    "mean h_r",
+                    "mean h_t",
+                    "porosity",
+                    "mech. coordination",
+                    "largest contraction",
+                    "eps_v at 15 %",
+                    "peak q (kPa)",
+                    "(a) gap",
+                    "steps",
+                    "s",
+                ],
+                rows,
+            )
+        )
+        w("")
+        w(
+            f"With thickness 1 m (stress is force per metre, the LAMMPS and PFC 2D "
+            f"convention) the paper's kn gives overlaps of {pct(d['overlap_mean'], 2)} of "
+            f"d on the mean and {pct(d['overlap_max'], 2)} at most, and the dense specimen "
+            f"contracts ({pct(d['ev_final'], 2)} volumetric strain at 15 %). With thickness "
+            f"d the overlaps are {pct(t['overlap_mean'], 2)} and {pct(t['overlap_max'], 2)}, "
+            f"the rigid limit the field expects; the specimen ends at {pct(t['ev_final'], 2)} "
+            f"and peaks at {kpa(t['peak_q'])} kPa at {pct(t['peak_strain'], 1)} strain, for "
+            f"{t['steps'] / d['steps']:.1f} times the steps. The paper's Table 1 (mean h_r "
+            f"0.225-0.266) points to the soft regime: specimen A's mean h_r is "
+            f"{ht.get('mean_h_r', float('nan')):.3f} at thickness 1 m and "
+            f"{hd.get('mean_h_r', float('nan')):.3f} at d. **Decision:** the paper preset "
+            "keeps thickness 1 m, named the paper's soft regime, and reports its overlaps "
+            "in every run (`overlap_mean`, `overlap_max`); the rigid limit is the named "
+            "choice `examples/rigid_limit.toml` (`material.thickness = 0.01`), whose gap "
+            f"here is {pct(t['gap_median'])}"
+            + (
+                f" at the default rate and {pct(r['thick_d_3x']['gap_median'])} at three "
+                f"times it, their mean q {kpa(t['mean_q'])} and "
+                f"{kpa(r['thick_d_3x']['mean_q'])} kPa"
+                if "thick_d_3x" in r
+                else ""
+            )
+            + ". Replicates and damping variants of the rigid limit are not run here "
+            "(each costs five times the soft regime's run)."
+        )
+        w("")
+    w("## The first peak")
+    w("")
+    fp = d["peak"]
+    w(
+        f"The detector of SPEC section 5 reads each curve on the 0.02 % strain rows with a "
+        f"threshold of {kpa(res['peak_threshold'])} kPa, twice the largest replicate "
+        "spread: a first peak is a local maximum with at least 10 rows before it after "
+        "which q falls by the threshold before it rises past the peak again. "
+        + (
+            "The default's curve has **no first peak distinct from its global maximum**: "
+            "the soft specimen hardens, with stick-slip drops smaller than the threshold, "
+            "to its global maximum"
+            if fp["first"] is None
+            else (
+                f"The default's first peak is {kpa(fp['first']['stress'])} kPa at "
+                f"{pct(fp['first']['strain'], 2)} strain (drop {kpa(fp['first']['drop'])} kPa)"
+            )
+        )
+        + f"; its global maximum is {kpa(fp['global']['stress'])} kPa at "
+        f"{pct(fp['global']['strain'], 2)}."
+    )
+    m = [
+        (k, fp[k])
+        for k in ("dilatancy_onset", "max_dilatancy_rate", "sliding_jump")
+        if fp.get(k) is not None
+    ]
+    if m:
+        w(
+            "Markers beside it: "
+            + "; ".join(f"{k.replace('_', ' ')} at {pct(x['strain'], 2)}" for k, x in m)
+            + "."
+        )
+    w("")
+    return "\n".join(out)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", type=Path, default=ROOT / "target" / "validation")
+    ap.add_argument("--granhet", type=Path, default=ROOT / "target" / "release" / "granhet")
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--render-only", action="store_true")
+    ap.add_argument("--only", help="comma-separated run names")
+    ap.add_argument(
+        "--time-preset",
+        action="store_true",
+        help="also time `granhet biaxial` alone on every core (best of 2)",
+    )
+    a = ap.parse_args()
+    names = a.only.split(",") if a.only else list(RUNS)
+    if not a.render_only:
+        if not a.granhet.exists():
+            raise SystemExit(f"{a.granhet} not found: cargo build --release --bin granhet")
+        # A copy, so a rebuild during the runs cannot mix two binaries.
+        a.out.mkdir(parents=True, exist_ok=True)
+        frozen = a.out / "granhet"
+        if not frozen.exists():
+            shutil.copy2(a.granhet, frozen)
+        run_all(frozen, a.out, a.jobs, names)
+    res = analyse(a.out)
+    timing = DOCS / "validation-preset-time.json"
+    if a.time_preset:
+        best = float("inf")
+        for k in range(2):
+            h5 = a.out / f"time{k}.h5"
+            t0 = time.monotonic()
+            subprocess.run(
+                [str(a.out / "granhet"), "biaxial", "-o", str(h5), "--force"],
+                check=True,
+                capture_output=True,
+            )
+            best = min(best, time.monotonic() - t0)
+        timing.write_text(json.dumps({"seconds": best, "cores": os.cpu_count()}) + "\n")
+    if timing.exists():
+        res["preset_time"] = json.loads(timing.read_text())
+    threads = max(1, (os.cpu_count() or 2) // a.jobs)
+    meta = {"machine": machine(), "jobs": a.jobs, "threads": threads}
+    meta["findings"] = findings(res)
+    DATA.write_text(json.dumps({k: v for k, v in res.items() if k != "curves"}, indent=1) + "\n")
+    images = plots(res)
+    DOC.write_text(render(res, images, meta))
+    print(f"wrote {DOC}", file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()
