@@ -156,6 +156,15 @@ fn report(s: &RunSummary, seconds: f64, from_step: u64) {
     );
     println!("final axial strain  {:.2} %", 100.0 * s.final_axial_strain);
     println!(
+        "wall vs interior    {:+.2} % (median of (q - q_interior) / q_interior past 0.5 %)",
+        100.0 * s.wall_interior_gap
+    );
+    println!(
+        "overlap / d         {:.2} % mean, {:.2} % max, at the start of shearing",
+        100.0 * s.overlap[0],
+        100.0 * s.overlap[1]
+    );
+    println!(
         "final volumetric    {:.3} % (compression positive)",
         100.0 * s.final_volumetric_strain
     );

@@ -71,7 +71,10 @@ def biaxial(
     ``.h5.part`` file bit for bit. An existing ``output`` is kept unless ``force``.
 
     Returns the summary: path, sidecar, steps, particles, peak q and its strain, the
-    final axial and volumetric strains.
+    final axial and volumetric strains, ``wall_interior_gap`` (the median over the
+    shearing past 0.5 % strain of ``(q - q_interior) / q_interior``, SPEC's
+    quasi-static check) and ``overlap_mean``, ``overlap_max`` (overlap / d at the start
+    of shearing).
     """
     text = None if scene is None else Path(scene).read_text()
     if isinstance(every, bool) or not isinstance(every, int) or every < 1:

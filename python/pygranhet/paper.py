@@ -429,6 +429,7 @@ def run(
     force: bool = False,
     scenes: Sequence[str | os.PathLike[str]] | None = None,
     progress: bool | Callable[[str], object] = False,
+    reuse: bool = False,
 ) -> dict[str, Any]:
     """Run specimens A–D and write the figures (:data:`FIGURES`) and ``summary.json``
     into the directory ``out`` (made if missing); the run files go to
@@ -449,6 +450,11 @@ def run(
     progress : bool or callable
         True: a progress bar per run and a line per stage on stderr; a callable
         receives those lines.
+    reuse : bool
+        Analyse again, without running, each specimen whose complete run file is in
+        ``out/runs`` beside the scene file it was run from, when that scene is the
+        one asked for (the same text); other specimens are run. Figures and the
+        summary are rewritten. Implies ``force`` for the figures and summary only.
 
     Raises
     ------
@@ -459,7 +465,7 @@ def run(
     """
     if not isinstance(out, str | os.PathLike):
         raise TypeError(f"`out` must be a path, got {type(out).__name__}")
-    for name, flag in (("quick", quick), ("force", force)):
+    for name, flag in (("quick", quick), ("force", force), ("reuse", reuse)):
         if not isinstance(flag, bool):
             raise TypeError(f"`{name}` must be a bool, got {flag!r}")
     if not (isinstance(progress, bool) or callable(progress)):
@@ -468,7 +474,27 @@ def run(
     if directory.exists() and not directory.is_dir():
         raise ValueError(f"`out`: {directory} exists and is not a directory")
     texts = [scene_text(s, quick) for s in _scenes(scenes)]
-    existing = [p for p in outputs(directory) if p.exists()]
+
+    def reusable(name: str, text: str) -> bool:
+        stem = directory / "runs" / f"specimen_{name.lower()}"
+        toml, h5 = stem.with_suffix(".toml"), stem.with_suffix(".h5")
+        if not (reuse and toml.exists() and h5.exists() and toml.read_text() == text):
+            return False
+        return open_run(h5).status == "complete"
+
+    reused = {n for n, t in zip(SPECIMENS, texts, strict=True) if reusable(n, t)}
+    kept = {
+        directory / "runs" / f"specimen_{n.lower()}{ext}"
+        for n in reused
+        for ext in (".toml", ".h5", ".xdmf")
+    }
+    existing = [
+        p
+        for p in outputs(directory)
+        if p.exists()
+        and p not in kept
+        and not (reuse and p.suffix == ".png" or reuse and p.name == SUMMARY)
+    ]
     if existing and not force:
         listed = ", ".join(str(p) for p in existing[:4]) + (" ..." if len(existing) > 4 else "")
         raise FileExistsError(f"outputs exist (use force=True / --force to overwrite): {listed}")
@@ -484,11 +510,14 @@ def run(
     specimens = []
     for name, text in zip(SPECIMENS, texts, strict=True):
         scene_file = directory / "runs" / f"specimen_{name.lower()}.toml"
-        scene_file.write_text(text)
         h5 = directory / "runs" / f"specimen_{name.lower()}.h5"
-        t0 = time.perf_counter()
-        biaxial(h5, scene=scene_file, force=force, progress=progress is True)
-        say(f"specimen {name}: run in {time.perf_counter() - t0:.1f} s")
+        if name in reused:
+            say(f"specimen {name}: reusing {h5}")
+        else:
+            scene_file.write_text(text)
+            t0 = time.perf_counter()
+            biaxial(h5, scene=scene_file, force=force, progress=progress is True)
+            say(f"specimen {name}: run in {time.perf_counter() - t0:.1f} s")
         t0 = time.perf_counter()
         specimens.append(_Specimen(name, open_run(h5)))
         say(f"specimen {name}: analysed in {time.perf_counter() - t0:.1f} s")
@@ -549,6 +578,11 @@ def parser() -> argparse.ArgumentParser:
         help="scenes of specimens A-D (default: the paper preset with seeds 1-4)",
     )
     p.add_argument("--quiet", action="store_true", help="no progress output")
+    p.add_argument(
+        "--reuse",
+        action="store_true",
+        help="analyse again the complete runs in OUT/runs whose scene is unchanged",
+    )
     return p
 
 
@@ -567,6 +601,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             force=args.force,
             scenes=args.scenes,
             progress=not args.quiet,
+            reuse=args.reuse,
         )
     except (ValueError, FileExistsError) as e:
         p.error(str(e))

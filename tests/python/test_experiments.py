@@ -21,6 +21,11 @@ def test_biaxial_runs_reports_progress_and_writes_a_complete_file(tmp_path):
     out = tmp_path / "run.h5"
     summary = pygranhet.biaxial(out, scene=scene, progress=lambda *a: calls.append(a), every=500)
     assert summary["final_axial_strain"] >= 0.01 and summary["steps"] > 0
+    # The quasi-static check and the softness of the run, from its own rows: a small
+    # box's interior deviator follows the platens' within tens of percent, and the
+    # paper's kn at thickness 1 m overlaps disks by a few percent of d.
+    assert abs(summary["wall_interior_gap"]) < 0.3, summary["wall_interior_gap"]
+    assert 0.01 < summary["overlap_mean"] < summary["overlap_max"] < 0.2, summary
     assert calls and all(step % 500 == 0 for step, *_ in calls)
     phases = {phase for _, phase, _, _ in calls}
     assert "shear" in phases and len(phases) >= 2
@@ -78,13 +83,13 @@ def test_accuracy_presets_apply_and_explicit_keys_win(tmp_path):
     stored = tomllib.loads(pygranhet.open(tmp_path / "f.h5").scene)
     assert stored["accuracy"] == "fast"
     # The fast preset doubles the time-step factor (0.4 against 0.2) and shears at
-    # 3.3 times the rate (inertial number 1e-3 against 3e-4): the same strain in clearly
+    # ten times the rate (inertial number 1e-3 against 1e-4): the same strain in clearly
     # fewer steps (the generation's length varies, so not by a fixed ratio).
     assert fast["steps"] < 0.8 * default["steps"], (fast["steps"], default["steps"])
     # A factor and an inertial number the scene gives explicitly win over the preset's.
     pinned = tmp_path / "pinned.toml"
     pinned.write_text(
-        SCENE.replace("[test]\n", "[test]\ninertial_number = 3e-4\n")
+        SCENE.replace("[test]\n", "[test]\ninertial_number = 1e-4\n")
         + "[material]\ntime_step_factor = 0.2\n"
     )
     same = pygranhet.biaxial(tmp_path / "p.h5", scene=pinned, accuracy="fast", progress=False)

@@ -255,3 +255,17 @@ def test_quick_scenes_keep_everything_but_the_reduced_keys():
     with pytest.raises(ValueError, match="not finite"):
         paper.scene_text({"test": {"final_strain": float("nan")}}, quick=False)
     assert os.path.basename(paper.outputs("x")[0]) in paper.FIGURES
+
+
+def test_reuse_analyses_the_complete_runs_again_without_running(quick):
+    out, summary = quick
+    runs = sorted((out / "runs").glob("*.h5"))
+    stamps = [p.stat().st_mtime_ns for p in runs]
+    # Without --reuse (or --force) the existing outputs are refused ...
+    refused = cli("paper", "--out", str(out), "--quick", "--quiet")
+    assert refused.returncode == 2 and "exist" in refused.stderr
+    # ... with it the same runs give the same summary, and no run file is written.
+    done = cli("paper", "--out", str(out), "--quick", "--quiet", "--reuse")
+    assert done.returncode == 0, done.stderr
+    assert [p.stat().st_mtime_ns for p in runs] == stamps
+    assert json.loads((out / "summary.json").read_text()) == summary

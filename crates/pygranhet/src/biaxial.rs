@@ -122,5 +122,8 @@ pub fn run_biaxial<'py>(
     d.set_item("peak_strain", s.peak_strain)?;
     d.set_item("final_volumetric_strain", s.final_volumetric_strain)?;
     d.set_item("final_axial_strain", s.final_axial_strain)?;
+    d.set_item("wall_interior_gap", s.wall_interior_gap)?;
+    d.set_item("overlap_mean", s.overlap[0])?;
+    d.set_item("overlap_max", s.overlap[1])?;
     Ok(d)
 }

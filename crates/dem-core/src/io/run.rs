@@ -37,6 +37,12 @@ pub struct RunSummary {
     pub final_volumetric_strain: f64,
     /// Axial strain at the end.
     pub final_axial_strain: f64,
+    /// Median over the shearing past 0.5 % axial strain of `(q - q_interior) /
+    /// q_interior`, the platens' deviator against the interior's (SPEC section 2,
+    /// item 3 a); NaN for a file without the column or without such rows.
+    pub wall_interior_gap: f64,
+    /// Mean and largest overlap / d at the start of shearing (NaN without them).
+    pub overlap: [f64; 2],
 }
 
 /// Starts a new run of `cfg` into `path`: the file is created before any work, so an
@@ -139,6 +145,22 @@ fn summarize(path: &Path, sidecar: PathBuf, particles: usize) -> Result<RunSumma
             peak = (q[k], ea[k]);
         }
     }
+    let qi = col("q_interior");
+    let mut gaps: Vec<f64> = (0..q.len().min(qi.len()))
+        .filter(|&k| phase[k] == shear && ea[k] > 0.005)
+        .map(|k| (q[k] - qi[k]) / qi[k])
+        .filter(|g| g.is_finite())
+        .collect();
+    gaps.sort_by(f64::total_cmp);
+    let gap = gaps.get(gaps.len() / 2).copied().unwrap_or(f64::NAN);
+    let (om, ox) = (col("overlap_mean"), col("overlap_max"));
+    let start = (0..phase.len()).find(|&k| phase[k] == shear);
+    let overlap = start.map_or([f64::NAN; 2], |k| {
+        [
+            om.get(k).copied().unwrap_or(f64::NAN),
+            ox.get(k).copied().unwrap_or(f64::NAN),
+        ]
+    });
     Ok(RunSummary {
         path: path.to_path_buf(),
         sidecar,
@@ -148,5 +170,7 @@ fn summarize(path: &Path, sidecar: PathBuf, particles: usize) -> Result<RunSumma
         peak_strain: peak.1,
         final_volumetric_strain: ev.last().copied().unwrap_or(f64::NAN),
         final_axial_strain: ea.last().copied().unwrap_or(f64::NAN),
+        wall_interior_gap: gap,
+        overlap,
     })
 }
