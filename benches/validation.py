@@ -64,6 +64,10 @@ RUNS: dict[str, tuple[str, list[str]]] = {
         "ten times the rate (I = 1e-3, the fast preset's)",
         ["--set", "test.inertial_number=1e-3"],
     ),
+    "rate_10x_noramp": (
+        "ten times the rate, no smooth start",
+        ["--set", "test.inertial_number=1e-3", "--set", "test.ramp_strain=0"],
+    ),
     "damp_mf01": ("mean-flow local damping 0.1", ["--set", "test.shear_damping=0.1"]),
     "damp_none": ("no damping while shearing", ["--set", "test.shear_damping=0"]),
     "damp_visc": (
@@ -265,7 +269,9 @@ def analyse(out: Path) -> dict:
         x["inside_spread"] = float(np.mean((c >= lo) & (c <= hi)))
         x["mean_q"] = mean_q(c)
         x["mean_q_shift"] = x["mean_q"] / res["replicate_spread"]["mean_q"] - 1.0
-    threshold = 2.0 * res["replicate_spread"]["max"]
+    # SPEC section 5: above the spread of the replicates; the largest difference
+    # between two replicates at one strain is the largest drop chaos alone makes.
+    threshold = res["replicate_spread"]["max"]
     res["peak_threshold"] = threshold
     for n, s in data.items():
         res["runs"][n]["peak"] = first_peak(s, threshold)
@@ -291,6 +297,10 @@ def analyse(out: Path) -> dict:
 
 # --------------------------------------------------------------------------------------
 # The page
+
+
+def fmt3(x):
+    return "—" if x is None or not np.isfinite(x) else f"{x:.3f}"
 
 
 def pct(x, d=1):
@@ -553,15 +563,17 @@ def findings(res: dict) -> str:
     w(
         "- The rate series, mean q against the default's replicates: "
         + "; ".join(f"`{n}` {shift(n)}" for n in rates if n != "default")
-        + ". The curve converges from above as the rate falls: the faster rates carry "
-        "inertia and damping force on top of the contact stress."
+        + ". The faster rates carry inertia and damping force on top of the contact "
+        "stress; below the default the level moves by a few percent, about the "
+        "replicates' own scatter."
     )
     damp = [n for n in ("damp_mf01", "damp_none", "damp_visc", "damp_abs") if n in r]
-    cs = [v[k] for k in v if k.startswith("c_")]
     w(
         "- (c) the shearing damping, mean q against the replicates': "
         + "; ".join(f"`{n}` ({res['descriptions'][n]}) {shift(n)}" for n in damp)
-        + f". For the two mean-flow alternatives (0.1, none): {ok[all(cs)] if cs else '—'}"
+        + ". Within the replicates' range of mean q (or inside their range over half the "
+        "strain): "
+        + "; ".join(f"`{k[2:]}` {ok[v[k]]}" for k in v if k.startswith("c_"))
         + (
             "; the absolute-velocity damping moves the curve by "
             f"{pct(r['damp_abs']['mean_q_shift'])} and its gap is "
@@ -597,20 +609,25 @@ def findings(res: dict) -> str:
     w("")
     if "ramp_none" in r:
         n0 = r["ramp_none"]
+
+        def at(n, key="q_at"):
+            return kpa(r[n][key]["0.002"]) if n in r else "—"
+
         w("## The smooth start")
         w("")
         w(
-            f"With the platens at full speed from the first step (`ramp_none`) the median "
-            f"gap between 0.1 % and 1 % strain is {pct(n0['gap_early'])}; with the default "
-            f"cosine start over 0.1 % strain it is {pct(d['gap_early'])}, and q at 0.2 % "
-            f"strain {kpa(n0['q_at']['0.002'])} against {kpa(d['q_at']['0.002'])} kPa (interior "
-            f"{kpa(n0['qi_at']['0.002'])} and {kpa(d['qi_at']['0.002'])}). At this rate "
-            "the platens' speed is small enough that the start matters little past 0.2 % "
-            "strain; at ten times the rate (`rate_10x`, with the ramp) the early gap is "
-            f"{pct(r['rate_10x']['gap_early']) if 'rate_10x' in r else '—'}: a stress wave "
-            "crossing the 1 m column takes some 17 ms, a third of a percent of strain at "
-            "that rate. The default ramp stays at 0.1 %: it costs nothing and removes the "
-            "jump in speed."
+            "q at 0.2 % axial strain on the platens against the interior (kPa): default "
+            f"{at('default')} / {at('default', 'qi_at')}; no smooth start "
+            f"{at('ramp_none')} / {at('ramp_none', 'qi_at')}; ten times the rate with the "
+            f"start {at('rate_10x')} / {at('rate_10x', 'qi_at')} and without it "
+            f"{at('rate_10x_noramp')} / {at('rate_10x_noramp', 'qi_at')}. At the default "
+            "rate the platens move so slowly that the start does not show past 0.2 % "
+            f"(gap {pct(d['gap_median'])} with it, {pct(n0['gap_median'])} without); at "
+            "ten times the rate the platens load the specimen faster than a stress wave "
+            "crosses it (about 17 ms over the 1 m column, estimated from the contact "
+            "stiffness at 300 kPa: 1.8 % of strain at that rate, 0.18 % at the default), "
+            "and the platens lead the interior whatever the start. The default ramp stays "
+            "at 0.1 %: it removes the jump in platen speed and costs nothing measurable."
         )
         w("")
     if "thick_d" in r:
@@ -631,8 +648,8 @@ def findings(res: dict) -> str:
                     res["descriptions"][n],
                     pct(x["overlap_mean"], 2),
                     pct(x["overlap_max"], 2),
-                    f"{h.get('mean_h_r', float('nan')):.3f}",
-                    f"{h.get('mean_h_t', float('nan')):.3f}",
+                    fmt3(h.get("mean_h_r")),
+                    fmt3(h.get("mean_h_t")),
                     f"{x['porosity']:.4f}",
                     f"{x['mech_coordination']:.2f}",
                     pct(x["ev_max"], 2),
@@ -697,8 +714,10 @@ def findings(res: dict) -> str:
     fp = d["peak"]
     w(
         f"The detector of SPEC section 5 reads each curve on the 0.02 % strain rows with a "
-        f"threshold of {kpa(res['peak_threshold'])} kPa, twice the largest replicate "
-        "spread: a first peak is a local maximum with at least 10 rows before it after "
+        f"threshold of {kpa(res['peak_threshold'])} kPa, the largest difference between "
+        "two replicates at one strain (a drop of q smaller than that is within what "
+        "rounding alone makes of the trajectory): a first peak is a local maximum with "
+        "at least 10 rows before it after "
         "which q falls by the threshold before it rises past the peak again. "
         + (
             "The default's curve has **no first peak distinct from its global maximum**: "

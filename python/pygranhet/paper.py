@@ -86,11 +86,12 @@ QUICK: dict[str, dict[str, Any]] = {
 
 #: The first-peak detector of every specimen (SPEC section 5): the curve read on the
 #: rows by strain (0.02 %), a first peak only where q then falls by at least
-#: ``min_prominence`` Pa, twice the largest spread of rounding-perturbed replicates of
-#: the paper-size specimen A at the default preset, as measured by
-#: ``python benches/validation.py`` (docs/validation.md, "The first peak"). The same
-#: parameters serve the quick specimens, whose own spread is not measured.
-FIRST_PEAK: dict[str, Any] = {"min_prominence": 49e3, "strain_step": 2e-4}
+#: ``min_prominence`` Pa: 57 kPa, the largest difference at one strain between four
+#: rounding-perturbed replicates of the paper-size specimen A at the default preset,
+#: measured by ``python benches/validation.py`` (docs/validation.md, "The first
+#: peak"). The same parameters serve the quick specimens, whose own spread is not
+#: measured.
+FIRST_PEAK: dict[str, Any] = {"min_prominence": 57e3, "strain_step": 2e-4}
 
 #: Strain maps are drawn at this many snapshots of the shearing, evenly spread.
 N_STRAIN_MAPS = 4
@@ -277,12 +278,18 @@ class _Specimen:
         }
 
 
-def _regression(specimens: list[_Specimen], field: str) -> tuple[PeakRegression | None, dict]:
-    """The first peak against the specimens' mean ``field``; None when fewer than
-    three specimens have a first peak."""
-    have = [s for s in specimens if s.first is not None]
+def _regression(
+    specimens: list[_Specimen], field: str, peak: str = "first"
+) -> tuple[PeakRegression | None, dict]:
+    """The first peak (or, with ``peak="global"``, the global maximum) against the
+    specimens' mean ``field``; None when fewer than three specimens have one."""
+    if peak == "global":
+        have = list(specimens)
+        y = [s.peak.global_stress for s in have]
+    else:
+        have = [s for s in specimens if s.first is not None]
+        y = [s.first["stress"] for s in have if s.first is not None]
     x = [getattr(s.het, f"mean_{field}") for s in have]
-    y = [s.first["stress"] for s in have if s.first is not None]
     info: dict[str, Any] = {"specimens": [s.name for s in have], "n": len(have)}
     if len(have) < 3:
         return None, info | {"slope": None, "intercept": None, "r": None}
@@ -525,6 +532,23 @@ def run(
     reg_summary = {}
     for field in ("h_r", "h_t"):
         regressions[field], reg_summary[field] = _regression(specimens, field)
+    distinct = [
+        s.name
+        for s in specimens
+        if s.first is not None and s.first["strain"] != s.peak.global_strain
+    ]
+    fitted = reg_summary["h_r"]["n"] >= 3
+    reg_summary["peaks"] = (
+        "first peaks before the global maxima: " + ", ".join(distinct)
+        if distinct
+        else "no specimen has a first peak distinct from its global maximum"
+        + (
+            ": the first-peak fits are of global maxima"
+            if fitted
+            else "; fewer than three have a peak q falls from by the threshold: no first-peak fit"
+        )
+    )
+    regression_global = {f: _regression(specimens, f, peak="global")[1] for f in ("h_r", "h_t")}
     t0 = time.perf_counter()
     _draw(directory, specimens, regressions)
     say(f"figures drawn in {time.perf_counter() - t0:.1f} s")
@@ -549,6 +573,7 @@ def run(
             s.name: {"run": f"runs/specimen_{s.name.lower()}.h5"} | s.summary() for s in specimens
         },
         "regression": reg_summary,
+        "regression_global": regression_global,
         "figures": {
             name: {"width_px": round(w * DPI), "height_px": round(h * DPI)}
             for name, (w, h) in FIGURES.items()

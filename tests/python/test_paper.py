@@ -126,6 +126,21 @@ def test_summary_numbers_are_consistent(quick):
         )
     # The regression line is the least-squares line through the summary's own points.
     have = [k for k in "ABCD" if specimens[k]["first_peak"] is not None]
+    distinct = [
+        k
+        for k in have
+        if specimens[k]["first_peak"]["strain"] != specimens[k]["global_peak"]["strain"]
+    ]
+    # The summary says whether the fits are of first peaks or of global maxima.
+    note = summary["regression"]["peaks"]
+    assert note.startswith("first peaks before") if distinct else note.startswith("no specimen")
+    # The global maxima against heterogeneity, always over the four specimens.
+    for field in ("h_r", "h_t"):
+        reg = summary["regression_global"][field]
+        x = [specimens[k]["heterogeneity"][f"mean_{field}"] for k in "ABCD"]
+        y = [specimens[k]["global_peak"]["q"] for k in "ABCD"]
+        assert reg["n"] == 4
+        assert reg["slope"] == pytest.approx(np.polyfit(x, y, 1)[0], rel=1e-9)
     for field in ("h_r", "h_t"):
         reg = summary["regression"][field]
         assert reg["n"] == len(have) and reg["specimens"] == have
