@@ -275,6 +275,22 @@ def analyse(out: Path) -> dict:
     res["peak_threshold"] = threshold
     for n, s in data.items():
         res["runs"][n]["peak"] = first_peak(s, threshold)
+    # The global maximum of the replicates, with its scatter (SPEC section 5: peaks
+    # reported with an uncertainty from replicates).
+    g = np.array(
+        [
+            [r["peak"]["global"]["strain"], r["peak"]["global"]["stress"]]
+            for n, r in res["runs"].items()
+            if n in REPLICATES
+        ]
+    )
+    res["replicate_global_peak"] = {
+        "n": int(len(g)),
+        "strain_mean": float(g[:, 0].mean()),
+        "strain_std": float(g[:, 0].std(ddof=1)),
+        "stress_mean": float(g[:, 1].mean()),
+        "stress_std": float(g[:, 1].std(ddof=1)),
+    }
     for n in ["default", "thick_d", "old_default"]:
         if n in data:
             try:
@@ -732,6 +748,15 @@ def findings(res: dict) -> str:
         + f"; its global maximum is {kpa(fp['global']['stress'])} kPa at "
         f"{pct(fp['global']['strain'], 2)}."
     )
+    if "replicate_global_peak" in res:
+        gp = res["replicate_global_peak"]
+        w(
+            f"Over the {gp['n']} replicates the global maximum is "
+            f"{kpa(gp['stress_mean'])} ± {kpa(gp['stress_std'])} kPa (mean ± sample "
+            f"standard deviation) at {pct(gp['strain_mean'], 1)} ± "
+            f"{pct(gp['strain_std'], 1)} strain: where q peaks on a plateau of stick-slip "
+            "is a matter of chance, its level much less so."
+        )
     m = [
         (k, fp[k])
         for k in ("dilatancy_onset", "max_dilatancy_rate", "sliding_jump")
