@@ -474,10 +474,10 @@ impl Biaxial {
     /// servo moves the wall at `alpha A / (k dt)` per pascal of error, and the wall's
     /// viscous contacts answer with `sum c / A` pascals per m/s, so one step feeds
     /// back `alpha (c / k) / dt` of the error, where for Eq. 2's damping against a
-    /// wall `c / k = m gamma_n / (1.5 kn)` (the same for every overlap). Above 1 the
-    /// servo overshoots each step and the wall oscillates without bound (measured:
-    /// 5.3 for the paper's specimen at gamma_n 5e6 left the lateral stress 365 % off
-    /// and q negative, with every force finite).
+    /// wall `c / k = m gamma_n / (1.5 kn)` (the same for every overlap). Above 1 each
+    /// step overshoots, above 2 the oscillation grows (measured: a gain of 5.3, the
+    /// paper's specimen at gamma_n 5e6, left the lateral stress 365 % off and q
+    /// negative, with every force finite).
     fn viscous_servo_gain(&self, gamma_n: f64) -> f64 {
         let m = self.cfg.material.density
             * std::f64::consts::PI
