@@ -2,8 +2,8 @@
 (`examples/speed_accuracy.rs`), then writes `docs/speed-accuracy.md`, its plots
 (`docs/speed-accuracy-*.png`) and the raw measurements (`docs/speed-accuracy.jsonl`).
 
-    python benches/speed_accuracy.py              # fresh runs (about 15 minutes on 2 cores)
-    python benches/speed_accuracy.py --repeats 5  # more runs per cost (minimum of N)
+    python benches/speed_accuracy.py --repeats 1  # fresh runs (29 minutes on 2 cores)
+    python benches/speed_accuracy.py              # three runs per cost (minimum of 3)
     python benches/speed_accuracy.py --from docs/speed-accuracy.jsonl   # re-render only
 
 A benchmark, not a test: the machine's load shows in the costs (each is the minimum of
@@ -23,12 +23,15 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
+
 ROOT = Path(__file__).resolve().parent.parent
 DOCS = ROOT / "docs"
 DOC = DOCS / "speed-accuracy.md"
 DATA = DOCS / "speed-accuracy.jsonl"
 COMMAND = "python benches/speed_accuracy.py"
-PAPER_PARTICLES = 7166  # the paper preset's specimen (README, "The paper preset")
+# SPEC section 2, item 3 (a): platen and interior deviators within 3 %.
+GAP_LIMIT = 0.03
 
 
 # --------------------------------------------------------------------------------------
@@ -41,7 +44,7 @@ def head() -> str:
     ).stdout.strip()
 
 
-def run_measurements(repeats: int, sections: str | None) -> list[dict]:
+def run_measurements(repeats: int, sections: str | None, smoke: bool) -> list[dict]:
     """Builds the measurement program and runs it, echoing progress to stderr."""
     before = head()
     subprocess.run(
@@ -53,8 +56,11 @@ def run_measurements(repeats: int, sections: str | None) -> list[dict]:
     args += ["--repeats", str(repeats)]
     if sections:
         args += ["--sections", sections]
+    if smoke:
+        args += ["--smoke"]
     records = []
     start = time.monotonic()
+    load0 = os.getloadavg()[0]
     with subprocess.Popen(args, cwd=ROOT, stdout=subprocess.PIPE, text=True) as proc:
         assert proc.stdout is not None
         for line in proc.stdout:
@@ -64,15 +70,22 @@ def run_measurements(repeats: int, sections: str | None) -> list[dict]:
             print(f"[{time.monotonic() - start:6.0f} s] {brief}", file=sys.stderr)
     if proc.returncode != 0:
         raise SystemExit(f"the measurement program failed with status {proc.returncode}")
-    records.append({"section": "wall_clock", "seconds": time.monotonic() - start})
+    records.append(
+        {
+            "section": "wall_clock",
+            "seconds": time.monotonic() - start,
+            "load_start": load0,
+            "load_end": os.getloadavg()[0],
+        }
+    )
     return records
 
 
 def paths(porcelain: str) -> list[str]:
-    return [line[3:] for line in porcelain.splitlines() if line.strip()]
+    return [line.split(maxsplit=1)[1] for line in porcelain.splitlines() if line.strip()]
 
 
-def machine() -> dict:
+def machine(note: str | None) -> dict:
     model = "unknown CPU"
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
@@ -97,7 +110,6 @@ def machine() -> dict:
         "examples/speed_accuracy.rs",
         "crates/dem-core",
         "crates/hetero-analysis",
-        "src",
     )
     return {
         "section": "machine",
@@ -108,6 +120,7 @@ def machine() -> dict:
         "commit": out("git", "rev-parse", "--short", "HEAD")
         + (f" with uncommitted changes to {', '.join(paths(dirty))}" if dirty else ""),
         "date": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC"),
+        "note": note or "",
     }
 
 
@@ -115,12 +128,16 @@ def machine() -> dict:
 # Formatting
 
 
-def sel(records: list[dict], section: str) -> list[dict]:
-    return [r for r in records if r["section"] == section]
+def sel(records: list[dict], section: str, **match) -> list[dict]:
+    return [
+        r
+        for r in records
+        if r["section"] == section and all(r.get(k) == v for k, v in match.items())
+    ]
 
 
-def one(records: list[dict], section: str) -> dict:
-    rs = sel(records, section)
+def one(records: list[dict], section: str, **match) -> dict:
+    rs = sel(records, section, **match)
     return rs[0] if rs else {}
 
 
@@ -128,43 +145,22 @@ def fmt(x, spec: str = ".3g", none: str = "—") -> str:
     return none if x is None else format(x, spec)
 
 
-def pct(x, digits: int = 2, none: str = "—") -> str:
+def pct(x, digits: int = 1, none: str = "—") -> str:
     return none if x is None else f"{100 * x:+.{digits}f} %"
 
 
-def kpa(x, none: str = "no peak") -> str:
-    return none if x is None else f"{x / 1e3:.1f}"
+def mag(x, digits: int = 1, none: str = "—") -> str:
+    return none if x is None else f"{100 * abs(x):.{digits}f} %"
+
+
+def kpa(x, none: str = "—", digits: int = 1) -> str:
+    return none if x is None else f"{x / 1e3:.{digits}f}"
 
 
 def rel(x, ref):
     if x is None or ref is None:
         return None
     return x / ref - 1.0
-
-
-def peak_cells(r: dict, ref: dict) -> list[str]:
-    """A biaxial run's first peak (kPa, strain %) and its first peak and mean q
-    relative to the reference run `ref`: the columns every sweep table shares."""
-    return [
-        kpa(r.get("first_peak")),
-        fmt(r.get("first_strain") and 100 * r["first_strain"], ".2f"),
-        pct(rel(r.get("first_peak"), ref.get("first_peak")), 1),
-        pct(rel(r.get("mean_q"), ref.get("mean_q")), 1),
-    ]
-
-
-def q_at(r: dict, strain: float):
-    """q of a stored curve at an axial strain (linear interpolation), Pa."""
-    es, qs = r.get("curve_strain") or [], r.get("curve_q") or []
-    for k in range(1, len(es)):
-        if es[k] >= strain:
-            t = (strain - es[k - 1]) / (es[k] - es[k - 1])
-            return qs[k - 1] + t * (qs[k] - qs[k - 1])
-    return None
-
-
-def strain_pct(r: dict):
-    return None if r.get("first_strain") is None else 100 * r["first_strain"]
 
 
 def sci(x, none: str = "—") -> str:
@@ -175,261 +171,12 @@ def sci(x, none: str = "—") -> str:
     return f"{m}e{int(e)}"
 
 
-def mag(x, digits: int = 1) -> str:
-    return "—" if x is None else f"{100 * abs(x):.{digits}f} %"
+def cost(r: dict) -> str:
+    return fmt(r.get("seconds"), ".1f")
 
 
-def apply_findings(text: str, records: list[dict]) -> str:
-    """The prose of the page, its figures taken from the measurements."""
-    impact = {r["factor"]: r for r in sel(records, "impact")}
-    energy = {(r["packing"], r["factor"]): r for r in sel(records, "energy") if "energy_error" in r}
-    factor = [r for r in sel(records, "factor") if "seconds" in r]
-    rate = {r["inertial_number"]: r for r in sel(records, "rate")}
-    damping = {r["local_damping"]: r for r in sel(records, "damping")}
-    prep = {r["local_damping"]: r for r in sel(records, "damping_prepare")}
-    skin = [r for r in sel(records, "skin") if "seconds" in r]
-    threads = {r["threads"]: r for r in sel(records, "threads")}
-    noise = sel(records, "noise")
-    reference = one(records, "reference")
-    pshear = {r["preset"]: r for r in sel(records, "preset_shear")}
-    pfull = {r["preset"]: r for r in sel(records, "preset_full")}
-    scatter = [r for r in sel(records, "scatter") if "mean_q" in r]
-    slow = rate.get(1e-4, {})
-    f0 = factor[0] if factor else {}
-    default = next((r for r in factor if r["factor"] == 0.2), {})
-
-    def dev(r, ref, key="mean_q"):
-        return rel(r.get(key), ref.get(key))
-
-    # Chaotic spread at the default rate: the unperturbed and the perturbed runs.
-    base = [default] + [r for r in noise if r["inertial_number"] == 1e-3]
-    means = [r["mean_q"] for r in base if r.get("mean_q")]
-    peaks_ = [r["first_peak"] for r in base if r.get("first_peak")]
-    noise_mean = (max(means) - min(means)) / min(means) if len(means) > 1 else None
-    noise_peak = (max(peaks_) - min(peaks_)) / min(peaks_) if len(peaks_) > 1 else None
-    fdev_peak = max((abs(dev(r, f0, "first_peak") or 0) for r in factor), default=None)
-    fdev_mean = max((abs(dev(r, f0) or 0) for r in factor), default=None)
-    fast = pshear.get("fast", {})
-    acc = pshear.get("accurate", {})
-    dflt = pshear.get("default", {})
-
-    def ratio(a, b):
-        return a.get("seconds") / b["seconds"] if a.get("seconds") and b.get("seconds") else None
-
-    agit = None
-    if energy.get(("agitated", 0.2)) and energy.get(("persistent", 0.2)):
-        agit = (
-            energy[("agitated", 0.2)]["energy_error"] / energy[("persistent", 0.2)]["energy_error"]
-        )
-    strains = ", ".join(sorted({f"{strain_pct(r):.1f} %" for r in factor if r.get("first_strain")}))
-    beyond = [r["factor"] for r in factor if abs(dev(r, f0) or 0) > (noise_mean or 0)]
-    if not beyond:
-        biaxial_factor = (
-            "The biaxial test does not see the factor: across 0.05–0.5 the mean q moves by "
-            f"at most {mag(fdev_mean)} and the first peak by at most {mag(fdev_peak)}, "
-            "within the spread of trajectories that differ only by rounding "
-            f"({mag(noise_mean)} and {mag(noise_peak)}, section 2), while the shearing cost "
-            "falls as 1/factor."
-        )
-    else:
-        biaxial_factor = (
-            "The biaxial test hardly sees the factor: the mean q moves by at most "
-            f"{mag(fdev_mean)} and the first peak by at most {mag(fdev_peak)} across 0.05–0.5, "
-            f"while the shearing cost falls as 1/factor; the mean q leaves the spread of "
-            f"trajectories that differ only by rounding ({mag(noise_mean)}, section 2) at "
-            f"factor {', '.join(f'{b:g}' for b in beyond)} — a percent or two, against the "
-            "tens of percent the loading rate makes (section 3)."
-        )
-    biaxial_factor += (
-        " The first peak can move more than the mean q because the detector may take either "
-        "of two local maxima of nearly the same height "
-        f"(first-peak strains seen here: {strains})."
-    )
-    factor_text = (
-        f"**Findings.** The contact-time and overlap errors of an impact grow as the square "
-        f"of the factor up to about 0.3 ({pct(impact.get(0.2, {}).get('time_error'))} at "
-        f"0.2, {pct(impact.get(0.4, {}).get('time_error'))} at 0.4, "
-        f"{pct(impact.get(0.5, {}).get('time_error'))} at 0.5); beyond, a contact lasts "
-        f"only {impact.get(0.5, {}).get('steps_in_contact')} to "
-        f"{impact.get(0.35, {}).get('steps_in_contact')} steps and the errors (and the "
-        "restitution, up to "
-        f"{fmt(max((r['restitution'] for r in impact.values()), default=None), '.4f')}) "
-        "depend on where the steps fall. The undamped energy error is second order "
-        f"throughout ({fmt(energy.get(('persistent', 0.1), {}).get('energy_error'), '.1e')} "
-        f"at 0.1, {fmt(energy.get(('persistent', 0.2), {}).get('energy_error'), '.1e')} at 0.2, "
-        f"{fmt(energy.get(('persistent', 0.4), {}).get('energy_error'), '.1e')} at 0.4), "
-        f"{fmt(agit, '.0f')} times larger when contacts open and close. " + biaxial_factor
-    )
-
-    r2, r5, r10, r20 = (rate.get(k, {}) for k in (2e-4, 5e-4, 1e-3, 2e-3))
-    early = [
-        (k, r)
-        for k, r in sorted(rate.items())
-        if r.get("first_strain") is not None and r["first_strain"] < 0.02
-    ]
-    failed = [k for k, r in sorted(rate.items()) if "error" in r]
-    slow_noise = [r for r in noise if r["inertial_number"] == 1e-4]
-    sn = [abs(dev(r, slow) or 0) for r in slow_noise]
-    slow_spread = max(sn, default=None)
-    rate_text = (
-        "**Findings.** The loading rate is what the biaxial result depends on. Against "
-        f"I = 1e-4, the mean q is {pct(dev(r2, slow), 1)} at 2e-4, {pct(dev(r5, slow), 1)} at "
-        f"5e-4, {pct(dev(r10, slow), 1)} at the default 1e-3 and {pct(dev(r20, slow), 1)} at "
-        f"2e-3; the first peak {pct(dev(r10, slow, 'first_peak'), 1)} at 1e-3. At 1e-4 the "
-        f"runs that differ only by rounding move the mean q by up to {mag(slow_spread)}"
-        + (
-            ", so 2e-4 agrees with 1e-4 within what is resolved; "
-            if abs(dev(r2, slow) or 1) <= (slow_spread or 0)
-            else ", so even 2e-4 is measurably faster than 1e-4; "
-        )
-        + "1e-4 is taken as the quasi-static value (the reference additionally uses factor "
-        "0.05: "
-        f"{pct(dev(reference, slow), 1)} from I = 1e-4 at 0.2). "
-        + (
-            "At I = "
-            + ", ".join(f"{sci(k)} ({strain_pct(r):.1f} %)" for k, r in early)
-            + " the first peak comes early in the strain, most likely the stress wave of "
-            "the platens' sudden start rather than the material's peak; "
-            if early
-            else ""
-        )
-        + (
-            f"at I >= {sci(failed[0])} the platens ({0.5 * strain_rate(failed[0]) * 0.5:.0f} m/s "
-            "and more) push disks into each other beyond the engine's overlap limit and the "
-            "run stops with the step and particles named. "
-            if failed
-            else ""
-        )
-        + "At 0.5 % axial strain q is already "
-        f"{kpa(q_at(r10, 0.005), '—')} kPa at I = 1e-3 against {kpa(q_at(slow, 0.005), '—')} "
-        "kPa at 1e-4: the faster loading makes an early shoulder in the curve, which a "
-        "peak detector with a small prominence reports as a first peak (the first peaks at "
-        '0.5–0.8 % strain of README "Reproducing the paper", run at I = 1e-3, may be this). '
-        + "The cost is inversely proportional to I: the default rate costs a tenth of the "
-        "quasi-static one. A note for the SPEC default: I = 1e-3 with local damping 0.7 is "
-        "not quasi-static for this material — its mean q is "
-        f"{pct(dev(r10, slow), 0)} from the slow limit (section 4 shows the damping's part "
-        "in that)."
-    )
-
-    d1, d3, d7 = (damping.get(k, {}) for k in (0.1, 0.3, 0.7))
-    p1, p7 = prep.get(0.1, {}), prep.get(0.7, {})
-    steps_ratio = None
-    if p1.get("prepare_steps") and p7.get("prepare_steps"):
-        steps_ratio = p1["prepare_steps"] / p7["prepare_steps"]
-    damping_text = (
-        "**Findings.** Local damping opposes every particle's motion with a fraction of its "
-        "unbalanced force, so at a finite rate it holds the packing back and raises the "
-        "stresses: at I = 1e-3 the mean q is "
-        f"{pct(dev(d7, slow), 1)} above the slow-rate value with alpha 0.7, "
-        f"{pct(dev(d3, slow), 1)} with 0.3 and {pct(dev(d1, slow), 1)} with 0.1. Lower damping "
-        "is thus a cheap way nearer the quasi-static result during shearing — but the "
-        "preparation settles far more slowly with it ("
-        f"{fmt(p1.get('prepare_steps'), 'd')} steps at 0.1 against "
-        f"{fmt(p7.get('prepare_steps'), 'd')} at 0.7: "
-        f"{fmt(steps_ratio, '.1f')} times the steps, {fmt(ratio(p1, p7), '.1f')} times the "
-        "wall clock), and the scene has one damping coefficient for both. The presets therefore "
-        "leave damping at 0.7 and reach the slow limit through the rate; a separate "
-        "shearing damping would let a fast preset use this."
-    )
-
-    skin0 = next((r for r in skin if r["skin"] == 0.2), {})
-    skin_dev = max((abs(dev(r, skin0) or 0) for r in skin), default=None)
-    best = min(skin, key=lambda r: r["seconds"]) if skin else {}
-    worst = max(skin, key=lambda r: r["seconds"]) if skin else {}
-    skin_text = (
-        f"**Findings.** The cost is lowest at {fmt(best.get('skin'), 'g')} mean radii "
-        f"({cost(best)} s; the protocol's 0.2 takes "
-        f"{cost(next((r for r in skin if r['skin'] == 0.2), {}))} s); the most expensive is "
-        f"{fmt(worst.get('skin'), 'g')} ({cost(worst)} s). A small skin rebuilds the list "
-        "every few steps, a large one carries pairs that never touch. The mean q of every "
-        f"skin is within {mag(skin_dev)} of the 0.2 row"
-        + (
-            " — inside the chaotic spread — so the skin is a pure cost knob. "
-            if skin_dev is not None and noise_mean is not None and skin_dev <= noise_mean
-            else f" (chaotic spread {mag(noise_mean)}). "
-        )
-    )
-    thread_text = (
-        "**Findings.** 1 thread "
-        f"{cost(threads.get(1, {}))} s, 2 threads {cost(threads.get(2, {}))} s "
-        f"(speed-up {fmt(ratio(threads.get(1, {}), threads.get(2, {})), '.2f')}) with bitwise "
-        "equal results, at about 1,800 disks on this machine (a VM whose timings vary "
-        "between identical runs, two-thread ones more); the engine's scaling on large "
-        "scenes is measured by the step bench (README, Performance)."
-    )
-
-    def scat():
-        ms = [r["mean_q"] for r in scatter]
-        if not ms:
-            return ""
-        return (
-            f" Whole default runs of seeds 2–{1 + len(ms)} (other specimens of the same "
-            f"box) give mean q {min(ms) / 1e3:.0f}–{max(ms) / 1e3:.0f} kPa, against "
-            f"{kpa(pfull.get('default', {}).get('mean_q'))} kPa for seed 1: the specimen "
-            "scatter. The whole runs of `fast` and `accurate` make their own specimen (the "
-            "time step also drives the generation) and land at "
-            f"{kpa(pfull.get('fast', {}).get('mean_q'))} and "
-            f"{kpa(pfull.get('accurate', {}).get('mean_q'))} kPa — read them against that "
-            "scatter, not against seed 1's value."
-        )
-
-    rationale = (
-        "**What each preset costs and buys, and why these values.**\n\n"
-        f"- `fast` (factor 0.4, I = 1e-3): {fmt(ratio(dflt, fast), '.1f')} times cheaper "
-        "shearing than `default` (whole run "
-        f"{fmt(ratio(pfull.get('default', {}), pfull.get('fast', {})), '.1f')} times) for a "
-        + (
-            "biaxial response the same within the chaotic spread "
-            f"(mean q {pct(dev(fast, dflt), 1)}, first peak "
-            f"{pct(dev(fast, dflt, 'first_peak'), 1)} from `default`; section 1). "
-            if abs(dev(fast, dflt) or 1) <= (noise_mean or 0)
-            else f"biaxial response {pct(dev(fast, dflt), 1)} (mean q) and "
-            f"{pct(dev(fast, dflt, 'first_peak'), 1)} (first peak) from `default`'s — beyond "
-            f"the chaotic spread ({mag(noise_mean)}) but small against the "
-            f"{pct(dev(dflt, reference), 0)} both owe to the rate (section 1). "
-        )
-        + "It pays in collision accuracy: impact contact time "
-        f"{pct(impact.get(0.4, {}).get('time_error'))}, undamped energy error "
-        f"{fmt(energy.get(('persistent', 0.4), {}).get('energy_error'), '.1e')}. 0.4 rather "
-        f"than 0.5: at 0.5 an impact lasts {impact.get(0.5, {}).get('steps_in_contact')} "
-        f"steps and its contact-time error is {pct(impact.get(0.5, {}).get('time_error'))} "
-        "with restitution "
-        f"{fmt(impact.get(0.5, {}).get('restitution'), '.3f')}. A faster rate is not taken: "
-        f"I = 2e-3 already moves the mean q by {pct(dev(r20, slow), 0)} (section 3).\n"
-        "- `default` (factor 0.2, I = 1e-3): the SPEC defaults, what a scene without a preset "
-        "runs. Its impact contact time is off by "
-        f"{pct(impact.get(0.2, {}).get('time_error'))}; its biaxial stresses are "
-        f"{pct(dev(dflt, reference), 0)} (mean q) above the quasi-static reference — the "
-        "rate, not the time step.\n"
-        f"- `accurate` (factor 0.1, I = 1e-4): the slowest rate measured, "
-        f"{pct(dev(acc, reference), 1)} (mean q) and {pct(dev(acc, reference, 'first_peak'), 1)} "
-        "(first peak) from the reference"
-        + (
-            ", inside the chaotic spread at that rate; "
-            if abs(dev(acc, reference) or 1) <= (slow_spread or 0)
-            else f" (chaotic spread at that rate {mag(slow_spread)}); "
-        )
-        + f"{fmt(ratio(acc, dflt), '.0f')} times the default shearing cost. I = 2e-4 would "
-        "halve it but sits "
-        f"{pct(dev(r2, slow), 1)} from 1e-4 (mean q); factor 0.1 doubles "
-        "the cost for collision accuracy "
-        f"({pct(impact.get(0.1, {}).get('time_error'))}) and energy "
-        f"({fmt(energy.get(('persistent', 0.1), {}).get('energy_error'), '.0e')}) that a "
-        "quasi-static test "
-        "does not need but a user asking for accuracy may (generation, impacts)." + scat()
-    )
-
-    for key, value in [
-        ("PRESET_RATIONALE", rationale),
-        ("FACTOR_FINDINGS", factor_text),
-        ("RATE_FINDINGS", rate_text),
-        ("DAMPING_FINDINGS", damping_text),
-        ("THREAD_FINDINGS", thread_text),
-        ("SKIN_FINDINGS", skin_text),
-    ]:
-        text = text.replace(key, value)
-    return text
+def yes(ok) -> str:
+    return "—" if ok is None else ("yes" if ok else "**no**")
 
 
 def table(header: list[str], rows: list[list[str]]) -> str:
@@ -438,11 +185,7 @@ def table(header: list[str], rows: list[list[str]]) -> str:
     return "\n".join(lines)
 
 
-def cost(r: dict) -> str:
-    return fmt(r.get("seconds"), ".2f")
-
-
-def spread(rs: list[dict]) -> float:
+def spread_ratio(rs: list[dict]) -> float:
     """Largest max/min ratio of the repeated timings: how noisy the machine was."""
     worst = 1.0
     for r in rs:
@@ -452,668 +195,1213 @@ def spread(rs: list[dict]) -> float:
     return worst
 
 
-# --------------------------------------------------------------------------------------
-# Plots
-
-
-def plots(records: list[dict]) -> list[str]:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    names = []
-    impact = sel(records, "impact")
-    energy = sel(records, "energy")
-    factor = [r for r in sel(records, "factor") if "seconds" in r]
-    rate = [r for r in sel(records, "rate") if "seconds" in r]
-    noise = sel(records, "noise")
-
-    # Time-step factor: every error against its cost.
-    fig, ax = plt.subplots(1, 3, figsize=(15, 4.5))
-    a = ax[0]
-    steps = [r["steps_in_contact"] for r in impact]
-    a.loglog(steps, [abs(r["time_error"]) for r in impact], "o-", label="contact time")
-    a.loglog(steps, [abs(r["overlap_error"]) for r in impact], "s-", label="max overlap")
-    for r in impact:
-        a.annotate(f"{r['factor']:g}", (r["steps_in_contact"], abs(r["time_error"])), fontsize=7)
-    a.set_xlabel("steps in contact (cost of one impact)")
-    a.set_ylabel("|relative error| vs Hertz")
-    a.set_title("normal impact (labels: time-step factor)")
-    a.legend()
-    a = ax[1]
-    for packing, marker in [("persistent", "o-"), ("agitated", "s-")]:
-        rs = [r for r in energy if r["packing"] == packing]
-        a.loglog([r["seconds"] for r in rs], [r["energy_error"] for r in rs], marker, label=packing)
-        for r in rs:
-            a.annotate(f"{r['factor']:g}", (r["seconds"], r["energy_error"]), fontsize=7)
-    a.set_xlabel("wall clock, s (min of N)")
-    a.set_ylabel("max |E - E0| / E0")
-    a.set_title("undamped periodic packing, 400 disks, same simulated time")
-    a.legend()
-    a = ax[2]
-    f0 = factor[0] if factor else {}
-    for key, marker, label in [("first_peak", "o-", "first peak"), ("mean_q", "s-", "mean q")]:
-        pts = [(r["seconds"], rel(r.get(key), f0.get(key)), r["factor"]) for r in factor]
-        pts = [p for p in pts if p[1] is not None]
-        a.semilogx([p[0] for p in pts], [100 * p[1] for p in pts], marker, label=label)
-        for sec, d, f in pts:
-            a.annotate(f"{f:g}", (sec, 100 * d), fontsize=7)
-    default = next((r for r in factor if r["factor"] == 0.2), {})
-    nd = [
-        abs(rel(r.get("mean_q"), default.get("mean_q")) or 0)
-        for r in noise
-        if r["inertial_number"] == 1e-3
-    ]
-    if nd:
-        a.axhspan(-100 * max(nd), 100 * max(nd), color="0.85", label="chaotic spread, mean q")
-    a.legend(fontsize=8)
-    a.axhline(0, color="k", lw=0.5)
-    a.set_xlabel("shearing wall clock, s (min of N)")
-    a.set_ylabel("% from factor 0.05")
-    a.set_title("biaxial test, I = 1e-3 (labels: time-step factor)")
-    fig.tight_layout()
-    name = "speed-accuracy-timestep.png"
-    fig.savefig(DOCS / name, dpi=110)
-    plt.close(fig)
-    names.append(name)
-
-    # Loading rate.
-    fig, ax = plt.subplots(1, 2, figsize=(13, 4.8))
-    a = ax[0]
-    for r in rate:
-        if r["inertial_number"] > 5e-3:
-            continue
-        a.plot(
-            [100 * e for e in r["curve_strain"]],
-            [q / 1e3 for q in r["curve_q"]],
-            lw=1,
-            label=f"I = {r['inertial_number']:g}",
-        )
-        if r.get("first_peak") is not None:
-            a.plot(100 * r["first_strain"], r["first_peak"] / 1e3, "kx")
-    a.set_xlabel("axial strain, %")
-    a.set_ylabel("q, kPa")
-    a.set_title("q against axial strain (x: first peak)")
-    a.legend(fontsize=7)
-    a = ax[1]
-    base = rate[0] if rate else {}
-    for key, marker, label in [("first_peak", "o-", "first peak"), ("mean_q", "s-", "mean q")]:
-        pts = [(r["seconds"], rel(r.get(key), base.get(key)), r["inertial_number"]) for r in rate]
-        pts = [p for p in pts[1:] if p[1] is not None]
-        a.loglog([p[0] for p in pts], [100 * abs(p[1]) for p in pts], marker, label=label)
-        for sec, d, i in pts:
-            a.annotate(f"{i:g}", (sec, 100 * abs(d)), fontsize=7)
-    sn = [abs(rel(r.get("mean_q"), base.get("mean_q")) or 0) for r in noise]
-    sn = [x for r, x in zip(noise, sn, strict=True) if r["inertial_number"] == 1e-4]
-    if sn:
-        a.axhline(100 * max(sn), color="0.6", ls=":", label="chaotic spread at I = 1e-4")
-    a.legend()
-    a.set_xlabel("shearing wall clock, s (min of N)")
-    a.set_ylabel("|deviation from I = 1e-4|, %")
-    a.set_title("loading rate (labels: inertial number)")
-    fig.tight_layout()
-    name = "speed-accuracy-rate.png"
-    fig.savefig(DOCS / name, dpi=110)
-    plt.close(fig)
-    names.append(name)
-
-    # Damping, skin, threads.
-    fig, ax = plt.subplots(1, 3, figsize=(15, 4.2))
-    damping = [r for r in sel(records, "damping") if "seconds" in r]
-    prep = {r["local_damping"]: r for r in sel(records, "damping_prepare")}
-    a = ax[0]
-    a.plot(
-        [r["local_damping"] for r in damping],
-        [r["first_peak"] / 1e3 if r["first_peak"] else float("nan") for r in damping],
-        "o-",
-        label="first peak q",
-    )
-    a.plot(
-        [r["local_damping"] for r in damping],
-        [r["mean_q"] / 1e3 for r in damping],
-        "^-",
-        label="mean q",
-    )
-    a.legend(loc="upper center", fontsize=8)
-    a.set_xlabel("local damping coefficient")
-    a.set_ylabel("q, kPa (I = 1e-3)")
-    b = a.twinx()
-    xs = [k for k, v in prep.items() if "seconds" in v]
-    b.plot(xs, [prep[k]["seconds"] for k in xs], "s--", color="C1", label="preparation cost")
-    b.set_ylabel("preparation wall clock, s", color="C1")
-    a.set_title("local damping")
-    skin = [r for r in sel(records, "skin") if "seconds" in r]
-    a = ax[1]
-    a.semilogx([r["skin"] for r in skin], [r["seconds"] for r in skin], "o-")
-    a.set_xticks([r["skin"] for r in skin], [f"{r['skin']:g}" for r in skin])
-    a.minorticks_off()
-    a.set_xlabel("Verlet skin, mean radii")
-    a.set_ylabel("shearing wall clock, s (min of N)")
-    b = a.twinx()
-    b.loglog([r["skin"] for r in skin], [r["rebuilds"] for r in skin], "s--", color="C1")
-    b.set_ylabel("list rebuilds", color="C1")
-    a.set_title("neighbour skin")
-    threads = [r for r in sel(records, "threads") if "seconds" in r]
-    a = ax[2]
-    a.bar([str(r["threads"]) for r in threads], [r["seconds"] for r in threads])
-    a.set_xlabel("threads")
-    a.set_ylabel("shearing wall clock, s (min of N)")
-    a.set_title("thread count (results bitwise equal)")
-    fig.tight_layout()
-    name = "speed-accuracy-knobs.png"
-    fig.savefig(DOCS / name, dpi=110)
-    plt.close(fig)
-    names.append(name)
-
-    # Presets: error against cost.
-    ps = [r for r in sel(records, "preset_shear") if "seconds" in r]
-    refp = one(records, "reference").get("first_peak")
-    if ps and refp:
-        fig, a = plt.subplots(figsize=(6, 4.5))
-        for r in ps:
-            d = rel(r["first_peak"], refp)
-            if d is None:
-                continue
-            a.plot(r["seconds"], 100 * abs(d), "o", ms=9)
-            a.annotate(
-                r["preset"], (r["seconds"], 100 * abs(d)), xytext=(6, 4), textcoords="offset points"
-            )
-        a.set_xscale("log")
-        a.set_xlabel("shearing wall clock, s (min of N)")
-        a.set_ylabel("|first peak - reference| / reference, %")
-        a.set_title("presets on the study specimen")
-        fig.tight_layout()
-        name = "speed-accuracy-presets.png"
-        fig.savefig(DOCS / name, dpi=110)
-        plt.close(fig)
-        names.append(name)
-    return names
-
-
-# --------------------------------------------------------------------------------------
-# The document
-
-
 def strain_rate(inertial: float) -> float:
     """Axial strain rate of an inertial number for the paper's material (d = 0.01 m,
     rho = 2650 kg/m^3, p = 300 kPa), 1/s."""
     return inertial / (0.01 * (2650.0 / 300e3) ** 0.5)
 
 
+def close(a, b) -> bool:
+    return a is not None and b is not None and abs(a - b) <= 1e-9 * max(abs(a), abs(b))
+
+
+# --------------------------------------------------------------------------------------
+# Comparisons of curves (every figure of sections 1-3 comes from these)
+
+
+class Curves:
+    """The paper-size shearing runs, the rounding replicates of each rate and the
+    measures SPEC section 2, item 3 asks for."""
+
+    def __init__(self, records: list[dict]):
+        setup = one(records, "setup")
+        self.fine = setup.get("coarse", 5e-4)
+        self.start = setup.get("from_strain", 5e-3)
+        final = setup.get("final_strain", 0.15)
+        runs = [
+            r
+            for r in records
+            if r.get("specimen") == "paper" and r.get("curve_q") and "error" not in r
+        ]
+        if runs:
+            final = min(final, min(r["curve_strain"][-1] for r in runs))
+        n = int(round((final - self.start) / self.fine))
+        self.grid = self.start + self.fine * np.arange(n + 1)
+        self.rate = {r["inertial_number"]: r for r in sel(records, "rate") if "error" not in r}
+        self.noise = sel(records, "noise")
+
+    def on_grid(self, r: dict) -> np.ndarray:
+        return np.interp(self.grid, r["curve_strain"], r["curve_q"])
+
+    def members(self, inertial: float) -> list[dict]:
+        """The runs at `inertial` with the default knobs that differ only by rounding:
+        the rate sweep's (replicate 0) and the noise section's."""
+        base = [r for k, r in self.rate.items() if close(k, inertial)]
+        return base + [
+            r for r in self.noise if close(r["inertial_number"], inertial) and "error" not in r
+        ]
+
+    def spread(self, inertial: float) -> dict | None:
+        """Max - min of the replicates' q at each grid strain: its median and max, Pa,
+        and the median relative to their mean q."""
+        ms = self.members(inertial)
+        if len(ms) < 2:
+            return None
+        qs = np.array([self.on_grid(r) for r in ms])
+        ptp = np.ptp(qs, axis=0)
+        mean = qs.mean(axis=0)
+        first = [r["first_peak"] for r in ms if r.get("first_peak") is not None]
+        firsts = [r["first_strain"] for r in ms if r.get("first_strain") is not None]
+        return {
+            "n": len(ms),
+            "median": float(np.median(ptp)),
+            "max": float(ptp.max()),
+            "relative": float(np.median(ptp / mean)),
+            "mean_q": float(np.mean(mean)),
+            "peaks": len(first),
+            "peak_mean": float(np.mean(first)) if first else None,
+            "peak_std": float(np.std(first, ddof=1)) if len(first) > 1 else None,
+            "peak_strain_mean": float(np.mean(firsts)) if firsts else None,
+            "peak_strain_std": float(np.std(firsts, ddof=1)) if len(firsts) > 1 else None,
+        }
+
+    def distance(self, r: dict, inertial: float) -> dict | None:
+        """How far run `r` lies from the replicates' mean curve at `inertial`: the
+        median and the max over the grid of |q - mean|, Pa, and the median relative."""
+        ms = self.members(inertial)
+        if not ms or not r.get("curve_q"):
+            return None
+        mean = np.mean([self.on_grid(m) for m in ms], axis=0)
+        d = np.abs(self.on_grid(r) - mean)
+        return {
+            "median": float(np.median(d)),
+            "max": float(d.max()),
+            "relative": float(np.median(d / mean)),
+            "n": len(ms),
+        }
+
+
+# --------------------------------------------------------------------------------------
+# Plots
+
+
+def plots(records: list[dict], c: Curves) -> list[str]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = []
+
+    def save(fig, name):
+        fig.tight_layout()
+        fig.savefig(DOCS / name, dpi=110)
+        plt.close(fig)
+        names.append(name)
+
+    # Loading rate, paper-size specimen.
+    rate = [r for r in sel(records, "rate") if "error" not in r]
+    if rate:
+        fig, ax = plt.subplots(1, 3, figsize=(16, 4.8))
+        a = ax[0]
+        for k, r in enumerate(rate):
+            if r["inertial_number"] > 3.1e-3:
+                continue
+            col = f"C{k}"
+            a.plot(
+                [100 * e for e in r["curve_strain"]],
+                [q / 1e3 for q in r["curve_q"]],
+                color=col,
+                lw=1,
+                label=f"I = {sci(r['inertial_number'])}",
+            )
+            a.plot(
+                [100 * e for e in r["curve_strain_interior"]],
+                [q / 1e3 for q in r["curve_q_interior"]],
+                color=col,
+                lw=0.8,
+                ls=":",
+            )
+            if r.get("first_peak") is not None:
+                a.plot(100 * r["first_strain"], r["first_peak"] / 1e3, "kx")
+        a.set_xlabel("axial strain, %")
+        a.set_ylabel("q, kPa")
+        a.set_title("platens (solid) and interior (dotted); x: first peak")
+        a.legend(fontsize=7)
+        a = ax[1]
+        xs = [r["inertial_number"] for r in rate]
+        a.semilogx(xs, [100 * r["gap_median"] for r in rate], "o-", label="median")
+        a.semilogx(xs, [100 * r["gap_p90"] for r in rate], "s--", label="90th percentile of |gap|")
+        a.axhspan(-100 * GAP_LIMIT, 100 * GAP_LIMIT, color="0.9", label="SPEC (a): 3 %")
+        a.axhline(0, color="k", lw=0.5)
+        a.set_xlabel("inertial number")
+        a.set_ylabel("(q_wall - q_interior) / q_interior, %")
+        a.set_title("platens against interior, past 0.5 % strain")
+        a.legend(fontsize=7)
+        a = ax[2]
+        pts = []
+        for r in rate:
+            d = c.distance(r, r["inertial_number"] / 10)
+            if d:
+                pts.append((r["seconds"], d["median"], r["inertial_number"]))
+        if pts:
+            a.loglog(
+                [p[0] for p in pts], [p[1] / 1e3 for p in pts], "o-", label="vs a tenth of the rate"
+            )
+            for sec, d, i in pts:
+                a.annotate(sci(i), (sec, d / 1e3), fontsize=7)
+        for i in sorted({r["inertial_number"] for r in c.noise}):
+            s = c.spread(i)
+            if s:
+                a.axhline(s["median"] / 1e3, ls=":", lw=0.8, color="0.4")
+                a.annotate(
+                    f"replicates, I = {sci(i)}", (a.get_xlim()[0], s["median"] / 1e3), fontsize=6
+                )
+        a.set_xlabel("shearing wall clock, s")
+        a.set_ylabel("median |q - q(I/10)|, kPa")
+        a.set_title("rate convergence (dotted: replicate spreads)")
+        a.legend(fontsize=7)
+        save(fig, "speed-accuracy-rate.png")
+
+    # Damping while shearing.
+    damping = [r for r in sel(records, "damping") if "error" not in r]
+    if damping:
+        rates = sorted({r["inertial_number"] for r in damping})
+        fig, ax = plt.subplots(1, len(rates) + 1, figsize=(6 * (len(rates) + 1), 4.6))
+        for a, i in zip(ax[:-1], rates, strict=True):
+            for k, r in enumerate(r for r in damping if r["inertial_number"] == i):
+                a.plot(
+                    [100 * e for e in r["curve_strain"]],
+                    [q / 1e3 for q in r["curve_q"]],
+                    lw=1,
+                    color=f"C{k}",
+                    label=label_of(r),
+                )
+            a.set_xlabel("axial strain, %")
+            a.set_ylabel("q (platens), kPa")
+            a.set_title(f"shearing damping at I = {sci(i)}")
+            a.legend(fontsize=7)
+        a = ax[-1]
+        for j, i in enumerate(rates):
+            rs = [r for r in damping if r["inertial_number"] == i]
+            a.bar(
+                [k + 0.4 * j for k in range(len(rs))],
+                [100 * r["gap_median"] for r in rs],
+                width=0.4,
+                label=f"I = {sci(i)}",
+            )
+            if j == 0:
+                a.set_xticks(
+                    [k + 0.2 for k in range(len(rs))],
+                    [label_of(r) for r in rs],
+                    rotation=40,
+                    ha="right",
+                    fontsize=7,
+                )
+        a.axhspan(-100 * GAP_LIMIT, 100 * GAP_LIMIT, color="0.9")
+        a.set_ylabel("median (q_wall - q_interior) / q_interior, %")
+        a.set_title("platens against interior")
+        a.legend(fontsize=7)
+        save(fig, "speed-accuracy-damping.png")
+
+    # Time-step factor (impact, energy, quarter-box biaxial).
+    impact = sel(records, "impact")
+    energy = [r for r in sel(records, "energy") if "energy_error" in r]
+    factor = [r for r in sel(records, "factor") if "error" not in r]
+    if impact or energy or factor:
+        fig, ax = plt.subplots(1, 3, figsize=(15, 4.5))
+        a = ax[0]
+        steps = [r["steps_in_contact"] for r in impact]
+        a.loglog(steps, [abs(r["time_error"]) for r in impact], "o-", label="contact time")
+        a.loglog(steps, [abs(r["overlap_error"]) for r in impact], "s-", label="max overlap")
+        for r in impact:
+            a.annotate(
+                f"{r['factor']:g}", (r["steps_in_contact"], abs(r["time_error"])), fontsize=7
+            )
+        a.set_xlabel("steps in contact (cost of one impact)")
+        a.set_ylabel("|relative error| vs Hertz")
+        a.set_title("normal impact (labels: time-step factor)")
+        a.legend()
+        a = ax[1]
+        for packing, marker in [("persistent", "o-"), ("agitated", "s-")]:
+            rs = [r for r in energy if r["packing"] == packing]
+            a.loglog(
+                [r["seconds"] for r in rs], [r["energy_error"] for r in rs], marker, label=packing
+            )
+            for r in rs:
+                a.annotate(f"{r['factor']:g}", (r["seconds"], r["energy_error"]), fontsize=7)
+        a.set_xlabel("wall clock, s")
+        a.set_ylabel("max |E - E0| / E0")
+        a.set_title("undamped periodic packing, 400 disks, same simulated time")
+        a.legend()
+        a = ax[2]
+        f0 = factor[0] if factor else {}
+        pts = [(r["seconds"], rel(r.get("mean_q"), f0.get("mean_q")), r["factor"]) for r in factor]
+        a.semilogx([p[0] for p in pts], [100 * (p[1] or 0) for p in pts], "s-", label="mean q")
+        pts = [(r["seconds"], 100 * r["gap_median"], r["factor"]) for r in factor]
+        a.semilogx([p[0] for p in pts], [p[1] for p in pts], "o--", label="platen-interior gap")
+        for sec, d, f in pts:
+            a.annotate(f"{f:g}", (sec, d), fontsize=7)
+        a.axhline(0, color="k", lw=0.5)
+        a.legend(fontsize=8)
+        a.set_xlabel("shearing wall clock, s")
+        a.set_ylabel("%")
+        a.set_title("quarter box at the default rate (labels: factor)")
+        save(fig, "speed-accuracy-timestep.png")
+
+    # Skin and threads (quarter box).
+    skin = [r for r in sel(records, "skin") if "error" not in r]
+    threads = [r for r in sel(records, "threads") if "error" not in r]
+    if skin or threads:
+        fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
+        a = ax[0]
+        a.semilogx([r["skin"] for r in skin], [r["seconds"] for r in skin], "o-")
+        a.set_xticks([r["skin"] for r in skin], [f"{r['skin']:g}" for r in skin])
+        a.minorticks_off()
+        a.set_xlabel("Verlet skin, mean radii")
+        a.set_ylabel("shearing wall clock, s")
+        b = a.twinx()
+        b.loglog([r["skin"] for r in skin], [r["rebuilds"] for r in skin], "s--", color="C1")
+        b.set_ylabel("list rebuilds", color="C1")
+        a.set_title("neighbour skin (quarter box)")
+        a = ax[1]
+        a.bar([str(r["threads"]) for r in threads], [r["seconds"] for r in threads])
+        a.set_xlabel("threads")
+        a.set_ylabel("shearing wall clock, s")
+        a.set_title("thread count (quarter box)")
+        save(fig, "speed-accuracy-knobs.png")
+
+    # Presets: what each costs against the criteria.
+    pfull = [r for r in sel(records, "preset_full") if "error" not in r]
+    if pfull:
+        fig, a = plt.subplots(figsize=(6.5, 4.5))
+        for r in pfull:
+            shear = one(records, "preset_shear", preset=r["preset"])
+            d = c.distance(shear, shear.get("inertial_number", 0) / 10) if shear else None
+            total = r["seconds"] + r.get("prepare_seconds", 0)
+            a.plot(total, 100 * abs(r["gap_median"]), "o", ms=9, color="C0")
+            a.annotate(
+                r["preset"],
+                (total, 100 * abs(r["gap_median"])),
+                xytext=(6, 4),
+                textcoords="offset points",
+            )
+            if d:
+                a.plot(total, 100 * d["relative"], "s", ms=7, color="C1")
+        a.plot([], [], "o", color="C0", label="|platen-interior gap|, median")
+        a.plot([], [], "s", color="C1", label="median |q - q(I/10)| / q")
+        a.axhline(100 * GAP_LIMIT, color="0.5", ls=":", label="SPEC (a): 3 %")
+        a.set_xscale("log")
+        a.set_xlabel("whole run wall clock (generation to 15 %), s")
+        a.set_ylabel("%")
+        a.set_title("presets on the paper-size specimen")
+        a.legend(fontsize=7)
+        save(fig, "speed-accuracy-presets.png")
+    return names
+
+
+def peak_cell(r: dict) -> str:
+    """A run's first peak: q, kPa, at its axial strain, %."""
+    e = r.get("first_strain")
+    return f"{kpa(r.get('first_peak'), 'none')} at {fmt(e and 100 * e, '.2f')} %"
+
+
+def label_of(r: dict) -> str:
+    if r.get("viscous"):
+        return f"viscous only ({r['viscous']:.0e})"
+    if not r.get("shear_damping"):
+        return "none"
+    frame = "mean flow" if r["frame"] == "mean_flow" else "absolute"
+    return f"{frame} {r['shear_damping']:g}"
+
+
+# --------------------------------------------------------------------------------------
+# The document
+
+
 def render(records: list[dict], images: list[str]) -> str:
+    c = Curves(records)
     m = one(records, "machine")
     setup = one(records, "setup")
-    spec = one(records, "specimen")
-    total = one(records, "wall_clock").get("seconds")
+    wall = one(records, "wall_clock")
     n = setup.get("repeats", 1)
-    impact = sel(records, "impact")
-    energy = sel(records, "energy")
+    paper = one(records, "specimen", specimen="paper")
+    quarter = one(records, "specimen", specimen="quarter")
+    impact = {r["factor"]: r for r in sel(records, "impact")}
+    energy = {(r["packing"], r["factor"]): r for r in sel(records, "energy") if "energy_error" in r}
     factor = sel(records, "factor")
     rate = sel(records, "rate")
-    noise = sel(records, "noise")
     damping = sel(records, "damping")
-    prep = {r["local_damping"]: r for r in sel(records, "damping_prepare")}
     skin = sel(records, "skin")
-    threads = sel(records, "threads")
-    reference = one(records, "reference")
+    threads = {r["threads"]: r for r in sel(records, "threads")}
     pshear = {r["preset"]: r for r in sel(records, "preset_shear")}
     pfull = {r["preset"]: r for r in sel(records, "preset_full")}
-    timed = factor + rate + damping + skin + threads + list(pshear.values())
-    timed += energy + list(pfull.values())
-    ratio = spread(timed)
+    timed = factor + rate + damping + skin + list(threads.values()) + list(pshear.values())
+    timed += list(energy.values()) + list(pfull.values())
+    ratio = spread_ratio(timed)
+    default_i = setup.get("default_inertial")
+    threshold = next((r["peak_threshold"] for r in rate if r.get("peak_threshold")), None)
 
-    default = next((r for r in factor if r["factor"] == 0.2), {})
-    slow = rate[0] if rate else {}
-    ref_peak = reference.get("first_peak")
-    ref_mean = reference.get("mean_q")
-    particles = spec.get("particles", 0)
+    # (a), (b) per rate of the sweep.
+    crit = {}
+    for r in rate:
+        i = r["inertial_number"]
+        if "error" in r:
+            continue
+        s = c.spread(i)
+        d = c.distance(r, i / 10)
+        gap = r.get("gap_median")
+        crit[i] = {
+            "a": None if gap is None else abs(gap) <= GAP_LIMIT,
+            "d": d,
+            "s": s,
+            "b": None if (d is None or s is None) else d["median"] <= s["median"],
+        }
+    # (c) per damping rate: every variant against the default damping's replicates.
+    dcrit = {}
+    for r in damping:
+        if "error" in r:
+            continue
+        i = r["inertial_number"]
+        d = c.distance(r, i)
+        s = c.spread(i)
+        is_default = (
+            r["shear_damping"] == setup.get("default_damping")
+            and r["frame"] == setup.get("default_frame")
+            and not r.get("viscous")
+        )
+        dcrit[(i, label_of(r))] = {
+            "d": d,
+            "s": s,
+            "default": is_default,
+            "c": None if (d is None or s is None) else d["median"] <= s["median"],
+        }
 
-    def noise_spread(inertial: float) -> tuple[float | None, float | None]:
-        base = default if inertial == 1e-3 else slow
-        rs = [r for r in noise if r["inertial_number"] == inertial] + [base]
-        peaks = [r.get("first_peak") for r in rs if r.get("first_peak") is not None]
-        means = [r.get("mean_q") for r in rs if r.get("mean_q") is not None]
-        if len(peaks) < 2:
-            return None, None
-        mid_p = sum(peaks) / len(peaks)
-        mid_m = sum(means) / len(means)
-        return (max(peaks) - min(peaks)) / mid_p, (max(means) - min(means)) / mid_m
-
-    noise_fast = noise_spread(1e-3)
-    noise_slow = noise_spread(1e-4)
+    def c_at(i):
+        """Whether every shearing damping SPEC section 2, item 4 admits (mean-flow local
+        damping, none, viscous only; the absolute frame is the form it replaces) at `i`
+        keeps the curve within the spread, and the largest move (distance)."""
+        rows = [
+            (k, v)
+            for k, v in dcrit.items()
+            if close(k[0], i) and not v["default"] and not k[1].startswith("absolute")
+        ]
+        if not rows:
+            return None, None, []
+        worst = max(rows, key=lambda kv: kv[1]["d"]["median"] if kv[1]["d"] else 0)
+        fails = [k[1] for k, v in rows if v["c"] is False]
+        return not fails, worst, fails
 
     out = []
     w = out.append
     w("# Speed against accuracy, measured\n")
     w(
-        "Every numerical knob of a run — time-step factor, loading rate, local damping, "
-        "neighbour skin, thread count — against the error it causes and the wall-clock time "
-        "it costs, and the three accuracy presets chosen from these measurements. "
-        f"Regenerated from fresh runs by `{COMMAND}` (it builds and runs "
+        "Every numerical knob of a biaxial run — loading rate, damping while shearing, "
+        "time-step factor, neighbour skin, thread count — against the error it causes and "
+        "the wall-clock time it costs, and the three accuracy presets chosen from these "
+        f"measurements. Regenerated from fresh runs by `{COMMAND}` (it builds and runs "
         "`examples/speed_accuracy.rs`, then writes this page, its plots and the raw "
-        "measurements `docs/speed-accuracy.jsonl`).\n"
+        "measurements `docs/speed-accuracy.jsonl`); every figure on the page is computed "
+        "from those records.\n"
     )
+    total = wall.get("seconds")
+    load = ""
+    if wall.get("load_start") is not None:
+        load = (
+            f" Load average (1 min) {wall['load_start']:.2f} at the start, "
+            f"{wall['load_end']:.2f} at the end."
+        )
     w(
         f"- **Machine**: {m.get('cpu')}, {m.get('cores')} cores, {m.get('system')}; "
-        f"{m.get('rustc')}; a VM whose timings vary between identical runs.\n"
+        f"{m.get('rustc')}.\n"
         f"- **Date**: {m.get('date')}, commit {m.get('commit')}.\n"
         f"- **Run time** of the whole study: {fmt(total and total / 60, '.1f')} min "
-        f"({setup.get('threads')} threads unless stated).\n"
-        f"- **Costs** are wall-clock seconds, the **minimum of {n} runs** of each "
-        "measurement (the repeated runs must give bit-identical results, and do); the "
-        f"largest max/min ratio among the repeats was {ratio:.2f}, which is how much the "
-        "machine's load moved single timings. The errors do not depend on the load: the runs "
-        "are deterministic, the same on every repeat and for any thread count.\n"
+        f"({setup.get('threads')} threads unless stated).{load}"
+        + (f" {m['note']}" if m.get("note") else "")
+        + "\n"
+        f"- **Costs** are wall-clock seconds, the **minimum of {n} run{'s' if n > 1 else ''}** "
+        "of each measurement"
+        + (
+            f" (the repeats must give bit-identical results, and do; the largest max/min "
+            f"ratio among them was {ratio:.2f})"
+            if n > 1
+            else " (one run each: a single timing, as loaded as the machine was)"
+        )
+        + "; rounding replicates run once. The study's own sampling of the interior "
+        "stress is timed apart and left out. The errors do not depend on the load: the "
+        "runs are deterministic, the same on every repeat and for any thread count.\n"
     )
+    if setup.get("smoke"):
+        w(
+            "**Smoke run** (`--smoke`): every specimen a tenth of its size and sheared "
+            "to 2 % — a check of the program, not a measurement.\n"
+        )
 
-    # Presets first: what a user chooses between.
+    # ---------------------------------------------------------------- presets
     w("## The presets\n")
     w(
         '`accuracy = "fast" | "default" | "accurate"` at the top of a biaxial scene '
         "(TOML), or `--accuracy NAME` on `granhet biaxial` and `granhet run`, sets the "
-        "time-step factor and the inertial number of the loading rate where the scene "
-        "does not give them (explicit `material.time_step_factor`, `test.inertial_number`, "
-        "`test.strain_rate` or `--rate` win). Without it the run is the `default` preset, "
-        "the SPEC defaults.\n"
+        "time-step factor and the inertial number of the loading rate where the scene does "
+        "not give them (explicit `material.time_step_factor`, `test.inertial_number`, "
+        "`test.strain_rate` or `--rate` win). Every row is the paper-size specimen "
+        f"({paper.get('particles', '—')} disks) with the default shearing damping "
+        f"(`test.shear_damping` {fmt(setup.get('default_damping'), 'g')}, frame "
+        f"`{setup.get('default_frame')}`). SPEC section 2, item 3: (a) median platen–interior "
+        "gap within 3 %; (b) a tenth of the rate within the replicate spread; (c) other "
+        "shearing damping within that spread (measures below).\n"
     )
     rows = []
     for name in ["fast", "default", "accurate"]:
         s = pshear.get(name, {})
         f = pfull.get(name, {})
+        i = s.get("inertial_number")
+        cr = next((v for k, v in crit.items() if close(k, i)), {})
+        d_tenth = c.distance(s, i / 10) if s and i else None
+        sp = c.spread(i) if i else None
+        ok_c, worst, _ = c_at(i) if i else (None, None, [])
         fac = s.get("factor")
-        imp = next((r for r in impact if r["factor"] == fac), {})
-        en = next((r for r in energy if r["factor"] == fac and r["packing"] == "persistent"), {})
-        paper = None
-        if s.get("seconds") and particles:
-            paper = s["seconds"] * PAPER_PARTICLES / particles
+        imp = next((r for k, r in impact.items() if close(k, fac)), {})
+        whole = None
+        if f.get("seconds") is not None:
+            whole = f["seconds"] + f.get("prepare_seconds", 0)
         rows.append(
             [
                 f"`{name}`",
                 fmt(fac, "g"),
-                sci(s.get("inertial_number")),
-                pct(imp.get("time_error")),
-                fmt(en.get("energy_error"), ".1e"),
-                pct(rel(s.get("first_peak"), ref_peak), 1),
-                pct(rel(s.get("mean_q"), ref_mean), 1),
+                sci(i),
+                pct(s.get("gap_median"), 1),
+                yes(None if s.get("gap_median") is None else abs(s["gap_median"]) <= GAP_LIMIT),
+                (
+                    f"{kpa(d_tenth['median'])} / {kpa(sp['median']) if sp else '—'}"
+                    if d_tenth
+                    else "not measured"
+                ),
+                yes(None if not (d_tenth and sp) else d_tenth["median"] <= sp["median"]),
+                (
+                    f"{kpa(worst[1]['d']['median'])} ({worst[0][1]})"
+                    if worst and worst[1]["d"]
+                    else "not measured"
+                ),
+                yes(ok_c),
+                pct(imp.get("time_error"), 2),
+                peak_cell(s),
                 f"{fmt(s.get('steps'), 'd')} / {cost(s)}",
-                f"{fmt(f.get('steps'), 'd')} / {cost(f)}",
-                fmt(paper, ".0f"),
+                f"{fmt(f.get('prepare_steps'), 'd')} + {fmt(f.get('steps'), 'd')} "
+                f"/ {fmt(whole, '.1f')}",
             ]
         )
-    w(
-        table(
-            [
-                "preset",
-                "time-step factor",
-                "inertial number",
-                "impact contact-time error",
-                "energy error (undamped packing)",
-                "first peak vs reference",
-                "mean q vs reference",
-                "shearing: steps / s",
-                "whole run: steps / s",
-                "shearing, paper specimen (est. s)",
-            ],
-            rows,
+    if rows:
+        w(
+            table(
+                [
+                    "preset",
+                    "time-step factor",
+                    "inertial number",
+                    "(a) gap",
+                    "(a) ≤ 3 %",
+                    "(b) distance from I/10 / replicate spread, kPa",
+                    "(b)",
+                    "(c) largest damping move, kPa",
+                    "(c)",
+                    "impact contact-time error",
+                    "first peak, kPa",
+                    "shearing: steps / s",
+                    "whole run: preparation + shearing steps / s",
+                ],
+                rows,
+            )
         )
-    )
-    w("")
-    w(
-        f"Errors of the biaxial test are measured on one specimen ({particles} disks, "
-        "below) against the **reference**: the same specimen sheared at the smallest "
-        f"factor and the slowest rate of the sweeps (factor {fmt(reference.get('factor'), 'g')}, "
-        f"I = {sci(reference.get('inertial_number'))}; first peak "
-        f"{kpa(ref_peak)} kPa at {fmt(strain_pct(reference), '.2f')} % "
-        f"strain, mean q {kpa(ref_mean)} kPa; {fmt(reference.get('steps'), 'd')} steps, "
-        f"{cost(reference)} s). Trajectories that differ only by rounding spread the first "
-        f"peak by {mag(noise_fast[0])} and the mean q by {mag(noise_fast[1])} (max - min) at "
-        f"I = 1e-3 ({mag(noise_slow[0])} and {mag(noise_slow[1])} at I = 1e-4; section "
-        "2): differences below that are not resolved. *Whole run* is generation, "
-        "consolidation and shearing to 15 % of the same box with the preset from the start "
-        "(its own specimen). The paper-specimen column scales the shearing cost to "
-        f"{PAPER_PARTICLES} disks at the measured cost per particle-step (the steps do not "
-        "depend on the specimen's size: the same disks, rate and strain).\n"
-    )
+        w("")
     w("PRESET_RATIONALE\n")
 
-    w("## The study specimen\n")
+    # ---------------------------------------------------------------- specimens
+    w("## The specimens and the measures\n")
+
+    def spec_text(sp: dict, what: str) -> str:
+        if not sp:
+            return ""
+        return (
+            f"- **{what}**: {sp['width']:g} m x {sp['height']:g} m, {sp['particles']} disks of "
+            "radius 0.005 m, the paper's material (`kn` 5e9, `ks` 5e8, friction 0.3, "
+            "density 2650, thickness 1 m) at 300 kPa, made once with the defaults "
+            f"(generation, consolidation, re-equilibration: {sp['prepare_steps']} steps, "
+            f"{sp['seconds']:.1f} s); at the start of shearing mean overlap "
+            f"{100 * sp['overlap_mean']:.2f} % of d (max {100 * sp['overlap_max']:.1f} %), "
+            f"porosity {sp['porosity']:.4f}.\n"
+        )
+
     w(
-        f"A quarter of the paper's specimen: {setup.get('width')} m x {setup.get('height')} m "
-        f"(half its width and height), {particles} disks of radius 0.005 m, the paper's "
-        "material (`kn` 5e9, `ks` 5e8, friction 0.3, density 2650) and confining stress "
-        "(300 kPa), made once with the defaults (placement, expansion, cycling, "
-        f"consolidation and re-equilibration: {fmt(spec.get('prepare_steps'), 'd')} steps, "
-        f"{fmt(spec.get('seconds'), '.1f')} s). Every shearing run restarts from that "
-        "reference state with one knob changed and shears to "
-        f"{100 * setup.get('final_strain', 0):.0f} % axial strain, so the specimen is the "
-        "same in every row. It is small enough that the slowest rate (I = 1e-4, about "
-        f"{fmt(slow.get('steps'), 'd')} steps) takes {cost(slow)} s here.\n"
+        spec_text(paper, "Paper-size specimen (sections 1–3, presets)")
+        + spec_text(quarter, "Quarter box (sections 4–6)")
     )
     w(
-        "**First peak**: q is sampled every "
-        f"{100 * setup.get('grid', 0.001):.1f} % of axial strain (the same resolution at "
-        f"every rate), smoothed over {setup.get('smoothing')} samples, and the first local "
-        "maximum with a prominence of at least "
-        f"{100 * setup.get('prominence', 0.05):.0f} % of the largest q is taken "
-        + (
-            f"if at least {setup['min_rows_before']} samples precede it "
-            if setup.get("min_rows_before")
-            else ""
-        )
-        + "(`hetero_analysis::find_peaks`). With every sample and 2 % "
-        "the wiggle of the platens' sudden start at 0.03–0.05 % strain counted as the first "
-        "peak while this study was set up, and 2 % is within the chaotic spread of q. "
-        "**Mean q** is q averaged over "
-        "the axial strain of the whole test: the level of the curve, less sensitive to "
-        "which local maximum a trajectory happens to make first.\n"
+        "Every shearing run resumes its specimen from the step before the shearing starts "
+        "(so `start_shear` applies the run's own damping, rate and replicate perturbation) "
+        f"and shears to {100 * setup.get('final_strain', 0.15):.0f} % axial strain. The "
+        "rate and damping rows are on the paper-size specimen because the error of the "
+        "platen stress grows with the height of the column; the time step, skin and thread "
+        "rows are on the quarter box, where they cost a quarter.\n"
+    )
+    w(
+        "- **Gap** (criterion a): `(q_wall - q_interior) / q_interior`, `q_interior` here "
+        "the Love–Weber deviator of the central region (`Biaxial::interior_stress`: the "
+        f"specimen less {fmt(setup.get('interior_margin_diameters'), 'g')} mean diameters at "
+        "each of the four walls) — not the row's `q_interior` column, which the engine now "
+        "takes from full-width and full-height slices (equal to the platen stress in "
+        "equilibrium); a region cut on all four sides adds the stress heterogeneity of a "
+        "band, so these gaps are upper bounds of the column's, "
+        f"sampled every {100 * setup.get('coarse', 5e-4):.2f} % of axial strain; the median "
+        f"(and the 90th percentile of its magnitude) over the samples past "
+        f"{100 * setup.get('from_strain', 5e-3):.1f} %.\n"
+        "- **Replicates**: `test.replicate = k` displaces every disk by a seeded random "
+        "vector of components up to 1e-12 d at the start of shearing; k = 0 (none) and "
+        "k = 1, 2, ... at one rate differ only by that. **Spread** at a rate: max - min of "
+        "their platen q at each strain of the grid "
+        f"{100 * c.start:.1f} %–{100 * c.grid[-1] if len(c.grid) else 0:.1f} % "
+        f"(every {100 * c.fine:.2f} %), its median over the grid.\n"
+        "- **Distance** of a run from a rate: the median over the same grid of |q - mean "
+        "of that rate's replicates|. Criteria (b) and (c) hold when the distance is at most "
+        "the spread at the run's rate (both medians).\n"
+        "- **First peak**: SPEC section 5's detector (`hetero_analysis::find_peaks`, its "
+        f"defaults: every sample, at least {setup.get('min_rows_before')} samples before "
+        f"it, prominence fraction {fmt(setup.get('prominence_fraction'), 'g')}) on the platen q "
+        f"sampled every {100 * setup.get('fine', 2e-4):.2f} % of strain, with the absolute "
+        f"threshold {fmt(setup.get('threshold_spread'), 'g')} x the largest replicate spread "
+        "at the default rate of the engine it was built with (twice: the rule "
+        "`benches/validation.py` had when this study was written; it now takes once): "
+        f"{kpa(threshold)} kPa in this study.\n"
     )
 
-    # 1. Time-step factor.
-    w("## 1. Time-step factor\n")
-    w(
-        "The automatic step is `dt = factor * min sqrt(m/k)` (SPEC section 2). Normal "
-        "impact: two disks of the paper's size at 1 m/s, `ks = 0`, no damping, against "
-        "the Hertz solution (SPEC section 7; the setup of `crates/dem-core/tests/impact.rs`); "
-        "its cost is the number of steps the contact lasts (a microsecond each). Energy: "
-        "the undamped frictionless periodic packings of `crates/dem-core/tests/energy.rs` "
-        "(400 disks; *persistent*: jitter 5e-5 m, contacts never open; *agitated*: jitter "
-        "2e-4 m, contacts open and close), the maximum of |E - E0| / E0 over the same "
-        "simulated time as 1e4 steps at factor 0.2, energy tracking on.\n"
-    )
+    # ---------------------------------------------------------------- noise
+    w("## 1. Rounding replicates: what a comparison of curves can resolve\n")
     rows = []
-    for r in impact:
-        ep = next(
-            (e for e in energy if e["factor"] == r["factor"] and e["packing"] == "persistent"),
-            {},
-        )
-        ea = next(
-            (e for e in energy if e["factor"] == r["factor"] and e["packing"] == "agitated"), {}
-        )
+    for i in sorted({r["inertial_number"] for r in c.noise}):
+        s = c.spread(i)
+        if not s:
+            continue
         rows.append(
             [
-                fmt(r["factor"], "g"),
-                str(r["steps_in_contact"]),
-                pct(r["time_error"]),
-                pct(r["overlap_error"]),
-                fmt(r["restitution"], ".4f"),
-                fmt(ep.get("energy_error"), ".2e"),
-                cost(ep),
-                fmt(ea.get("energy_error"), ".2e"),
-                cost(ea),
+                sci(i),
+                str(s["n"]),
+                kpa(s["median"]),
+                mag(s["relative"], 2),
+                kpa(s["max"]),
+                (
+                    f"{kpa(s['peak_mean'])} ± {kpa(s['peak_std'])} at "
+                    f"{fmt(s['peak_strain_mean'] and 100 * s['peak_strain_mean'], '.2f')} ± "
+                    f"{fmt(s['peak_strain_std'] and 100 * s['peak_strain_std'], '.2f')} %"
+                    f" ({s['peaks']} of {s['n']} with a first peak)"
+                    if s["peak_mean"] is not None
+                    else f"none of {s['n']}"
+                ),
             ]
         )
-    w(
-        table(
-            [
-                "factor",
-                "impact: steps in contact",
-                "contact time error",
-                "max overlap error",
-                "restitution",
-                "energy error, persistent",
-                "s",
-                "energy error, agitated",
-                "s",
-            ],
-            rows,
+    if rows:
+        w(
+            table(
+                [
+                    "inertial number",
+                    "replicates",
+                    "spread, median, kPa",
+                    "relative",
+                    "spread, max, kPa",
+                    "first peak q, kPa (mean ± std)",
+                ],
+                rows,
+            )
         )
-    )
-    w("")
-    w(
-        "The biaxial test at the default rate (I = 1e-3) and damping (0.7), each factor "
-        "from the same reference state; deviations from factor 0.05:\n"
-    )
-    f0 = factor[0] if factor else {}
-    rows = []
-    for r in factor:
-        rows.append(
-            [
-                fmt(r["factor"], "g"),
-                fmt(r.get("steps"), "d"),
-                cost(r),
-                *peak_cells(r, f0),
-                kpa(r.get("global_peak")),
-            ]
-        )
-    w(
-        table(
-            [
-                "factor",
-                "steps",
-                "s",
-                "first peak q, kPa",
-                "at strain, %",
-                "first peak vs 0.05",
-                "mean q vs 0.05",
-                "max q, kPa",
-            ],
-            rows,
-        )
-    )
-    w("")
-    w("![time-step factor](speed-accuracy-timestep.png)\n")
-    w("FACTOR_FINDINGS\n")
+        w("")
+    w("NOISE_FINDINGS\n")
 
-    # 2. Noise.
-    w("## 2. What a comparison of first peaks can resolve\n")
+    # ---------------------------------------------------------------- rate
+    w("## 2. Loading rate (paper-size specimen)\n")
     w(
-        "A sheared granular packing is chaotic: two runs that differ by a rounding error "
-        "part ways after a few percent of strain. These runs change the time step by a "
-        "relative 1e-9 to 1e-6 — no numerical effect — and show the spread any other "
-        "change is measured against:\n"
-    )
-    rows = []
-    for r in noise:
-        base = default if r["inertial_number"] == 1e-3 else slow
-        rows.append(
-            [
-                sci(r["inertial_number"]),
-                fmt(r["perturb"], "+.0e"),
-                *peak_cells(r, base),
-                kpa(r.get("global_peak")),
-            ]
-        )
-    w(
-        table(
-            [
-                "inertial number",
-                "dt changed by",
-                "first peak q, kPa",
-                "at strain, %",
-                "vs unchanged",
-                "mean q vs unchanged",
-                "max q, kPa",
-            ],
-            rows,
-        )
-    )
-    w("")
-
-    # 3. Rate.
-    w("## 3. Loading rate\n")
-    w(
-        "Inertial number `I = rate d sqrt(rho/p)` from 1e-4 to 1e-1 at the default factor "
-        "and damping; deviations from the slowest rate (I = 1e-4):\n"
+        "Inertial number `I = rate d sqrt(rho/p)` at the default factor and shearing "
+        "damping. Distance: from the replicates at a tenth of the rate (criterion b), read "
+        "against the spread of this rate's replicates.\n"
     )
     rows = []
     for r in rate:
         i = r["inertial_number"]
         if "error" in r:
             rows.append(
-                [sci(i), fmt(strain_rate(i), ".3g"), "—", "—"]
-                + [f"stopped: {r['error']}"]
-                + ["—"] * 4
+                [sci(i), fmt(strain_rate(i), ".3g")] + [f"stopped: {r['error']}"] + ["—"] * 9
             )
             continue
+        cr = crit.get(i, {})
+        d, s = cr.get("d"), cr.get("s")
         rows.append(
             [
                 sci(i),
                 fmt(strain_rate(i), ".3g"),
                 fmt(r.get("steps"), "d"),
                 cost(r),
-                *peak_cells(r, slow),
-                kpa(r.get("global_peak")),
+                pct(r.get("gap_median"), 1),
+                mag(r.get("gap_p90"), 1),
+                yes(cr.get("a")),
+                peak_cell(r),
+                kpa(r.get("mean_q")),
+                f"{kpa(d['median'])} ({mag(d['relative'])})" if d else "—",
+                f"{kpa(s['median'])} ({s['n']})" if s else "—",
+                yes(cr.get("b")),
             ]
         )
-    w(
-        table(
-            [
-                "I",
-                "strain rate, 1/s",
-                "steps",
-                "s",
-                "first peak q, kPa",
-                "at strain, %",
-                "first peak vs I = 1e-4",
-                "mean q vs I = 1e-4",
-                "max q, kPa",
-            ],
-            rows,
+    if rows:
+        w(
+            table(
+                [
+                    "I",
+                    "strain rate, 1/s",
+                    "steps",
+                    "s",
+                    "gap, median",
+                    "\\|gap\\|, 90th pct",
+                    "(a)",
+                    "first peak q, kPa",
+                    "mean q, kPa",
+                    "distance from I/10, kPa",
+                    "spread at I, kPa (replicates)",
+                    "(b)",
+                ],
+                rows,
+            )
         )
-    )
-    w("")
-    w("![loading rate](speed-accuracy-rate.png)\n")
+        w("")
+    if "speed-accuracy-rate.png" in images:
+        w("![loading rate](speed-accuracy-rate.png)\n")
     w("RATE_FINDINGS\n")
 
-    # 4. Damping.
-    w("## 4. Local damping\n")
+    # ---------------------------------------------------------------- damping
+    w("## 3. Damping while shearing (paper-size specimen)\n")
     w(
-        "The local damping coefficient `alpha` (default 0.7) at the default factor and "
-        "rate, sheared from the same reference state; deviations from the slow-rate "
-        "result (I = 1e-4, alpha 0.7). Its cost shows in the preparation (generation, "
-        "consolidation and re-equilibration with that damping from the start, minimum "
-        f"of {min(n, 2)} runs), not in the shearing, whose steps it does not change:\n"
+        "`test.shear_damping` alpha in the frame `test.shear_damping_frame` (`mean_flow`: "
+        "the velocity relative to the affine flow of the walls; `absolute`: Cundall's "
+        "form), or none, or viscous normal damping only (`test.shear_viscous_damping` "
+        f"{fmt(paper.get('viscous'), '.0e')} 1/(s m^0.5): "
+        f"{fmt(paper.get('viscous_ratio'), '.2f')} of the critical damping of a disk pair at "
+        "the specimen's mean overlap). Generation and consolidation keep "
+        "`material.local_damping`, so the specimen and its preparation are the same in "
+        "every row. Distance: from the default damping's replicates at the same rate. "
+        "Criterion (c) is read over the dampings SPEC section 2, item 4 admits for the "
+        "shearing (mean-flow local damping, none, viscous only); the absolute frame is the "
+        "form it replaces, shown for comparison.\n"
     )
     rows = []
     for r in damping:
-        a = r["local_damping"]
-        p = prep.get(a, {})
+        if "error" in r:
+            rows.append(
+                [sci(r["inertial_number"]), label_of(r), f"stopped: {r['error']}"] + ["—"] * 6
+            )
+            continue
+        dc = dcrit.get((r["inertial_number"], label_of(r)), {})
+        d, s = dc.get("d"), dc.get("s")
         rows.append(
             [
-                fmt(a, "g"),
+                sci(r["inertial_number"]),
+                label_of(r) + (" (default)" if dc.get("default") else ""),
                 cost(r),
-                *peak_cells(r, slow),
-                fmt(p.get("prepare_steps"), "d") if "error" not in p else "did not settle",
-                cost(p),
+                pct(r.get("gap_median"), 1),
+                yes(None if r.get("gap_median") is None else abs(r["gap_median"]) <= GAP_LIMIT),
+                peak_cell(r),
+                kpa(r.get("mean_q")),
+                f"{kpa(d['median'])} ({mag(d['relative'])})" if d else "—",
+                f"{kpa(s['median'])}" if s else "—",
+                "reference"
+                if dc.get("default")
+                else "n/a (old form)"
+                if r["frame"] == "absolute" and r.get("shear_damping")
+                else yes(dc.get("c")),
             ]
         )
-    w(
-        table(
-            [
-                "alpha",
-                "shearing s",
-                "first peak q, kPa",
-                "at strain, %",
-                "first peak vs slow rate",
-                "mean q vs slow rate",
-                "preparation steps",
-                "preparation s",
-            ],
-            rows,
+    if rows:
+        w(
+            table(
+                [
+                    "I",
+                    "shearing damping",
+                    "s",
+                    "gap, median",
+                    "(a)",
+                    "first peak q, kPa",
+                    "mean q, kPa",
+                    "distance from default damping, kPa",
+                    "spread, kPa",
+                    "(c)",
+                ],
+                rows,
+            )
         )
-    )
-    w("")
+        w("")
+    if "speed-accuracy-damping.png" in images:
+        w("![damping while shearing](speed-accuracy-damping.png)\n")
     w("DAMPING_FINDINGS\n")
 
-    # 5. Skin.
-    w("## 5. Neighbour skin\n")
+    # ---------------------------------------------------------------- factor
+    w("## 4. Time-step factor\n")
     w(
-        "The Verlet skin (the protocol uses 0.2 mean radii, 0.001 m) at the default "
-        "factor and rate. The list is rebuilt when something has moved half the skin; a "
-        "larger skin rebuilds less often but carries more pairs that do not touch. The "
-        "results are those of the default skin up to rounding (every row, 0.2 included, "
-        "rebuilds the list at its start, which changes the pair order and so the bits):\n"
+        "The automatic step is `dt = factor * min sqrt(m/k)` (SPEC section 2). Normal "
+        "impact: two disks of the paper's size at 1 m/s, `ks = 0`, no damping, against "
+        "the Hertz solution (the setup of `crates/dem-core/tests/impact.rs`); its cost is "
+        "the number of steps the contact lasts. Energy: the undamped frictionless periodic "
+        "packings of `crates/dem-core/tests/energy.rs` (400 disks; *persistent*: contacts "
+        "never open; *agitated*: contacts open and close), the maximum of |E - E0| / E0 "
+        "over the same simulated time as 1e4 steps at factor 0.2.\n"
     )
-    base_skin = next((r for r in skin if r["skin"] == 0.2), {})
+    rows = []
+    for f, r in impact.items():
+        ep = energy.get(("persistent", f), {})
+        ea = energy.get(("agitated", f), {})
+        rows.append(
+            [
+                fmt(f, "g"),
+                str(r["steps_in_contact"]),
+                pct(r["time_error"], 2),
+                pct(r["overlap_error"], 2),
+                fmt(r["restitution"], ".4f"),
+                fmt(ep.get("energy_error"), ".2e"),
+                fmt(ep.get("seconds"), ".2f"),
+                fmt(ea.get("energy_error"), ".2e"),
+                fmt(ea.get("seconds"), ".2f"),
+            ]
+        )
+    if rows:
+        w(
+            table(
+                [
+                    "factor",
+                    "impact: steps in contact",
+                    "contact time error",
+                    "max overlap error",
+                    "restitution",
+                    "energy error, persistent",
+                    "s",
+                    "energy error, agitated",
+                    "s",
+                ],
+                rows,
+            )
+        )
+        w("")
+    f0 = next((r for r in factor if "error" not in r), {})
+    if factor:
+        w(
+            f"The biaxial test on the quarter box at the default rate (I = {sci(default_i)}) "
+            "and shearing damping, each factor from the same state; deviations from factor "
+            f"{fmt(f0.get('factor'), 'g')}:\n"
+        )
+        rows = []
+        for r in factor:
+            if "error" in r:
+                rows.append([fmt(r["factor"], "g"), f"stopped: {r['error']}"] + ["—"] * 5)
+                continue
+            rows.append(
+                [
+                    fmt(r["factor"], "g"),
+                    fmt(r.get("steps"), "d"),
+                    cost(r),
+                    pct(r.get("gap_median"), 1),
+                    peak_cell(r),
+                    pct(rel(r.get("mean_q"), f0.get("mean_q")), 2),
+                    kpa(r.get("global_peak")),
+                ]
+            )
+        w(
+            table(
+                [
+                    "factor",
+                    "steps",
+                    "s",
+                    "gap, median",
+                    "first peak q, kPa",
+                    "mean q vs first row",
+                    "max q, kPa",
+                ],
+                rows,
+            )
+        )
+        w("")
+    if "speed-accuracy-timestep.png" in images:
+        w("![time-step factor](speed-accuracy-timestep.png)\n")
+    w("FACTOR_FINDINGS\n")
+
+    # ---------------------------------------------------------------- skin, threads
+    w("## 5. Neighbour skin (quarter box)\n")
+    base_skin = next((r for r in skin if r["skin"] == 0.2 and "error" not in r), {})
     rows = []
     for r in skin:
+        if "error" in r:
+            continue
         rows.append(
             [
                 fmt(r["skin"], "g"),
                 fmt(r["skin"] * 0.005, ".4g"),
                 fmt(r.get("rebuilds"), "d"),
-                fmt(r.get("pairs") and r["pairs"] / particles, ".2f"),
+                fmt(r.get("pairs") and r["pairs"] / r["particles"], ".2f"),
                 cost(r),
-                kpa(r.get("first_peak")),
-                pct(rel(r.get("mean_q"), base_skin.get("mean_q")), 1),
+                pct(rel(r.get("mean_q"), base_skin.get("mean_q")), 2),
             ]
         )
-    w(
-        table(
-            [
-                "skin, mean radii",
-                "skin, m",
-                "rebuilds",
-                "pairs per particle (max)",
-                "shearing s",
-                "first peak q, kPa",
-                "mean q vs skin 0.2",
-            ],
-            rows,
+    if rows:
+        w(
+            "The Verlet skin (the protocol's 0.2 mean radii) at the default factor and rate; "
+            "every row rebuilds the list at its start, which changes the pair order and so "
+            "the bits:\n"
         )
-    )
-    w("")
-
-    # 6. Threads.
+        w(
+            table(
+                [
+                    "skin, mean radii",
+                    "skin, m",
+                    "rebuilds",
+                    "pairs per particle (max)",
+                    "shearing s",
+                    "mean q vs skin 0.2",
+                ],
+                rows,
+            )
+        )
+        w("")
     w("SKIN_FINDINGS\n")
-    w("## 6. Thread count\n")
-    t1 = next((r for r in threads if r["threads"] == 1), {})
+    w("## 6. Thread count (quarter box)\n")
+    t1 = threads.get(1, {})
     rows = []
-    for r in threads:
-        same = r.get("first_peak") == t1.get("first_peak") and r.get("mean_q") == t1.get("mean_q")
-        speedup = None
-        if r.get("seconds") and t1.get("seconds"):
-            speedup = t1["seconds"] / r["seconds"]
-        rows.append(
-            [
-                str(r["threads"]),
-                cost(r),
-                fmt(speedup, ".2f"),
-                kpa(r.get("first_peak")),
-                "yes" if same else "NO",
-            ]
-        )
-    w(
-        table(
-            ["threads", "shearing s", "speed-up", "first peak q, kPa", "bitwise equal to 1 thread"],
-            rows,
-        )
-    )
-    w("")
+    for t, r in sorted(threads.items()):
+        same = r.get("curve_q") == t1.get("curve_q") and r.get("steps") == t1.get("steps")
+        speedup = t1["seconds"] / r["seconds"] if r.get("seconds") and t1.get("seconds") else None
+        rows.append([str(t), cost(r), fmt(speedup, ".2f"), "yes" if same else "NO"])
+    if rows:
+        w(table(["threads", "shearing s", "speed-up", "curve bitwise equal to 1 thread"], rows))
+        w("")
     w("THREAD_FINDINGS\n")
-    w("![damping, skin, threads](speed-accuracy-knobs.png)\n")
+    if "speed-accuracy-knobs.png" in images:
+        w("![skin, threads](speed-accuracy-knobs.png)\n")
     if "speed-accuracy-presets.png" in images:
         w("![presets](speed-accuracy-presets.png)\n")
 
     w("## Reproducing\n")
     w(
-        f"`{COMMAND}` (options: `--repeats N`, default {n}; `--from "
-        "docs/speed-accuracy.jsonl` re-renders this page from the stored measurements "
-        "without running). It needs cargo and the project's `.venv` with matplotlib "
-        "(`source scripts/env.sh`). It is a benchmark: nothing of it runs in the test "
-        "suite; the presets' mapping is unit-tested in `crates/dem-core/src/protocol/config.rs`.\n"
+        f"`{COMMAND}` (options: `--repeats N`, default 3 — this page: {n}; `--from "
+        "docs/speed-accuracy.jsonl` re-renders it from the stored measurements without "
+        "running; `--smoke` checks the program on tiny specimens). It needs cargo and the "
+        "project's `.venv` with numpy and matplotlib. It is a benchmark: nothing of it runs "
+        "in the test suite; the presets' mapping is unit-tested in "
+        "`crates/dem-core/src/protocol/config.rs`.\n"
     )
-    return "\n".join(out)
+    text = "\n".join(out)
+    return findings(text, records, c, crit, dcrit, c_at)
+
+
+def findings(text, records, c: Curves, crit, dcrit, c_at) -> str:
+    """The prose of the page, its figures taken from the measurements."""
+    impact = {r["factor"]: r for r in sel(records, "impact")}
+    energy = {(r["packing"], r["factor"]): r for r in sel(records, "energy") if "energy_error" in r}
+    factor = [r for r in sel(records, "factor") if "error" not in r]
+    rate = {r["inertial_number"]: r for r in sel(records, "rate") if "error" not in r}
+    failed = [r["inertial_number"] for r in sel(records, "rate") if "error" in r]
+    skin = [r for r in sel(records, "skin") if "error" not in r]
+    threads = {r["threads"]: r for r in sel(records, "threads")}
+    pshear = {r["preset"]: r for r in sel(records, "preset_shear")}
+    pfull = {r["preset"]: r for r in sel(records, "preset_full")}
+
+    # Replicates.
+    spreads = {i: c.spread(i) for i in sorted({r["inertial_number"] for r in c.noise})}
+    spreads = {i: s for i, s in spreads.items() if s}
+    noise_text = ""
+    if spreads:
+        noise_text = (
+            "**Findings.** Runs that differ only by a displacement of 1e-12 d part ways: "
+            + "; ".join(
+                f"at I = {sci(i)} the median spread of q is {kpa(s['median'])} kPa "
+                f"({mag(s['relative'], 2)} of q), at most {kpa(s['max'])} kPa"
+                for i, s in spreads.items()
+            )
+            + ". No comparison of curves on this specimen resolves less than that; the "
+            "first-peak threshold stands above the largest of the default rate's."
+        )
+
+    # Rate.
+    passing = [i for i, v in sorted(crit.items()) if v["a"] and v["b"]]
+    gaps = ", ".join(f"{pct(r['gap_median'], 1)} at {sci(i)}" for i, r in sorted(rate.items()))
+    a_ok = [i for i, v in sorted(crit.items()) if v["a"]]
+    a_fail = [i for i, v in sorted(crit.items()) if v["a"] is False]
+    b_rows = [(i, v) for i, v in sorted(crit.items()) if v["d"] and v["s"]]
+    rate_text = "**Findings.** The platen–interior gap (median past 0.5 %) is " + gaps + ". "
+    if a_ok or a_fail:
+        rate_text += (
+            "Criterion (a) holds at I = "
+            + (", ".join(sci(i) for i in a_ok) or "none")
+            + (" and fails at " + ", ".join(sci(i) for i in a_fail) if a_fail else "")
+            + ". "
+        )
+    if b_rows:
+        rate_text += (
+            "Against a tenth of the rate: "
+            + "; ".join(
+                f"I = {sci(i)} lies {kpa(v['d']['median'])} kPa from I = {sci(i / 10)} "
+                f"({'within' if v['b'] else 'beyond'} its replicate spread, "
+                f"{kpa(v['s']['median'])} kPa)"
+                for i, v in b_rows
+            )
+            + ". "
+        )
+    untested = [i for i, v in sorted(crit.items()) if v["d"] is None]
+    if untested:
+        rate_text += (
+            "For I = "
+            + ", ".join(sci(i) for i in untested)
+            + " a tenth of the rate is not in the sweep (it would take about "
+            + ", ".join(f"{10 * rate[i]['steps']:,}" for i in untested if i in rate)
+            + " shearing steps), so (b) is not measured there. "
+        )
+    no_s = [i for i, v in sorted(crit.items()) if v["d"] is not None and v["s"] is None]
+    if no_s:
+        rate_text += (
+            "At I = " + ", ".join(sci(i) for i in no_s) + " no replicates were run, so (b) is "
+            "not decided there (the distance is in the table). "
+        )
+    if passing:
+        rate_text += (
+            f"The fastest rate meeting (a) and (b) is I = {sci(max(passing))}; "
+            "the shearing's steps scale as 1/I (table) "
+            f"({fmt(rate.get(max(passing), {}).get('steps'), ',')} steps, "
+            f"{cost(rate.get(max(passing), {}))} s there). "
+        )
+    if failed:
+        rate_text += f"At I = {', '.join(sci(i) for i in failed)} the run stopped (table). "
+
+    # Damping.
+    dm_text = "**Findings.** "
+    parts = []
+    for i in sorted({k[0] for k in dcrit}):
+        rs = [
+            r
+            for r in sel(records, "damping")
+            if close(r["inertial_number"], i) and "error" not in r
+        ]
+        ok_c, worst, fails = c_at(i)
+        gaps_i = "; ".join(f"{label_of(r)} {pct(r['gap_median'], 1)}" for r in rs)
+        s = c.spread(i)
+        part = f"At I = {sci(i)} the gaps are: {gaps_i}. "
+        if worst and worst[1]["d"] and s:
+            part += (
+                f"Against the default damping's replicates (spread {kpa(s['median'])} kPa) the "
+                f"largest move is {kpa(worst[1]['d']['median'])} kPa ({worst[0][1]})"
+                + (
+                    "; every variant lies within the spread (c). "
+                    if ok_c
+                    else f"; beyond the spread: {', '.join(fails)}. "
+                )
+            )
+        parts.append(part)
+    dm_text += "".join(parts)
+    dm_text += (
+        "Absolute (Cundall) damping is a body force against the mean flow, so its gap grows "
+        "with alpha and with the rate; mean-flow damping damps only the departures from the "
+        "affine field and does not load the platens the same way."
+    )
+
+    # Factor.
+    f0 = factor[0] if factor else {}
+    fdev = max((abs(rel(r.get("mean_q"), f0.get("mean_q")) or 0) for r in factor), default=None)
+    gmax = max((abs(r.get("gap_median") or 0) for r in factor), default=None)
+    agit = None
+    if energy.get(("agitated", 0.2)) and energy.get(("persistent", 0.2)):
+        agit = (
+            energy[("agitated", 0.2)]["energy_error"] / energy[("persistent", 0.2)]["energy_error"]
+        )
+    factor_text = (
+        "**Findings.** The contact-time error of an impact is "
+        f"{pct(impact.get(0.1, {}).get('time_error'), 2)} at factor 0.1, "
+        f"{pct(impact.get(0.2, {}).get('time_error'), 2)} at 0.2, "
+        f"{pct(impact.get(0.4, {}).get('time_error'), 2)} at 0.4 and "
+        f"{pct(impact.get(0.5, {}).get('time_error'), 2)} at 0.5 (where a contact lasts "
+        f"{impact.get(0.5, {}).get('steps_in_contact')} steps); the undamped energy error "
+        f"{fmt(energy.get(('persistent', 0.1), {}).get('energy_error'), '.1e')} at 0.1, "
+        f"{fmt(energy.get(('persistent', 0.2), {}).get('energy_error'), '.1e')} at 0.2, "
+        f"{fmt(energy.get(('persistent', 0.4), {}).get('energy_error'), '.1e')} at 0.4, "
+        f"{fmt(agit, '.0f')} times larger when contacts open and close. "
+    )
+    if factor:
+        factor_text += (
+            f"On the biaxial test across {fmt(factor[0]['factor'], 'g')}–"
+            f"{fmt(factor[-1]['factor'], 'g')} the mean q of the quarter box moves by at most "
+            f"{mag(fdev, 2)} and the gap stays within {mag(gmax, 1)}, while the shearing cost "
+            "falls as 1/factor (these are single trajectories: the replicate spreads of "
+            "section 1 bound what is resolved)."
+        )
+
+    # Skin, threads.
+    skin0 = next((r for r in skin if r["skin"] == 0.2), {})
+    best = min(skin, key=lambda r: r["seconds"]) if skin else {}
+    worst_s = max(skin, key=lambda r: r["seconds"]) if skin else {}
+    skin_dev = max(
+        (abs(rel(r.get("mean_q"), skin0.get("mean_q")) or 0) for r in skin), default=None
+    )
+    skin_text = (
+        f"**Findings.** The cost is lowest at {fmt(best.get('skin'), 'g')} mean radii "
+        f"({cost(best)} s; the protocol's 0.2 takes {cost(skin0)} s), highest at "
+        f"{fmt(worst_s.get('skin'), 'g')} ({cost(worst_s)} s). The mean q of every skin is "
+        f"within {mag(skin_dev, 2)} of the 0.2 row (a rebuild reorders the pairs, a "
+        "rounding-size change: read it against the replicate spreads of section 1)."
+        if skin
+        else ""
+    )
+    t1, t2 = threads.get(1, {}), threads.get(2, {})
+    speed = t1["seconds"] / t2["seconds"] if t1.get("seconds") and t2.get("seconds") else None
+    thread_text = (
+        f"**Findings.** 1 thread {cost(t1)} s, 2 threads {cost(t2)} s (speed-up "
+        f"{fmt(speed, '.2f')}) on the quarter box ({t1.get('particles', '—')} disks), with "
+        f"{'bitwise equal' if t1.get('curve_q') == t2.get('curve_q') else 'DIFFERENT'} curves."
+        if t1 and t2
+        else ""
+    )
+
+    # Presets.
+    fast, dflt, acc = (pshear.get(k, {}) for k in ("fast", "default", "accurate"))
+
+    def whole(name):
+        f = pfull.get(name, {})
+        return f["seconds"] + f.get("prepare_seconds", 0) if f.get("seconds") is not None else None
+
+    def ratio(a, b):
+        return a / b if a and b else None
+
+    lines = ["**What the data supports.**\n"]
+    if passing:
+        best_i = max(passing)
+        ok_c, worst, fails = c_at(best_i)
+        lines.append(
+            f"- **`default`**: the fastest rate of the sweep meeting (a) and (b) on the "
+            f"paper-size specimen is I = {sci(best_i)}"
+            + (
+                f" (gap {pct(rate[best_i]['gap_median'], 1)}, "
+                f"{kpa(crit[best_i]['d']['median'])} kPa "
+                f"from a tenth of the rate against a replicate spread of "
+                f"{kpa(crit[best_i]['s']['median'])} kPa)"
+            )
+            + (
+                ", and there (c) holds too: no shearing damping of the sweep moves the curve "
+                "beyond the spread. "
+                if ok_c
+                else (
+                    f"; (c) fails there for {', '.join(fails)} (the damping table). "
+                    if ok_c is False
+                    else "; (c) was not measured at that rate. "
+                )
+            )
+            + (
+                f"The `default` preset's I = {sci(dflt.get('inertial_number'))} "
+                + (
+                    "is that rate."
+                    if close(dflt.get("inertial_number"), best_i)
+                    else "is not: set `Accuracy::Default` to the rate above."
+                )
+            )
+            + f" Its whole run (generation to 15 %) costs {fmt(whole('default'), '.0f')} s."
+        )
+    else:
+        di = dflt.get("inertial_number")
+        d3 = c.distance(dflt, di * 0.3) if di else None
+        s3 = c.spread(di * 0.3) if di else None
+        sd = c.spread(di) if di else None
+        lines.append(
+            "- **`default`**: no rate of the sweep met both (a) and (b): (a) holds at I = "
+            + ", ".join(sci(i) for i, v in sorted(crit.items()) if v["a"])
+            + ", (b) fails wherever a tenth of the rate was run"
+            + (
+                f"; the `default` preset's I = {sci(di)} has gap "
+                f"{pct(dflt.get('gap_median'), 1)} and lies {kpa(d3['median'])} kPa "
+                f"({mag(d3['relative'])}) from I = {sci(di * 0.3)} (replicate spread "
+                f"{kpa(sd['median']) if sd else '—'} kPa at {sci(di)}, "
+                f"{kpa(s3['median']) if s3 else '—'} kPa at {sci(di * 0.3)}), "
+                "a third of its rate, not a tenth; (b) and (c) at that rate are not "
+                "measured here"
+                if d3
+                else ""
+            )
+            + f". Its whole run (generation to 15 %) costs {fmt(whole('default'), '.0f')} s."
+        )
+    if fast:
+        fi = fast.get("inertial_number")
+        cr = next((v for k, v in crit.items() if close(k, fi)), {})
+        lines.append(
+            f"- **`fast`** (factor {fmt(fast.get('factor'), 'g')}, I = {sci(fi)}): gap "
+            f"{pct(fast.get('gap_median'), 1)} "
+            f"({'within' if abs(fast.get('gap_median') or 1) <= GAP_LIMIT else 'beyond'} 3 %)"
+            + (
+                f", {kpa(cr['d']['median'])} kPa from a tenth of the rate "
+                f"({'within' if cr.get('b') else 'beyond'} the spread, "
+                f"{kpa(cr['s']['median'])} kPa)"
+                if cr.get("d") and cr.get("s")
+                else ""
+            )
+            + f"; shearing {fmt(ratio(dflt.get('seconds'), fast.get('seconds')), '.1f')} times "
+            "cheaper than `default`, whole run "
+            f"{fmt(ratio(whole('default'), whole('fast')), '.1f')} "
+            "times. A preset for trends and set-up, not for first-peak values."
+        )
+    if acc:
+        ai = acc.get("inertial_number")
+        d3 = c.distance(acc, ai / 10 * 3) if ai else None  # against the next slower rate
+        s3 = c.spread(ai * 0.3) if ai else None
+        lines.append(
+            f"- **`accurate`** (factor {fmt(acc.get('factor'), 'g')}, I = {sci(ai)}): gap "
+            f"{pct(acc.get('gap_median'), 1)}; "
+            + (
+                f"{kpa(d3['median'])} kPa from I = {sci(ai * 0.3)} (spread there "
+                f"{kpa(s3['median']) if s3 else '—'} kPa); "
+                if d3
+                else ""
+            )
+            + "a tenth of its rate was not run (see section 2). "
+            f"Shearing {fmt(ratio(acc.get('seconds'), dflt.get('seconds')), '.1f')} times the "
+            f"`default` cost, whole run {fmt(ratio(whole('accurate'), whole('default')), '.1f')} "
+            "times; factor "
+            f"{fmt(acc.get('factor'), 'g')} buys collision accuracy (impact contact time "
+            f"{pct(impact.get(acc.get('factor'), {}).get('time_error'), 2)}) a quasi-static test "
+            "does not need."
+        )
+    rationale = "\n".join(lines)
+
+    for key, value in [
+        ("PRESET_RATIONALE", rationale),
+        ("NOISE_FINDINGS", noise_text),
+        ("RATE_FINDINGS", rate_text),
+        ("DAMPING_FINDINGS", dm_text),
+        ("FACTOR_FINDINGS", factor_text),
+        ("SKIN_FINDINGS", skin_text),
+        ("THREAD_FINDINGS", thread_text),
+    ]:
+        text = text.replace(key, value)
+    return text
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=3, help="runs per cost (minimum taken)")
     ap.add_argument("--sections", help="comma-separated subset (for development)")
+    ap.add_argument("--smoke", action="store_true", help="tiny specimens: a check, not a study")
+    ap.add_argument("--note", help="a sentence for the page's machine line (e.g. shared load)")
     ap.add_argument("--from", dest="source", type=Path, help="re-render stored measurements")
+    ap.add_argument("--out", type=Path, default=DOC, help="the page to write")
     a = ap.parse_args()
     DOCS.mkdir(exist_ok=True)
     if a.source:
         records = [json.loads(line) for line in a.source.read_text().splitlines() if line]
+        if a.note:
+            for r in records:
+                if r["section"] == "machine":
+                    r["note"] = a.note
     else:
-        records = [machine()] + run_measurements(a.repeats, a.sections)
-        DATA.write_text("".join(json.dumps(r) + "\n" for r in records))
-    images = plots(records)
+        records = [machine(a.note)] + run_measurements(a.repeats, a.sections, a.smoke)
+        data = DATA if a.out == DOC else a.out.with_suffix(".jsonl")
+        data.write_text("".join(json.dumps(r) + "\n" for r in records))
+    c = Curves(records)
+    images = plots(records, c)
     text = render(records, images)
-    text = apply_findings(text, records)
-    DOC.write_text(text)
-    print(f"wrote {DOC.relative_to(ROOT)} and {', '.join(images)}", file=sys.stderr)
+    a.out.write_text(text)
+    print(f"wrote {a.out} and {', '.join(images)}", file=sys.stderr)
 
 
 if __name__ == "__main__":
