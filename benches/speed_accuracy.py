@@ -744,13 +744,12 @@ def render(records: list[dict], images: list[str]) -> str:
         "rows are on the quarter box, where they cost a quarter.\n"
     )
     w(
-        "- **Gap** (criterion a): `(q_wall - q_interior) / q_interior`, `q_interior` here "
-        "the Love–Weber deviator of the central region (`Biaxial::interior_stress`: the "
-        f"specimen less {fmt(setup.get('interior_margin_diameters'), 'g')} mean diameters at "
-        "each of the four walls) — not the row's `q_interior` column, which the engine now "
-        "takes from full-width and full-height slices (equal to the platen stress in "
-        "equilibrium); a region cut on all four sides adds the stress heterogeneity of a "
-        "band, so these gaps are upper bounds of the column's, "
+        "- **Gap** (criterion a): `(q_wall - q_interior) / q_interior`, `q_interior` the "
+        "row's interior deviator (`Biaxial::interior_deviator`: `sigma_yy` of the "
+        "full-width slice between the platens less "
+        f"{fmt(setup.get('interior_margin_diameters'), 'g')} mean diameters at each, minus "
+        "`sigma_xx` of the full-height slice between the lateral walls less as much; in "
+        "equilibrium both are the wall stresses exactly, so the gap measures body force), "
         f"sampled every {100 * setup.get('coarse', 5e-4):.2f} % of axial strain; the median "
         f"(and the 90th percentile of its magnitude) over the samples past "
         f"{100 * setup.get('from_strain', 5e-3):.1f} %.\n"
@@ -768,8 +767,8 @@ def render(records: list[dict], images: list[str]) -> str:
         f"it, prominence fraction {fmt(setup.get('prominence_fraction'), 'g')}) on the platen q "
         f"sampled every {100 * setup.get('fine', 2e-4):.2f} % of strain, with the absolute "
         f"threshold {fmt(setup.get('threshold_spread'), 'g')} x the largest replicate spread "
-        "at the default rate of the engine it was built with (twice: the rule "
-        "`benches/validation.py` had when this study was written; it now takes once): "
+        "at the default rate of the engine it was built with (the rule of "
+        "`benches/validation.py`): "
         f"{kpa(threshold)} kPa in this study.\n"
     )
 

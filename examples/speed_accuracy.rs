@@ -39,8 +39,9 @@ const DAMPING_RATES: [f64; 2] = [3e-4, 1e-3];
 /// Local damping coefficients of the damping sweep, in both frames (0 once).
 const DAMPING: [f64; 3] = [0.1, 0.3, 0.7];
 /// Viscous normal damping of the viscous-only row, 1/(s m^0.5) (its fraction of the
-/// critical damping at the specimen's mean overlap is computed and recorded).
-const VISCOUS: f64 = 5e6;
+/// critical damping at the specimen's mean overlap is computed and recorded): 4e5, as
+/// on the validation page, below the servo's loop-gain limit (5e6 is refused).
+const VISCOUS: f64 = 4e5;
 /// Rounding replicates (`test.replicate` = 1..=n) at each rate: the spread every
 /// comparison of curves is read against. The default preset's rate comes first: its
 /// spread sets the first-peak threshold of every record.
@@ -62,8 +63,8 @@ const COARSE: f64 = 5e-4;
 /// Shearing past this axial strain enters the medians (SPEC section 2: past 0.5 %).
 const FROM_STRAIN: f64 = 5e-3;
 /// The first-peak threshold is this multiple of the largest spread of the default
-/// rate's replicates (the rule of benches/validation.py).
-const THRESHOLD_SPREAD: f64 = 2.0;
+/// rate's replicates (the rule of benches/validation.py: above the spread).
+const THRESHOLD_SPREAD: f64 = 1.0;
 
 // ---------------------------------------------------------------------------------
 // JSON lines
@@ -390,10 +391,10 @@ fn run_shear(b: &mut Biaxial) -> Result<(Shear, f64), ProtocolError> {
         }
         if e >= next_coarse {
             let t0 = Instant::now();
-            let s = b.interior_stress()?;
+            let qi = b.interior_deviator()?;
             sh.strain_interior.push(e);
             sh.q_wall.push(b.deviator());
-            sh.q_interior.push(s[1][1] - s[0][0]);
+            sh.q_interior.push(qi);
             next_coarse = ((e / COARSE).floor() + 1.0) * COARSE;
             sampling += t0.elapsed().as_secs_f64();
         }
