@@ -344,18 +344,23 @@ impl Default for BiaxialConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
 pub enum Accuracy {
-    /// Twice the default time step at the default rate: half the steps for a biaxial
-    /// response within a percent or two of the default's (the time step hardly matters
-    /// to it; the rate does); single collisions and the energy of undamped scenes are
-    /// integrated less accurately (impact contact time about 1 % off).
+    /// Twice the default time step at ten times the default rate: a twentieth of the
+    /// shearing steps, for a curve that is not quasi-static on the paper-size
+    /// specimen (mean q some 25 % above the default's, the platens ahead of the
+    /// interior at the start; docs/validation.md, `rate_10x`); single collisions and
+    /// the energy of undamped scenes are integrated less accurately (impact contact
+    /// time about 1 % off). For a first look and for small specimens.
     Fast,
-    /// Factor 0.2 (SPEC) at inertial number 1e-4: the rate at which the paper-size
-    /// specimen's shearing meets SPEC's quasi-static criteria (docs/validation.md).
+    /// Factor 0.2 (SPEC) at inertial number 1e-4: on the paper-size specimen the
+    /// platens' deviator equals the interior's within 0.3 % (median), and slower
+    /// rates move the curve's level by a few percent, about the scatter of rounding
+    /// replicates (docs/validation.md).
     #[default]
     Default,
-    /// Half the default time step at a tenth of the default rate: the quasi-static
-    /// limit within the chaotic spread of a trajectory, for 20 times the shearing steps
-    /// (the default rate's stresses are some 35 % above it).
+    /// Half the default time step at a third of the default rate: three times the
+    /// shearing steps at half the step, six times in all, for a curve whose level
+    /// agrees with the default's within a percent (docs/validation.md, `rate_third`,
+    /// measured at factor 0.2).
     Accurate,
 }
 
