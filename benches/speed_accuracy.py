@@ -30,6 +30,8 @@ DOCS = ROOT / "docs"
 DOC = DOCS / "speed-accuracy.md"
 DATA = DOCS / "speed-accuracy.jsonl"
 COMMAND = "python benches/speed_accuracy.py"
+#: The default preset's inertial number (dem_core's `Accuracy::Default`).
+DEFAULT_INERTIAL = 1e-4
 # SPEC section 2, item 3 (a): platen and interior deviators within 3 %.
 GAP_LIMIT = 0.03
 
@@ -207,6 +209,20 @@ def close(a, b) -> bool:
 
 # --------------------------------------------------------------------------------------
 # Comparisons of curves (every figure of sections 1-3 comes from these)
+
+
+def threshold_rate(c: Curves, threshold, setup: dict) -> str:
+    """The inertial number whose replicates' largest spread set the first-peak
+    threshold, read back from the records (the one whose spread times the multiple is
+    the threshold)."""
+    k = setup.get("threshold_spread") or 1.0
+    if threshold is None:
+        return "—"
+    for i in sorted({r["inertial_number"] for r in c.noise}):
+        sp = c.spread(i)
+        if sp and abs(k * sp["max"] - threshold) <= 1e-6 * threshold:
+            return sci(i)
+    return "—"
 
 
 class Curves:
@@ -767,7 +783,7 @@ def render(records: list[dict], images: list[str]) -> str:
         f"it, prominence fraction {fmt(setup.get('prominence_fraction'), 'g')}) on the platen q "
         f"sampled every {100 * setup.get('fine', 2e-4):.2f} % of strain, with the absolute "
         f"threshold {fmt(setup.get('threshold_spread'), 'g')} x the largest replicate spread "
-        "at the default rate of the engine it was built with (the rule of "
+        f"at I = {threshold_rate(c, threshold, setup)} (the rule of "
         "`benches/validation.py`): "
         f"{kpa(threshold)} kPa in this study.\n"
     )
@@ -1108,6 +1124,8 @@ def findings(text, records, c: Curves, crit, dcrit, c_at) -> str:
     spreads = {i: s for i, s in spreads.items() if s}
     noise_text = ""
     if spreads:
+        setup = next((r for r in records if r.get("section") == "setup"), {})
+        threshold = next((r["peak_threshold"] for r in records if r.get("peak_threshold")), None)
         noise_text = (
             "**Findings.** Runs that differ only by a displacement of 1e-12 d part ways: "
             + "; ".join(
@@ -1115,8 +1133,18 @@ def findings(text, records, c: Curves, crit, dcrit, c_at) -> str:
                 f"({mag(s['relative'], 2)} of q), at most {kpa(s['max'])} kPa"
                 for i, s in spreads.items()
             )
-            + ". No comparison of curves on this specimen resolves less than that; the "
-            "first-peak threshold stands above the largest of the default rate's."
+            + ". No comparison of curves on this specimen resolves less than that. The "
+            "first-peak threshold is the largest spread at I = "
+            f"{threshold_rate(c, threshold, setup)}"
+            + (
+                ""
+                if threshold_rate(c, threshold, setup) == sci(DEFAULT_INERTIAL)
+                else f", not at the default preset's I = {sci(DEFAULT_INERTIAL)}, whose "
+                "replicates spread further (the runs predate the rule that takes the "
+                "default's own; docs/validation.md reads the default's curves with its "
+                "own threshold)"
+            )
+            + "."
         )
 
     # Rate.

@@ -768,7 +768,9 @@ fn main() {
                 } else {
                     f64::NAN
                 };
-                if n == 0 && spread.is_finite() {
+                // The threshold is the default preset's own replicates' spread.
+                let _ = n;
+                if rate == Accuracy::Default.inertial_number() && spread.is_finite() {
                     study.threshold = Some(THRESHOLD_SPREAD * spread);
                 }
                 for &i in &ids[1..] {
