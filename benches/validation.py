@@ -614,7 +614,13 @@ def findings(res: dict) -> str:
                 "preset (inertial number 1e-3, factor 0.4) is the rate of `rate_10x` "
                 f"above: {shift('rate_10x') if 'rate_10x' in r else '—'} in mean q and a "
                 f"gap of {pct(r['rate_10x']['gap_median']) if 'rate_10x' in r else '—'} "
-                "(at factor 0.2): it gives up (a) and (b) for a tenth of the shearing steps."
+                "(at factor 0.2): "
+                + (
+                    "it keeps (a) but gives up (b), its level well above the "
+                    "slower curves', for a tenth of the shearing steps."
+                    if "rate_10x" in r and abs(r["rate_10x"]["gap_median"]) <= GAP_LIMIT
+                    else "it gives up (a) and (b) for a tenth of the shearing steps."
+                )
             )
         )
     w(

@@ -740,7 +740,7 @@ fn main() {
     {
         let sp = make_specimen("paper", PAPER);
         if on("noise") {
-            for (n, &(rate, count)) in REPLICATES.iter().enumerate() {
+            for &(rate, count) in REPLICATES.iter() {
                 let base = Knobs {
                     inertial: rate,
                     ..d
@@ -769,7 +769,6 @@ fn main() {
                     f64::NAN
                 };
                 // The threshold is the default preset's own replicates' spread.
-                let _ = n;
                 if rate == Accuracy::Default.inertial_number() && spread.is_finite() {
                     study.threshold = Some(THRESHOLD_SPREAD * spread);
                 }
