@@ -107,13 +107,8 @@ fn get_i64(loc: &hdf5::Location, name: &str) -> hdf5::Result<i64> {
     loc.attr(name)?.read_scalar::<i64>()
 }
 
-fn get_str(loc: &hdf5::Location, name: &str) -> hdf5::Result<String> {
+pub(super) fn get_str(loc: &hdf5::Location, name: &str) -> hdf5::Result<String> {
     Ok(loc.attr(name)?.read_scalar::<VarLenUnicode>()?.to_string())
-}
-
-/// A string attribute (for the sidecar writer).
-pub(super) fn read_str_attr(loc: &hdf5::Location, name: &str) -> hdf5::Result<String> {
-    get_str(loc, name)
 }
 
 fn shape(rows: usize, cols: usize) -> Vec<usize> {

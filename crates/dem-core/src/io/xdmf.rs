@@ -36,7 +36,7 @@ pub fn write_sidecar(h5: &Path) -> Result<PathBuf, IoError> {
             .read_scalar()
             .map_err(e)?;
         let step: i64 = g.attr("step").map_err(e)?.read_scalar().map_err(e)?;
-        let label = super::file::read_str_attr(&g, "label").map_err(e)?;
+        let label = super::file::get_str(&g, "label").map_err(e)?;
         let np = g.dataset("particles/radius").map_err(e)?.size();
         let base = format!("{href}:/snapshots/{n}/particles");
         let _ = write!(

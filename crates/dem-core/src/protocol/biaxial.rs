@@ -797,12 +797,9 @@ impl Biaxial {
         let contacts = sim.contacts();
         let li = self.interior_stress_of(&contacts)?;
         let qi = self.interior_deviator_of(&contacts)?;
-        let pack = PackingSummary::of(&contacts, &sim.radii());
-        let solid: f64 = sim
-            .radii()
-            .iter()
-            .map(|r| std::f64::consts::PI * r * r)
-            .sum();
+        let radii = sim.radii();
+        let pack = PackingSummary::of(&contacts, &radii);
+        let solid: f64 = radii.iter().map(|r| std::f64::consts::PI * r * r).sum();
         let nc = st.contacts + st.wall_contacts;
         let inertial = if self.phase == Phase::Shear && p_mean > 0.0 {
             self.cfg.strain_rate()
