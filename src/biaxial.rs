@@ -75,6 +75,9 @@ pub fn run_resume(file: &Path) -> Result<RunSummary, IoError> {
         w.partial().display(),
         b.phase().name()
     );
+    for note in w.notes() {
+        eprintln!("  {note}");
+    }
     let summary = drive(b, w)?;
     report(&summary, start.elapsed().as_secs_f64(), from);
     Ok(summary)

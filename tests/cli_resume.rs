@@ -76,9 +76,18 @@ fn killed_run_resumes_bitwise_identical() {
     assert!(!killed.exists() && part.exists());
     let f = RunFile::read(&part).unwrap();
     assert_eq!(f.status, "running");
-    // Checkpoints 0 to 3 at least (the kill may land after a fourth).
-    assert!(f.checkpoint_steps.len() >= 4, "{:?}", f.checkpoint_steps);
-    assert_eq!(&f.checkpoint_steps[..4], &[0, 1000, 2000, 3000]);
+    // The newest three of checkpoints 0 to 3 at least (the kill may land after a
+    // fourth), kept apart from the run file while it is not complete.
+    assert_eq!(f.checkpoint_steps.len(), 3, "{:?}", f.checkpoint_steps);
+    assert!(
+        f.checkpoint_steps == [1000, 2000, 3000] || f.checkpoint_steps == [2000, 3000, 4000],
+        "{:?}",
+        f.checkpoint_steps
+    );
+    assert!(granhet::dem::io::checkpoint_dir(&killed).is_dir());
+    // SIGKILL runs no destructor: the lock file stays, but the lock died with the
+    // process, and the resume below takes it.
+    assert!(granhet::dem::io::lock_path(&killed).exists());
     // Overwriting needs --force.
     let refused = Command::new(BIN)
         .args([
@@ -101,6 +110,8 @@ fn killed_run_resumes_bitwise_identical() {
     assert!(status.success());
     assert!(killed.exists() && !part.exists());
     assert!(dir.join("killed.xdmf").exists());
+    assert!(!granhet::dem::io::checkpoint_dir(&killed).exists());
+    assert!(!granhet::dem::io::lock_path(&killed).exists());
     let (a, b) = (
         RunFile::read(&whole).unwrap(),
         RunFile::read(&killed).unwrap(),
@@ -136,5 +147,66 @@ fn killed_run_resumes_bitwise_identical() {
     assert!(a.snapshots.len() >= 4);
     assert_eq!(key(&a), key(&b));
     assert_eq!(bits_of_last_state(&whole), bits_of_last_state(&killed));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_live_run_keeps_its_output_and_a_sidecar_name_is_refused_up_front() {
+    let dir = std::env::temp_dir().join(format!("granhet-cli-lock-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = scene(&dir);
+    let out = dir.join("same.h5");
+    let mut first = Command::new(BIN)
+        .args(["run", scene.to_str().unwrap(), "-o", out.to_str().unwrap()])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut lines = BufReader::new(first.stderr.take().unwrap()).lines();
+    loop {
+        let line = lines.next().expect("run ended early").unwrap();
+        if line.starts_with("checkpoint 1 ") {
+            break;
+        }
+    }
+    // The same output with another seed and --force, and a resume, while it runs.
+    for args in [
+        vec![
+            "run",
+            scene.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--seed",
+            "2",
+            "--force",
+        ],
+        vec!["resume", out.to_str().unwrap()],
+    ] {
+        let o = Command::new(BIN).args(&args).output().unwrap();
+        assert!(!o.status.success(), "{args:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            err.contains("being written by another run")
+                && err.contains(&format!("pid {}", first.id())),
+            "{args:?}: {err}"
+        );
+    }
+    first.kill().unwrap();
+    first.wait().unwrap();
+    let f = RunFile::read(&partial_path(&out)).unwrap();
+    assert!(
+        f.scene.contains("seed = 7"),
+        "the first run's file is intact"
+    );
+    // An output named as its own sidecar is refused before any work.
+    let xdmf = dir.join("run.xdmf");
+    let o = Command::new(BIN)
+        .args(["run", scene.to_str().unwrap(), "-o", xdmf.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("sidecar"), "{err}");
+    assert!(!partial_path(&xdmf).exists() && !xdmf.exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -1,10 +1,11 @@
 """The run files of `granhet`, read with h5py as an independent reader.
 
 A small biaxial run is killed with SIGKILL after its third checkpoint: h5py opens
-the partial file and finds every checkpoint before the kill. The resumed, complete
-file is then checked for its layout, its XDMF sidecar, and a physical identity that
-does not go through the writer's own bookkeeping: the wall stresses stored in each
-snapshot equal the sum of the stored wall-contact forces over the wall's length.
+the partial file and the newest checkpoints, kept in files of their own beside it.
+The resumed, complete file is then checked for its layout, its XDMF sidecar, and a
+physical identity that does not go through the writer's own bookkeeping: the wall
+stresses stored in each snapshot equal the sum of the stored wall-contact forces
+over the wall's length.
 """
 
 import signal
@@ -51,33 +52,57 @@ def run(tmp_path_factory):
     p.wait()
     part = Path(str(out) + ".part")
     assert part.exists() and not out.exists()
+    cdir = Path(str(out) + ".checkpoints")
+    files = sorted(cdir.glob("checkpoint-*.h5"), key=lambda p: int(p.stem.split("-")[1]))
+    checkpoints = []
+    for cp in files:
+        with h5py.File(cp, "r") as f:
+            checkpoints.append(
+                {
+                    "format": f.attrs["format"],
+                    "complete": int(f.attrs["complete"]),
+                    "step": int(f.attrs["step"]),
+                    "rows": int(f.attrs["timeseries_rows"]),
+                    "stored_rows": len(f["timeseries/step"]),
+                    "state": sorted(f["state"].keys()),
+                }
+            )
     with h5py.File(part, "r") as f:
         killed = {
             "status": f.attrs["status"],
-            "checkpoints": sorted(f["checkpoints"].keys()),
-            "steps": [int(f["checkpoints"][k].attrs["step"]) for k in sorted(f["checkpoints"])],
+            "in_file": sorted(f["checkpoints"].keys()),
             "rows": len(f["timeseries/step"]),
-            "last_rows": int(
-                f["checkpoints"][sorted(f["checkpoints"])[-1]].attrs["timeseries_rows"]
-            ),
+            "checkpoints": checkpoints,
         }
     subprocess.run([str(BIN), "resume", str(part)], check=True, capture_output=True)
     return {"killed": killed, "out": out, "dir": d}
 
 
-def test_killed_file_opens_with_every_checkpoint(run):
+def test_killed_file_opens_with_its_newest_checkpoints_apart(run):
     k = run["killed"]
     assert k["status"] == "running"
-    assert len(k["checkpoints"]) >= 4
-    assert k["steps"][:4] == [0, 1000, 2000, 3000]
-    # The time series holds exactly the rows up to the last checkpoint.
-    assert k["rows"] == k["last_rows"]
+    # The running file holds no checkpoint; the newest three (of 0, 1000, 2000, 3000
+    # and maybe 4000, if the kill landed after a fourth) are files of their own.
+    assert k["in_file"] == []
+    steps = [c["step"] for c in k["checkpoints"]]
+    assert steps in ([1000, 2000, 3000], [2000, 3000, 4000]), steps
+    for c in k["checkpoints"]:
+        assert c["format"] == "granhet-checkpoint"
+        assert c["complete"] == 1
+        # Each carries every row up to it, to rebuild the run file from.
+        assert c["stored_rows"] == c["rows"]
+        assert {"pair_history", "pair_force"} <= set(c["state"]), c["state"]
+    assert [c["rows"] for c in k["checkpoints"]] == sorted(c["rows"] for c in k["checkpoints"])
+    # The run file holds exactly the rows up to the newest checkpoint.
+    assert k["rows"] == k["checkpoints"][-1]["rows"]
 
 
 def test_complete_file_layout(run):
     with h5py.File(run["out"], "r") as f:
         assert f.attrs["format"] == "granhet-biaxial"
-        assert f.attrs["format_version"] == 2
+        assert f.attrs["format_version"] == 3
+        # A complete file keeps its final state only, not every checkpoint.
+        assert len(f["checkpoints"]) == 1
         assert f.attrs["status"] == "complete"
         assert int(f.attrs["seed"]) == 5
         assert "seed = 5" in f.attrs["scene"]

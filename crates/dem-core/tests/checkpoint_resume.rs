@@ -105,6 +105,13 @@ fn experiment_resumed_from_file_equals_uninterrupted() {
     w.checkpoint(&part.state()).unwrap();
     let at = part.simulation().step_count();
     drop(part);
+    // The writer holds the output's lock while it lives.
+    let e = RunWriter::resume(&path).unwrap_err();
+    assert!(
+        matches!(e, dem_core::io::IoError::Locked { pid: Some(p), .. } if p == std::process::id()),
+        "{e}"
+    );
+    drop(w);
     let (_, toml, state) = RunWriter::resume(&path).unwrap();
     assert_eq!(state.sim.step, at);
     let stored = dem_core::io::parse_scene(&toml, "stored").unwrap();

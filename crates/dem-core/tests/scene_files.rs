@@ -129,18 +129,49 @@ fn outputs_are_not_overwritten_and_bad_paths_fail_first() {
     // With force the writer takes the place (the old file is replaced at the end).
     let w = RunWriter::create(&path, "seed = 1\n", 1, true).unwrap();
     assert!(w.partial().exists());
-    // An unwritable place is an error before any work.
-    let bad = dir.join("no-such-dir").join("y.h5");
-    match io::start(cfg, &bad, false) {
-        Err(IoError::Create { path: p, .. }) => assert!(p.contains("no-such-dir")),
-        other => panic!("{other:?}"),
+    // While it lives, nobody else writes there, not even with force, nor resumes it.
+    for e in [
+        RunWriter::create(&path, "seed = 2\n", 2, true).unwrap_err(),
+        RunWriter::resume(&path).unwrap_err(),
+    ] {
+        match &e {
+            IoError::Locked { pid: Some(p), .. } => assert_eq!(*p, std::process::id()),
+            other => panic!("{other:?}"),
+        }
+        assert!(e.to_string().contains("pid"), "{e}");
+    }
+    drop(w);
+    // A place that cannot work is an error before any work, naming what is wrong.
+    let no_dir = dir.join("no-such-dir").join("y.h5");
+    let cases = [
+        (no_dir, "does not exist"),
+        (dir.join("run.xdmf"), "sidecar"),
+        (dir.join("RUN.XDMF"), "sidecar"),
+        (dir.join("run.h5.part"), ".part"),
+        (dir.clone(), "directory"),
+    ];
+    for (bad, what) in cases {
+        match io::start(cfg.clone(), &bad, true) {
+            Err(e @ IoError::BadOutput { .. }) => assert!(e.to_string().contains(what), "{e}"),
+            other => panic!("{bad:?}: {other:?}"),
+        }
+        assert!(!io::partial_path(&bad).exists());
+    }
+    #[cfg(unix)]
+    {
+        let link = dir.join("dangling.h5");
+        std::os::unix::fs::symlink(dir.join("nothing-here"), &link).unwrap();
+        match io::start(cfg.clone(), &link, true) {
+            Err(e @ IoError::BadOutput { .. }) => assert!(e.to_string().contains("link"), "{e}"),
+            other => panic!("{other:?}"),
+        }
     }
     // Resuming a file without checkpoints, or a complete run, is a clear error.
     match RunWriter::resume(&path) {
         Err(IoError::NoCheckpoint { .. }) => {}
         other => panic!("{other:?}"),
     }
-    std::fs::remove_file(w.partial()).unwrap();
+    std::fs::remove_file(io::partial_path(&path)).unwrap();
     match RunWriter::resume(&path) {
         Err(IoError::Complete { .. }) => {}
         other => panic!("{other:?}"),

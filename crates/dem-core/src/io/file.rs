@@ -1,8 +1,9 @@
 //! The HDF5 file of a run, written crash-safe.
 //!
-//! Layout (format `granhet-biaxial`, version 1):
+//! Layout (format `granhet-biaxial`, version 3):
 //! - root attributes: `format`, `format_version`, `software_version`, `scene` (the
-//!   experiment as TOML), `seed`, `status` (`running` or `complete`), `checkpoints`;
+//!   experiment as TOML), `seed`, `status` (`running` or `complete`), `checkpoints`
+//!   (how many the run wrote);
 //! - `/timeseries/<column>`: 1-D resizable, chunked, deflated `f64` datasets, one per
 //!   entry of [`COLUMNS`];
 //! - `/snapshots/NNNNNN/`: attributes `step`, `time`, `phase`, `axial_strain`,
@@ -11,14 +12,19 @@
 //!   `force` 4 x 2, `stress` 4) and `contacts` (`i`, `j`, `kind` (0 particle, 1 wall:
 //!   then `j` is the wall index), `point`, `normal`, `tangential_force`, `force`,
 //!   `history` m x 2, `normal_force`, `overlap` m, `image` m x 2);
-//! - `/checkpoints/NNNNNN/`: attributes `step`, `timeseries_rows`, `snapshots`; one
-//!   dataset per array of [`super::state::to_arrays`].
+//! - `/checkpoints/NNNNNN/`: in a complete file, the final state (attributes `step`,
+//!   `timeseries_rows`, `snapshots`; one dataset per array of
+//!   [`super::state::to_arrays`]). Files of versions 1 and 2 hold every checkpoint
+//!   of the run here.
 //!
 //! Crash safety: the file is written as `<name>.part` and renamed when the run is
-//! complete. Rows and snapshots are held in memory between checkpoints and the file
-//! is open only while a checkpoint is written (then closed, which flushes it), so a
-//! process killed between checkpoints leaves a file that is consistent up to its last
-//! checkpoint.
+//! complete. While it runs, its checkpoints and snapshots are also written apart, in
+//! `<name>.checkpoints/`, each file under a temporary name, synced and renamed
+//! ([`super::apart`]), and only the newest `output.checkpoints_kept` checkpoints are
+//! kept. Rows and snapshots are held in memory between checkpoints and the `.part`
+//! file is open only while a checkpoint is written. A kill at any instant leaves the
+//! checkpoint files complete, and resume rebuilds the `.part` file from the newest of
+//! them, so a kill inside the run file's own update costs nothing.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -28,18 +34,22 @@ use hdf5::types::VarLenUnicode;
 use crate::Partner;
 use crate::protocol::{COLUMNS, Phase, ProtocolState, Row, Snapshot};
 
-use super::IoError;
+use super::{IoError, apart};
+
 use super::state::{NamedArray, Values, from_arrays, to_arrays};
 
 /// The format name in the root attribute `format`.
 pub const FORMAT: &str = "granhet-biaxial";
 /// The format version in the root attribute `format_version`.
-/// Version 2 added the shearing keys of the scene (`test.shear_damping*`,
+/// Version 3 keeps the checkpoints of a running run apart
+/// (`<name>.checkpoints/checkpoint-<step>.h5`, the newest few) and only the final
+/// state in a complete file; versions 1 and 2 kept every checkpoint inside, and
+/// resume converts them. Version 2 added the shearing keys of the scene (`test.shear_damping*`,
 /// `test.ramp_strain`, `test.shear_servo_cap`, `output.strain_interval`) and five time-series columns
 /// (`q_interior` to `porosity`); a version 1 file resumes with its shearing as it
 /// began ([`crate::protocol::BiaxialConfig::legacy_shearing`]) and reads its missing
 /// columns as NaN.
-pub const FORMAT_VERSION: i64 = 2;
+pub const FORMAT_VERSION: i64 = 3;
 
 /// The path a run writes to until it completes: `<path>.part`.
 pub fn partial_path(path: &Path) -> PathBuf {
@@ -93,12 +103,18 @@ fn is_complete(g: &hdf5::Group) -> bool {
         .is_ok_and(|v| v == 1)
 }
 
-/// Names of the completely written checkpoint groups, in order.
+/// Names of the completely written checkpoint groups of a run file, in the order of
+/// their numbers (parsed: past 999999 a string sort would put a stale one last).
 fn complete_checkpoints(cps: &hdf5::Group) -> hdf5::Result<Vec<String>> {
-    let mut names = cps.member_names()?;
+    let mut names: Vec<(u64, String)> = cps
+        .member_names()?
+        .into_iter()
+        .filter_map(|n| Some((n.parse::<u64>().ok()?, n)))
+        .collect();
     names.sort();
     Ok(names
         .into_iter()
+        .map(|(_, n)| n)
         .filter(|n| cps.group(n).is_ok_and(|g| is_complete(&g)))
         .collect())
 }
@@ -150,57 +166,331 @@ fn flat2(v: impl IntoIterator<Item = [f64; 2]>) -> Vec<f64> {
     v.into_iter().flatten().collect()
 }
 
-/// A run's file while it is written.
+/// The format name of a checkpoint file (see [`super::apart`]).
+const CHECKPOINT_FORMAT: &str = "granhet-checkpoint";
+/// The version of the checkpoint file's layout.
+const CHECKPOINT_VERSION: i64 = 1;
+
+/// A time-series dataset of the run file: 1-D, resizable, chunked, deflated.
+fn new_column(ts: &hdf5::Group, name: &str) -> hdf5::Result<hdf5::Dataset> {
+    ts.new_dataset::<f64>()
+        .shape(0..)
+        .chunk(1024)
+        .shuffle()
+        .deflate(DEFLATE)
+        .create(name)
+}
+
+/// Appends `rows` to the time series of the run file at `ts`, which holds `old` rows.
+fn append_rows(ts: &hdf5::Group, old: usize, rows: &[Row]) -> hdf5::Result<()> {
+    if rows.is_empty() {
+        return Ok(());
+    }
+    let new = old + rows.len();
+    for (c, name) in COLUMNS.iter().enumerate() {
+        let ds = if ts.link_exists(name) {
+            ts.dataset(name)?
+        } else {
+            new_column(ts, name)?
+        };
+        ds.resize(new)?;
+        let col: Vec<f64> = rows.iter().map(|r| r[c]).collect();
+        ds.write_slice(&col, old..new)?;
+    }
+    Ok(())
+}
+
+/// A count stored as `i64`, checked to be one.
+fn count(loc: &hdf5::Location, name: &str, limit: usize) -> hdf5::Result<usize> {
+    let v = get_i64(loc, name)?;
+    usize::try_from(v)
+        .ok()
+        .filter(|&n| n <= limit)
+        .ok_or_else(|| {
+            hdf5::Error::from(
+                format!("attribute `{name}` is {v}, not a count up to {limit}").as_str(),
+            )
+        })
+}
+
+/// What a run file or a checkpoint says about the run it belongs to.
+#[derive(Debug, Clone, PartialEq)]
+struct Identity {
+    scene: String,
+    seed: u64,
+    /// `software_version` of the run file.
+    software_version: String,
+    /// `format_version` of the run file (its scene is read accordingly).
+    format_version: i64,
+}
+
+/// A checkpoint read back, with everything needed to rebuild the run file.
+struct Loaded {
+    run: Identity,
+    rows: Vec<Row>,
+    snapshots: usize,
+    checkpoints: usize,
+    state: ProtocolState,
+}
+
+/// Writes the checkpoint file `target`, crash-safe.
+fn write_checkpoint_file(
+    target: &Path,
+    run: &Identity,
+    rows: &[Row],
+    snapshots: usize,
+    checkpoints: usize,
+    state: &ProtocolState,
+) -> Result<(), IoError> {
+    apart::write_atomic(target, |f| {
+        set_str(f, "format", CHECKPOINT_FORMAT)?;
+        set_i64(f, "format_version", CHECKPOINT_VERSION)?;
+        set_str(f, "software_version", env!("CARGO_PKG_VERSION"))?;
+        set_str(f, "run_software_version", &run.software_version)?;
+        set_i64(f, "run_format_version", run.format_version)?;
+        set_str(f, "scene", &run.scene)?;
+        f.new_attr::<u64>()
+            .create("seed")?
+            .write_scalar(&run.seed)?;
+        set_i64(f, "step", state.sim.step as i64)?;
+        set_i64(f, "timeseries_rows", rows.len() as i64)?;
+        set_i64(f, "snapshots", snapshots as i64)?;
+        set_i64(f, "checkpoints", checkpoints as i64)?;
+        let ts = f.create_group("timeseries")?;
+        for (c, name) in COLUMNS.iter().enumerate() {
+            let col: Vec<f64> = rows.iter().map(|r| r[c]).collect();
+            write(&ts, name, &col, 1)?;
+        }
+        let g = f.create_group("state")?;
+        for a in to_arrays(state) {
+            write_array(&g, &a)?;
+        }
+        set_i64(f, COMPLETE, 1)
+    })
+}
+
+/// Upper bound of the counts a checkpoint may claim [choice]: far above any run, far
+/// below an allocation that could fail.
+const COUNT_LIMIT: usize = 1 << 32;
+
+/// Reads a checkpoint file, refusing what this granhet cannot continue.
+fn read_checkpoint_file(path: &Path) -> Result<Loaded, IoError> {
+    let e = |x: hdf5::Error| h5err(path, x);
+    let f = hdf5::File::open(path).map_err(e)?;
+    let format = get_str(&f, "format").map_err(e)?;
+    if format != CHECKPOINT_FORMAT {
+        return Err(IoError::Checkpoint(format!(
+            "{} is a `{format}` file, not `{CHECKPOINT_FORMAT}`",
+            path.display()
+        )));
+    }
+    if !is_complete(&f) {
+        return Err(IoError::Checkpoint(format!(
+            "{} is not marked complete",
+            path.display()
+        )));
+    }
+    let version = get_i64(&f, "format_version").map_err(e)?;
+    let software = get_str(&f, "software_version").map_err(e)?;
+    if version > CHECKPOINT_VERSION
+        || apart::compare_versions(&software, env!("CARGO_PKG_VERSION")).is_none_or(|o| o.is_gt())
+    {
+        return Err(IoError::Version(format!(
+            "{} was written by granhet {software} (checkpoint version {version}); this is granhet {} (checkpoint version {CHECKPOINT_VERSION}): resume it with that version or later",
+            path.display(),
+            env!("CARGO_PKG_VERSION"),
+        )));
+    }
+    let run = Identity {
+        scene: get_str(&f, "scene").map_err(e)?,
+        seed: f
+            .attr("seed")
+            .and_then(|a| a.read_scalar::<u64>())
+            .map_err(e)?,
+        software_version: get_str(&f, "run_software_version").map_err(e)?,
+        format_version: get_i64(&f, "run_format_version").map_err(e)?,
+    };
+    check_run_format(run.format_version, path)?;
+    let n = count(&f, "timeseries_rows", COUNT_LIMIT).map_err(e)?;
+    let ts = f.group("timeseries").map_err(e)?;
+    let mut rows = vec![[f64::NAN; COLUMNS.len()]; n];
+    for (c, name) in COLUMNS.iter().enumerate() {
+        if !ts.link_exists(name) {
+            continue;
+        }
+        let ds = ts.dataset(name).map_err(e)?;
+        if ds.size() != n {
+            return Err(IoError::Checkpoint(format!(
+                "{}: column `{name}` has {} rows, the checkpoint says {n}",
+                path.display(),
+                ds.size()
+            )));
+        }
+        let col = ds.read_raw::<f64>().map_err(e)?;
+        for (r, v) in rows.iter_mut().zip(col) {
+            r[c] = v;
+        }
+    }
+    let state = from_arrays(read_arrays(&f.group("state").map_err(e)?).map_err(e)?)?;
+    let step = get_i64(&f, "step").map_err(e)?;
+    if step != state.sim.step as i64 {
+        return Err(IoError::Checkpoint(format!(
+            "{}: attribute step {step} against a state at step {}",
+            path.display(),
+            state.sim.step
+        )));
+    }
+    Ok(Loaded {
+        run,
+        rows,
+        snapshots: count(&f, "snapshots", COUNT_LIMIT).map_err(e)?,
+        checkpoints: count(&f, "checkpoints", COUNT_LIMIT).map_err(e)?,
+        state,
+    })
+}
+
+fn check_run_format(version: i64, path: &Path) -> Result<(), IoError> {
+    if (1..=FORMAT_VERSION).contains(&version) {
+        Ok(())
+    } else {
+        Err(IoError::Version(format!(
+            "{} has format version {version}; this granhet reads versions 1 to {FORMAT_VERSION}",
+            path.display()
+        )))
+    }
+}
+
+/// The root attributes of a run file that say which run it is.
+fn read_identity(part: &Path) -> Result<Identity, IoError> {
+    let e = |x: hdf5::Error| h5err(part, x);
+    let f = hdf5::File::open(part).map_err(e)?;
+    let format = get_str(&f, "format").map_err(e)?;
+    if format != FORMAT {
+        return Err(IoError::Checkpoint(format!(
+            "{} is a `{format}` file, not `{FORMAT}`",
+            part.display()
+        )));
+    }
+    let id = Identity {
+        scene: get_str(&f, "scene").map_err(e)?,
+        seed: f
+            .attr("seed")
+            .and_then(|a| a.read_scalar::<u64>())
+            .map_err(e)?,
+        software_version: get_str(&f, "software_version").map_err(e)?,
+        format_version: get_i64(&f, "format_version").map_err(e)?,
+    };
+    check_run_format(id.format_version, part)?;
+    Ok(id)
+}
+
+/// Writes the run file `part` anew (crash-safe) from a checkpoint and the snapshot
+/// files of `dir`: what resume does, so a run file a kill damaged costs nothing.
+fn rebuild_part(part: &Path, dir: &Path, cp: &Loaded) -> Result<(), IoError> {
+    apart::write_atomic(part, |f| {
+        set_str(f, "format", FORMAT)?;
+        set_i64(f, "format_version", cp.run.format_version)?;
+        set_str(f, "software_version", &cp.run.software_version)?;
+        set_str(f, "scene", &cp.run.scene)?;
+        f.new_attr::<u64>()
+            .create("seed")?
+            .write_scalar(&cp.run.seed)?;
+        set_str(f, "status", "running")?;
+        set_i64(f, "checkpoints", cp.checkpoints as i64)?;
+        let ts = f.create_group("timeseries")?;
+        for name in COLUMNS {
+            new_column(&ts, name)?;
+        }
+        append_rows(&ts, 0, &cp.rows)?;
+        let snaps = f.create_group("snapshots")?;
+        for k in 0..cp.snapshots {
+            let sf = hdf5::File::open(dir.join(apart::snapshot_name(k)))?;
+            sf.group("snapshot")?.copy_to(&snaps, &format!("{k:06}"))?;
+        }
+        f.create_group("checkpoints")?;
+        Ok(())
+    })
+}
+
+/// A run's file while it is written, with its checkpoint directory and its lock.
 #[derive(Debug)]
 pub struct RunWriter {
     path: PathBuf,
     part: PathBuf,
+    dir: PathBuf,
+    run: Identity,
+    /// Every row of the run so far (each checkpoint file carries them all).
     rows: Vec<Row>,
-    snapshots: Vec<(String, Snapshot)>,
+    /// Of them, those in the run file.
     rows_written: usize,
+    /// Snapshots queued for the next checkpoint.
+    snapshots: Vec<(String, Snapshot)>,
     snapshots_written: usize,
     checkpoints_written: usize,
-    format_version: i64,
+    keep: usize,
+    notes: Vec<String>,
+    _lock: apart::OutputLock,
 }
 
+/// Checkpoints kept when the scene does not say [choice]: the newest and two before
+/// it, so a damaged newest one still leaves a recent one.
+pub const CHECKPOINTS_KEPT: usize = 3;
+
 impl RunWriter {
-    /// Creates `<path>.part` with the root attributes and empty time series.
-    /// Without `force` an existing `path`, `<path>.part` or XDMF sidecar (which the
-    /// completed run writes) is an error; nothing is overwritten.
+    /// Takes the output's lock, then creates `<path>.part` with the root attributes
+    /// and empty time series, and the empty checkpoint directory. Without `force` an
+    /// existing `path`, `<path>.part`, XDMF sidecar or checkpoint directory is an
+    /// error and nothing is touched; with it they are replaced, but never those of a
+    /// run that is alive (its lock is refused, naming its pid). An output name that
+    /// cannot work (its own sidecar's, a directory, a missing directory) fails
+    /// before anything is written.
     pub fn create(path: &Path, scene_toml: &str, seed: u64, force: bool) -> Result<Self, IoError> {
+        apart::check_output(path)?;
+        let lock = apart::OutputLock::acquire(path)?;
         let part = partial_path(path);
         let sidecar = super::xdmf::sidecar_path(path);
+        let dir = apart::checkpoint_dir(path);
         if !force {
-            for p in [path, part.as_path(), sidecar.as_path()] {
+            for p in [path, part.as_path(), sidecar.as_path(), dir.as_path()] {
                 if p.exists() {
                     return Err(IoError::Exists {
                         path: p.display().to_string(),
                     });
                 }
             }
+        } else {
+            if part.exists() {
+                std::fs::remove_file(&part).map_err(|e| apart::create_err(&part, e))?;
+            }
+            if dir.exists() {
+                std::fs::remove_dir_all(&dir).map_err(|e| apart::create_err(&dir, e))?;
+            }
         }
-        // A plain create first: it reports an unwritable place as the OS says it.
-        std::fs::File::create(&part).map_err(|e| IoError::Create {
-            path: part.display().to_string(),
-            message: e.to_string(),
-        })?;
+        // Created new: it reports an unwritable place as the OS says it.
+        std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&part)
+            .map_err(|e| apart::create_err(&part, e))?;
+        std::fs::create_dir(&dir).map_err(|e| apart::create_err(&dir, e))?;
+        let run = Identity {
+            scene: scene_toml.to_string(),
+            seed,
+            software_version: env!("CARGO_PKG_VERSION").to_string(),
+            format_version: FORMAT_VERSION,
+        };
         let file = hdf5::File::create(&part).map_err(|e| h5err(&part, e))?;
         let init = || -> hdf5::Result<()> {
             set_str(&file, "format", FORMAT)?;
             set_i64(&file, "format_version", FORMAT_VERSION)?;
-            set_str(&file, "software_version", env!("CARGO_PKG_VERSION"))?;
+            set_str(&file, "software_version", &run.software_version)?;
             set_str(&file, "scene", scene_toml)?;
             file.new_attr::<u64>().create("seed")?.write_scalar(&seed)?;
             set_str(&file, "status", "running")?;
             set_i64(&file, "checkpoints", 0)?;
             let ts = file.create_group("timeseries")?;
             for name in COLUMNS {
-                ts.new_dataset::<f64>()
-                    .shape(0..)
-                    .chunk(1024)
-                    .shuffle()
-                    .deflate(DEFLATE)
-                    .create(name)?;
+                new_column(&ts, name)?;
             }
             file.create_group("snapshots")?;
             file.create_group("checkpoints")?;
@@ -211,13 +501,22 @@ impl RunWriter {
         Ok(RunWriter {
             path: path.to_path_buf(),
             part,
+            dir,
+            run,
             rows: Vec::new(),
-            snapshots: Vec::new(),
             rows_written: 0,
+            snapshots: Vec::new(),
             snapshots_written: 0,
             checkpoints_written: 0,
-            format_version: FORMAT_VERSION,
+            keep: CHECKPOINTS_KEPT,
+            notes: Vec::new(),
+            _lock: lock,
         })
+    }
+
+    /// Keeps the newest `n` (at least 1) checkpoint files (`output.checkpoints_kept`).
+    pub fn set_checkpoints_kept(&mut self, n: usize) {
+        self.keep = n.max(1);
     }
 
     /// The final path.
@@ -230,10 +529,21 @@ impl RunWriter {
         &self.part
     }
 
+    /// The directory of the checkpoint and snapshot files.
+    pub fn checkpoint_dir(&self) -> &Path {
+        &self.dir
+    }
+
     /// The format version of the file (older than [`FORMAT_VERSION`] for a resumed
     /// file written by an earlier version).
     pub fn format_version(&self) -> i64 {
-        self.format_version
+        self.run.format_version
+    }
+
+    /// What resume found and did beyond the ordinary (a run file rebuilt, a damaged
+    /// checkpoint passed over, a file of an older version): one sentence each.
+    pub fn notes(&self) -> &[String] {
+        &self.notes
     }
 
     /// Checkpoints written so far.
@@ -251,168 +561,271 @@ impl RunWriter {
         self.snapshots.push((label, snapshot));
     }
 
-    /// Writes the queued rows and snapshots and a checkpoint of `state`, then closes
-    /// the file.
+    /// Writes the queued snapshots to their files and a checkpoint file of `state`
+    /// (both crash-safe), removes the checkpoint files beyond the newest kept, then
+    /// appends the queued rows and snapshots to the run file.
     pub fn checkpoint(&mut self, state: &ProtocolState) -> Result<(), IoError> {
         self.write(state, false)
     }
 
-    /// The last checkpoint, marks the file complete, renames it to its final name
-    /// and writes the XDMF sidecar next to it. Returns the sidecar's path.
+    /// The last checkpoint, marks the file complete with the final state in its
+    /// `/checkpoints` group, syncs it, renames it to its final name, writes the XDMF
+    /// sidecar next to it and removes the checkpoint directory and the lock. Returns
+    /// the sidecar's path.
     pub fn finish(mut self, state: &ProtocolState) -> Result<PathBuf, IoError> {
         self.write(state, true)?;
-        std::fs::rename(&self.part, &self.path).map_err(|e| IoError::Create {
-            path: self.path.display().to_string(),
-            message: e.to_string(),
-        })?;
-        super::xdmf::write_sidecar(&self.path)
+        std::fs::File::open(&self.part)
+            .and_then(|f| f.sync_all())
+            .map_err(|e| apart::create_err(&self.part, e))?;
+        std::fs::rename(&self.part, &self.path).map_err(|e| apart::create_err(&self.path, e))?;
+        apart::sync_dir(apart::parent_of(&self.path))?;
+        let sidecar = super::xdmf::write_sidecar(&self.path)?;
+        // Everything is in the complete file now.
+        let _ = std::fs::remove_dir_all(&self.dir);
+        Ok(sidecar)
     }
 
     fn write(&mut self, state: &ProtocolState, complete: bool) -> Result<(), IoError> {
+        let first = self.snapshots_written;
+        for (k, (label, s)) in self.snapshots.iter().enumerate() {
+            let target = self.dir.join(apart::snapshot_name(first + k));
+            apart::write_atomic(&target, |f| {
+                write_snapshot(&f.create_group("snapshot")?, label, s)
+            })?;
+        }
+        let snaps = first + self.snapshots.len();
+        self.snapshots.clear();
+        let ncp = self.checkpoints_written + 1;
+        let target = self.dir.join(apart::checkpoint_name(state.sim.step));
+        write_checkpoint_file(&target, &self.run, &self.rows, snaps, ncp, state)?;
+        apart::sync_dir(&self.dir)?;
+        self.checkpoints_written = ncp;
+        let files = apart::checkpoint_files(&self.dir);
+        for (_, p) in files.iter().take(files.len().saturating_sub(self.keep)) {
+            let _ = std::fs::remove_file(p);
+        }
+        // The run file, in place: a kill inside this write can damage it, and resume
+        // rebuilds it from the checkpoint just written.
         let part = self.part.clone();
         let file = hdf5::File::open_rw(&part).map_err(|e| h5err(&part, e))?;
-        let mut run = || -> hdf5::Result<()> {
-            let ts = file.group("timeseries")?;
-            let (old, new) = (self.rows_written, self.rows_written + self.rows.len());
-            if new > old {
-                for (c, name) in COLUMNS.iter().enumerate() {
-                    let ds = ts.dataset(name)?;
-                    ds.resize(new)?;
-                    let col: Vec<f64> = self.rows.iter().map(|r| r[c]).collect();
-                    ds.write_slice(&col, old..new)?;
-                }
+        let run = || -> hdf5::Result<()> {
+            append_rows(
+                &file.group("timeseries")?,
+                self.rows_written,
+                &self.rows[self.rows_written..],
+            )?;
+            let sg = file.group("snapshots")?;
+            for k in first..snaps {
+                let sf = hdf5::File::open(self.dir.join(apart::snapshot_name(k)))?;
+                sf.group("snapshot")?.copy_to(&sg, &format!("{k:06}"))?;
             }
-            let snaps = file.group("snapshots")?;
-            for (label, s) in &self.snapshots {
-                let g = snaps.create_group(&format!("{:06}", self.snapshots_written))?;
-                write_snapshot(&g, label, s)?;
-                self.snapshots_written += 1;
-            }
-            let cps = file.group("checkpoints")?;
-            let g = cps.create_group(&format!("{:06}", self.checkpoints_written))?;
-            set_i64(&g, "step", state.sim.step as i64)?;
-            set_i64(&g, "timeseries_rows", new as i64)?;
-            set_i64(&g, "snapshots", self.snapshots_written as i64)?;
-            for a in to_arrays(state) {
-                write_array(&g, &a)?;
-            }
-            // Written last: a group without it was cut by a kill during this write.
-            set_i64(&g, COMPLETE, 1)?;
-            self.checkpoints_written += 1;
-            set_i64(&file, "checkpoints", self.checkpoints_written as i64)?;
+            set_i64(&file, "checkpoints", ncp as i64)?;
             if complete {
+                let g = file
+                    .group("checkpoints")?
+                    .create_group(&format!("{:06}", ncp - 1))?;
+                set_i64(&g, "step", state.sim.step as i64)?;
+                set_i64(&g, "timeseries_rows", self.rows.len() as i64)?;
+                set_i64(&g, "snapshots", snaps as i64)?;
+                for a in to_arrays(state) {
+                    write_array(&g, &a)?;
+                }
+                set_i64(&g, COMPLETE, 1)?;
                 set_str(&file, "status", "complete")?;
             }
-            self.rows_written = new;
             Ok(())
         };
         run().map_err(|e| h5err(&part, e))?;
         file.close().map_err(|e| h5err(&part, e))?;
-        self.rows.clear();
-        self.snapshots.clear();
+        self.rows_written = self.rows.len();
+        self.snapshots_written = snaps;
         Ok(())
     }
 
     /// Opens an interrupted run for resuming: `path` is the final name or the
-    /// `.part` file. The time series and snapshots are cut back to the last
-    /// checkpoint, whose state is returned with the scene TOML.
+    /// `.part` file. Takes the run's lock (a run that is alive is refused, naming its
+    /// pid), then the newest checkpoint file that reads back complete, whose versions
+    /// this granhet can continue and whose scene and seed are the run file's; a
+    /// damaged newer one is passed over (and said so in [`RunWriter::notes`]). The
+    /// run file is rebuilt from that checkpoint and the snapshot files, crash-safe,
+    /// so rows and snapshots after it are cut and a damaged or missing run file is
+    /// restored. A file of format version 1 or 2 (checkpoints inside the run file)
+    /// is first converted: its newest complete checkpoint and its snapshots are
+    /// written apart, then it continues as any other.
     pub fn resume(path: &Path) -> Result<(Self, String, ProtocolState), IoError> {
-        let (final_path, part) = match path.to_str().and_then(|s| s.strip_suffix(".part")) {
-            Some(stem) => (PathBuf::from(stem), path.to_path_buf()),
-            None => (path.to_path_buf(), partial_path(path)),
-        };
-        if !part.exists() {
-            if final_path.exists() {
-                return Err(IoError::Complete {
-                    path: final_path.display().to_string(),
-                });
-            }
-            return Err(IoError::Create {
-                path: part.display().to_string(),
-                message: "no such file".into(),
+        let final_path = apart::final_of(path);
+        let part = partial_path(&final_path);
+        let dir = apart::checkpoint_dir(&final_path);
+        let lock = apart::OutputLock::acquire(&final_path)?;
+        let mut notes = Vec::new();
+        if !part.exists() && final_path.exists() {
+            return Err(IoError::Complete {
+                path: final_path.display().to_string(),
             });
         }
-        let file = hdf5::File::open_rw(&part).map_err(|e| h5err(&part, e))?;
-        let read = || -> Result<(String, ProtocolState, usize, usize, usize, i64), IoError> {
-            let e = |x: hdf5::Error| h5err(&part, x);
-            let format = get_str(&file, "format").map_err(e)?;
-            if format != FORMAT {
-                return Err(IoError::Checkpoint(format!(
-                    "{} is a `{format}` file, not `{FORMAT}`",
-                    part.display()
-                )));
-            }
-            let version = get_i64(&file, "format_version").map_err(e)?;
-            if !(1..=FORMAT_VERSION).contains(&version) {
-                return Err(IoError::Checkpoint(format!(
-                    "{} has format version {version}; this granhet reads versions 1 to {FORMAT_VERSION}",
-                    part.display()
-                )));
-            }
-            let scene = get_str(&file, "scene").map_err(e)?;
-            let cps = file.group("checkpoints").map_err(e)?;
-            let names = complete_checkpoints(&cps).map_err(e)?;
-            let Some(last) = names.last() else {
-                return Err(IoError::NoCheckpoint {
+        if apart::checkpoint_files(&dir).is_empty() {
+            if !part.exists() {
+                return Err(IoError::Create {
                     path: part.display().to_string(),
+                    message: "no such file".into(),
                 });
-            };
-            // A group a kill cut short (after the last complete one) is removed, so
-            // the numbering continues from the checkpoint the run resumes from.
-            for n in cps.member_names().map_err(e)? {
-                if n.as_str() > last.as_str() {
-                    cps.unlink(&n).map_err(e)?;
+            }
+            convert_in_file(&part, &dir, &mut notes)?;
+        }
+        apart::remove_temporaries(&dir);
+        let identity = if part.exists() {
+            match read_identity(&part) {
+                Ok(id) => Some(id),
+                Err(e @ IoError::Version(_)) => return Err(e),
+                Err(e) => {
+                    notes.push(format!(
+                        "the run file could not be read ({e}); it is rebuilt from the checkpoint"
+                    ));
+                    None
                 }
             }
-            let g = cps.group(last).map_err(e)?;
-            let rows = get_i64(&g, "timeseries_rows").map_err(e)? as usize;
-            let snaps = get_i64(&g, "snapshots").map_err(e)? as usize;
-            let state = from_arrays(read_arrays(&g).map_err(e)?)?;
-            // Anything after the last checkpoint (a kill during a write) is cut.
-            let ts = file.group("timeseries").map_err(e)?;
-            for name in COLUMNS {
-                if ts.link_exists(name) {
-                    ts.dataset(name).map_err(e)?.resize(rows).map_err(e)?;
-                } else {
-                    // A column an older version did not record: NaN up to here.
-                    let ds = ts
-                        .new_dataset::<f64>()
-                        .shape(0..)
-                        .chunk(1024)
-                        .shuffle()
-                        .deflate(DEFLATE)
-                        .create(name)
-                        .map_err(e)?;
-                    ds.resize(rows).map_err(e)?;
-                    ds.write_slice(&vec![f64::NAN; rows], 0..rows).map_err(e)?;
-                }
-            }
-            let sg = file.group("snapshots").map_err(e)?;
-            for n in sg.member_names().map_err(e)? {
-                if n.parse::<usize>().map_or(true, |k| k >= snaps) {
-                    sg.unlink(&n).map_err(e)?;
-                }
-            }
-            Ok((scene, state, rows, snaps, names.len(), version))
+        } else {
+            notes.push(format!(
+                "{} was missing; it is rebuilt from the checkpoint",
+                part.display()
+            ));
+            None
         };
-        let result = read();
-        file.close().map_err(|e| h5err(&part, e))?;
-        let (scene, state, rows, snaps, ncp, format_version) = result?;
-        Ok((
-            RunWriter {
-                path: final_path,
-                part,
-                rows: Vec::new(),
-                snapshots: Vec::new(),
-                rows_written: rows,
-                snapshots_written: snaps,
-                checkpoints_written: ncp,
-                format_version,
-            },
-            scene,
-            state,
-        ))
+        let mut chosen = None;
+        for (step, cp_path) in apart::checkpoint_files(&dir).into_iter().rev() {
+            let cp = match read_checkpoint_file(&cp_path) {
+                Ok(cp) => cp,
+                Err(e @ IoError::Version(_)) => return Err(e),
+                Err(e) => {
+                    notes.push(format!(
+                        "checkpoint at step {step} passed over ({e}); kept as {}",
+                        apart::set_aside(&cp_path).display()
+                    ));
+                    continue;
+                }
+            };
+            if let Some(id) = &identity
+                && (id.scene != cp.run.scene || id.seed != cp.run.seed)
+            {
+                return Err(IoError::Checkpoint(format!(
+                    "{} belongs to another run: its scene or seed differ from {}'s; refusing to continue one run from the other's state",
+                    cp_path.display(),
+                    part.display()
+                )));
+            }
+            if let Err(e) = rebuild_part(&part, &dir, &cp) {
+                notes.push(format!(
+                    "checkpoint at step {step} passed over ({e}); kept as {}",
+                    apart::set_aside(&cp_path).display()
+                ));
+                continue;
+            }
+            apart::sync_dir(apart::parent_of(&part))?;
+            chosen = Some(cp);
+            break;
+        }
+        let Some(cp) = chosen else {
+            return Err(IoError::NoCheckpoint {
+                path: part.display().to_string(),
+            });
+        };
+        // Snapshots after the checkpoint go with the rows after it.
+        for (k, p) in apart::snapshot_files(&dir) {
+            if k >= cp.snapshots as u64 {
+                let _ = std::fs::remove_file(p);
+            }
+        }
+        if cp.run.software_version != env!("CARGO_PKG_VERSION") {
+            notes.push(format!(
+                "the run was started by granhet {} (format version {}) and continues with granhet {}",
+                cp.run.software_version,
+                cp.run.format_version,
+                env!("CARGO_PKG_VERSION")
+            ));
+        }
+        let scene = cp.run.scene.clone();
+        let n = cp.rows.len();
+        let writer = RunWriter {
+            path: final_path,
+            part,
+            dir,
+            run: cp.run,
+            rows: cp.rows,
+            rows_written: n,
+            snapshots: Vec::new(),
+            snapshots_written: cp.snapshots,
+            checkpoints_written: cp.checkpoints,
+            keep: CHECKPOINTS_KEPT,
+            notes,
+            _lock: lock,
+        };
+        Ok((writer, scene, cp.state))
     }
+}
+
+/// Converts a run file of format version 1 or 2, whose checkpoints are inside it:
+/// its newest complete checkpoint, with the rows and snapshots it covers, is written
+/// to the checkpoint directory; the file itself is left as it is (resume rebuilds it).
+fn convert_in_file(part: &Path, dir: &Path, notes: &mut Vec<String>) -> Result<(), IoError> {
+    let e = |x: hdf5::Error| h5err(part, x);
+    let run = read_identity(part)?;
+    let file = hdf5::File::open(part).map_err(e)?;
+    let cps = file.group("checkpoints").map_err(e)?;
+    let names = complete_checkpoints(&cps).map_err(e)?;
+    let Some(last) = names.last() else {
+        return Err(IoError::NoCheckpoint {
+            path: part.display().to_string(),
+        });
+    };
+    let g = cps.group(last).map_err(e)?;
+    let rows = count(&g, "timeseries_rows", COUNT_LIMIT).map_err(e)?;
+    let snaps = count(&g, "snapshots", COUNT_LIMIT).map_err(e)?;
+    let state = from_arrays(read_arrays(&g).map_err(e)?)?;
+    let ts = file.group("timeseries").map_err(e)?;
+    let mut table = vec![[f64::NAN; COLUMNS.len()]; rows];
+    for (c, name) in COLUMNS.iter().enumerate() {
+        if !ts.link_exists(name) {
+            // A column an older version did not record: NaN.
+            continue;
+        }
+        let col = ts.dataset(name).map_err(e)?.read_raw::<f64>().map_err(e)?;
+        if col.len() < rows {
+            return Err(IoError::Checkpoint(format!(
+                "{}: column `{name}` has {} rows, its checkpoint says {rows}",
+                part.display(),
+                col.len()
+            )));
+        }
+        for (r, v) in table.iter_mut().zip(col) {
+            r[c] = v;
+        }
+    }
+    std::fs::create_dir_all(dir).map_err(|x| apart::create_err(dir, x))?;
+    let sg = file.group("snapshots").map_err(e)?;
+    for k in 0..snaps {
+        let src = sg.group(&format!("{k:06}")).map_err(e)?;
+        apart::write_atomic(&dir.join(apart::snapshot_name(k)), |f| {
+            src.copy_to(f, "snapshot")
+        })?;
+    }
+    let ncp = names.len();
+    write_checkpoint_file(
+        &dir.join(apart::checkpoint_name(state.sim.step)),
+        &run,
+        &table,
+        snaps,
+        ncp,
+        &state,
+    )?;
+    apart::sync_dir(dir)?;
+    notes.push(format!(
+        "{} keeps its checkpoints inside (format version {}); its newest, at step {}, now continues from {}",
+        part.display(),
+        run.format_version,
+        state.sim.step,
+        dir.display()
+    ));
+    Ok(())
 }
 
 fn write_array(g: &hdf5::Group, a: &NamedArray) -> hdf5::Result<()> {
@@ -523,7 +936,9 @@ pub struct RunFile {
     pub timeseries: BTreeMap<String, Vec<f64>>,
     /// The snapshots, in order.
     pub snapshots: Vec<SnapshotInfo>,
-    /// Steps of the checkpoints, in order.
+    /// Steps of the checkpoints one can resume from or restore, in order: those
+    /// kept in the checkpoint directory while the run is not complete, and the final
+    /// one of a complete file (every checkpoint, for files of versions 1 and 2).
     pub checkpoint_steps: Vec<u64>,
 }
 
@@ -604,6 +1019,11 @@ impl RunFile {
             let g = cps.group(&n).map_err(e)?;
             checkpoint_steps.push(get_i64(&g, "step").map_err(e)? as u64);
         }
+        // Those of a run still running or interrupted, kept apart.
+        let dir = apart::checkpoint_dir(&apart::final_of(path));
+        checkpoint_steps.extend(apart::checkpoint_files(&dir).into_iter().map(|(s, _)| s));
+        checkpoint_steps.sort_unstable();
+        checkpoint_steps.dedup();
         Ok(RunFile {
             scene: get_str(&file, "scene").map_err(e)?,
             seed: file
@@ -618,8 +1038,15 @@ impl RunFile {
         })
     }
 
-    /// The state of the last checkpoint.
+    /// The state of the last checkpoint: the newest readable one of the checkpoint
+    /// directory of a run that is not complete, else the newest in the file.
     pub fn last_state(path: &Path) -> Result<ProtocolState, IoError> {
+        let dir = apart::checkpoint_dir(&apart::final_of(path));
+        for (_, p) in apart::checkpoint_files(&dir).into_iter().rev() {
+            if let Ok(cp) = read_checkpoint_file(&p) {
+                return Ok(cp.state);
+            }
+        }
         let e = |x: hdf5::Error| h5err(path, x);
         let file = hdf5::File::open(path).map_err(e)?;
         let cps = file.group("checkpoints").map_err(e)?;
@@ -738,4 +1165,31 @@ impl SnapshotDetail {
 /// Phase names by code, for readers of the `phase` column.
 pub fn phase_name(code: f64) -> Option<&'static str> {
     Phase::from_code(code as i64).map(Phase::name)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn in_file_checkpoints_are_ordered_by_number_not_as_strings() {
+        let dir = std::env::temp_dir().join(format!("granhet-order-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("order.h5");
+        let f = hdf5::File::create(&path).unwrap();
+        let cps = f.create_group("checkpoints").unwrap();
+        for name in ["999999", "1000000", "000002", "1000001"] {
+            let g = cps.create_group(name).unwrap();
+            if name != "1000001" {
+                set_i64(&g, COMPLETE, 1).unwrap();
+            }
+        }
+        // As strings "1000000" < "999999": the stale one would be taken as newest.
+        assert_eq!(
+            complete_checkpoints(&cps).unwrap(),
+            ["000002", "999999", "1000000"]
+        );
+        drop(f);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

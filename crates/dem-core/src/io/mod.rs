@@ -1,14 +1,16 @@
 //! Files: experiments as TOML scenes, the HDF5 file of a run (time series, snapshots,
 //! checkpoints) with its XDMF sidecar, and the checkpoint state as named arrays.
 
+mod apart;
 mod file;
 mod run;
 pub mod state;
 mod xdmf;
 
+pub use apart::{checkpoint_dir, lock_path};
 pub use file::{
-    FORMAT, FORMAT_VERSION, RunFile, RunWriter, SnapshotDetail, SnapshotInfo, partial_path,
-    phase_name,
+    CHECKPOINTS_KEPT, FORMAT, FORMAT_VERSION, RunFile, RunWriter, SnapshotDetail, SnapshotInfo,
+    partial_path, phase_name,
 };
 pub use run::{RunSummary, Tick, drive, reopen, start};
 pub use xdmf::{sidecar_path, write_sidecar};
@@ -52,6 +54,25 @@ pub enum IoError {
         /// The library's message.
         message: String,
     },
+    /// The output is held by a run that is alive.
+    #[error("{path} is being written by another run{}; refusing to touch it (wait for it, or stop it and `granhet resume` it)", pid.map(|p| format!(" (pid {p})")).unwrap_or_default())]
+    Locked {
+        /// The output (its final name).
+        path: String,
+        /// The process holding the lock, when its lock file says.
+        pid: Option<u32>,
+    },
+    /// The output's name or place cannot work; found before the run starts.
+    #[error("cannot write a run to {path}: {message}")]
+    BadOutput {
+        /// The path.
+        path: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A file of a format or software version this granhet cannot continue.
+    #[error("{0}")]
+    Version(String),
     /// A checkpoint is incomplete or inconsistent.
     #[error("bad checkpoint: {0}")]
     Checkpoint(String),

@@ -55,10 +55,12 @@ pub fn start(
     cfg.validate()?;
     let toml = scene_to_toml(&cfg);
     let mut writer = RunWriter::create(path, &toml, cfg.seed, force)?;
+    writer.set_checkpoints_kept(cfg.output.checkpoints_kept);
     let b = match Biaxial::new(cfg) {
         Ok(b) => b,
         Err(e) => {
             let _ = std::fs::remove_file(writer.partial());
+            let _ = std::fs::remove_dir_all(writer.checkpoint_dir());
             return Err(e.into());
         }
     };
@@ -69,8 +71,9 @@ pub fn start(
 
 /// Reopens an interrupted run (its final name or its `.part` file).
 pub fn reopen(path: &Path) -> Result<(Biaxial, RunWriter), IoError> {
-    let (writer, toml, state) = RunWriter::resume(path)?;
+    let (mut writer, toml, state) = RunWriter::resume(path)?;
     let mut cfg = parse_scene(&toml, "scene stored in the file")?;
+    writer.set_checkpoints_kept(cfg.output.checkpoints_kept);
     if writer.format_version() < 2 {
         // Written before the shearing had keys of its own: it continues as it began.
         cfg.legacy_shearing();

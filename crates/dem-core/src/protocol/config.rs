@@ -276,6 +276,11 @@ pub struct OutputConfig {
     /// Steps between checkpoints. Default 2000 [choice]: a checkpoint of the paper's
     /// specimen is about 2 MB and takes milliseconds.
     pub checkpoint_interval: u64,
+    /// Checkpoints kept while the run lives, the newest (in `<output>.checkpoints/`;
+    /// a complete file keeps only its final state). Default 3 [choice]: a damaged
+    /// newest one still leaves a recent one, and the directory stays a few states
+    /// large however long the run. At least 1, at most 1000.
+    pub checkpoints_kept: usize,
     /// Axial strain between time-series rows during shearing, besides the rows every
     /// `record_interval` steps: a row is recorded at the first step at or past each
     /// multiple of it. Default 2e-4 (0.02 %, SPEC section 2 [choice]); 0 turns it off
@@ -289,6 +294,7 @@ impl Default for OutputConfig {
             record_interval: 100,
             snapshot_strains: vec![0.0, 0.01, 0.02, 0.03, 0.04, 0.05, 0.075, 0.1, 0.125, 0.15],
             checkpoint_interval: 2000,
+            checkpoints_kept: 3,
             strain_interval: 2e-4,
         }
     }
@@ -721,6 +727,13 @@ impl BiaxialConfig {
         }
         if o.checkpoint_interval == 0 {
             return Err(bad("output.checkpoint_interval", 0, "must be >= 1"));
+        }
+        if !(1..=1000).contains(&o.checkpoints_kept) {
+            return Err(bad(
+                "output.checkpoints_kept",
+                o.checkpoints_kept as f64,
+                "must be 1 to 1000",
+            ));
         }
         non_negative("output.strain_interval", o.strain_interval)?;
         let mut last = -1.0;
