@@ -43,7 +43,7 @@ pub fn load_scene(path: &Path, accuracy: Option<Accuracy>) -> Result<BiaxialConf
         key: Some("accuracy".to_string()),
         message,
     };
-    let text = std::fs::read_to_string(path).map_err(|e| failed(e.to_string()))?;
+    let text = io::read_scene_text(path)?;
     let cfg = BiaxialConfig::from_scene_with_accuracy(&text, a)
         .map_err(|e| failed(e.message().to_string()))?;
     cfg.validate().map_err(|e| failed(e.to_string()))?;

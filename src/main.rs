@@ -110,16 +110,30 @@ fn run_experiment(cfg: BiaxialConfig, a: RunArgs) -> std::process::ExitCode {
     }
 }
 
+/// Most worker threads of `--threads` [choice]: far more than any node's cores, far
+/// fewer than the system's limit on threads.
+const MAX_THREADS: usize = 1024;
+
 fn main() -> std::process::ExitCode {
     // Freed per-pair arrays go back to the system instead of staying resident in
     // the allocator's heap (see `dem_core::memory`).
-    dem_core::memory::map_large_blocks();
+    // SAFETY: first thing in main, before the thread pool or any other thread.
+    #[allow(unsafe_code)]
+    unsafe {
+        dem_core::memory::map_large_blocks();
+    }
     let cli = Cli::parse();
     // This thread steps the simulation and is one of the pool's threads: the
     // engine's parallel passes are then joined by work stealing, not each handed to
     // a sleeping pool and waited for (3x faster for 1000 disks on one thread, 1.45x
     // for the preset's 7166; results are the same bits either way).
     let threads = cli.threads.unwrap_or(0);
+    if threads > MAX_THREADS {
+        eprintln!(
+            "error: --threads {threads}: at most {MAX_THREADS} (the results are the same bits for any count; more threads than cores only wait)"
+        );
+        return std::process::ExitCode::FAILURE;
+    }
     if let Err(e) = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .use_current_thread()
@@ -154,6 +168,15 @@ fn main() -> std::process::ExitCode {
             seed,
             max_steps,
         } => {
+            let limit = dem_core::protocol::SpecimenConfig::default().max_particles as usize;
+            if particles == 0 || particles > limit {
+                eprintln!(
+                    "error: --particles {particles}: must be 1 to {limit} (about {:.1} GB at {} bytes per disk)",
+                    limit as f64 * dem_core::protocol::BYTES_PER_PARTICLE / 1e9,
+                    dem_core::protocol::BYTES_PER_PARTICLE
+                );
+                return std::process::ExitCode::FAILURE;
+            }
             let p = DemoParams {
                 particles,
                 seed,

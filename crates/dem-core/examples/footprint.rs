@@ -29,7 +29,11 @@ fn main() {
     // This thread steps the simulation: as one of the pool's threads its parallel
     // passes are joined by work stealing instead of each waking the pool.
     // As the `granhet` command does: freed large blocks go back to the system.
-    dem_core::memory::map_large_blocks();
+    // SAFETY: called once from main, before the thread pool or any other thread.
+    #[allow(unsafe_code)]
+    unsafe {
+        dem_core::memory::map_large_blocks();
+    }
     rayon::ThreadPoolBuilder::new()
         .use_current_thread()
         .build_global()

@@ -74,7 +74,11 @@ fn run(threads: usize, steps: u64, frictional: bool) {
     // This thread steps the simulation as one of the pool's threads (as the granhet
     // command does), so parallel passes are joined by work stealing.
     // As the `granhet` command does: freed large blocks go back to the system.
-    dem_core::memory::map_large_blocks();
+    // SAFETY: called once from main, before the thread pool or any other thread.
+    #[allow(unsafe_code)]
+    unsafe {
+        dem_core::memory::map_large_blocks();
+    }
     rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .use_current_thread()

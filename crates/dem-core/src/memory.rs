@@ -13,8 +13,14 @@
 /// command and the benchmarks do; a library embedding the engine decides for its
 /// process. Returns whether the allocator took the setting (false where the C library
 /// is not glibc).
+///
+/// # Safety
+///
+/// glibc documents `mallopt` as MT-Unsafe: no other thread may allocate, free or
+/// call `mallopt` while it runs. Call it from `main` before any thread is spawned
+/// (the `granhet` command calls it before its thread pool exists).
 #[allow(unsafe_code)]
-pub fn map_large_blocks() -> bool {
+pub unsafe fn map_large_blocks() -> bool {
     #[cfg(all(target_os = "linux", target_env = "gnu"))]
     {
         /// `M_MMAP_THRESHOLD` of glibc's `<malloc.h>`.
@@ -23,26 +29,12 @@ pub fn map_large_blocks() -> bool {
             fn mallopt(param: i32, value: i32) -> i32;
         }
         // SAFETY: `mallopt` is glibc's documented tuning call (`int mallopt(int,
-        // int)`), safe to call at any time from any thread; it changes only the
-        // allocator's parameters. It returns 1 on success.
+        // int)`); it changes only the allocator's parameters and returns 1 on
+        // success. The caller guarantees no other thread uses the allocator now.
         unsafe { mallopt(M_MMAP_THRESHOLD, 128 * 1024) == 1 }
     }
     #[cfg(not(all(target_os = "linux", target_env = "gnu")))]
     {
         false
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    #[test]
-    #[cfg(all(target_os = "linux", target_env = "gnu"))]
-    fn glibc_takes_the_setting() {
-        assert!(super::map_large_blocks());
-        // Allocation still works after it, above and below the threshold.
-        let big = vec![1u8; 1 << 20];
-        let small: Vec<u8> = (0..100).collect();
-        assert_eq!(big.iter().map(|&b| b as usize).sum::<usize>(), 1 << 20);
-        assert_eq!(small[99], 99);
     }
 }

@@ -169,7 +169,9 @@ pub fn parse_scene(text: &str, source_name: &str) -> Result<BiaxialConfig, IoErr
     })?;
     cfg.validate().map_err(|e| {
         let key = match &e {
-            ProtocolError::InvalidParameter { field, .. } => Some(field.to_string()),
+            ProtocolError::InvalidParameter { field, .. } | ProtocolError::Limit { field, .. } => {
+                Some(field.to_string())
+            }
             _ => None,
         };
         let line = key
@@ -181,14 +183,37 @@ pub fn parse_scene(text: &str, source_name: &str) -> Result<BiaxialConfig, IoErr
     Ok(cfg)
 }
 
-/// Reads and parses a scene file.
-pub fn load_scene(path: &std::path::Path) -> Result<BiaxialConfig, IoError> {
-    let text = std::fs::read_to_string(path).map_err(|e| IoError::Scene {
+/// Largest scene file read, bytes [choice]: a scene is a page of keys; 16 MiB holds
+/// any list of snapshot strains, and `granhet run /dev/zero` stops here instead of
+/// filling the memory.
+pub const MAX_SCENE_BYTES: u64 = 16 << 20;
+
+/// Reads a scene's text, at most [`MAX_SCENE_BYTES`].
+pub fn read_scene_text(path: &std::path::Path) -> Result<String, IoError> {
+    use std::io::Read as _;
+    let failed = |message: String| IoError::Scene {
         source_name: path.display().to_string(),
         line: None,
         key: None,
-        message: e.to_string(),
-    })?;
+        message,
+    };
+    let file = std::fs::File::open(path).map_err(|e| failed(e.to_string()))?;
+    let mut bytes = Vec::new();
+    file.take(MAX_SCENE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| failed(e.to_string()))?;
+    if bytes.len() as u64 > MAX_SCENE_BYTES {
+        return Err(failed(format!(
+            "larger than {} MiB; a scene is a TOML file of keys",
+            MAX_SCENE_BYTES >> 20
+        )));
+    }
+    String::from_utf8(bytes).map_err(|e| failed(format!("not UTF-8 text: {e}")))
+}
+
+/// Reads and parses a scene file.
+pub fn load_scene(path: &std::path::Path) -> Result<BiaxialConfig, IoError> {
+    let text = read_scene_text(path)?;
     parse_scene(&text, &path.display().to_string())
 }
 

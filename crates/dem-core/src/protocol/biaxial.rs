@@ -10,7 +10,7 @@ use crate::sim::PackingSummary;
 use crate::{Contact, SimState, Simulation, WallState};
 
 use super::ProtocolError;
-use super::config::{BiaxialConfig, DampingFrame};
+use super::config::{BiaxialConfig, DampingFrame, MAX_ROWS};
 use super::specimen;
 
 /// Wall indices of the specimen box (the order of [`Wall::rectangle`]).
@@ -672,6 +672,10 @@ impl Biaxial {
                         "material.viscous_damping",
                         self.cfg.material.viscous_damping,
                     )?;
+                    // The specimen has its radii and contacts, so its time step is
+                    // near the shearing's: a rate that cannot end (whose servo cap,
+                    // derived from it, could not even consolidate) fails here.
+                    self.check_shear_budget()?;
                 }
                 self.servo_walls(&[BOTTOM, TOP, LEFT, RIGHT], false, 1.0)?;
                 self.sim.step()?;
@@ -700,6 +704,17 @@ impl Biaxial {
                 self.set_platen_speed(ramp)?;
                 if self.cfg.test.shear_damping_frame == DampingFrame::MeanFlow {
                     self.sim.set_damping_flow(Some(self.mean_flow()))?;
+                }
+                if self.phase_steps >= self.cfg.test.max_shear_steps {
+                    return Err(ProtocolError::Limit {
+                        field: "test.max_shear_steps",
+                        message: format!(
+                            "the shearing reached {} steps at axial strain {:.4e}, short of test.final_strain {}",
+                            self.phase_steps,
+                            self.axial_strain(),
+                            self.cfg.test.final_strain
+                        ),
+                    });
                 }
                 self.sim.step()?;
                 self.phase_steps += 1;
@@ -748,6 +763,7 @@ impl Biaxial {
             "test.shear_viscous_damping",
             self.cfg.test.shear_viscous_damping,
         )?;
+        self.check_shear_budget()?;
         let t = &self.cfg.test;
         if t.replicate > 0 {
             // A generator of its own, so the experiment's stream is untouched.
@@ -764,6 +780,42 @@ impl Biaxial {
         self.sim.set_damping_flow(None)?;
         self.set_platen_speed(self.ramp_factor(0.0))?;
         self.phase = Phase::Shear;
+        Ok(())
+    }
+
+    /// Refuses, when the consolidation and again when the shearing starts (with the
+    /// time step then), a rate that needs more than
+    /// `test.max_shear_steps` steps, or more rows than [`MAX_ROWS`]: a run that would
+    /// not end in a lifetime, or not fit in memory, fails now with the numbers.
+    fn check_shear_budget(&self) -> Result<(), ProtocolError> {
+        let (t, o) = (&self.cfg.test, &self.cfg.output);
+        let rate = self.cfg.strain_rate();
+        let dt = self.sim.dt();
+        let need = (t.final_strain + t.ramp_strain) / (rate * dt);
+        if !(need <= t.max_shear_steps as f64) {
+            return Err(ProtocolError::Limit {
+                field: "test.max_shear_steps",
+                message: format!(
+                    "the shearing to test.final_strain {} at {rate:.3e} 1/s with a time step of {dt:.3e} s needs about {need:.3e} steps, above the limit of {}: raise the rate (test.inertial_number or test.strain_rate) or the limit",
+                    t.final_strain, t.max_shear_steps
+                ),
+            });
+        }
+        let by_strain = if o.strain_interval > 0.0 {
+            t.final_strain / o.strain_interval
+        } else {
+            0.0
+        };
+        let rows = need / o.record_interval as f64 + by_strain;
+        if rows > MAX_ROWS {
+            return Err(ProtocolError::Limit {
+                field: "output.record_interval",
+                message: format!(
+                    "the shearing would record about {rows:.3e} time-series rows (every {} steps of {need:.3e}, and every {} of axial strain), above {MAX_ROWS:e} (2.5 GB held in memory): raise output.record_interval or output.strain_interval",
+                    o.record_interval, o.strain_interval
+                ),
+            });
+        }
         Ok(())
     }
 

@@ -66,6 +66,11 @@ pub struct SpecimenConfig {
     /// Largest number of rejected draws for one disk before placement gives up.
     /// Default 100000 [choice].
     pub max_attempts: u64,
+    /// Largest number of disks a scene may imply, estimated from its keys before
+    /// anything is allocated ([`SpecimenConfig::particle_estimate`]). Default
+    /// 10,000,000 [choice]: about 4 GB at the engine's measured 400 bytes per disk;
+    /// raise it on a machine with the memory.
+    pub max_particles: u64,
 }
 
 impl Default for SpecimenConfig {
@@ -85,6 +90,7 @@ impl Default for SpecimenConfig {
             perturbation: 0.0,
             vacancies: 0.0,
             max_attempts: 100_000,
+            max_particles: 10_000_000,
         }
     }
 }
@@ -181,6 +187,12 @@ pub struct TestConfig {
     /// Largest number of steps of a settling phase before the run gives up.
     /// Default 2000000 [choice].
     pub max_phase_steps: u64,
+    /// Largest number of steps of the shearing: checked when it starts against the
+    /// steps its rate needs, `(final_strain + ramp_strain) / (rate dt)`, and then as a
+    /// cap. Default 100,000,000 [choice]: 900 times what the paper preset needs, a
+    /// day or more of its specimen on two cores; a rate too slow for a lifetime is
+    /// refused at once instead of running for ever.
+    pub max_shear_steps: u64,
     /// Margin excluded at each side for the interior Love–Weber stress, as a fraction
     /// of the specimen's width and height. Absent (the default): the margin is
     /// `interior_margin_diameters` mean diameters. Files written before that key
@@ -253,6 +265,7 @@ impl Default for TestConfig {
             equilibrium_ratio: 1e-3,
             check_interval: 50,
             max_phase_steps: 2_000_000,
+            max_shear_steps: 100_000_000,
             interior_margin: None,
             interior_margin_diameters: 3.0,
             shear_damping: 0.7,
@@ -556,6 +569,51 @@ fn non_negative(field: &'static str, v: f64) -> Result<(), ProtocolError> {
     }
 }
 
+/// Peak memory per disk of a run, bytes, for the messages of the limits: about 400,
+/// measured on a frictional 46,400-disk scene (397 to 409).
+pub const BYTES_PER_PARTICLE: f64 = 400.0;
+
+/// Fewest steps between checkpoints.
+pub const MIN_CHECKPOINT_INTERVAL: u64 = 100;
+
+/// Most snapshot strains of a scene [choice].
+pub const MAX_SNAPSHOTS: usize = 10_000;
+
+/// Most time-series rows a shearing may imply [choice]: every row is kept in memory
+/// (248 bytes) and in each checkpoint, so 10 million are 2.5 GB.
+pub const MAX_ROWS: f64 = 1e7;
+
+impl SpecimenConfig {
+    /// Disks the specimen will hold, estimated from its keys alone (nothing is
+    /// allocated), at least as many as it will hold: for the random kind the solid
+    /// area `(1 - porosity) w h` over the smallest disk's area, for the hexagonal kind
+    /// the lattice's rows times sites per row. In floating point, so no count wraps.
+    pub fn particle_estimate(&self) -> f64 {
+        let (w, h) = (self.width, self.height);
+        match self.kind {
+            SpecimenKind::Random => {
+                let a = std::f64::consts::PI * self.radius_min * self.radius_min;
+                ((1.0 - self.porosity) * w * h / a).ceil().max(1.0)
+            }
+            SpecimenKind::Hexagonal => {
+                let r = self.radius_max;
+                let s = 2.0 * r * (1.0 + std::f64::consts::SQRT_2 * self.perturbation);
+                let row = s * 3f64.sqrt() / 2.0;
+                (w / s + 1.0).floor() * (h / row + 1.0).floor()
+            }
+        }
+    }
+
+    /// Cells of the random placement's grid (one per placed diameter).
+    fn placement_cells(&self) -> f64 {
+        if self.kind != SpecimenKind::Random {
+            return 0.0;
+        }
+        let cell = 2.0 * self.radius_max * self.initial_radius_factor;
+        (self.width / cell).floor().max(1.0) * (self.height / cell).floor().max(1.0)
+    }
+}
+
 impl BiaxialConfig {
     /// Checks every parameter; the error names the first bad one by its TOML key.
     pub fn validate(&self) -> Result<(), ProtocolError> {
@@ -629,6 +687,30 @@ impl BiaxialConfig {
         if s.max_attempts == 0 {
             return Err(bad("specimen.max_attempts", 0, "must be >= 1"));
         }
+        let n = s.particle_estimate();
+        if n > s.max_particles as f64 {
+            return Err(ProtocolError::Limit {
+                field: "specimen.max_particles",
+                message: format!(
+                    "a {} m x {} m box of disks of radius {} m holds about {n:.3e} of them, about {:.3e} bytes of memory; the limit is {}: shrink the box, enlarge the disks, or raise specimen.max_particles on a machine with the memory",
+                    s.width,
+                    s.height,
+                    s.radius_min,
+                    n * BYTES_PER_PARTICLE,
+                    s.max_particles
+                ),
+            });
+        }
+        let cells = s.placement_cells();
+        if cells > (4 * s.max_particles.max(1)) as f64 {
+            return Err(ProtocolError::Limit {
+                field: "specimen.initial_radius_factor",
+                message: format!(
+                    "placement would need a grid of about {cells:.3e} cells (one per placed diameter, 2 radius_max initial_radius_factor); at most 4 specimen.max_particles = {}: raise specimen.initial_radius_factor",
+                    4 * s.max_particles
+                ),
+            });
+        }
         let m = &self.material;
         positive("material.kn", m.kn)?;
         non_negative("material.ks", m.ks)?;
@@ -697,6 +779,9 @@ impl BiaxialConfig {
         if t.max_phase_steps == 0 {
             return Err(bad("test.max_phase_steps", 0, "must be >= 1"));
         }
+        if t.max_shear_steps == 0 {
+            return Err(bad("test.max_shear_steps", 0, "must be >= 1"));
+        }
         if let Some(f) = t.interior_margin
             && !(f.is_finite() && (0.0..0.5).contains(&f))
         {
@@ -725,8 +810,21 @@ impl BiaxialConfig {
         if o.record_interval == 0 {
             return Err(bad("output.record_interval", 0, "must be >= 1"));
         }
-        if o.checkpoint_interval == 0 {
-            return Err(bad("output.checkpoint_interval", 0, "must be >= 1"));
+        if o.checkpoint_interval < MIN_CHECKPOINT_INTERVAL {
+            return Err(bad(
+                "output.checkpoint_interval",
+                o.checkpoint_interval,
+                "must be >= 100: each checkpoint is a synced file of the whole state",
+            ));
+        }
+        if o.snapshot_strains.len() > MAX_SNAPSHOTS {
+            return Err(ProtocolError::Limit {
+                field: "output.snapshot_strains",
+                message: format!(
+                    "{} snapshots asked for; at most {MAX_SNAPSHOTS} (each holds every disk and contact)",
+                    o.snapshot_strains.len()
+                ),
+            });
         }
         if !(1..=1000).contains(&o.checkpoints_kept) {
             return Err(bad(

@@ -11,8 +11,9 @@ pub use biaxial::{
     Snapshot, TOP,
 };
 pub use config::{
-    Accuracy, BiaxialConfig, DampingFrame, HEXAGONAL_SOLID_FRACTION, MAX_PLACEMENT_FRACTION,
-    MaterialConfig, OutputConfig, SpecimenConfig, SpecimenKind, TestConfig, UnknownAccuracy,
+    Accuracy, BYTES_PER_PARTICLE, BiaxialConfig, DampingFrame, HEXAGONAL_SOLID_FRACTION,
+    MAX_PLACEMENT_FRACTION, MAX_ROWS, MAX_SNAPSHOTS, MIN_CHECKPOINT_INTERVAL, MaterialConfig,
+    OutputConfig, SpecimenConfig, SpecimenKind, TestConfig, UnknownAccuracy,
 };
 pub use specimen::{Placement, place, porosity};
 
@@ -57,6 +58,15 @@ pub enum ProtocolError {
         ratio: f64,
         /// The last wall stresses (bottom, top, left, right).
         stresses: [f64; 4],
+    },
+    /// What the parameters imply is beyond a documented limit (memory, steps, rows);
+    /// `field` names the limit's key, which can be raised.
+    #[error("`{field}`: {message}")]
+    Limit {
+        /// Dotted TOML key of the limit, e.g. `specimen.max_particles`.
+        field: &'static str,
+        /// What the scene implies, against the limit, and what to change.
+        message: String,
     },
     /// The engine stopped.
     #[error(transparent)]
