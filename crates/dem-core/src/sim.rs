@@ -416,6 +416,16 @@ impl Simulation {
         self.by_id(&self.core.image)
     }
 
+    /// The periodic sides, as the scene gave them: the box the contact-based analyses
+    /// need to take branch vectors across the sides (`hetero_analysis::PeriodicBox` has
+    /// the same two intervals).
+    pub fn periodic(&self) -> crate::scene::Periodic {
+        crate::scene::Periodic {
+            x: self.core.periodic[0],
+            y: self.core.periodic[1],
+        }
+    }
+
     /// Half-step velocities by id, m/s.
     pub fn velocities(&self) -> Vec<[f64; 2]> {
         self.by_id(&self.core.vel)
@@ -497,6 +507,14 @@ impl Simulation {
     }
 
     /// Every touching contact (disk–disk and disk–wall), sorted by `(i, partner)`.
+    ///
+    /// Across a periodic side, `j`'s image at `x_j + image * L` (positions as
+    /// [`Simulation::positions`] gives them, `L` the periodic lengths) is the one `i`
+    /// touches, and `point` lies on the segment from `x_i` to that image, `r_i -
+    /// overlap/2` from `x_i`: near particle `i`, possibly just outside the box. Seen from
+    /// `j` the point is `point - image * L`. So the branch vectors are
+    /// `point - x_i` and `point - image * L - x_j`, and `x_j + image * L - x_i` from centre
+    /// to centre (the minimum images whenever the box is wider than two diameters).
     pub fn contacts(&self) -> Vec<Contact> {
         self.engine.contacts(&self.core)
     }
@@ -643,6 +661,7 @@ impl Simulation {
     /// lengths and list indices are checked; the values are trusted as the engine
     /// wrote them.
     pub fn from_state(s: SimState) -> Result<Self> {
+        check_state_values(&s)?;
         let n = s.id.len();
         if s.wall_ref_points.len() != s.walls.len() {
             return Err(DemError::LengthMismatch {
@@ -1119,4 +1138,159 @@ fn inside_fraction(a: f64, b: f64, r: f64) -> f64 {
         1.0 - cap(-b, r)
     };
     (1.0 - out_a - out_b).max(0.0)
+}
+
+/// The values of a restored state checked as a scene's are: finite positions and
+/// velocities, positive radii and masses, unit wall normals, a law, time step, skin
+/// and periodic box that the engine can run. A crafted or damaged checkpoint gets the
+/// name of what is wrong instead of a run on nonsense.
+fn check_state_values(s: &SimState) -> Result<()> {
+    let bad = |field: &'static str, value: String, reason: &'static str| {
+        Err(DemError::InvalidParameter {
+            field,
+            value,
+            reason,
+        })
+    };
+    let finite2 = |v: &[[f64; 2]]| v.iter().flatten().all(|x| x.is_finite());
+    let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+    for (field, ok) in [
+        ("state.pos", finite2(&s.pos)),
+        ("state.vel", finite2(&s.vel)),
+        ("state.ref_pos", finite2(&s.ref_pos)),
+        ("state.spin", finite(&s.spin)),
+        ("state.angle", finite(&s.angle)),
+    ] {
+        if !ok {
+            return bad(field, "non-finite".into(), "every value must be finite");
+        }
+    }
+    if let Some(r) = s.radius.iter().find(|r| !(r.is_finite() && **r > 0.0)) {
+        return bad(
+            "state.radius",
+            r.to_string(),
+            "radii must be finite and > 0",
+        );
+    }
+    if let Some(m) = s.inv_mass.iter().find(|m| !(m.is_finite() && **m > 0.0)) {
+        return bad(
+            "state.inv_mass",
+            m.to_string(),
+            "inverse masses must be finite and > 0",
+        );
+    }
+    if let Some(m) = s
+        .inv_inertia
+        .iter()
+        .find(|m| !(m.is_finite() && **m >= 0.0))
+    {
+        return bad(
+            "state.inv_inertia",
+            m.to_string(),
+            "inverse inertias must be finite and >= 0",
+        );
+    }
+    for w in &s.walls {
+        let n = (w.normal[0] * w.normal[0] + w.normal[1] * w.normal[1]).sqrt();
+        if !((n - 1.0).abs() < 1e-9 && finite(&w.point) && finite(&w.velocity)) {
+            return bad(
+                "state.walls",
+                format!("point {:?}, normal {:?}", w.point, w.normal),
+                "wall points and velocities must be finite and normals unit vectors",
+            );
+        }
+    }
+    let [kn, ks, mu, mu_wall, gamma] = s.law;
+    if !(kn.is_finite() && kn > 0.0)
+        || !(ks.is_finite() && ks >= 0.0)
+        || !(mu.is_finite() && mu >= 0.0)
+        || !(mu_wall.is_finite() && mu_wall >= 0.0)
+        || !(gamma.is_finite() && gamma >= 0.0)
+    {
+        return bad(
+            "state.law",
+            format!("{:?}", s.law),
+            "kn must be finite and > 0; ks, friction and damping finite and >= 0",
+        );
+    }
+    if !(s.local_damping.is_finite() && (0.0..1.0).contains(&s.local_damping)) {
+        return bad(
+            "state.local_damping",
+            s.local_damping.to_string(),
+            "must be in [0, 1)",
+        );
+    }
+    if let Some(f) = s.damping_flow
+        && !finite(&f)
+    {
+        return bad("state.damping_flow", format!("{f:?}"), "must be finite");
+    }
+    for b in s.periodic.iter().flatten() {
+        if !(b[0].is_finite() && b[1].is_finite() && b[0] < b[1]) {
+            return bad(
+                "state.periodic",
+                format!("{b:?}"),
+                "bounds must be finite, lo < hi",
+            );
+        }
+    }
+    if !finite(&s.gravity) {
+        return bad(
+            "state.gravity",
+            format!("{:?}", s.gravity),
+            "must be finite",
+        );
+    }
+    if !(s.skin.is_finite() && s.skin >= 0.0) {
+        return bad("state.skin", s.skin.to_string(), "must be finite and >= 0");
+    }
+    if !(s.thickness.is_finite() && s.thickness > 0.0) {
+        return bad(
+            "state.thickness",
+            s.thickness.to_string(),
+            "must be finite and > 0",
+        );
+    }
+    let ok_dt = |dt: f64| dt.is_finite() && dt >= 0.0;
+    if !(ok_dt(s.dt) && ok_dt(s.dt_prev) && s.time.is_finite()) {
+        return bad(
+            "state.dt",
+            format!("dt {}, previous {}, time {}", s.dt, s.dt_prev, s.time),
+            "time steps must be finite and >= 0, the time finite",
+        );
+    }
+    match s.time_step {
+        TimeStep::Fixed(dt) if !(dt.is_finite() && dt > 0.0) => {
+            return bad(
+                "state.time_step",
+                dt.to_string(),
+                "a fixed step must be finite and > 0",
+            );
+        }
+        TimeStep::Auto { factor, .. } if !(factor.is_finite() && factor > 0.0 && factor <= 1.0) => {
+            return bad(
+                "state.time_step",
+                factor.to_string(),
+                "the factor must be in (0, 1]",
+            );
+        }
+        _ => {}
+    }
+    if let Some(k) = s.neighbor.skin
+        && !(k.is_finite() && k >= 0.0)
+    {
+        return bad(
+            "state.neighbor.skin",
+            k.to_string(),
+            "must be finite and >= 0",
+        );
+    }
+    if !(s.limits.max_overlap_ratio.is_finite() && s.limits.max_overlap_ratio > 0.0) {
+        return bad(
+            "state.limits",
+            s.limits.max_overlap_ratio.to_string(),
+            "the overlap limit must be finite and > 0",
+        );
+    }
+    Ok(())
 }

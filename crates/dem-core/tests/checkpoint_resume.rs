@@ -274,3 +274,59 @@ fn forces_are_the_integrated_ones_and_an_edited_force_is_rejected() {
         other => panic!("expected the force to be rejected, got {other:?}"),
     }
 }
+
+#[test]
+fn a_crafted_checkpoint_is_refused_naming_what_is_wrong() {
+    let cfg = small();
+    let mut b = Biaxial::new(cfg.clone()).unwrap();
+    advance(&mut b, 200);
+    let good = b.state();
+    // Each edit of the arrays, and the name the error must carry.
+    type Edit = Box<dyn Fn(&mut BTreeMap<String, Values>)>;
+    let set_f = |name: &'static str, k: usize, v: f64| -> Edit {
+        Box::new(move |m| match m.get_mut(name) {
+            Some(Values::F64(x)) => x[k] = v,
+            _ => panic!("{name}"),
+        })
+    };
+    let set_i = |name: &'static str, k: usize, v: i64| -> Edit {
+        Box::new(move |m| match m.get_mut(name) {
+            Some(Values::I64(x)) => x[k] = v,
+            _ => panic!("{name}"),
+        })
+    };
+    let cases: Vec<(&str, Edit)> = vec![
+        ("radius", set_f("radius", 3, -0.005)),
+        ("inv_mass", set_f("inv_mass", 0, f64::INFINITY)),
+        ("pos", set_f("pos", 5, f64::NAN)),
+        ("walls", set_f("wall_normal", 0, 0.5)),
+        ("skin", set_f("skin", 0, f64::NAN)),
+        ("law", set_f("law", 0, -1.0)),
+        (
+            "periodic",
+            Box::new(|m| {
+                m.insert("periodic_x".into(), Values::F64(vec![1.0, 0.0]));
+            }),
+        ),
+        ("id", set_i("id", 0, -1)),
+        ("image", set_i("image", 0, i64::from(i32::MAX) + 1)),
+        ("pair_shift", set_i("pair_shift", 0, 300)),
+        ("phase_steps", set_i("protocol", 1, i64::MAX)),
+        ("stage", set_i("protocol", 2, 1000)),
+        ("next_snapshot", set_i("protocol", 3, 1000)),
+    ];
+    for (what, edit) in cases {
+        let mut m = by_name(&good);
+        edit(&mut m);
+        let e = match from_arrays(m) {
+            Err(e) => e.to_string(),
+            Ok(state) => match Biaxial::resume(cfg.clone(), state) {
+                Err(e) => e.to_string(),
+                Ok(_) => panic!("{what}: accepted"),
+            },
+        };
+        assert!(e.contains(what), "{what}: {e}");
+    }
+    // The untouched arrays still resume.
+    Biaxial::resume(cfg, from_arrays(by_name(&good)).unwrap()).unwrap();
+}

@@ -247,6 +247,30 @@ fn what_cannot_be_continued_is_refused_with_the_reason() {
         Err(e @ IoError::Version(_)) => assert!(e.to_string().contains("99"), "{e}"),
         other => panic!("{other:?}"),
     }
+    // A checkpoint whose header declares an array of 2^40 values (a crafted or
+    // damaged file): refused before any allocation of what it claims.
+    let huge = dir.join("huge.h5");
+    copy_run(&a, &huge);
+    let newest = checkpoint_files(&huge).pop().unwrap();
+    {
+        let f = hdf5::File::open_rw(&newest).unwrap();
+        let g = f.group("state").unwrap();
+        g.unlink("pos").unwrap();
+        g.new_dataset::<f64>()
+            .chunk(1 << 16)
+            .shape(1usize << 40)
+            .create("pos")
+            .unwrap();
+    }
+    let (_, w) = io::reopen(&huge).unwrap();
+    assert!(
+        w.notes()
+            .iter()
+            .any(|n| n.contains("declares 1099511627776 elements")),
+        "{:?}",
+        w.notes()
+    );
+    drop(w);
     // Every checkpoint damaged: nothing to resume from, said so.
     let none = dir.join("none.h5");
     copy_run(&a, &none);

@@ -103,6 +103,18 @@ fn is_complete(g: &hdf5::Group) -> bool {
         .is_ok_and(|v| v == 1)
 }
 
+/// Group names in the order of their numbers (`999999` before `1000000`; names that
+/// are not numbers after them, as strings).
+pub(super) fn by_number(mut names: Vec<String>) -> Vec<String> {
+    names.sort_by(|a, b| match (a.parse::<u64>(), b.parse::<u64>()) {
+        (Ok(x), Ok(y)) => x.cmp(&y),
+        (Ok(_), Err(_)) => std::cmp::Ordering::Less,
+        (Err(_), Ok(_)) => std::cmp::Ordering::Greater,
+        (Err(_), Err(_)) => a.cmp(b),
+    });
+    names
+}
+
 /// Names of the completely written checkpoint groups of a run file, in the order of
 /// their numbers (parsed: past 999999 a string sort would put a stale one last).
 fn complete_checkpoints(cps: &hdf5::Group) -> hdf5::Result<Vec<String>> {
@@ -269,9 +281,32 @@ fn write_checkpoint_file(
     })
 }
 
-/// Upper bound of the counts a checkpoint may claim [choice]: far above any run, far
-/// below an allocation that could fail.
-const COUNT_LIMIT: usize = 1 << 32;
+/// Upper bound of the counts a checkpoint may claim (rows, snapshots, checkpoints)
+/// [choice]: 2^25 rows is three times what the limits of a scene allow
+/// ([`crate::protocol::MAX_ROWS`] while shearing, and the settling phases), 8 GB of
+/// rows; a crafted attribute cannot ask for more.
+const COUNT_LIMIT: usize = 1 << 25;
+
+/// Most elements of a per-particle or per-contact dataset read back [choice]: 256
+/// values per disk of the largest specimen the scene limits allow (10 times
+/// `specimen.max_particles`' default).
+const ELEMENT_LIMIT: usize = 256 * 100_000_000;
+
+/// Reads a dataset whose declared size is checked first: a damaged or crafted header
+/// gets an error naming it, not an allocation of what it claims.
+fn read_bounded<T: hdf5::H5Type>(ds: &hdf5::Dataset, limit: usize) -> hdf5::Result<Vec<T>> {
+    let n = ds.size();
+    if n > limit {
+        return Err(hdf5::Error::from(
+            format!(
+                "dataset {} declares {n} elements, more than the {limit} a run can hold",
+                ds.name()
+            )
+            .as_str(),
+        ));
+    }
+    ds.read_raw::<T>()
+}
 
 /// Reads a checkpoint file, refusing what this granhet cannot continue.
 fn read_checkpoint_file(path: &Path) -> Result<Loaded, IoError> {
@@ -326,7 +361,7 @@ fn read_checkpoint_file(path: &Path) -> Result<Loaded, IoError> {
                 ds.size()
             )));
         }
-        let col = ds.read_raw::<f64>().map_err(e)?;
+        let col = read_bounded::<f64>(&ds, COUNT_LIMIT).map_err(e)?;
         for (r, v) in rows.iter_mut().zip(col) {
             r[c] = v;
         }
@@ -788,7 +823,7 @@ fn convert_in_file(part: &Path, dir: &Path, notes: &mut Vec<String>) -> Result<(
             // A column an older version did not record: NaN.
             continue;
         }
-        let col = ts.dataset(name).map_err(e)?.read_raw::<f64>().map_err(e)?;
+        let col = read_bounded::<f64>(&ts.dataset(name).map_err(e)?, COUNT_LIMIT).map_err(e)?;
         if col.len() < rows {
             return Err(IoError::Checkpoint(format!(
                 "{}: column `{name}` has {} rows, its checkpoint says {rows}",
@@ -841,9 +876,9 @@ fn read_arrays(g: &hdf5::Group) -> hdf5::Result<BTreeMap<String, Values>> {
         let ds = g.dataset(&name)?;
         let dt = ds.dtype()?;
         let values = if dt.is::<f64>() {
-            Values::F64(ds.read_raw::<f64>()?)
+            Values::F64(read_bounded::<f64>(&ds, ELEMENT_LIMIT)?)
         } else {
-            Values::I64(ds.read_raw::<i64>()?)
+            Values::I64(read_bounded::<i64>(&ds, ELEMENT_LIMIT)?)
         };
         map.insert(name, values);
     }
@@ -976,26 +1011,23 @@ impl RunFile {
         for name in COLUMNS {
             // Columns a version 1 file lacks read as NaN.
             let col = if ts.link_exists(name) {
-                ts.dataset(name).map_err(e)?.read_raw::<f64>().map_err(e)?
+                read_bounded::<f64>(&ts.dataset(name).map_err(e)?, COUNT_LIMIT).map_err(e)?
             } else {
                 vec![f64::NAN; rows]
             };
             timeseries.insert(name.to_string(), col);
         }
         let sg = file.group("snapshots").map_err(e)?;
-        let mut names = sg.member_names().map_err(e)?;
-        names.sort();
+        let names = by_number(sg.member_names().map_err(e)?);
         let mut snapshots = Vec::new();
         for n in names {
             let g = sg.group(&n).map_err(e)?;
-            let pos = g
-                .dataset("particles/position")
-                .map_err(e)?
-                .read_raw::<f64>()
-                .map_err(e)?;
+            let pos =
+                read_bounded::<f64>(&g.dataset("particles/position").map_err(e)?, ELEMENT_LIMIT)
+                    .map_err(e)?;
             snapshots.push(SnapshotInfo {
                 label: get_str(&g, "label").map_err(e)?,
-                step: get_i64(&g, "step").map_err(e)? as u64,
+                step: count(&g, "step", usize::MAX).map_err(e)? as u64,
                 time: g.attr("time").map_err(e)?.read_scalar().map_err(e)?,
                 phase: get_str(&g, "phase").map_err(e)?,
                 axial_strain: g
@@ -1003,10 +1035,7 @@ impl RunFile {
                     .map_err(e)?
                     .read_scalar()
                     .map_err(e)?,
-                radii: g
-                    .dataset("particles/radius")
-                    .map_err(e)?
-                    .read_raw()
+                radii: read_bounded(&g.dataset("particles/radius").map_err(e)?, ELEMENT_LIMIT)
                     .map_err(e)?,
                 positions: pos.chunks_exact(2).map(|c| [c[0], c[1]]).collect(),
                 contacts: g.dataset("contacts/i").map_err(e)?.size(),
@@ -1017,7 +1046,7 @@ impl RunFile {
         let mut checkpoint_steps = Vec::new();
         for n in complete_checkpoints(&cps).map_err(e)? {
             let g = cps.group(&n).map_err(e)?;
-            checkpoint_steps.push(get_i64(&g, "step").map_err(e)? as u64);
+            checkpoint_steps.push(count(&g, "step", usize::MAX).map_err(e)? as u64);
         }
         // Those of a run still running or interrupted, kept apart.
         let dir = apart::checkpoint_dir(&apart::final_of(path));
@@ -1103,8 +1132,8 @@ impl SnapshotDetail {
         let e = |x: hdf5::Error| h5err(path, x);
         let file = hdf5::File::open(path).map_err(e)?;
         let g = file.group(&format!("snapshots/{name}")).map_err(e)?;
-        let f64s = |g: &hdf5::Group, n: &str| g.dataset(n)?.read_raw::<f64>();
-        let i64s = |g: &hdf5::Group, n: &str| g.dataset(n)?.read_raw::<i64>();
+        let f64s = |g: &hdf5::Group, n: &str| read_bounded::<f64>(&g.dataset(n)?, ELEMENT_LIMIT);
+        let i64s = |g: &hdf5::Group, n: &str| read_bounded::<i64>(&g.dataset(n)?, ELEMENT_LIMIT);
         let two =
             |v: Vec<f64>| -> Vec<[f64; 2]> { v.chunks_exact(2).map(|c| [c[0], c[1]]).collect() };
         let (p, w, c) = (

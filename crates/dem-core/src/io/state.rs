@@ -343,10 +343,29 @@ fn pairs_f(v: Vec<f64>) -> Vec<[f64; 2]> {
     v.chunks_exact(2).map(|c| [c[0], c[1]]).collect()
 }
 
-fn pairs_u32(v: Vec<i64>) -> Vec<[u32; 2]> {
-    v.chunks_exact(2)
-        .map(|c| [c[0] as u32, c[1] as u32])
+/// `v` converted to `T`, every value checked: a value that does not fit (a negative
+/// id, an image past `i32`) is an error naming the dataset, never a truncation.
+fn conv<T: TryFrom<i64>>(name: &'static str, v: Vec<i64>) -> Result<Vec<T>, IoError> {
+    v.into_iter()
+        .map(|x| {
+            T::try_from(x).map_err(|_| {
+                IoError::Checkpoint(format!(
+                    "dataset `{name}` holds {x}, out of the range of its values"
+                ))
+            })
+        })
         .collect()
+}
+
+fn one<T: TryFrom<i64>>(name: &'static str, x: i64) -> Result<T, IoError> {
+    Ok(conv::<T>(name, vec![x])?.remove(0))
+}
+
+fn pairs_u32(name: &'static str, v: Vec<i64>) -> Result<Vec<[u32; 2]>, IoError> {
+    Ok(conv::<u32>(name, v)?
+        .chunks_exact(2)
+        .map(|c| [c[0], c[1]])
+        .collect())
 }
 
 /// Rebuilds the state from the arrays of [`to_arrays`], by name (widths are implied
@@ -357,7 +376,7 @@ pub fn from_arrays(map: BTreeMap<String, Values>) -> Result<ProtocolState, IoErr
     let wn = pairs_f(lk.f("wall_normal")?);
     let wv = pairs_f(lk.f("wall_velocity")?);
     let wf = pairs_f(lk.f("wall_force")?);
-    let wc = lk.i("wall_contacts")?;
+    let wc = conv::<u32>("wall_contacts", lk.i("wall_contacts")?)?;
     let wk = lk.f("wall_stiffness")?;
     let nwall = wp.len();
     if [wn.len(), wv.len(), wf.len(), wc.len(), wk.len()]
@@ -375,7 +394,7 @@ pub fn from_arrays(map: BTreeMap<String, Values>) -> Result<ProtocolState, IoErr
                 normal: wn[k],
                 velocity: wv[k],
                 force: wf[k],
-                contacts: wc[k] as u32,
+                contacts: wc[k],
                 stiffness: wk[k],
                 ref_point: [0.0, 0.0],
             };
@@ -404,7 +423,7 @@ pub fn from_arrays(map: BTreeMap<String, Values>) -> Result<ProtocolState, IoErr
     let sv = lk.fixed::<4>("stats_values")?;
     let en = lk.fixed::<9>("energy")?;
     let sim = SimState {
-        id: lk.i("id")?.into_iter().map(|x| x as u32).collect(),
+        id: conv::<u32>("id", lk.i("id")?)?,
         pos: pairs_f(lk.f("pos")?),
         vel: pairs_f(lk.f("vel")?),
         spin: lk.f("spin")?,
@@ -414,10 +433,9 @@ pub fn from_arrays(map: BTreeMap<String, Values>) -> Result<ProtocolState, IoErr
         radius: lk.f("radius")?,
         inv_mass: lk.f("inv_mass")?,
         inv_inertia: lk.f("inv_inertia")?,
-        image: lk
-            .i("image")?
+        image: conv::<i32>("image", lk.i("image")?)?
             .chunks_exact(2)
-            .map(|c| [c[0] as i32, c[1] as i32])
+            .map(|c| [c[0], c[1]])
             .collect(),
         ref_pos: pairs_f(lk.f("ref_pos")?),
         walls,
@@ -440,8 +458,8 @@ pub fn from_arrays(map: BTreeMap<String, Values>) -> Result<ProtocolState, IoErr
         },
         neighbor: Neighbor {
             skin: lk.option("neighbor_skin")?,
-            sort_interval: intervals[0] as u32,
-            dt_check_interval: intervals[1] as u32,
+            sort_interval: one("neighbor_intervals", intervals[0])?,
+            dt_check_interval: one("neighbor_intervals", intervals[1])?,
         },
         physics: Physics {
             friction: phys[0] != 0,
@@ -453,15 +471,15 @@ pub fn from_arrays(map: BTreeMap<String, Values>) -> Result<ProtocolState, IoErr
         dt: clock[0],
         dt_prev: clock[1],
         time: clock[2],
-        step: counters[0] as u64,
-        rebuilds: counters[1] as u64,
+        step: one("counters", counters[0])?,
+        rebuilds: one("counters", counters[1])?,
         needs_rebuild: counters[2] != 0,
         seed: counters[3] as u64,
         external_input_at_start: counters[4] != 0,
         stats: StepStats {
-            contacts: sc[0] as u64,
-            wall_contacts: sc[1] as u64,
-            sliding: sc[2] as u64,
+            contacts: one("stats_counts", sc[0])?,
+            wall_contacts: one("stats_counts", sc[1])?,
+            sliding: one("stats_counts", sc[2])?,
             sum_normal_force: sv[0],
             sum_unbalanced_force: sv[1],
             max_overlap_ratio: sv[2],
@@ -480,13 +498,13 @@ pub fn from_arrays(map: BTreeMap<String, Values>) -> Result<ProtocolState, IoErr
         },
         initial_energy: lk.option("initial_energy")?,
         lists: ListState {
-            pairs: pairs_u32(lk.i("pairs")?),
-            pair_shift: lk.i("pair_shift")?.into_iter().map(|x| x as u8).collect(),
+            pairs: pairs_u32("pairs", lk.i("pairs")?)?,
+            pair_shift: conv::<u8>("pair_shift", lk.i("pair_shift")?)?,
             pair_force: pairs_f(lk.f("pair_force")?),
             pair_torque: pairs_f(lk.f("pair_torque")?),
             pair_history: pairs_f(lk.f("pair_history")?),
             pair_normal_force: lk.f("pair_normal_force")?,
-            wall_pairs: pairs_u32(lk.i("wall_pairs")?),
+            wall_pairs: pairs_u32("wall_pairs", lk.i("wall_pairs")?)?,
             wall_force: pairs_f(lk.f("wall_pair_force")?),
             wall_torque: lk.f("wall_pair_torque")?,
             wall_history: pairs_f(lk.f("wall_pair_history")?),
@@ -496,12 +514,19 @@ pub fn from_arrays(map: BTreeMap<String, Values>) -> Result<ProtocolState, IoErr
     let proto = lk.fixed_i::<4>("protocol")?;
     let reference = match lk.f("reference")?.as_slice() {
         [] => None,
-        [h, w, step, time] => Some(Reference {
-            height: *h,
-            width: *w,
-            step: *step as u64,
-            time: *time,
-        }),
+        [h, w, step, time] => {
+            if !(step.is_finite() && *step >= 0.0 && *step <= u64::MAX as f64) {
+                return Err(IoError::Checkpoint(format!(
+                    "dataset `reference` holds step {step}"
+                )));
+            }
+            Some(Reference {
+                height: *h,
+                width: *w,
+                step: *step as u64,
+                time: *time,
+            })
+        }
         _ => {
             return Err(IoError::Checkpoint(
                 "dataset `reference` must hold 0 or 4 values".into(),
@@ -513,16 +538,16 @@ pub fn from_arrays(map: BTreeMap<String, Values>) -> Result<ProtocolState, IoErr
         sim,
         phase: Phase::from_code(proto[0])
             .ok_or_else(|| IoError::Checkpoint(format!("unknown phase code {}", proto[0])))?,
-        phase_steps: proto[1] as u64,
-        stage: proto[2] as u32,
+        phase_steps: one("protocol", proto[1])?,
+        stage: one("protocol", proto[2])?,
         stage_factor: lk.fixed::<1>("stage_factor")?[0],
         reference,
-        next_snapshot: proto[3] as usize,
+        next_snapshot: one("protocol", proto[3])?,
         rng: rng.map(|x| x as u64),
         // Absent from checkpoints written before rows by strain existed (they record
         // none: the legacy shearing turns them off).
         strain_rows: if lk.map.contains_key("strain_rows") {
-            lk.fixed_i::<1>("strain_rows")?[0] as u64
+            one("strain_rows", lk.fixed_i::<1>("strain_rows")?[0])?
         } else {
             0
         },

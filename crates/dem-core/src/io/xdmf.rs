@@ -15,8 +15,7 @@ pub fn write_sidecar(h5: &Path) -> Result<PathBuf, IoError> {
     };
     let file = hdf5::File::open(h5).map_err(e)?;
     let sg = file.group("snapshots").map_err(e)?;
-    let mut names = sg.member_names().map_err(e)?;
-    names.sort();
+    let names = super::file::by_number(sg.member_names().map_err(e)?);
     let href = h5
         .file_name()
         .map(|s| s.to_string_lossy().into_owned())

@@ -307,6 +307,59 @@ impl Biaxial {
     /// Continues an experiment from a state taken with [`Biaxial::state`].
     pub fn resume(cfg: BiaxialConfig, state: ProtocolState) -> Result<Self, ProtocolError> {
         cfg.validate()?;
+        let bad = |field: &'static str, value: String, reason: &'static str| {
+            Err(ProtocolError::InvalidParameter {
+                field,
+                value,
+                reason,
+            })
+        };
+        // A restored protocol state is checked against its scene as a scene is: a
+        // crafted counter would otherwise keep a run in a phase it can never leave.
+        let phase_budget = match state.phase {
+            Phase::Shear | Phase::Done => cfg.test.max_shear_steps,
+            Phase::Expand => cfg.specimen.stage_steps.max(1),
+            _ => cfg.test.max_phase_steps,
+        };
+        if state.phase_steps > phase_budget {
+            return bad(
+                "checkpoint.phase_steps",
+                state.phase_steps.to_string(),
+                "more steps in the phase than its budget allows",
+            );
+        }
+        if state.stage > cfg.specimen.expansion_stages {
+            return bad(
+                "checkpoint.stage",
+                state.stage.to_string(),
+                "beyond specimen.expansion_stages",
+            );
+        }
+        if state.next_snapshot > cfg.output.snapshot_strains.len() {
+            return bad(
+                "checkpoint.next_snapshot",
+                state.next_snapshot.to_string(),
+                "beyond output.snapshot_strains",
+            );
+        }
+        if !(state.stage_factor.is_finite() && state.stage_factor > 0.0)
+            || !state.servo_integral.iter().all(|v| v.is_finite())
+        {
+            return bad(
+                "checkpoint.stage_factor",
+                format!("{} / {:?}", state.stage_factor, state.servo_integral),
+                "the expansion factor and servo integrals must be finite (the factor > 0)",
+            );
+        }
+        if let Some(r) = state.reference
+            && !(r.height.is_finite() && r.height > 0.0 && r.width.is_finite() && r.width > 0.0)
+        {
+            return bad(
+                "checkpoint.reference",
+                format!("{} x {}", r.width, r.height),
+                "the reference size must be finite and positive",
+            );
+        }
         let sim = Simulation::from_state(state.sim)?;
         if sim.walls().len() != 4 {
             return Err(ProtocolError::InvalidParameter {
