@@ -170,6 +170,17 @@ fn resume_rebuilds_what_a_kill_damaged_and_ends_bitwise_uninterrupted() {
     assert!(notes.iter().any(|n| n.contains("missing")), "{notes:?}");
     assert_same_run(&whole, &gone);
 
+    // Killed before its first checkpoint: the .part holds the scene and seed only,
+    // and the run starts again from its first step.
+    let early = dir.join("early.h5");
+    drop(io::RunWriter::create(&early, &io::scene_to_toml(&cfg), cfg.seed, true).unwrap());
+    let notes = resume(&early).unwrap();
+    assert!(
+        notes.iter().any(|n| n.contains("starts again")),
+        "{notes:?}"
+    );
+    assert_same_run(&whole, &early);
+
     // The newest checkpoint damaged (a full disk, a bad sector): the one before it,
     // and the rows after it are computed again to the same bits. A `.tmp` left by a
     // kill during a checkpoint write is ignored and removed.

@@ -94,6 +94,17 @@ pub(super) fn snapshot_files(dir: &Path) -> Vec<(u64, PathBuf)> {
     numbered(dir, "snapshot-")
 }
 
+/// Whether `dir` holds a checkpoint, complete or set aside as damaged (a `.tmp` one,
+/// cut by a kill during the first write, does not count).
+pub(super) fn has_checkpoint_trace(dir: &Path) -> bool {
+    std::fs::read_dir(dir).is_ok_and(|entries| {
+        entries.filter_map(Result::ok).any(|e| {
+            let name = e.file_name().to_string_lossy().into_owned();
+            name.starts_with("checkpoint-") && !name.ends_with(".tmp")
+        })
+    })
+}
+
 /// Removes the `.tmp` files a kill left in `dir`.
 pub(super) fn remove_temporaries(dir: &Path) {
     if let Ok(entries) = std::fs::read_dir(dir) {

@@ -482,6 +482,45 @@ impl RunWriter {
     pub fn create(path: &Path, scene_toml: &str, seed: u64, force: bool) -> Result<Self, IoError> {
         apart::check_output(path)?;
         let lock = apart::OutputLock::acquire(path)?;
+        Self::create_locked(path, scene_toml, seed, force, lock)
+    }
+
+    /// Starts again, from its first step, a run killed before its first checkpoint
+    /// (its `.part` holds the scene and seed, and nothing to resume from): what
+    /// resume does then, since the run lost no work. Refused when the run wrote a
+    /// checkpoint, even one now damaged (it is resumed, or its failure said), or its
+    /// `.part` cannot be read (the scene is lost).
+    pub fn restart(path: &Path) -> Result<(Self, String), IoError> {
+        let final_path = apart::final_of(path);
+        let part = partial_path(&final_path);
+        let lock = apart::OutputLock::acquire(&final_path)?;
+        let dir = apart::checkpoint_dir(&final_path);
+        let has_checkpoint = apart::has_checkpoint_trace(&dir)
+            || hdf5::File::open(&part)
+                .and_then(|f| complete_checkpoints(&f.group("checkpoints")?))
+                .is_ok_and(|v| !v.is_empty());
+        if has_checkpoint {
+            return Err(IoError::Checkpoint(format!(
+                "{} has a checkpoint; resume it instead of starting again",
+                part.display()
+            )));
+        }
+        let run = read_identity(&part)?;
+        let mut w = Self::create_locked(&final_path, &run.scene, run.seed, true, lock)?;
+        w.notes.push(format!(
+            "{} was stopped before its first checkpoint; the run starts again from its first step",
+            part.display()
+        ));
+        Ok((w, run.scene))
+    }
+
+    fn create_locked(
+        path: &Path,
+        scene_toml: &str,
+        seed: u64,
+        force: bool,
+        lock: apart::OutputLock,
+    ) -> Result<Self, IoError> {
         let part = partial_path(path);
         let sidecar = super::xdmf::sidecar_path(path);
         let dir = apart::checkpoint_dir(path);

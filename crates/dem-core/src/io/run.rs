@@ -69,9 +69,25 @@ pub fn start(
     Ok((b, writer))
 }
 
-/// Reopens an interrupted run (its final name or its `.part` file).
+/// Reopens an interrupted run (its final name or its `.part` file). A run killed
+/// before its first checkpoint lost no work: it starts again from its first step,
+/// with the scene and seed of its `.part`, to the bits an uninterrupted run has.
 pub fn reopen(path: &Path) -> Result<(Biaxial, RunWriter), IoError> {
-    let (mut writer, toml, state) = RunWriter::resume(path)?;
+    let (mut writer, toml, state) = match RunWriter::resume(path) {
+        Ok(r) => r,
+        Err(no @ IoError::NoCheckpoint { .. }) => {
+            let Ok((mut writer, toml)) = RunWriter::restart(path) else {
+                return Err(no);
+            };
+            let cfg = parse_scene(&toml, "scene stored in the file")?;
+            writer.set_checkpoints_kept(cfg.output.checkpoints_kept);
+            let b = Biaxial::new(cfg)?;
+            writer.push_row(b.row()?);
+            writer.checkpoint(&b.state())?;
+            return Ok((b, writer));
+        }
+        Err(e) => return Err(e),
+    };
     let mut cfg = parse_scene(&toml, "scene stored in the file")?;
     writer.set_checkpoints_kept(cfg.output.checkpoints_kept);
     if writer.format_version() < 2 {
