@@ -68,7 +68,10 @@ def biaxial(
     when tqdm is installed), False, or a callable ``f(step, phase, axial_strain, q)``
     called every ``every`` steps. Ctrl-C, or an exception from the callable, stops the
     run after a checkpoint and is re-raised; ``granhet resume`` continues the
-    ``.h5.part`` file bit for bit. An existing ``output`` is kept unless ``force``.
+    ``.h5.part`` file bit for bit. The callable is called once more when the run is
+    complete (phase ``"done"``); what it raises then is a :class:`RuntimeWarning`, and
+    the complete run's summary is returned. An existing ``output`` is kept unless
+    ``force``; an output another live run holds is refused, naming its pid.
 
     Returns the summary: path, sidecar, steps, particles, peak q and its strain, the
     final axial and volumetric strains, ``wall_interior_gap`` (the median over the

@@ -1,6 +1,8 @@
 """pygranhet.biaxial runs the experiment into its file from Python, reports progress,
 and stops cleanly, after a checkpoint, when interrupted."""
 
+from pathlib import Path
+
 import pytest
 
 import pygranhet
@@ -26,7 +28,9 @@ def test_biaxial_runs_reports_progress_and_writes_a_complete_file(tmp_path):
     # paper's kn at thickness 1 m overlaps disks by a few percent of d.
     assert abs(summary["wall_interior_gap"]) < 0.3, summary["wall_interior_gap"]
     assert 0.01 < summary["overlap_mean"] < summary["overlap_max"] < 0.2, summary
-    assert calls and all(step % 500 == 0 for step, *_ in calls)
+    # Every `every` steps, and once more when the run is complete.
+    assert calls and all(step % 500 == 0 for step, *_ in calls[:-1])
+    assert calls[-1][1] == "done" and calls[-1][0] == summary["steps"]
     phases = {phase for _, phase, _, _ in calls}
     assert "shear" in phases and len(phases) >= 2
     run = pygranhet.open(out)
@@ -52,6 +56,24 @@ def test_an_exception_in_progress_stops_after_a_checkpoint(tmp_path):
     # The interrupt wrote a checkpoint at the step it stopped at.
     assert int(run.checkpoint_steps[-1]) == 1500
     assert run.status != "complete"
+
+
+def test_an_exception_after_the_run_completed_does_not_hide_it(tmp_path):
+    scene = tmp_path / "scene.toml"
+    scene.write_text(SCENE)
+    phases = []
+
+    def late(step, phase, strain, q):
+        phases.append(phase)
+        if phase == "done":
+            raise ValueError("too late")
+
+    out = tmp_path / "late.h5"
+    with pytest.warns(RuntimeWarning, match="too late.*complete"):
+        summary = pygranhet.biaxial(out, scene=scene, progress=late, every=500)
+    assert phases[-1] == "done"
+    assert Path(summary["path"]) == out and out.exists()
+    assert pygranhet.open(out).status == "complete"
 
 
 def test_bad_scenes_are_scene_errors(tmp_path):

@@ -78,41 +78,71 @@ pub fn run_biaxial<'py>(
     }
     let every = every.max(1);
     let path = Path::new(output);
-    let (b, w) = io::start(cfg, path, force).map_err(io_to_py)?;
+    // Placement of a large specimen takes a while: without the GIL, so other Python
+    // threads run; a Ctrl-C meanwhile is noticed at the first progress check.
+    let (b, w) = guarded(|| py.detach(|| io::start(cfg, path, force)))?.map_err(io_to_py)?;
     let mut raised: Option<PyErr> = None;
-    let result = py.detach(|| {
-        io::drive(b, w, |b, _tick| {
-            let step = b.simulation().step_count();
-            if !step.is_multiple_of(every) {
-                return ControlFlow::Continue(());
-            }
-            Python::attach(|py| {
-                if let Some(cb) = &progress {
-                    let q = if b.phase() == Phase::Shear {
-                        b.deviator()
-                    } else {
-                        f64::NAN
-                    };
-                    let args = (step, b.phase().name(), b.axial_strain(), q);
-                    if let Err(e) = cb.call1(py, args) {
-                        raised = Some(e);
-                        return ControlFlow::Break(());
+    let mut late: Option<PyErr> = None;
+    let result = guarded(|| {
+        py.detach(|| {
+            io::drive(b, w, |b, _tick| {
+                let step = b.simulation().step_count();
+                if b.is_done() {
+                    // The run is complete and renamed: what the callable raises now
+                    // cannot stop it, and must not hide it.
+                    if let Some(cb) = &progress {
+                        Python::attach(|py| {
+                            let args = (step, b.phase().name(), b.axial_strain(), b.deviator());
+                            if let Err(e) = cb.call1(py, args) {
+                                late = Some(e);
+                            }
+                        });
                     }
+                    return ControlFlow::Continue(());
                 }
-                match py.check_signals() {
-                    Ok(()) => ControlFlow::Continue(()),
-                    Err(e) => {
-                        raised = Some(e);
-                        ControlFlow::Break(())
+                if !step.is_multiple_of(every) {
+                    return ControlFlow::Continue(());
+                }
+                Python::attach(|py| {
+                    if let Some(cb) = &progress {
+                        let q = if b.phase() == Phase::Shear {
+                            b.deviator()
+                        } else {
+                            f64::NAN
+                        };
+                        let args = (step, b.phase().name(), b.axial_strain(), q);
+                        if let Err(e) = cb.call1(py, args) {
+                            raised = Some(e);
+                            return ControlFlow::Break(());
+                        }
                     }
-                }
+                    match py.check_signals() {
+                        Ok(()) => ControlFlow::Continue(()),
+                        Err(e) => {
+                            raised = Some(e);
+                            ControlFlow::Break(())
+                        }
+                    }
+                })
             })
         })
-    });
+    })?;
     if let Some(e) = raised {
         return Err(e);
     }
     let s = result.map_err(io_to_py)?;
+    if let Some(e) = late {
+        let msg = format!(
+            "the progress callable raised after the run completed ({e}); the run is complete in {}",
+            s.path.display()
+        );
+        PyErr::warn(
+            py,
+            &py.get_type::<pyo3::exceptions::PyRuntimeWarning>(),
+            &std::ffi::CString::new(msg).unwrap_or_default(),
+            1,
+        )?;
+    }
     let d = PyDict::new(py);
     d.set_item("path", s.path.display().to_string())?;
     d.set_item("sidecar", s.sidecar.display().to_string())?;
@@ -126,4 +156,20 @@ pub fn run_biaxial<'py>(
     d.set_item("overlap_mean", s.overlap[0])?;
     d.set_item("overlap_max", s.overlap[1])?;
     Ok(d)
+}
+
+/// Runs `f`, turning a Rust panic (a bug of granhet, never an expected outcome) into
+/// a [`SimulationError`] that `except GranhetError` catches, instead of the
+/// `PanicException` (a `BaseException`) that would escape it.
+pub(crate) fn guarded<T>(f: impl FnOnce() -> T) -> PyResult<T> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).map_err(|p| {
+        let what = p
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| p.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "unknown".into());
+        SimulationError::new_err(format!(
+            "internal error (a bug of granhet; please report it with the scene): {what}"
+        ))
+    })
 }
