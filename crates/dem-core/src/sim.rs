@@ -1201,12 +1201,14 @@ fn check_state_values(s: &SimState) -> Result<()> {
         }
     }
     let [kn, ks, mu, mu_wall, gamma] = s.law;
-    if !(kn.is_finite() && kn > 0.0)
-        || !(ks.is_finite() && ks >= 0.0)
-        || !(mu.is_finite() && mu >= 0.0)
-        || !(mu_wall.is_finite() && mu_wall >= 0.0)
-        || !(gamma.is_finite() && gamma >= 0.0)
-    {
+    let non_negative = |x: f64| x.is_finite() && x >= 0.0;
+    let runnable = kn.is_finite()
+        && kn > 0.0
+        && non_negative(ks)
+        && non_negative(mu)
+        && non_negative(mu_wall)
+        && non_negative(gamma);
+    if !runnable {
         return bad(
             "state.law",
             format!("{:?}", s.law),

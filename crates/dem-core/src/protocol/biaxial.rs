@@ -342,9 +342,8 @@ impl Biaxial {
                 "beyond output.snapshot_strains",
             );
         }
-        if !(state.stage_factor.is_finite() && state.stage_factor > 0.0)
-            || !state.servo_integral.iter().all(|v| v.is_finite())
-        {
+        let finite_integral = state.servo_integral.iter().all(|v| v.is_finite());
+        if !(state.stage_factor.is_finite() && state.stage_factor > 0.0 && finite_integral) {
             return bad(
                 "checkpoint.stage_factor",
                 format!("{} / {:?}", state.stage_factor, state.servo_integral),
@@ -845,7 +844,8 @@ impl Biaxial {
         let rate = self.cfg.strain_rate();
         let dt = self.sim.dt();
         let need = (t.final_strain + t.ramp_strain) / (rate * dt);
-        if !(need <= t.max_shear_steps as f64) {
+        // NaN (a zero rate or step) counts as too many.
+        if need.is_nan() || need > t.max_shear_steps as f64 {
             return Err(ProtocolError::Limit {
                 field: "test.max_shear_steps",
                 message: format!(
