@@ -59,6 +59,14 @@ RUNS: dict[str, tuple[str, list[str]]] = {
     "rep3": ("rounding replicate 3", ["--set", "test.replicate=3"]),
     "rate_third": ("a third of the rate (I = 3e-5)", ["--set", "test.inertial_number=3e-5"]),
     "rate_tenth": ("a tenth of the rate (I = 1e-5)", ["--set", "test.inertial_number=1e-5"]),
+    "tenth_rep1": (
+        "a tenth of the rate, rounding replicate 1",
+        ["--set", "test.inertial_number=1e-5", "--set", "test.replicate=1"],
+    ),
+    "tenth_rep2": (
+        "a tenth of the rate, rounding replicate 2",
+        ["--set", "test.inertial_number=1e-5", "--set", "test.replicate=2"],
+    ),
     "rate_3x": ("three times the rate (I = 3e-4)", ["--set", "test.inertial_number=3e-4"]),
     "rate_10x": (
         "ten times the rate (I = 1e-3, the fast preset's)",
@@ -69,6 +77,18 @@ RUNS: dict[str, tuple[str, list[str]]] = {
         ["--set", "test.inertial_number=1e-3", "--set", "test.ramp_strain=0"],
     ),
     "damp_mf01": ("mean-flow local damping 0.1", ["--set", "test.shear_damping=0.1"]),
+    "damp_mf01_rep1": (
+        "mean-flow local damping 0.1, rounding replicate 1",
+        ["--set", "test.shear_damping=0.1", "--set", "test.replicate=1"],
+    ),
+    "damp_mf01_rep2": (
+        "mean-flow local damping 0.1, rounding replicate 2",
+        ["--set", "test.shear_damping=0.1", "--set", "test.replicate=2"],
+    ),
+    "damp_mf01_tenth": (
+        "mean-flow local damping 0.1 at a tenth of the rate (I = 1e-5)",
+        ["--set", "test.shear_damping=0.1", "--set", "test.inertial_number=1e-5"],
+    ),
     "damp_none": ("no damping while shearing", ["--set", "test.shear_damping=0"]),
     "damp_visc": (
         f"viscous normal damping {VISCOUS:g} only",
@@ -101,6 +121,20 @@ RUNS: dict[str, tuple[str, list[str]]] = {
     ),
 }
 REPLICATES = ["default", "rep1", "rep2", "rep3"]
+# Ensembles of rounding replicates, compared replicate against replicate: a
+# difference between two ensembles larger than the scatter inside each is a
+# systematic effect of what differs between them, not chaos.
+ENSEMBLES: dict[str, tuple[str, list[str]]] = {
+    "default": ("the default preset: mean-flow damping 0.7, I = 1e-4", REPLICATES),
+    "tenth": (
+        "a tenth of the rate: damping 0.7, I = 1e-5",
+        ["rate_tenth", "tenth_rep1", "tenth_rep2"],
+    ),
+    "mf01": ("mean-flow damping 0.1, I = 1e-4", ["damp_mf01", "damp_mf01_rep1", "damp_mf01_rep2"]),
+    "mf01_tenth": ("mean-flow damping 0.1, I = 1e-5", ["damp_mf01_tenth"]),
+}
+# Strains at which ensembles are compared point by point.
+ENSEMBLE_STRAINS = (0.02, 0.05, 0.10)
 
 
 # --------------------------------------------------------------------------------------
@@ -126,7 +160,7 @@ def run_all(binary: Path, out: Path, jobs: int, names: list[str]) -> None:
     out.mkdir(parents=True, exist_ok=True)
     threads = max(1, (os.cpu_count() or 2) // jobs)
     # Longest first, so the pool ends together.
-    order = sorted(names, key=lambda n: (n != "rate_tenth", "thick" not in n, n))
+    order = sorted(names, key=lambda n: ("tenth" not in n, "thick" not in n, n))
     with ThreadPoolExecutor(jobs) as pool:
         list(pool.map(lambda n: run_one(binary, out, n, threads), order))
 
@@ -291,6 +325,7 @@ def analyse(out: Path) -> dict:
         "stress_mean": float(g[:, 1].mean()),
         "stress_std": float(g[:, 1].std(ddof=1)),
     }
+    res["ensembles"] = ensembles(data)
     for n in ["default", "thick_d", "old_default"]:
         if n in data:
             try:
@@ -404,6 +439,176 @@ def machine() -> str:
     return f"{os.cpu_count()} cores ({cpu}), {platform.system()}, commit {commit}, {today}"
 
 
+def ensembles(data: dict) -> dict:
+    """Each ensemble's mean curve, its members' range at each strain, their mean q
+    and the specimen at the start of shearing; then each ensemble against the
+    default's: the difference of the mean curves at ENSEMBLE_STRAINS, against the
+    larger of the two ensembles' ranges there, and in mean q."""
+    out: dict = {}
+    for key, (what, names) in ENSEMBLES.items():
+        names = [n for n in names if n in data]
+        if not names:
+            continue
+        curves = np.array([on_grid(data[n]) for n in names])
+        levels = [mean_q(c) for c in curves]
+        out[key] = {
+            "what": what,
+            "members": names,
+            "mean_q": float(np.mean(levels)),
+            "mean_q_range": float(np.ptp(levels)),
+            "at": {
+                f"{e:g}": {
+                    "q": float(np.interp(e, GRID, curves.mean(axis=0))),
+                    "range": float(np.interp(e, GRID, np.ptp(curves, axis=0))),
+                }
+                for e in ENSEMBLE_STRAINS
+            },
+            # The series hold the shearing's rows: the first is its start.
+            "porosity": float(data[names[0]]["porosity"][0]),
+            "mech_coordination": float(data[names[0]]["mechanical_coordination"][0]),
+        }
+    base = out.get("default")
+    for key, x in out.items():
+        if base is None or key == "default":
+            continue
+        x["against_default"] = {
+            "mean_q": x["mean_q"] - base["mean_q"],
+            "mean_q_range": max(x["mean_q_range"], base["mean_q_range"]),
+            "at": {
+                e: {
+                    "dq": x["at"][e]["q"] - base["at"][e]["q"],
+                    "range": max(x["at"][e]["range"], base["at"][e]["range"]),
+                }
+                for e in x["at"]
+            },
+        }
+    mf, mt = out.get("mf01"), out.get("mf01_tenth")
+    if mf is not None and mt is not None:
+        mt["against_mf01"] = {
+            "mean_q": mt["mean_q"] - mf["mean_q"],
+            "mean_q_range": max(mt["mean_q_range"], mf["mean_q_range"]),
+            "at": {
+                e: {
+                    "dq": mt["at"][e]["q"] - mf["at"][e]["q"],
+                    "range": max(mt["at"][e]["range"], mf["at"][e]["range"]),
+                }
+                for e in mt["at"]
+            },
+        }
+    return out
+
+
+def ensemble_lines(res: dict) -> list[str]:
+    """The page's section on replicate ensembles."""
+    ens = res.get("ensembles", {})
+    if "default" not in ens or "tenth" not in ens:
+        return []
+    out: list[str] = []
+    w = out.append
+    w("## Replicate against replicate: rate and damping as ensembles")
+    w("")
+    w(
+        "One curve at another rate set against the default's replicates mixes a change "
+        "of rate with a change of realisation. Here each setting is an ensemble of "
+        "rounding replicates (`test.replicate`), and two ensembles are compared by "
+        "their mean curves against the scatter inside each: a difference larger than "
+        "both ensembles' ranges is a systematic effect, not chaos."
+    )
+    w("")
+
+    def k1(v: float) -> str:
+        return f"{v / 1e3:.1f}"
+
+    rows = []
+    for x in ens.values():
+        one = len(x["members"]) == 1
+        rows.append(
+            [
+                x["what"],
+                str(len(x["members"])),
+                k1(x["mean_q"]) + ("" if one else f" ± {k1(x['mean_q_range'] / 2)}"),
+                *[
+                    k1(x["at"][f"{e:g}"]["q"])
+                    + ("" if one else f" (range {k1(x['at'][f'{e:g}']['range'])})")
+                    for e in ENSEMBLE_STRAINS
+                ],
+                f"{x['porosity']:.4f}",
+                f"{x['mech_coordination']:.3f}",
+            ]
+        )
+    out += table(
+        [
+            "ensemble",
+            "runs",
+            "mean q, kPa (± half range)",
+            *[f"q at {100 * e:g} %, kPa" for e in ENSEMBLE_STRAINS],
+            "porosity at shear start",
+            "mech. coordination",
+        ],
+        rows,
+    )
+    w("")
+
+    def against(x: dict, label: str) -> str:
+        parts = [f"mean q {x['mean_q'] / 1e3:+.1f} kPa (larger range {k1(x['mean_q_range'])})"]
+        for e, d in x["at"].items():
+            parts.append(
+                f"at {100 * float(e):g} %: {d['dq'] / 1e3:+.1f} kPa (range {k1(d['range'])})"
+            )
+        return f"- {label}: " + "; ".join(parts) + "."
+
+    t = ens["tenth"]["against_default"]
+    w(against(t, "A tenth of the rate against the default, both at damping 0.7"))
+    if "mf01" in ens:
+        w(
+            against(
+                ens["mf01"]["against_default"],
+                "Mean-flow damping 0.1 against 0.7, both at I = 1e-4",
+            )
+        )
+    if "mf01_tenth" in ens and "against_mf01" in ens["mf01_tenth"]:
+        w(
+            against(
+                ens["mf01_tenth"]["against_mf01"],
+                "At damping 0.1, a tenth of the rate against I = 1e-4 (one run at 1e-5)",
+            )
+        )
+    w("")
+    e5 = t["at"]["0.05"]
+    w(
+        f"Reading: at damping 0.7 the tenth of the rate lowers the hardening branch by "
+        f"{abs(e5['dq']) / 1e3:.1f} kPa at 5 % strain, where each ensemble's replicates "
+        f"agree within {k1(e5['range'])} kPa, and the level (mean q) by "
+        f"{abs(t['mean_q']) / 1e3:.1f} kPa against ranges of {k1(t['mean_q_range'])} kPa: "
+        "a systematic rate effect of the default, so criterion (b) is missed on the "
+        "ensembles too, not only on one curve."
+    )
+    if "mf01" in ens and "mf01_tenth" in ens and "against_mf01" in ens["mf01_tenth"]:
+        m = ens["mf01"]["against_default"]["at"]["0.05"]
+        m10 = ens["mf01_tenth"]["against_mf01"]
+        near = abs(ens["mf01"]["at"]["0.05"]["q"] - ens["tenth"]["at"]["0.05"]["q"])
+        w(
+            f" Most of it is the damping: at I = 1e-4, mean-flow damping 0.1 instead of "
+            f"0.7 moves q at 5 % by {m['dq'] / 1e3:+.1f} kPa, to within "
+            f"{near / 1e3:.1f} kPa "
+            "of the slow ensemble's; and at damping 0.1 a tenth of the rate moves q at 5 % by "
+            f"{m10['at']['0.05']['dq'] / 1e3:+.1f} kPa and the level by "
+            f"{m10['mean_q'] / 1e3:+.1f} kPa (range {k1(m10['mean_q_range'])}). Damping 0.1 is "
+            "the candidate default that (b) points to; it is not the default yet, because "
+            "(c) (damping 0.1 against none, and viscous only) and the same-specimen rate "
+            "series at that damping are still to be measured."
+        )
+    w(
+        " The rate also changes the specimen: the consolidation's servo cap is derived "
+        "from the strain rate (`test.servo_max_speed` absent), so the runs at 1e-5 start "
+        f"shearing at porosity {ens['tenth']['porosity']:.4f} against "
+        f"{ens['default']['porosity']:.4f}; the speed–accuracy study, which shears one "
+        "specimen at every rate, separates the two."
+    )
+    w("")
+    return out
+
+
 def table(header: list[str], rows: list[list[str]]) -> list[str]:
     out = ["| " + " | ".join(header) + " |", "| " + " | ".join("---" for _ in header) + " |"]
     out += ["| " + " | ".join(r) + " |" for r in rows]
@@ -456,6 +661,7 @@ def render(res: dict, images: list[str], meta: dict) -> str:
     w("")
     lines += meta.get("findings", "").splitlines()
     w("")
+    lines += ensemble_lines(res)
     w("## Every run")
     w("")
     rows = []
