@@ -35,6 +35,9 @@ __all__ = [
 __version__: str
 PHASES: tuple[str, ...]
 
+# A periodic box: the (lo, hi) interval of each periodic axis, None for an open one.
+_Periodic = tuple[tuple[float, float] | None, tuple[float, float] | None]
+
 class GranhetError(Exception): ...
 class SceneError(GranhetError): ...
 class SimulationError(GranhetError): ...
@@ -86,6 +89,8 @@ class Simulation:
     def radii(self) -> NDArray[np.float64]: ...
     @property
     def spins(self) -> NDArray[np.float64]: ...
+    @property
+    def periodic(self) -> tuple[tuple[float, float] | None, tuple[float, float] | None]: ...
     def stats(self) -> dict[str, float]: ...
     def energy(self) -> dict[str, float] | None: ...
     def wall_forces(self) -> NDArray[np.float64]: ...
@@ -98,6 +103,7 @@ def heterogeneity(
     n_neighbors: int = 6,
     margin_diameters: float = 2.0,
     box_: tuple[tuple[float, float], tuple[float, float]] | None = None,
+    periodic: _Periodic | None = None,
 ) -> dict[str, Any]: ...
 def particle_strain(
     reference: NDArray[np.float64],
@@ -105,6 +111,8 @@ def particle_strain(
     *,
     n_neighbors: int = 6,
     degeneracy_tolerance: float = 1e-10,
+    periodic: _Periodic | None = None,
+    current_periodic: _Periodic | None = None,
 ) -> dict[str, Any]: ...
 def find_peaks(
     strain: NDArray[np.float64],
@@ -135,6 +143,7 @@ def love_weber_stress(
     rect: tuple[tuple[float, float], tuple[float, float]] | None = None,
     area: float | None = None,
     thickness: float = 1.0,
+    periodic: _Periodic | None = None,
 ) -> dict[str, Any]: ...
 def force_chains(
     positions: NDArray[np.float64],
@@ -149,6 +158,7 @@ def force_chains(
     max_angle_deg: float = 45.0,
     min_particles: int = 3,
     thickness: float = 1.0,
+    periodic: _Periodic | None = None,
 ) -> dict[str, Any]: ...
 def couple_stress_size_study(
     positions: NDArray[np.float64],
@@ -159,13 +169,15 @@ def couple_stress_size_study(
     wall_particles: NDArray[np.int64],
     wall_points: NDArray[np.float64],
     wall_forces: NDArray[np.float64],
-    box_: tuple[tuple[float, float], tuple[float, float]],
+    box_: tuple[tuple[float, float], tuple[float, float]] | None = None,
     *,
     n_radii: int = 50,
     n_centres: int = 100,
     threshold: float = 0.05,
     seed: int = 0,
     thickness: float = 1.0,
+    periodic: _Periodic | None = None,
+    centres: NDArray[np.float64] | None = None,
 ) -> dict[str, Any]: ...
 def read_run(path: str) -> dict[str, Any]: ...
 def read_snapshot(path: str, name: str) -> dict[str, Any]: ...

@@ -11,7 +11,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from pygranhet import _native
-from pygranhet._convert import as_points
+from pygranhet._convert import Periodic, as_periodic, as_points
 
 if TYPE_CHECKING:
     from pygranhet.files import RunFile
@@ -59,6 +59,9 @@ class Heterogeneity(_Compute):
     consecutive neighbours. Particles closer than ``margin_diameters`` mean diameters
     to a wall are flagged and left out of the specimen means.
 
+    In a periodic box (``compute(..., periodic=sim.periodic)``) the shells are the
+    nearest images, so particles at a periodic side have whole shells.
+
     Parameters
     ----------
     n_neighbors : int
@@ -97,12 +100,15 @@ class Heterogeneity(_Compute):
         positions: ArrayLike,
         radii: ArrayLike,
         box: tuple[tuple[float, float], tuple[float, float]] | None = None,
+        periodic: Periodic | None = None,
     ) -> Heterogeneity:
         """Compute the degrees of the packing. ``radii`` may be one number for all;
         ``box`` is ``((xmin, ymin), (xmax, ymax))`` of the walls, or None (no walls:
-        nothing is flagged)."""
+        nothing is flagged); ``periodic`` the periodic sides ``(x, y)``, each
+        ``(lo, hi)`` or None (e.g. :attr:`pygranhet.Simulation.periodic`)."""
         pos = as_points("positions", positions)
         rad = _radii(radii, pos.shape[0])
+        per = as_periodic("periodic", periodic)
         if box is not None:
             (x0, y0), (x1, y1) = box
             box = ((float(x0), float(y0)), (float(x1), float(y1)))
@@ -112,6 +118,7 @@ class Heterogeneity(_Compute):
             n_neighbors=self.n_neighbors,
             margin_diameters=self.margin_diameters,
             box_=box,
+            periodic=per,
         )
         self._positions, self._radii = pos, rad
         return self
@@ -234,7 +241,9 @@ class ParticleStrain(_Compute):
     over the ``n_neighbors`` nearest neighbours chosen in the reference, the small
     strain ``sym(F - I)``, rotation, Green–Lagrange strain, volumetric strain, maximum
     shear ``eps_1 - eps_2`` and the non-affine residual ``D2min``. Degenerate
-    (collinear) neighbourhoods give NaN and a flag.
+    (collinear) neighbourhoods give NaN and a flag. In a periodic box the neighbours
+    and branch vectors are nearest images, whichever images the positions are given
+    as.
 
     Parameters
     ----------
@@ -266,14 +275,37 @@ class ParticleStrain(_Compute):
         self.degeneracy_tolerance = tol
         self._current: NDArray[np.float64] | None = None
 
-    def compute(self, reference: ArrayLike, current: ArrayLike) -> ParticleStrain:
-        """Strain from ``reference`` to ``current`` positions (same particle order)."""
+    def compute(
+        self,
+        reference: ArrayLike,
+        current: ArrayLike,
+        periodic: Periodic | None = None,
+        current_periodic: Periodic | None = None,
+    ) -> ParticleStrain:
+        """Strain from ``reference`` to ``current`` positions (same particle order).
+        ``periodic`` is the reference's periodic box ``(x, y)``, each ``(lo, hi)`` or
+        None; ``current_periodic`` the current one (default: the same; a box that
+        deforms with the specimen, e.g. stretched by the affine map, goes here)."""
         x0 = as_points("reference", reference)
         x1 = as_points("current", current)
         if x1.shape != x0.shape:
             raise ValueError(f"`current` must have shape {x0.shape}, got {x1.shape}")
+        per = as_periodic("periodic", periodic)
+        cur = as_periodic("current_periodic", current_periodic)
+        if cur is not None and (
+            per is None or [a is None for a in cur] != [a is None for a in per]
+        ):
+            raise ValueError(
+                "`current_periodic` must be periodic along the same axes as `periodic`, "
+                f"got {cur!r} against {per!r}"
+            )
         self._result = _native.particle_strain(
-            x0, x1, n_neighbors=self.n_neighbors, degeneracy_tolerance=self.degeneracy_tolerance
+            x0,
+            x1,
+            n_neighbors=self.n_neighbors,
+            degeneracy_tolerance=self.degeneracy_tolerance,
+            periodic=per,
+            current_periodic=cur,
         )
         self._current = x1
         return self
@@ -794,16 +826,65 @@ def _contact_arrays(contacts: Any) -> _ContactArrays:
     return pairs, points, forces, wp, wpts, wf
 
 
+def _contacts_box(contacts: Any, periodic: object) -> Periodic | None:
+    """The checked ``periodic`` box of a contact-based analysis. Contacts that cross
+    periodic sides (non-zero ``images``, as :meth:`pygranhet.Simulation.contacts`
+    reports them) need it: without it their branch vectors would span the box."""
+    per = as_periodic("periodic", periodic)
+    images = contacts.get("images") if hasattr(contacts, "get") else None
+    if per is None and images is not None and np.any(np.asarray(images) != 0):
+        raise ValueError(
+            "`contacts` cross periodic sides (non-zero `images`): give the periodic box as "
+            "`periodic` (e.g. `periodic=sim.periodic`)"
+        )
+    return per
+
+
+def _nearest(d: NDArray[np.float64], periodic: Periodic | None) -> NDArray[np.float64]:
+    """Difference vectors ``d`` (M, 2) as nearest images, for drawing only (the
+    analyses take theirs in Rust)."""
+    d = d.copy()
+    for k, interval in enumerate(periodic or (None, None)):
+        if interval is not None:
+            length = interval[1] - interval[0]
+            d[:, k] -= length * np.round(d[:, k] / length)
+    return d
+
+
+def _unwrapped(
+    pos: NDArray[np.float64], chain: NDArray[np.int64], periodic: Periodic | None
+) -> NDArray[np.float64]:
+    """The positions along ``chain`` with each step the nearest image of the last:
+    a polyline that runs on across periodic sides (for drawing)."""
+    steps = _nearest(np.diff(pos[chain], axis=0), periodic)
+    return np.vstack([pos[chain[:1]], pos[chain[0]] + np.cumsum(steps, axis=0)])
+
+
 class RegionStress(_Compute):
     """Love–Weber stress ``sigma = (1/A) sum_c r_c (x) f_c`` of the particles with
     centres in a rectangle, or of all particles over a given area (SPEC sections 2
     and 6), wall contacts included; reported compression positive with its principal
-    values, ``p``, ``q`` and the antisymmetric part.
+    values, ``p``, ``q`` and the antisymmetric part. Contacts across periodic sides
+    need the ``periodic`` box: the arms are then nearest images and the rectangle wraps.
 
     Parameters
     ----------
     thickness : float
         Out-of-plane thickness, m. Default 1.
+
+    Examples
+    --------
+    >>> import pygranhet
+    >>> from pygranhet.analysis import RegionStress
+    >>> sim = pygranhet.Simulation([[0.0045, 0.05], [0.0955, 0.05]], [0.005, 0.005],
+    ...                            periodic_x=(0.0, 0.1), local_damping=0.0)
+    >>> sim.run(1)
+    >>> sim.contacts()["images"].tolist()
+    [[-1, 0]]
+    >>> s = RegionStress().compute(sim.positions, sim.contacts(), area=0.01,
+    ...                            periodic=sim.periodic)
+    >>> round(float(s.tensor[0, 0]))  # compression positive, Pa
+    7136
     """
 
     def __init__(self, thickness: float = 1.0) -> None:
@@ -818,13 +899,16 @@ class RegionStress(_Compute):
         contacts: Any,
         rect: tuple[tuple[float, float], tuple[float, float]] | None = None,
         area: float | None = None,
+        periodic: Periodic | None = None,
     ) -> RegionStress:
         """Stress of the region ``rect = ((xmin, ymin), (xmax, ymax))``, or of every
-        particle over ``area`` (m^2); give exactly one."""
+        particle over ``area`` (m^2); give exactly one. ``periodic`` is the periodic
+        box ``(x, y)``, each ``(lo, hi)`` or None (:attr:`pygranhet.Simulation.periodic`)."""
         pos = as_points("positions", positions)
         arrays = _contact_arrays(contacts)
+        per = _contacts_box(contacts, periodic)
         self._result = _native.love_weber_stress(
-            pos, *arrays, rect=rect, area=area, thickness=self.thickness
+            pos, *arrays, rect=rect, area=area, thickness=self.thickness, periodic=per
         )
         return self
 
@@ -844,7 +928,8 @@ class ForceChains(_Compute):
     """Force chains after Peters et al., Phys. Rev. E 72, 041307 (2005) (SPEC section
     4): candidates are particles whose most compressive principal stress exceeds the
     mean; chains link candidates through contacts within ``max_angle_deg`` of the
-    major direction at both ends, and have at least ``min_particles`` particles."""
+    major direction at both ends, and have at least ``min_particles`` particles. With
+    the ``periodic`` box, chains run on across the periodic sides."""
 
     def __init__(
         self, max_angle_deg: float = 45.0, min_particles: int = 3, thickness: float = 1.0
@@ -860,12 +945,21 @@ class ForceChains(_Compute):
             raise ValueError(f"`min_particles` must be an int >= 2, got {min_particles!r}")
         self.max_angle_deg, self.min_particles, self.thickness = a, min_particles, thickness
         self._positions: NDArray[np.float64] | None = None
+        self._periodic: Periodic | None = None
 
-    def compute(self, positions: ArrayLike, radii: ArrayLike, contacts: Any) -> ForceChains:
-        """Find the chains of a packing and its contact forces."""
+    def compute(
+        self,
+        positions: ArrayLike,
+        radii: ArrayLike,
+        contacts: Any,
+        periodic: Periodic | None = None,
+    ) -> ForceChains:
+        """Find the chains of a packing and its contact forces; ``periodic`` is the
+        periodic box ``(x, y)``, each ``(lo, hi)`` or None."""
         pos = as_points("positions", positions)
         rad = _radii(radii, pos.shape[0])
         arrays = _contact_arrays(contacts)
+        per = _contacts_box(contacts, periodic)
         self._result = _native.force_chains(
             pos,
             rad,
@@ -873,7 +967,9 @@ class ForceChains(_Compute):
             max_angle_deg=self.max_angle_deg,
             min_particles=self.min_particles,
             thickness=float(self.thickness),
+            periodic=per,
         )
+        self._periodic = per
         self._positions = pos
         self._radii = rad
         self._forces = np.hypot(*arrays[2].T)
@@ -899,12 +995,16 @@ class ForceChains(_Compute):
         if ax is None:
             _, ax = plt.subplots()
         pos = self._positions
-        segs = pos[self._pairs]
+        # Each contact from its first particle to the nearest image of the second.
+        start = pos[self._pairs[:, 0]]
+        end = start + _nearest(pos[self._pairs[:, 1]] - start, self._periodic)
+        segs = np.stack([start, end], axis=1)
         fmax = self._forces.max() if self._forces.size else 1.0
         widths = max_width * self._forces / fmax
-        ax.add_collection(LineCollection(segs, linewidths=widths, colors="0.6"))
+        ax.add_collection(LineCollection(list(segs), linewidths=widths, colors="0.6"))
         for k, chain in enumerate(self.chains):
-            ax.plot(pos[chain, 0], pos[chain, 1], "-", lw=max_width, color=f"C{k % 10}")
+            line = _unwrapped(pos, chain, self._periodic)
+            ax.plot(line[:, 0], line[:, 1], "-", lw=max_width, color=f"C{k % 10}")
         ax.set_aspect("equal")
         ax.autoscale_view()
         ax.set_xlabel("x (m)")
@@ -922,7 +1022,24 @@ class CoupleStressSize(_Compute):
     centres and the characterization size (SPEC section 6): ``J(mu_R)`` (invariant of
     the average) and ``<J>(R)`` (average of the invariant), normalised by ``(p d)^2``;
     the size is the smallest R beyond which ``J(mu_R)/J(mu at R = d)`` stays under
-    ``threshold``."""
+    ``threshold``. In a periodic box the circles cross the periodic sides and reach
+    half the periodic length there.
+
+    Parameters
+    ----------
+    n_radii, n_centres : int
+        Circle radii from d to the largest that fits (50), and centres drawn in the
+        central half of the domain with ``seed`` (100).
+    threshold : float
+        On ``J(mu_R)/J(mu at R = d)``, in (0, 1). Default 0.05 [choice].
+    seed : int
+        Seed of the centre draw.
+    thickness : float
+        Out-of-plane thickness, m. Default 1.
+    centres : array_like, shape (M, 2), optional
+        Explicit circle centres, m, instead of the draw (e.g. to follow a packing's
+        translation or compare specimens at the same points).
+    """
 
     def __init__(
         self,
@@ -931,6 +1048,7 @@ class CoupleStressSize(_Compute):
         threshold: float = 0.05,
         seed: int = 0,
         thickness: float = 1.0,
+        centres: ArrayLike | None = None,
     ) -> None:
         for name, v in (("n_radii", n_radii), ("n_centres", n_centres)):
             if isinstance(v, bool) or not isinstance(v, int) or v < 1:
@@ -939,18 +1057,26 @@ class CoupleStressSize(_Compute):
             raise ValueError(f"`threshold` must be in (0, 1), got {threshold!r}")
         self.n_radii, self.n_centres, self.threshold = n_radii, n_centres, float(threshold)
         self.seed, self.thickness = int(seed), float(thickness)
+        self.centres = None if centres is None else as_points("centres", centres)
+        if self.centres is not None and self.centres.shape[0] == 0:
+            raise ValueError("`centres` must hold at least one centre")
 
     def compute(
         self,
         positions: ArrayLike,
         radii: ArrayLike,
         contacts: Any,
-        box: tuple[tuple[float, float], tuple[float, float]],
+        box: tuple[tuple[float, float], tuple[float, float]] | None = None,
+        periodic: Periodic | None = None,
     ) -> CoupleStressSize:
-        """Run the study inside the walls ``box = ((xmin, ymin), (xmax, ymax))``."""
+        """Run the study inside the walls ``box = ((xmin, ymin), (xmax, ymax))``
+        (None: no walls, the particles' extent), across the sides of the ``periodic``
+        box ``(x, y)``, each ``(lo, hi)`` or None (a side of ``box`` along a periodic
+        axis is not a wall)."""
         pos = as_points("positions", positions)
         rad = _radii(radii, pos.shape[0])
         arrays = _contact_arrays(contacts)
+        per = _contacts_box(contacts, periodic)
         self._result = _native.couple_stress_size_study(
             pos,
             rad,
@@ -961,6 +1087,8 @@ class CoupleStressSize(_Compute):
             threshold=self.threshold,
             seed=self.seed,
             thickness=self.thickness,
+            periodic=per,
+            centres=self.centres,
         )
         return self
 

@@ -8,7 +8,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from pygranhet import _native
-from pygranhet._convert import as_points
+from pygranhet._convert import Periodic, as_points
 
 Wall = tuple[tuple[float, float], tuple[float, float]]
 
@@ -183,6 +183,12 @@ class Simulation:
         """Half-step spins by id, rad/s."""
         return self._native.spins
 
+    @property
+    def periodic(self) -> Periodic:
+        """The periodic sides ``(periodic_x, periodic_y)``, each ``(lo, hi)`` in m or
+        None: the ``periodic=`` box of the analyses in :mod:`pygranhet.analysis`."""
+        return self._native.periodic
+
     def stats(self) -> dict[str, float]:
         """Figures of the last step: contacts, sliding contacts, unbalanced-force
         ratio, kinetic energy, largest overlap ratio."""
@@ -195,9 +201,16 @@ class Simulation:
     def contacts(self) -> dict[str, NDArray]:
         """Every touching contact as arrays, by particle id: ``pairs`` (M, 2) with the
         force on the first particle, ``points``, ``forces``, ``normal_force``,
-        ``overlap``; wall contacts ``wall_particles``, ``wall_index``, ``wall_points``,
-        ``wall_forces`` (force on the particle). The mapping feeds the contact-based
-        analyses of :mod:`pygranhet.analysis` directly."""
+        ``overlap``, ``images``; wall contacts ``wall_particles``, ``wall_index``,
+        ``wall_points``, ``wall_forces`` (force on the particle). The mapping feeds the
+        contact-based analyses of :mod:`pygranhet.analysis` directly (with
+        ``periodic=self.periodic`` when the contacts cross periodic sides).
+
+        Across a periodic side, ``images[c]`` (M, 2 ints) is the shift in box lengths
+        ``L`` of the image of ``pairs[c, 1]`` that ``pairs[c, 0]`` touches, and
+        ``points[c]`` lies near the first particle (it may be just outside the box):
+        the branch vectors are ``points - x_i``, ``points - images * L - x_j`` and
+        ``x_j + images * L - x_i``."""
         return self._native.contacts()
 
     def wall_forces(self) -> NDArray[np.float64]:

@@ -1,6 +1,7 @@
-//! Contact lists as plain arrays (particle–particle and particle–wall) and their per-particle incidence.
+//! Contact lists as plain arrays (particle–particle and particle–wall), their periodic box, and their per-particle incidence.
 
 use crate::error::{AnalysisError, Result};
+use crate::periodic::PeriodicBox;
 use crate::validate;
 
 /// The contacts of a snapshot, borrowed from plain arrays.
@@ -9,6 +10,13 @@ use crate::validate;
 /// `pairs[c][1]` at `points[c]` [m]; the other particle receives the opposite force.
 /// `wall_forces[w]` is the force on particle `wall_particles[w]` from a wall at
 /// `wall_points[w]`. A compressive contact therefore pushes `i` away from `j`.
+///
+/// Periodic sides: a contact across a side joins `i` to an image of `j`, and its point lies
+/// near one image or the other. Give the box with [`Contacts::with_periodic`] and every
+/// contact-based analysis takes its branch vectors — centre to contact point, centre to
+/// centre, lever arms — as minimum images ([`PeriodicBox::minimum_image`]), so it does not
+/// matter which image of a particle or of the point the arrays hold; region membership
+/// wraps too. Without a periodic axis nothing changes, bit for bit.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Contacts<'a> {
     /// `[i, j]` particle indices of each particle–particle contact.
@@ -23,6 +31,8 @@ pub struct Contacts<'a> {
     pub wall_points: &'a [[f64; 2]],
     /// Force on the particle from the wall [N].
     pub wall_forces: &'a [[f64; 2]],
+    /// The periodic sides the contacts may cross (default: none).
+    pub periodic: PeriodicBox,
 }
 
 impl<'a> Contacts<'a> {
@@ -51,8 +61,22 @@ impl<'a> Contacts<'a> {
         }
     }
 
-    /// Check lengths, indices `< n_particles`, no self-contact, finite points and forces.
+    /// The same contacts in a periodic box: branch vectors become minimum images.
+    pub fn with_periodic(self, periodic: PeriodicBox) -> Self {
+        Self { periodic, ..self }
+    }
+
+    /// The vector from `from` to `to` [m]: the minimum image in the periodic box, the plain
+    /// difference (same bits) without one.
+    #[inline]
+    pub(crate) fn arm(&self, from: [f64; 2], to: [f64; 2]) -> [f64; 2] {
+        self.periodic.delta(from, to)
+    }
+
+    /// Check lengths, indices `< n_particles`, no self-contact, finite points and forces,
+    /// a valid periodic box.
     pub fn validate(&self, n_particles: usize) -> Result<()> {
+        self.periodic.validate()?;
         let m = self.pairs.len();
         validate::same_len("points", self.points.len(), "pairs", m)?;
         validate::same_len("forces", self.forces.len(), "pairs", m)?;
@@ -100,6 +124,8 @@ pub(crate) struct Incidence {
 pub(crate) struct Incidences {
     offsets: Vec<usize>,
     items: Vec<Incidence>,
+    /// The contacts' periodic box.
+    pub periodic: PeriodicBox,
 }
 
 impl Incidences {
@@ -146,7 +172,17 @@ impl Incidences {
             };
             fill[p] += 1;
         }
-        Self { offsets, items }
+        Self {
+            offsets,
+            items,
+            periodic: contacts.periodic,
+        }
+    }
+
+    /// Arm from a particle's centre `x` to the point of its contact `c` [m] (minimum image).
+    #[inline]
+    pub(crate) fn arm(&self, x: [f64; 2], c: &Incidence) -> [f64; 2] {
+        self.periodic.delta(x, c.point)
     }
 
     pub(crate) fn of(&self, p: usize) -> &[Incidence] {

@@ -9,6 +9,7 @@ use crate::contacts::{Contacts, Incidences};
 use crate::error::{AnalysisError, Result};
 use crate::geometry::Boundary;
 use crate::neighbors::grid::Grid;
+use crate::periodic::{Padded, PeriodicBox};
 use crate::rng::SplitMix64;
 use crate::stress::{Region, check_thickness, love_weber_stress};
 use crate::validate;
@@ -21,7 +22,7 @@ fn couple_sums(positions: &[[f64; 2]], inc: &Incidences) -> Vec<[f64; 2]> {
         .map(|p| {
             let x = positions[p];
             inc.of(p).iter().fold([0.0, 0.0], |acc, c| {
-                let r = [c.point[0] - x[0], c.point[1] - x[1]];
+                let r = inc.arm(x, c);
                 let m = r[0] * c.force[1] - r[1] * c.force[0];
                 [acc[0] + r[0] * m, acc[1] + r[1] * m]
             })
@@ -43,8 +44,9 @@ fn check_particles(
 }
 
 /// Particle couple stress `mu_p = (1/(A_p t)) sum_c r_c M_c` with `M_c = (r_c x f_c)_z`,
-/// `r_c` from the centre to the contact point (walls included), `A_p = pi r^2`, thickness
-/// `t` [m]. Entry `[mu_13, mu_23]` [N/m]; the other components vanish in 2D.
+/// `r_c` from the centre to the contact point (walls included; the minimum image in the
+/// contacts' periodic box), `A_p = pi r^2`, thickness `t` [m]. Entry `[mu_13, mu_23]`
+/// [N/m]; the other components vanish in 2D.
 pub fn particle_couple_stress(
     positions: &[[f64; 2]],
     radii: &[f64],
@@ -73,7 +75,8 @@ pub struct RegionCoupleStress {
 }
 
 /// Region couple stress `mu_R = (1/A_R) sum_{p in R} A_p mu_p` (whole particles with centres
-/// inside), together with the region's Love–Weber stress `sigma_R`.
+/// inside; in the contacts' periodic box, by [`Region::contains_periodic`]), together with
+/// the region's Love–Weber stress `sigma_R`.
 pub fn region_couple_stress(
     positions: &[[f64; 2]],
     radii: &[f64],
@@ -87,7 +90,7 @@ pub fn region_couple_stress(
     let sums = couple_sums(positions, &inc);
     let mut mu = [0.0, 0.0];
     for (p, s) in sums.iter().enumerate() {
-        if region.contains(positions[p]) {
+        if region.contains_periodic(positions[p], &contacts.periodic) {
             mu[0] += s[0];
             mu[1] += s[1];
         }
@@ -103,7 +106,9 @@ pub fn region_couple_stress(
 /// `(1/(A_R t)) sum_{p in R} sum_c (x_c - origin) M_c`, moments still about each centre.
 /// It differs from [`region_couple_stress`] by `(1/(A_R t)) sum_p (x_p - origin) sum_c M_c`,
 /// so it is independent of `origin` (and equal to the particle form) exactly when every
-/// particle's torque balances; the tests use it to check that property.
+/// particle's torque balances; the tests use it to check that property. In the contacts'
+/// periodic box the arm is `r_c + (x_p - origin)`, both minimum images, so the split above
+/// holds term by term.
 pub fn region_couple_stress_about(
     positions: &[[f64; 2]],
     contacts: &Contacts<'_>,
@@ -113,22 +118,29 @@ pub fn region_couple_stress_about(
 ) -> Result<[f64; 2]> {
     validate::finite_points("positions", positions)?;
     contacts.validate(positions.len())?;
-    region.validate()?;
+    region.validate_periodic(&contacts.periodic)?;
     validate::finite_points("origin", &[origin])?;
     check_thickness(thickness)?;
     let inc = Incidences::new(positions.len(), contacts);
+    let periodic = contacts.periodic;
     let mut mu = [0.0, 0.0];
     let mut count = 0;
     for (p, x) in positions.iter().enumerate() {
-        if !region.contains(*x) {
+        if !region.contains_periodic(*x, &periodic) {
             continue;
         }
         count += 1;
+        let from_origin = periodic.delta(origin, *x);
         for c in inc.of(p) {
-            let r = [c.point[0] - x[0], c.point[1] - x[1]];
+            let r = inc.arm(*x, c);
             let m = r[0] * c.force[1] - r[1] * c.force[0];
-            mu[0] += (c.point[0] - origin[0]) * m;
-            mu[1] += (c.point[1] - origin[1]) * m;
+            if periodic.is_periodic() {
+                mu[0] += (r[0] + from_origin[0]) * m;
+                mu[1] += (r[1] + from_origin[1]) * m;
+            } else {
+                mu[0] += (c.point[0] - origin[0]) * m;
+                mu[1] += (c.point[1] - origin[1]) * m;
+            }
         }
     }
     if count == 0 {
@@ -257,22 +269,63 @@ impl SizeStudy {
 }
 
 /// The domain box: the walls' box, or the particles' bounding box grown by the largest
-/// radius for other boundaries.
-fn domain_box(positions: &[[f64; 2]], radii: &[f64], boundary: &Boundary) -> ([f64; 2], [f64; 2]) {
-    match boundary {
+/// radius for other boundaries; along a periodic axis, the periodic interval.
+fn domain_box(
+    positions: &[[f64; 2]],
+    radii: &[f64],
+    boundary: &Boundary,
+    periodic: &PeriodicBox,
+) -> ([f64; 2], [f64; 2]) {
+    let (mut lo, mut hi) = match boundary {
         Boundary::Box { min, max } => (*min, *max),
         _ => {
             let (lo, hi) = crate::geometry::bounding_box(positions);
             let r = radii.iter().copied().fold(0.0, f64::max);
             ([lo[0] - r, lo[1] - r], [hi[0] + r, hi[1] + r])
         }
+    };
+    for k in 0..2 {
+        if let Some([a, b]) = periodic.axis(k) {
+            (lo[k], hi[k]) = (a, b);
+        }
     }
+    (lo, hi)
+}
+
+/// Radius [m] of the largest circle around `c` inside the domain: to the walls, or to the
+/// domain box for [`Boundary::None`]; along a periodic axis half the periodic length
+/// instead (a wider circle would meet its own image).
+fn room(
+    c: [f64; 2],
+    domain: &Boundary,
+    (lo, hi): ([f64; 2], [f64; 2]),
+    periodic: &PeriodicBox,
+) -> f64 {
+    if !periodic.is_periodic() {
+        return domain.distance(c);
+    }
+    let mut r = 0.5 * periodic.min_length();
+    match domain {
+        Boundary::Walls(_) => r = r.min(domain.distance(c)),
+        _ => {
+            for k in (0..2).filter(|&k| periodic.axis(k).is_none()) {
+                r = r.min((c[k] - lo[k]).min(hi[k] - c[k]).max(0.0));
+            }
+        }
+    }
+    r
 }
 
 /// Couple-stress size study (SPEC §6): around each centre, circles of radius `R` from `d`
 /// to the largest that fits inside the walls around every centre; for each, the region
 /// couple stress `mu_R` and the volume average of the particle invariant. Reports the two
 /// curves, normalised by `(p d)^2`, and the characterization size.
+///
+/// In the contacts' periodic box ([`Contacts::with_periodic`]) the arms are minimum
+/// images, a circle takes the particles whose nearest image lies inside it (circles cross
+/// the periodic sides), the domain spans the periodic interval along a periodic axis, and
+/// the largest radius is bounded there by half the periodic length rather than by walls
+/// (a [`Boundary::Box`]'s sides along a periodic axis are not walls).
 ///
 /// Each centre's particles are binned once by distance and the shells summed outward, so a
 /// centre costs O(particles within R_max); centres run in parallel, each summed in a fixed
@@ -312,7 +365,8 @@ pub fn couple_stress_size_study(
         }
         None => 2.0 * radii.iter().sum::<f64>() / n as f64,
     };
-    let (lo, hi) = domain_box(positions, radii, boundary);
+    let periodic = contacts.periodic;
+    let (lo, hi) = domain_box(positions, radii, boundary, &periodic);
     let p = match params.mean_stress {
         Some(p) => {
             validate::positive_scalar("mean_stress", p)?;
@@ -378,7 +432,7 @@ pub fn couple_stress_size_study(
     };
     let r_max = centres
         .iter()
-        .map(|&c| domain.distance(c))
+        .map(|&c| room(c, &domain, (lo, hi), &periodic))
         .fold(f64::INFINITY, f64::min);
     if r_max.is_nan() || r_max <= d {
         return Err(AnalysisError::InvalidParameter {
@@ -414,13 +468,21 @@ pub fn couple_stress_size_study(
             a * 0.5 * (mu[0] * mu[0] + mu[1] * mu[1])
         })
         .collect();
-    let grid = Grid::new(positions, 2.0);
+    // In a periodic box the circles search the positions padded with their images within
+    // r_max of the box (r_max <= half a periodic length, so one image per axis suffices).
+    let pad = periodic
+        .is_periodic()
+        .then(|| Padded::new(positions, &periodic, r_max));
+    let grid = match &pad {
+        Some(pad) => Grid::new(&pad.points, 2.0),
+        None => Grid::new(positions, 2.0),
+    };
     let per_centre: Vec<(Vec<f64>, Vec<f64>)> = centres
         .par_iter()
         .map(|&c| {
             let mut mu_bins = vec![[0.0f64; 2]; nr];
             let mut j_bins = vec![0.0f64; nr];
-            grid.for_each_within(c, r_max, |q, d2| {
+            let mut bin = |q: usize, d2: f64| {
                 let dist = d2.sqrt();
                 // Smallest k with rad[k] >= dist.
                 let mut k = if dist <= d {
@@ -439,7 +501,24 @@ pub fn couple_stress_size_study(
                     mu_bins[k][1] += weighted_mu[q][1];
                     j_bins[k] += weighted_j[q];
                 }
-            });
+            };
+            match &pad {
+                None => grid.for_each_within(c, r_max, bin),
+                Some(pad) => {
+                    // Particles in index order, each once (two images of one particle are
+                    // a box length apart, so both fall inside only on the rim at r_max =
+                    // L/2; the nearer counts).
+                    let mut hits = Vec::new();
+                    grid.for_each_within(periodic.wrap(c), r_max, |slot, d2| {
+                        hits.push((pad.source[slot], d2));
+                    });
+                    hits.sort_unstable_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+                    hits.dedup_by_key(|h| h.0);
+                    for (q, d2) in hits {
+                        bin(q, d2);
+                    }
+                }
+            }
             let (mut m, mut jj) = ([0.0f64; 2], 0.0f64);
             let mut j_mean = Vec::with_capacity(nr);
             let mut mean_j = Vec::with_capacity(nr);

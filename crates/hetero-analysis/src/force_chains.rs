@@ -21,7 +21,8 @@ pub struct ContactNetwork {
     pub n_strong: usize,
 }
 
-/// Strong network: pair contacts whose normal force exceeds the mean (SPEC §4).
+/// Strong network: pair contacts whose normal force exceeds the mean (SPEC §4). The branch
+/// vector is the minimum image in the contacts' periodic box.
 /// Errors: invalid contacts, coincident centres of a pair, no pair contact.
 pub fn strong_network(positions: &[[f64; 2]], contacts: &Contacts<'_>) -> Result<ContactNetwork> {
     validate::finite_points("positions", positions)?;
@@ -34,10 +35,7 @@ pub fn strong_network(positions: &[[f64; 2]], contacts: &Contacts<'_>) -> Result
     }
     let mut normal_force = Vec::with_capacity(contacts.pairs.len());
     for (c, &[i, j]) in contacts.pairs.iter().enumerate() {
-        let l = [
-            positions[j][0] - positions[i][0],
-            positions[j][1] - positions[i][1],
-        ];
+        let l = contacts.arm(positions[i], positions[j]);
         let len = l[0].hypot(l[1]);
         if len == 0.0 {
             return Err(AnalysisError::DuplicatePoint {
@@ -128,6 +126,10 @@ pub struct ForceChains {
 ///    less than the cone allows at each step but never turns back on itself (a hairpin
 ///    ends the chain);
 /// 5. chains with at least `min_particles` are kept; their particles are taken.
+///
+/// In the contacts' periodic box every arm and branch vector is a minimum image, so a
+/// chain runs on across a side; its length sums the links' minimum images and its
+/// orientation is that of the sum of the links (the unwrapped end-to-end vector).
 pub fn force_chains(
     positions: &[[f64; 2]],
     radii: &[f64],
@@ -160,6 +162,7 @@ pub fn force_chains(
     }
     let inc = Incidences::new(n, contacts);
     let sums = moment_sums(positions, &inc);
+    let periodic = contacts.periodic;
     let mut major_stress = Vec::with_capacity(n);
     let mut major_direction = Vec::with_capacity(n);
     let mut e = Vec::with_capacity(n);
@@ -188,10 +191,7 @@ pub fn force_chains(
                 if !candidate[q] || out.iter().any(|l| l.0 == q) {
                     continue;
                 }
-                let b = [
-                    positions[q][0] - positions[p][0],
-                    positions[q][1] - positions[p][1],
-                ];
+                let b = periodic.delta(positions[p], positions[q]);
                 let len = b[0].hypot(b[1]);
                 if len == 0.0 {
                     continue;
@@ -258,15 +258,20 @@ pub fn force_chains(
         }
         let id = chains.len();
         let mut length = 0.0;
+        let mut span = [0.0, 0.0];
         for w in particles.windows(2) {
-            let (a, b) = (positions[w[0]], positions[w[1]]);
-            length += (b[0] - a[0]).hypot(b[1] - a[1]);
+            let l = periodic.delta(positions[w[0]], positions[w[1]]);
+            length += l[0].hypot(l[1]);
+            span = [span[0] + l[0], span[1] + l[1]];
         }
-        let (a, b) = (
-            positions[particles[0]],
-            positions[*particles.last().unwrap_or(&seed)],
-        );
-        let mut orientation = (b[1] - a[1]).atan2(b[0] - a[0]);
+        if !periodic.is_periodic() {
+            let (a, b) = (
+                positions[particles[0]],
+                positions[*particles.last().unwrap_or(&seed)],
+            );
+            span = [b[0] - a[0], b[1] - a[1]];
+        }
+        let mut orientation = span[1].atan2(span[0]);
         if orientation < 0.0 {
             orientation += std::f64::consts::PI;
         }

@@ -6,7 +6,8 @@ use rayon::prelude::*;
 
 use crate::error::{AnalysisError, Result};
 use crate::geometry::Boundary;
-use crate::neighbors::{Neighborhoods, knn_map};
+use crate::neighbors::{Neighborhoods, knn_map, knn_periodic};
+use crate::periodic::PeriodicBox;
 use crate::validate;
 
 /// Parameters of the k-nearest heterogeneity analysis.
@@ -174,6 +175,66 @@ pub fn heterogeneity(
     assemble(positions, radii, boundary, params.margin_diameters, per)
 }
 
+/// [`heterogeneity`] in a periodic box: each shell is the `n_neighbors` nearest images
+/// ([`crate::k_nearest_periodic`]), so particles at a periodic side have whole shells,
+/// and the offsets to them are minimum images. Without a periodic axis the result is
+/// [`heterogeneity`]'s, bit for bit. With one, it equals
+/// [`heterogeneity_with_neighbors_periodic`] over `k_nearest_periodic` rows, bit for bit;
+/// a particle whose shell does not cross a side gets the same bits as without a box
+/// (same offsets, same order). `boundary` still flags particles near walls (a periodic
+/// box has none along its periodic axes: pass [`Boundary::None`] or the walls of the
+/// open axis).
+///
+/// Errors as [`heterogeneity`], an invalid `periodic`, and a box too small for the shell
+/// (see [`crate::k_nearest_periodic`]).
+pub fn heterogeneity_periodic(
+    positions: &[[f64; 2]],
+    radii: &[f64],
+    boundary: &Boundary,
+    params: &HeterogeneityParams,
+    periodic: &PeriodicBox,
+) -> Result<Heterogeneity> {
+    periodic.validate()?;
+    if !periodic.is_periodic() {
+        return heterogeneity(positions, radii, boundary, params);
+    }
+    if params.n_neighbors < 3 {
+        return Err(AnalysisError::InvalidParameter {
+            argument: "n_neighbors",
+            reason: format!("{} given; a shell needs at least 3", params.n_neighbors),
+        });
+    }
+    check_common(radii, positions.len(), boundary, params.margin_diameters)?;
+    let nb = knn_periodic(positions, params.n_neighbors, "n_neighbors", periodic)?;
+    let per = shells(positions, &nb, periodic);
+    assemble(positions, radii, boundary, params.margin_diameters, per)
+}
+
+/// `(h_r, h_t, incomplete)` of every row, offsets as minimum images.
+fn shells(
+    positions: &[[f64; 2]],
+    neighbors: &Neighborhoods,
+    periodic: &PeriodicBox,
+) -> Vec<(f64, f64, bool)> {
+    (0..positions.len())
+        .into_par_iter()
+        .with_min_len(512)
+        .map_init(
+            || (Vec::new(), Vec::new()),
+            |(r, a): &mut (Vec<f64>, Vec<f64>), i| {
+                let ids = neighbors.of(i);
+                if ids.len() < 3 {
+                    return (f64::NAN, f64::NAN, true);
+                }
+                let c = positions[i];
+                let offsets = ids.iter().map(|&j| periodic.delta(c, positions[j]));
+                let (hr, ht) = shell_from_offsets(offsets, r, a);
+                (hr, ht, false)
+            },
+        )
+        .collect()
+}
+
 /// Heterogeneous degrees over any neighbour sets — k nearest, contacts
 /// ([`crate::contact_neighbors`]) or Delaunay ([`crate::delaunay_neighbors`]). Shells with
 /// fewer than 3 neighbours get NaN and the `incomplete` flag. With `k_nearest` rows it
@@ -193,12 +254,41 @@ pub fn heterogeneity_with_neighbors(
     boundary: &Boundary,
     margin_diameters: f64,
 ) -> Result<Heterogeneity> {
+    heterogeneity_with_neighbors_periodic(
+        positions,
+        radii,
+        neighbors,
+        boundary,
+        margin_diameters,
+        &PeriodicBox::default(),
+    )
+}
+
+/// [`heterogeneity_with_neighbors`] in a periodic box: the offset to each listed neighbour
+/// is the minimum image, so rows from [`crate::k_nearest_periodic`],
+/// [`crate::delaunay_neighbors_periodic`] or contacts across the sides give whole shells.
+/// Points coincide when their images do. Without a periodic axis the result is
+/// [`heterogeneity_with_neighbors`]'s, bit for bit.
+pub fn heterogeneity_with_neighbors_periodic(
+    positions: &[[f64; 2]],
+    radii: &[f64],
+    neighbors: &Neighborhoods,
+    boundary: &Boundary,
+    margin_diameters: f64,
+    periodic: &PeriodicBox,
+) -> Result<Heterogeneity> {
     let n = positions.len();
     validate::finite_points("positions", positions)?;
+    periodic.validate()?;
     check_common(radii, n, boundary, margin_diameters)?;
     validate::same_len("neighbors", neighbors.len(), "positions", n)?;
     validate::indices_below("neighbors", neighbors.indices(), n)?;
-    validate::distinct_points("positions", positions)?;
+    if periodic.is_periodic() {
+        let wrapped: Vec<[f64; 2]> = positions.iter().map(|&x| periodic.wrap(x)).collect();
+        validate::distinct_points("positions", &wrapped)?;
+    } else {
+        validate::distinct_points("positions", positions)?;
+    }
     if let Some((i, j)) = (0..n).find_map(|i| {
         let ids = neighbors.of(i);
         ids.iter()
@@ -211,25 +301,7 @@ pub fn heterogeneity_with_neighbors(
             reason: format!("the row of particle {i} lists neighbour {j} more than once"),
         });
     }
-    let per: Vec<(f64, f64, bool)> = (0..n)
-        .into_par_iter()
-        .with_min_len(512)
-        .map_init(
-            || (Vec::new(), Vec::new()),
-            |(r, a): &mut (Vec<f64>, Vec<f64>), i| {
-                let ids = neighbors.of(i);
-                if ids.len() < 3 {
-                    return (f64::NAN, f64::NAN, true);
-                }
-                let c = positions[i];
-                let offsets = ids
-                    .iter()
-                    .map(|&j| [positions[j][0] - c[0], positions[j][1] - c[1]]);
-                let (hr, ht) = shell_from_offsets(offsets, r, a);
-                (hr, ht, false)
-            },
-        )
-        .collect();
+    let per = shells(positions, neighbors, periodic);
     assemble(positions, radii, boundary, margin_diameters, per)
 }
 

@@ -12,6 +12,14 @@
 //! use rayon and write per-item results or reduce over fixed chunks in a fixed order, so
 //! every result is bitwise identical for any thread count.
 //!
+//! Periodic sides: a [`PeriodicBox`] gives the periodic extent of each axis. The
+//! contact-based analyses (stresses, force chains, couple stress) take it with the contacts
+//! ([`Contacts::with_periodic`]); the neighbour-based ones have `_periodic` forms
+//! ([`k_nearest_periodic`], [`delaunay_neighbors_periodic`], [`heterogeneity_periodic`],
+//! [`particle_strain_periodic`], ...). Every branch vector is then a minimum image and
+//! neighbours are found across the sides; without a periodic axis every result is the
+//! same, bit for bit.
+//!
 //! ```
 //! use hetero_analysis::{Boundary, HeterogeneityParams, heterogeneity};
 //!
@@ -41,6 +49,7 @@ mod geometry;
 mod heterogeneity;
 mod neighbors;
 mod peak;
+mod periodic;
 mod rng;
 mod shear_band;
 mod strain;
@@ -62,15 +71,19 @@ pub use geometry::{
     to_compression_positive,
 };
 pub use heterogeneity::{
-    Heterogeneity, HeterogeneityParams, Histogram, degree, heterogeneity,
-    heterogeneity_with_neighbors, histogram, shell_degrees,
+    Heterogeneity, HeterogeneityParams, Histogram, degree, heterogeneity, heterogeneity_periodic,
+    heterogeneity_with_neighbors, heterogeneity_with_neighbors_periodic, histogram, shell_degrees,
 };
-pub use neighbors::{Neighborhoods, contact_neighbors, delaunay_neighbors, k_nearest};
+pub use neighbors::{
+    Neighborhoods, contact_neighbors, delaunay_neighbors, delaunay_neighbors_periodic, k_nearest,
+    k_nearest_periodic,
+};
 pub use peak::{
     LinearFit, Marker, Peak, PeakMarkers, PeakParams, PeakReport, Peaks, ReplicatePeakStats,
     ReplicateSpread, find_peaks, linear_fit, local_maxima, moving_average, peak_markers,
     peak_report, replicate_peak_stats, replicate_spread,
 };
+pub use periodic::PeriodicBox;
 pub use rng::SplitMix64;
 pub use shear_band::{
     BandPart, BandSnapshot, BandThreshold, CellGrid, CoarseField, Consistency, Correlation,
@@ -81,7 +94,7 @@ pub use shear_band::{
 };
 pub use strain::{
     LocalStrain, ParticleStrain, StrainParams, best_fit_deformation, incremental_strain,
-    particle_strain,
+    incremental_strain_periodic, particle_strain, particle_strain_periodic,
 };
 pub use stress::{
     Region, RegionStress, love_weber_contact_sum, love_weber_stress, particle_moment_sums,

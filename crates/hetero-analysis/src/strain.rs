@@ -4,7 +4,8 @@ use rayon::prelude::*;
 
 use crate::error::{AnalysisError, Result};
 use crate::geometry::Mat2;
-use crate::neighbors::{Neighborhoods, k_nearest};
+use crate::neighbors::{Neighborhoods, knn_periodic};
+use crate::periodic::PeriodicBox;
 use crate::validate;
 
 /// Parameters of the particle-strain fit.
@@ -187,6 +188,29 @@ pub fn particle_strain(
     neighbors: &Neighborhoods,
     params: &StrainParams,
 ) -> Result<ParticleStrain> {
+    let open = PeriodicBox::default();
+    particle_strain_periodic(reference, current, neighbors, params, &open, &open)
+}
+
+/// [`particle_strain`] in periodic boxes: the branch vectors are minimum images,
+/// `b0_j = X_j - X_p` in `reference_box` and `b_j = x_j - x_p` in `current_box` (the box
+/// deforms with the specimen: an affine map `F` of a periodic packing scales the box by
+/// `F`'s diagonal), so neighbourhoods that cross a side fit as any other, whichever
+/// images (wrapped or not) the positions are given as. Take the neighbours with
+/// [`crate::k_nearest_periodic`] in the reference. Without a periodic axis the result is
+/// [`particle_strain`]'s, bit for bit.
+///
+/// Errors as [`particle_strain`], an invalid box (`reference_box` or `current_box`), and
+/// boxes periodic along different axes.
+pub fn particle_strain_periodic(
+    reference: &[[f64; 2]],
+    current: &[[f64; 2]],
+    neighbors: &Neighborhoods,
+    params: &StrainParams,
+    reference_box: &PeriodicBox,
+    current_box: &PeriodicBox,
+) -> Result<ParticleStrain> {
+    check_boxes(reference_box, current_box)?;
     let n = reference.len();
     validate::same_len("current", current.len(), "reference", n)?;
     validate::same_len("neighbors", neighbors.len(), "reference", n)?;
@@ -210,8 +234,8 @@ pub fn particle_strain(
                 b.clear();
                 let (x0, x) = (reference[p], current[p]);
                 for &j in neighbors.of(p) {
-                    b0.push([reference[j][0] - x0[0], reference[j][1] - x0[1]]);
-                    b.push([current[j][0] - x[0], current[j][1] - x[1]]);
+                    b0.push(reference_box.delta(x0, reference[j]));
+                    b.push(current_box.delta(x, current[j]));
                 }
                 measures(best_fit_deformation(b0, b, tol))
             },
@@ -231,6 +255,31 @@ pub fn particle_strain(
     Ok(out)
 }
 
+fn check_boxes(reference_box: &PeriodicBox, current_box: &PeriodicBox) -> Result<()> {
+    let named = |argument: &'static str, b: &PeriodicBox| {
+        b.validate().map_err(|e| match e {
+            AnalysisError::InvalidParameter { reason, .. } => {
+                AnalysisError::InvalidParameter { argument, reason }
+            }
+            other => other,
+        })
+    };
+    named("reference_box", reference_box)?;
+    named("current_box", current_box)?;
+    if reference_box.x.is_some() != current_box.x.is_some()
+        || reference_box.y.is_some() != current_box.y.is_some()
+    {
+        return Err(AnalysisError::InvalidParameter {
+            argument: "current_box",
+            reason: format!(
+                "periodic along other axes than `reference_box` ({current_box:?} against \
+                 {reference_box:?})"
+            ),
+        });
+    }
+    Ok(())
+}
+
 /// Incremental strain between consecutive snapshots: entry `s` is the strain from
 /// `snapshots[s]` to `snapshots[s + 1]`, with each particle's `n_neighbors` nearest chosen
 /// afresh in `snapshots[s]` (the reference of that increment).
@@ -239,6 +288,21 @@ pub fn incremental_strain(
     n_neighbors: usize,
     params: &StrainParams,
 ) -> Result<Vec<ParticleStrain>> {
+    let open = vec![PeriodicBox::default(); snapshots.len()];
+    incremental_strain_periodic(snapshots, &open, n_neighbors, params)
+}
+
+/// [`incremental_strain`] in periodic boxes: `boxes[s]` is the box of `snapshots[s]`; the
+/// neighbours are the nearest images ([`crate::k_nearest_periodic`]) and the fit is
+/// [`particle_strain_periodic`]. Without a periodic axis the result is
+/// [`incremental_strain`]'s, bit for bit.
+pub fn incremental_strain_periodic(
+    snapshots: &[&[[f64; 2]]],
+    boxes: &[PeriodicBox],
+    n_neighbors: usize,
+    params: &StrainParams,
+) -> Result<Vec<ParticleStrain>> {
+    validate::same_len("boxes", boxes.len(), "snapshots", snapshots.len())?;
     if snapshots.len() < 2 {
         return Err(AnalysisError::InvalidParameter {
             argument: "snapshots",
@@ -251,8 +315,9 @@ pub fn incremental_strain(
     }
     snapshots
         .windows(2)
-        .map(|w| {
-            let nb = k_nearest(w[0], n_neighbors).map_err(|e| match e {
+        .zip(boxes.windows(2))
+        .map(|(w, b)| {
+            let nb = knn_periodic(w[0], n_neighbors, "k", &b[0]).map_err(|e| match e {
                 AnalysisError::TooFewPoints { k, n, .. } => AnalysisError::TooFewPoints {
                     argument: "n_neighbors",
                     k,
@@ -260,7 +325,7 @@ pub fn incremental_strain(
                 },
                 other => other,
             })?;
-            particle_strain(w[0], w[1], &nb, params)
+            particle_strain_periodic(w[0], w[1], &nb, params, &b[0], &b[1])
         })
         .collect()
 }

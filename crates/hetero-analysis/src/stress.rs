@@ -7,6 +7,7 @@ use rayon::prelude::*;
 use crate::contacts::{Contacts, Incidences};
 use crate::error::{AnalysisError, Result};
 use crate::geometry::{Mat2, Principal, ZERO2, add, outer, principal_stress, scale, skew};
+use crate::periodic::PeriodicBox;
 use crate::validate;
 
 /// A region of the specimen: the particles whose **centres** lie inside belong to it whole.
@@ -55,6 +56,54 @@ impl Region {
                 x[0] >= min[0] && x[0] <= max[0] && x[1] >= min[1] && x[1] <= max[1]
             }
         }
+    }
+
+    /// The reference point of a bounded region (circle centre, rectangle middle).
+    fn centre(&self) -> Option<[f64; 2]> {
+        match *self {
+            Region::All { .. } => None,
+            Region::Circle { centre, .. } => Some(centre),
+            Region::Rect { min, max } => Some([0.5 * (min[0] + max[0]), 0.5 * (min[1] + max[1])]),
+        }
+    }
+
+    /// True when a centre at `x` belongs to the region in a periodic box: when the image of
+    /// `x` nearest to the region's middle lies inside (the region may straddle a side or
+    /// lie outside the box). Without a periodic axis this is [`Region::contains`].
+    pub fn contains_periodic(&self, x: [f64; 2], periodic: &PeriodicBox) -> bool {
+        match self.centre() {
+            Some(c) if periodic.is_periodic() => {
+                let d = periodic.delta(c, x);
+                self.contains([c[0] + d[0], c[1] + d[1]])
+            }
+            _ => self.contains(x),
+        }
+    }
+
+    /// [`Region::validate`], and along each periodic axis an extent of at most one box
+    /// length (so a particle enters through one image at most).
+    pub(crate) fn validate_periodic(&self, periodic: &PeriodicBox) -> Result<()> {
+        self.validate()?;
+        let extent = match *self {
+            Region::All { .. } => return Ok(()),
+            Region::Circle { radius, .. } => [2.0 * radius; 2],
+            Region::Rect { min, max } => [max[0] - min[0], max[1] - min[1]],
+        };
+        for (k, l) in periodic.lengths().into_iter().enumerate() {
+            if let Some(l) = l
+                && extent[k] > l
+            {
+                return Err(AnalysisError::InvalidParameter {
+                    argument: "region",
+                    reason: format!(
+                        "{self:?} spans {} m along {}, more than the periodic length {l} m",
+                        extent[k],
+                        ["x", "y"][k]
+                    ),
+                });
+            }
+        }
+        Ok(())
     }
 
     pub(crate) fn validate(&self) -> Result<()> {
@@ -116,8 +165,9 @@ pub(crate) fn check_thickness(thickness: f64) -> Result<()> {
 }
 
 /// `sum_c r_c (x) f_c` of every particle [N m], tension-positive: `r_c` from the centre to
-/// the contact point, `f_c` the force on the particle, wall contacts included. Summed in a
-/// fixed order (pair contacts by index, then wall contacts).
+/// the contact point (the minimum image in the contacts' periodic box), `f_c` the force on
+/// the particle, wall contacts included. Summed in a fixed order (pair contacts by index,
+/// then wall contacts).
 pub fn particle_moment_sums(positions: &[[f64; 2]], contacts: &Contacts<'_>) -> Result<Vec<Mat2>> {
     validate::finite_points("positions", positions)?;
     contacts.validate(positions.len())?;
@@ -131,9 +181,9 @@ pub(crate) fn moment_sums(positions: &[[f64; 2]], inc: &Incidences) -> Vec<Mat2>
         .with_min_len(1024)
         .map(|p| {
             let x = positions[p];
-            inc.of(p).iter().fold(ZERO2, |acc, c| {
-                add(acc, outer([c.point[0] - x[0], c.point[1] - x[1]], c.force))
-            })
+            inc.of(p)
+                .iter()
+                .fold(ZERO2, |acc, c| add(acc, outer(inc.arm(x, c), c.force)))
         })
         .collect()
 }
@@ -159,22 +209,26 @@ pub fn particle_stress(
 
 /// Love–Weber stress of a region, particle-sum form:
 /// `sigma = (1/(A t)) sum_{p in region} sum_c r_c (x) f_c` [Pa], tension-positive, wall
-/// contacts included; `A` is the region's area and `t` the thickness [m].
+/// contacts included; `A` is the region's area and `t` the thickness [m]. In the
+/// contacts' periodic box the arms are minimum images and a particle belongs to the region
+/// when its image nearest the region does ([`Region::contains_periodic`]).
 ///
-/// Errors: invalid contacts or region, a region holding no particle.
+/// Errors: invalid contacts or region (in a periodic box, a region wider than the box
+/// along a periodic axis), a region holding no particle.
 pub fn love_weber_stress(
     positions: &[[f64; 2]],
     contacts: &Contacts<'_>,
     region: &Region,
     thickness: f64,
 ) -> Result<RegionStress> {
-    region.validate()?;
+    contacts.periodic.validate()?;
+    region.validate_periodic(&contacts.periodic)?;
     check_thickness(thickness)?;
     let sums = particle_moment_sums(positions, contacts)?;
     let mut total = ZERO2;
     let mut count = 0;
     for (p, s) in sums.iter().enumerate() {
-        if region.contains(positions[p]) {
+        if region.contains_periodic(positions[p], &contacts.periodic) {
             total = add(total, *s);
             count += 1;
         }
@@ -194,7 +248,9 @@ pub fn love_weber_stress(
 /// Love–Weber stress of the whole specimen, contact-sum form: each pair contributes
 /// `(x_j - x_i) (x) f_ij` (branch vector times the force on `i`), each wall contact
 /// `(x_c - x_p) (x) f`; divided by `area * thickness`. Algebraically equal to
-/// [`love_weber_stress`] with [`Region::All`], for any forces.
+/// [`love_weber_stress`] with [`Region::All`], for any forces. In the contacts' periodic
+/// box both vectors are minimum images (in a periodic cell the contact sum is the
+/// standard form: it needs no particle to be whole).
 pub fn love_weber_contact_sum(
     positions: &[[f64; 2]],
     contacts: &Contacts<'_>,
@@ -207,17 +263,11 @@ pub fn love_weber_contact_sum(
     check_thickness(thickness)?;
     let mut total = ZERO2;
     for (c, &[i, j]) in contacts.pairs.iter().enumerate() {
-        let l = [
-            positions[j][0] - positions[i][0],
-            positions[j][1] - positions[i][1],
-        ];
+        let l = contacts.arm(positions[i], positions[j]);
         total = add(total, outer(l, contacts.forces[c]));
     }
     for (w, &p) in contacts.wall_particles.iter().enumerate() {
-        let r = [
-            contacts.wall_points[w][0] - positions[p][0],
-            contacts.wall_points[w][1] - positions[p][1],
-        ];
+        let r = contacts.arm(positions[p], contacts.wall_points[w]);
         total = add(total, outer(r, contacts.wall_forces[w]));
     }
     Ok(RegionStress::from_tensor(
@@ -229,7 +279,9 @@ pub fn love_weber_contact_sum(
 /// Boundary (wall-force) stress `(1/(A t)) sum_walls x_c (x) f_c` [Pa], tension-positive,
 /// from the wall contacts alone. In static equilibrium (every particle's forces and
 /// torques balanced) it equals the Love–Weber stress of the whole specimen, and it does not
-/// depend on the coordinate origin because the wall forces then sum to zero.
+/// depend on the coordinate origin because the wall forces then sum to zero. Walls see
+/// nothing of the forces carried across periodic sides, so its components along a
+/// periodic axis are not the specimen's stress; the contacts' periodic box is not used.
 pub fn wall_stress(contacts: &Contacts<'_>, area: f64, thickness: f64) -> Result<RegionStress> {
     let w = contacts.wall_particles.len();
     validate::same_len(

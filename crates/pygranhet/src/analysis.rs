@@ -2,20 +2,39 @@
 //! float64 views converted once; outputs are new arrays owning Rust buffers. The
 //! computation runs with the GIL released.
 
-use hetero_analysis::{Boundary, Contacts, HeterogeneityParams};
+use hetero_analysis::{Boundary, Contacts, HeterogeneityParams, PeriodicBox};
 use ndarray::Array2;
 use numpy::{IntoPyArray, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-use crate::convert::rows2;
-use crate::errors::analysis_to_py;
+use crate::convert::{PyPeriodic, rows2};
+use crate::errors::{AnalysisError, analysis_to_py};
+
+/// The box of `periodic` (no periodic axis for None), checked; errors name `argument`.
+fn periodic_box(argument: &str, periodic: Option<PyPeriodic>) -> PyResult<PeriodicBox> {
+    let Some((x, y)) = periodic else {
+        return Ok(PeriodicBox::default());
+    };
+    let b = PeriodicBox {
+        x: x.map(|(lo, hi)| [lo, hi]),
+        y: y.map(|(lo, hi)| [lo, hi]),
+    };
+    b.validate().map_err(|e| match e {
+        hetero_analysis::AnalysisError::InvalidParameter { reason, .. } => {
+            AnalysisError::new_err(format!("`{argument}` is invalid: {reason}"))
+        }
+        other => analysis_to_py(other),
+    })?;
+    Ok(b)
+}
 
 /// Per-particle radial and circumferential heterogeneous degrees (SPEC section 1).
-/// `box_` is `((xmin, ymin), (xmax, ymax))` of the walls, or None for no walls.
+/// `box_` is `((xmin, ymin), (xmax, ymax))` of the walls, or None for no walls;
+/// `periodic` the periodic sides (shells then reach across them).
 #[pyfunction]
-#[pyo3(signature = (positions, radii, *, n_neighbors=6, margin_diameters=2.0, box_=None))]
+#[pyo3(signature = (positions, radii, *, n_neighbors=6, margin_diameters=2.0, box_=None, periodic=None))]
 pub fn heterogeneity<'py>(
     py: Python<'py>,
     positions: PyReadonlyArray2<'py, f64>,
@@ -23,7 +42,9 @@ pub fn heterogeneity<'py>(
     n_neighbors: usize,
     margin_diameters: f64,
     box_: Option<((f64, f64), (f64, f64))>,
+    periodic: Option<PyPeriodic>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let periodic = periodic_box("periodic", periodic)?;
     let pos = rows2("positions", &positions)?;
     let rad = radii.as_array().to_vec();
     let boundary = match box_ {
@@ -38,7 +59,9 @@ pub fn heterogeneity<'py>(
         margin_diameters,
     };
     let h = py
-        .detach(|| hetero_analysis::heterogeneity(&pos, &rad, &boundary, &params))
+        .detach(|| {
+            hetero_analysis::heterogeneity_periodic(&pos, &rad, &boundary, &params, &periodic)
+        })
         .map_err(analysis_to_py)?;
     let included: Vec<bool> = (0..pos.len()).map(|i| h.included(i)).collect();
     let d = PyDict::new(py);
@@ -64,25 +87,34 @@ fn mats<'py>(py: Python<'py>, m: &[[[f64; 2]; 2]]) -> Bound<'py, numpy::PyArray3
 }
 
 /// Best-fit particle strain between a reference and a current configuration over
-/// the `n_neighbors` nearest neighbours chosen in the reference (SPEC section 3).
+/// the `n_neighbors` nearest neighbours chosen in the reference (SPEC section 3). With
+/// `periodic` (the reference's periodic sides; `current_periodic` the current's,
+/// default the same) neighbours and branch vectors are nearest images.
 #[pyfunction]
-#[pyo3(signature = (reference, current, *, n_neighbors=6, degeneracy_tolerance=1e-10))]
+#[pyo3(signature = (reference, current, *, n_neighbors=6, degeneracy_tolerance=1e-10, periodic=None, current_periodic=None))]
 pub fn particle_strain<'py>(
     py: Python<'py>,
     reference: PyReadonlyArray2<'py, f64>,
     current: PyReadonlyArray2<'py, f64>,
     n_neighbors: usize,
     degeneracy_tolerance: f64,
+    periodic: Option<PyPeriodic>,
+    current_periodic: Option<PyPeriodic>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let x0 = rows2("reference", &reference)?;
     let x1 = rows2("current", &current)?;
+    let ref_box = periodic_box("periodic", periodic)?;
+    let cur_box = match current_periodic {
+        Some(c) => periodic_box("current_periodic", Some(c))?,
+        None => ref_box,
+    };
     let params = hetero_analysis::StrainParams {
         degeneracy_tolerance,
     };
     let s = py
         .detach(|| {
-            let nb = hetero_analysis::k_nearest(&x0, n_neighbors)?;
-            hetero_analysis::particle_strain(&x0, &x1, &nb, &params)
+            let nb = hetero_analysis::k_nearest_periodic(&x0, n_neighbors, &ref_box)?;
+            hetero_analysis::particle_strain_periodic(&x0, &x1, &nb, &params, &ref_box, &cur_box)
         })
         .map_err(analysis_to_py)?;
     let d = PyDict::new(py);
@@ -306,9 +338,10 @@ impl ContactArrays {
 
 /// Love–Weber stress of the particles with centres inside a region (wall contacts
 /// included), reported compression positive. `rect` is `((xmin, ymin), (xmax, ymax))`;
-/// without it every particle counts, over `area` (m^2).
+/// without it every particle counts, over `area` (m^2). With `periodic` the arms are
+/// nearest images and the rectangle wraps.
 #[pyfunction]
-#[pyo3(signature = (positions, pairs, points, forces, wall_particles, wall_points, wall_forces, *, rect=None, area=None, thickness=1.0))]
+#[pyo3(signature = (positions, pairs, points, forces, wall_particles, wall_points, wall_forces, *, rect=None, area=None, thickness=1.0, periodic=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn love_weber_stress<'py>(
     py: Python<'py>,
@@ -322,7 +355,9 @@ pub fn love_weber_stress<'py>(
     rect: Option<((f64, f64), (f64, f64))>,
     area: Option<f64>,
     thickness: f64,
+    periodic: Option<PyPeriodic>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let periodic = periodic_box("periodic", periodic)?;
     let pos = rows2("positions", &positions)?;
     let c = ContactArrays::new(
         &pairs,
@@ -344,8 +379,13 @@ pub fn love_weber_stress<'py>(
             ));
         }
     };
-    let s = hetero_analysis::love_weber_stress(&pos, &c.view(), &region, thickness)
-        .map_err(analysis_to_py)?;
+    let s = hetero_analysis::love_weber_stress(
+        &pos,
+        &c.view().with_periodic(periodic),
+        &region,
+        thickness,
+    )
+    .map_err(analysis_to_py)?;
     let cp = hetero_analysis::to_compression_positive(s.tensor);
     let d = PyDict::new(py);
     let flat = vec![cp[0][0], cp[0][1], cp[1][0], cp[1][1]];
@@ -365,9 +405,10 @@ pub fn love_weber_stress<'py>(
     Ok(d)
 }
 
-/// Force chains after Peters et al. (2005) (SPEC section 4).
+/// Force chains after Peters et al. (2005) (SPEC section 4); with `periodic`, chains
+/// run across the periodic sides.
 #[pyfunction]
-#[pyo3(signature = (positions, radii, pairs, points, forces, wall_particles, wall_points, wall_forces, *, max_angle_deg=45.0, min_particles=3, thickness=1.0))]
+#[pyo3(signature = (positions, radii, pairs, points, forces, wall_particles, wall_points, wall_forces, *, max_angle_deg=45.0, min_particles=3, thickness=1.0, periodic=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn force_chains<'py>(
     py: Python<'py>,
@@ -382,7 +423,9 @@ pub fn force_chains<'py>(
     max_angle_deg: f64,
     min_particles: usize,
     thickness: f64,
+    periodic: Option<PyPeriodic>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let periodic = periodic_box("periodic", periodic)?;
     let pos = rows2("positions", &positions)?;
     let rad = radii.as_array().to_vec();
     let c = ContactArrays::new(
@@ -399,7 +442,9 @@ pub fn force_chains<'py>(
         thickness,
     };
     let fc = py
-        .detach(|| hetero_analysis::force_chains(&pos, &rad, &c.view(), &params))
+        .detach(|| {
+            hetero_analysis::force_chains(&pos, &rad, &c.view().with_periodic(periodic), &params)
+        })
         .map_err(analysis_to_py)?;
     let d = PyDict::new(py);
     let chains: Vec<Bound<'py, numpy::PyArray1<i64>>> = fc
@@ -431,9 +476,11 @@ pub fn force_chains<'py>(
 }
 
 /// The couple-stress volume-average study and its characterization size (SPEC
-/// section 6) inside the walls `box_` = `((xmin, ymin), (xmax, ymax))`.
+/// section 6) inside the walls `box_` = `((xmin, ymin), (xmax, ymax))` (None: the
+/// particles' extent), across the sides of `periodic`; circles around `centres` (an
+/// `(M, 2)` array) or `n_centres` drawn with `seed`.
 #[pyfunction]
-#[pyo3(signature = (positions, radii, pairs, points, forces, wall_particles, wall_points, wall_forces, box_, *, n_radii=50, n_centres=100, threshold=0.05, seed=0, thickness=1.0))]
+#[pyo3(signature = (positions, radii, pairs, points, forces, wall_particles, wall_points, wall_forces, box_=None, *, n_radii=50, n_centres=100, threshold=0.05, seed=0, thickness=1.0, periodic=None, centres=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn couple_stress_size_study<'py>(
     py: Python<'py>,
@@ -445,13 +492,17 @@ pub fn couple_stress_size_study<'py>(
     wall_particles: PyReadonlyArray1<'py, i64>,
     wall_points: PyReadonlyArray2<'py, f64>,
     wall_forces: PyReadonlyArray2<'py, f64>,
-    box_: ((f64, f64), (f64, f64)),
+    box_: Option<((f64, f64), (f64, f64))>,
     n_radii: usize,
     n_centres: usize,
     threshold: f64,
     seed: u64,
     thickness: f64,
+    periodic: Option<PyPeriodic>,
+    centres: Option<PyReadonlyArray2<'py, f64>>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let periodic = periodic_box("periodic", periodic)?;
+    let centres = centres.map(|c| rows2("centres", &c)).transpose()?;
     let pos = rows2("positions", &positions)?;
     let rad = radii.as_array().to_vec();
     let c = ContactArrays::new(
@@ -462,14 +513,17 @@ pub fn couple_stress_size_study<'py>(
         &wall_points,
         &wall_forces,
     )?;
-    let ((x0, y0), (x1, y1)) = box_;
-    let boundary = Boundary::Box {
-        min: [x0, y0],
-        max: [x1, y1],
+    let boundary = match box_ {
+        Some(((x0, y0), (x1, y1))) => Boundary::Box {
+            min: [x0, y0],
+            max: [x1, y1],
+        },
+        None => Boundary::None,
     };
     let params = hetero_analysis::SizeStudyParams {
         n_radii,
         n_centres,
+        centres,
         threshold,
         seed,
         thickness,
@@ -477,7 +531,13 @@ pub fn couple_stress_size_study<'py>(
     };
     let st = py
         .detach(|| {
-            hetero_analysis::couple_stress_size_study(&pos, &rad, &c.view(), &boundary, &params)
+            hetero_analysis::couple_stress_size_study(
+                &pos,
+                &rad,
+                &c.view().with_periodic(periodic),
+                &boundary,
+                &params,
+            )
         })
         .map_err(analysis_to_py)?;
     let d = PyDict::new(py);

@@ -26,3 +26,7 @@ pub fn to_array2<'py>(py: Python<'py>, v: Vec<[f64; 2]>) -> Bound<'py, PyArray2<
         .expect("n x 2 elements")
         .into_pyarray(py)
 }
+
+/// A periodic box as Python passes and receives it: `(x interval or None, y interval or
+/// None)`, each interval `(lo, hi)` in m (`Simulation.periodic`, the analyses' `periodic=`).
+pub type PyPeriodic = (Option<(f64, f64)>, Option<(f64, f64)>);

@@ -8,7 +8,7 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2}
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::convert::{rows2, to_array2};
+use crate::convert::{PyPeriodic, rows2, to_array2};
 use crate::errors::to_py;
 
 /// A wall as Python passes it: a point and the inward normal.
@@ -154,6 +154,13 @@ impl Simulation {
         self.inner.spins().into_pyarray(py)
     }
 
+    /// The periodic sides `(x interval or None, y interval or None)`, m.
+    #[getter]
+    fn periodic(&self) -> PyPeriodic {
+        let p = self.inner.periodic();
+        (p.x.map(|[a, b]| (a, b)), p.y.map(|[a, b]| (a, b)))
+    }
+
     /// Figures of the last step.
     fn stats<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let s = self.inner.stats();
@@ -196,11 +203,14 @@ impl Simulation {
     }
 
     /// Every touching contact, as arrays: disk–disk `pairs` (ids, force on the first),
-    /// `points`, `forces`, `normal_force`, `overlap`; disk–wall `wall_particles`,
-    /// `wall_index`, `wall_points`, `wall_forces` (force on the particle).
+    /// `points` (near the first particle), `forces`, `normal_force`, `overlap`, `images`
+    /// (the periodic shift, in box lengths, of the second particle's image that the first
+    /// touches); disk–wall `wall_particles`, `wall_index`, `wall_points`, `wall_forces`
+    /// (force on the particle).
     fn contacts<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let (mut pairs, mut points, mut forces, mut fnm, mut overlap) =
             (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let mut images: Vec<i64> = Vec::new();
         let (mut wp, mut wi, mut wpts, mut wf) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         for c in self.inner.contacts() {
             match c.j {
@@ -210,6 +220,7 @@ impl Simulation {
                     forces.push(c.force);
                     fnm.push(c.normal_force);
                     overlap.push(c.overlap);
+                    images.extend([i64::from(c.image[0]), i64::from(c.image[1])]);
                 }
                 dem_core::Partner::Wall(w) => {
                     wp.push(c.i as i64);
@@ -232,6 +243,12 @@ impl Simulation {
         d.set_item("forces", to_array2(py, forces))?;
         d.set_item("normal_force", fnm.into_pyarray(py))?;
         d.set_item("overlap", overlap.into_pyarray(py))?;
+        d.set_item(
+            "images",
+            Array2::from_shape_vec((n, 2), images)
+                .expect("n x 2 elements")
+                .into_pyarray(py),
+        )?;
         d.set_item("wall_particles", wp.into_pyarray(py))?;
         d.set_item("wall_index", wi.into_pyarray(py))?;
         d.set_item("wall_points", to_array2(py, wpts))?;

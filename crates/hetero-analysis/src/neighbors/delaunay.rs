@@ -4,6 +4,7 @@ use spade::{DelaunayTriangulation, HasPosition, Point2, Triangulation};
 
 use super::Neighborhoods;
 use crate::error::{AnalysisError, Result};
+use crate::periodic::{Padded, PeriodicBox, initial_cutoff};
 use crate::validate;
 
 struct Vertex {
@@ -38,12 +39,7 @@ pub fn delaunay_neighbors(positions: &[[f64; 2]]) -> Result<Neighborhoods> {
             id,
         })
         .collect();
-    let tri = DelaunayTriangulation::<Vertex>::bulk_load_stable(vertices).map_err(|e| {
-        AnalysisError::InvalidParameter {
-            argument: "positions",
-            reason: format!("cannot be triangulated: {e:?}"),
-        }
-    })?;
+    let tri = triangulate(vertices)?;
     let mut lists: Vec<Vec<usize>> = vec![Vec::new(); n];
     for edge in tri.undirected_edges() {
         let [a, b] = edge.vertices();
@@ -51,6 +47,134 @@ pub fn delaunay_neighbors(positions: &[[f64; 2]]) -> Result<Neighborhoods> {
         lists[a].push(b);
         lists[b].push(a);
     }
+    Ok(from_lists(lists))
+}
+
+fn triangulate(vertices: Vec<Vertex>) -> Result<DelaunayTriangulation<Vertex>> {
+    DelaunayTriangulation::<Vertex>::bulk_load_stable(vertices).map_err(|e| {
+        AnalysisError::InvalidParameter {
+            argument: "positions",
+            reason: format!("cannot be triangulated: {e:?}"),
+        }
+    })
+}
+
+/// Delaunay neighbours in a box periodic along **both** axes: the edges of the periodic
+/// Delaunay triangulation, each joining a particle to the nearest image of the other,
+/// rows sorted ascending. Without a periodic axis the result is [`delaunay_neighbors`]'s.
+///
+/// How: the wrapped positions padded with their images within a cutoff of the box are
+/// triangulated; a triangle at a particle is kept as a periodic Delaunay triangle only
+/// when its circumscribed disk lies inside the padded region, so no image left out can
+/// fall inside it, and every particle must be surrounded by such triangles (none on the
+/// padded hull). Otherwise the cutoff doubles, up to one box length.
+///
+/// Errors: as [`delaunay_neighbors`] (coincident means coincident images); a box
+/// periodic along one axis only (a strip's boundary triangles have circumscribed disks
+/// no finite padding bounds: use [`crate::k_nearest_periodic`] or contacts); and a box
+/// too small for the packing — a triangle not certified within one box length, or an
+/// edge of half a periodic length or more ([`AnalysisError::InvalidParameter`] on
+/// `periodic`).
+pub fn delaunay_neighbors_periodic(
+    positions: &[[f64; 2]],
+    periodic: &PeriodicBox,
+) -> Result<Neighborhoods> {
+    periodic.validate()?;
+    if !periodic.is_periodic() {
+        return delaunay_neighbors(positions);
+    }
+    let (Some([x0, x1]), Some([y0, y1])) = (periodic.x, periodic.y) else {
+        return Err(AnalysisError::InvalidParameter {
+            argument: "periodic",
+            reason: "periodic Delaunay neighbours need both axes periodic; use k nearest \
+                     or contact neighbours in a strip"
+                .into(),
+        });
+    };
+    validate::finite_points("positions", positions)?;
+    let wrapped: Vec<[f64; 2]> = positions.iter().map(|&x| periodic.wrap(x)).collect();
+    validate::distinct_points("positions", &wrapped)?;
+    let n = positions.len();
+    let length = periodic.min_length();
+    let half = 0.5 * length;
+    let mut cutoff = initial_cutoff(positions, periodic, 6).min(length);
+    loop {
+        let pad = Padded::new(positions, periodic, cutoff);
+        let is_home = |s: usize| pad.home[pad.source[s]] == s;
+        let vertices: Vec<Vertex> = pad
+            .points
+            .iter()
+            .enumerate()
+            .map(|(id, p)| Vertex {
+                position: Point2::new(p[0], p[1]),
+                id,
+            })
+            .collect();
+        let tri = triangulate(vertices)?;
+        // Inside the padded region with a margin of 1e-9 of the cutoff against rounding
+        // of the circumcentre.
+        let (lo, hi) = (
+            [x0 - cutoff * (1.0 - 1e-9), y0 - cutoff * (1.0 - 1e-9)],
+            [x1 + cutoff * (1.0 - 1e-9), y1 + cutoff * (1.0 - 1e-9)],
+        );
+        let mut certified = !tri
+            .convex_hull()
+            .any(|e| is_home(e.from().data().id) || is_home(e.to().data().id));
+        let mut lists: Vec<Vec<usize>> = vec![Vec::new(); n];
+        let mut longest = (0.0f64, 0usize);
+        if certified {
+            for face in tri.inner_faces() {
+                let ids = face.vertices().map(|v| v.data().id);
+                if !ids.iter().any(|&s| is_home(s)) {
+                    continue;
+                }
+                let (c, r2) = face.circumcircle();
+                let r = r2.sqrt();
+                if !(c.x - r >= lo[0] && c.x + r <= hi[0] && c.y - r >= lo[1] && c.y + r <= hi[1]) {
+                    certified = false;
+                    break;
+                }
+                for &u in ids.iter().filter(|&&s| is_home(s)) {
+                    for &v in ids.iter().filter(|&&v| v != u) {
+                        let (a, b) = (pad.points[u], pad.points[v]);
+                        let len = (b[0] - a[0]).hypot(b[1] - a[1]);
+                        if len > longest.0 {
+                            longest = (len, pad.source[u]);
+                        }
+                        lists[pad.source[u]].push(pad.source[v]);
+                    }
+                }
+            }
+        }
+        if certified {
+            if longest.0 >= half {
+                return Err(AnalysisError::InvalidParameter {
+                    argument: "periodic",
+                    reason: format!(
+                        "too small for Delaunay neighbours: an edge of particle {} is {} m \
+                         long, not below half the shortest periodic length ({half} m)",
+                        longest.1, longest.0
+                    ),
+                });
+            }
+            return Ok(from_lists(lists));
+        }
+        if cutoff >= length {
+            return Err(AnalysisError::InvalidParameter {
+                argument: "periodic",
+                reason: format!(
+                    "too small for Delaunay neighbours: the triangles are not certified \
+                     with images within one box length ({length} m)"
+                ),
+            });
+        }
+        cutoff = (2.0 * cutoff).min(length);
+    }
+}
+
+/// Rows sorted ascending without repeats.
+fn from_lists(lists: Vec<Vec<usize>>) -> Neighborhoods {
+    let n = lists.len();
     let mut offsets = Vec::with_capacity(n + 1);
     offsets.push(0);
     let mut indices = Vec::new();
@@ -60,7 +184,7 @@ pub fn delaunay_neighbors(positions: &[[f64; 2]]) -> Result<Neighborhoods> {
         indices.extend_from_slice(&l);
         offsets.push(indices.len());
     }
-    Ok(Neighborhoods::from_parts_unchecked(offsets, indices))
+    Neighborhoods::from_parts_unchecked(offsets, indices)
 }
 
 #[cfg(test)]

@@ -3,6 +3,7 @@
 use super::Neighborhoods;
 use super::grid::{Candidate, Grid};
 use crate::error::{AnalysisError, Result};
+use crate::periodic::{Padded, PeriodicBox, initial_cutoff};
 use crate::validate;
 
 /// The `k` nearest neighbours of every point by centre distance, exact.
@@ -18,6 +19,111 @@ use crate::validate;
 /// reporting the pair with the smallest first index).
 pub fn k_nearest(positions: &[[f64; 2]], k: usize) -> Result<Neighborhoods> {
     Ok(knn_map(positions, k, "k", |_| ())?.0)
+}
+
+/// The `k` nearest neighbours of every point in a periodic box: distances are to the
+/// nearest image, so particles near one side find their neighbours across it. Rows hold
+/// particle ids sorted by `(squared distance to the image, index)`, as [`k_nearest`];
+/// without a periodic axis the result is [`k_nearest`]'s, bit for bit.
+///
+/// How (freud's approach): the positions are wrapped into the box and padded with their
+/// images lying within a cutoff of it; the exact grid search runs on the padded set and
+/// the images are mapped back to their particles. The result is exact once every
+/// particle's k-th distance is within the cutoff (no image left out can then be as
+/// close); otherwise the cutoff is doubled and the search repeated.
+///
+/// Errors as [`k_nearest`] (coincident points are coincident images), an invalid
+/// `periodic`, and a box too small for `k`: a k-th neighbour at half a periodic length
+/// or more ([`AnalysisError::InvalidParameter`] on `periodic`), where the nearest image
+/// is no longer unique and a particle could meet itself or one neighbour twice.
+pub fn k_nearest_periodic(
+    positions: &[[f64; 2]],
+    k: usize,
+    periodic: &PeriodicBox,
+) -> Result<Neighborhoods> {
+    knn_periodic(positions, k, "k", periodic)
+}
+
+/// [`k_nearest_periodic`] with `k_argument` naming the parameter that sets `k` in errors.
+pub(crate) fn knn_periodic(
+    positions: &[[f64; 2]],
+    k: usize,
+    k_argument: &'static str,
+    periodic: &PeriodicBox,
+) -> Result<Neighborhoods> {
+    periodic.validate()?;
+    if !periodic.is_periodic() {
+        return Ok(knn_map(positions, k, k_argument, |_| ())?.0);
+    }
+    validate::finite_points("positions", positions)?;
+    let n = positions.len();
+    if k == 0 {
+        return Err(AnalysisError::InvalidParameter {
+            argument: k_argument,
+            reason: "at least one neighbour is needed".into(),
+        });
+    }
+    if k >= n {
+        return Err(AnalysisError::TooFewPoints {
+            argument: k_argument,
+            k,
+            n,
+        });
+    }
+    let half = 0.5 * periodic.min_length();
+    let mut cutoff = initial_cutoff(positions, periodic, k).min(half);
+    loop {
+        let pad = Padded::new(positions, periodic, cutoff);
+        let (rows, kth) = knn_map(&pad.points, k, k_argument, |best| {
+            best.last().map_or(f64::INFINITY, |c| c.0)
+        })
+        .map_err(|e| match e {
+            AnalysisError::DuplicatePoint {
+                argument,
+                first,
+                second,
+            } => {
+                let (a, b) = (pad.source[first], pad.source[second]);
+                AnalysisError::DuplicatePoint {
+                    argument,
+                    first: a.min(b),
+                    second: a.max(b),
+                }
+            }
+            other => other,
+        })?;
+        let (worst, at) = pad
+            .home
+            .iter()
+            .enumerate()
+            .map(|(i, &s)| (kth[s], i))
+            .fold((0.0, 0), |a, b| if b.0 > a.0 { b } else { a });
+        if worst <= cutoff * cutoff {
+            if worst >= half * half {
+                return Err(too_small(at, worst.sqrt(), half, k_argument));
+            }
+            let mut indices = Vec::with_capacity(n * k);
+            for &s in &pad.home {
+                indices.extend(rows.of(s).iter().map(|&q| pad.source[q]));
+            }
+            let offsets = (0..=n).map(|i| i * k).collect();
+            return Ok(Neighborhoods::from_parts_unchecked(offsets, indices));
+        }
+        if cutoff >= half {
+            return Err(too_small(at, worst.sqrt(), half, k_argument));
+        }
+        cutoff = (2.0 * cutoff).min(half);
+    }
+}
+
+fn too_small(particle: usize, reach: f64, half: f64, k_argument: &str) -> AnalysisError {
+    AnalysisError::InvalidParameter {
+        argument: "periodic",
+        reason: format!(
+            "too small for `{k_argument}` neighbours: those of particle {particle} reach {reach} m, \
+             not below half the shortest periodic length ({half} m)"
+        ),
+    }
 }
 
 /// [`k_nearest`] that also maps each particle's sorted candidates (squared distance,

@@ -1,12 +1,12 @@
-//! Neighbour sets of each particle: exact k nearest, touching contacts, Delaunay edges.
+//! Neighbour sets of each particle: exact k nearest, touching contacts, Delaunay edges, in open or periodic boxes.
 
 mod delaunay;
 pub(crate) mod grid;
 mod knn;
 
-pub use delaunay::delaunay_neighbors;
-pub use knn::k_nearest;
-pub(crate) use knn::knn_map;
+pub use delaunay::{delaunay_neighbors, delaunay_neighbors_periodic};
+pub use knn::{k_nearest, k_nearest_periodic};
+pub(crate) use knn::{knn_map, knn_periodic};
 
 use crate::error::{AnalysisError, Result};
 use crate::validate;
