@@ -8,6 +8,7 @@ from numpy.typing import NDArray
 
 __all__ = [
     "__version__",
+    "_panic_for_tests",
     "PHASES",
     "GranhetError",
     "SceneError",
@@ -219,3 +220,4 @@ def consistency(
     ny: int = 15,
     min_count: int = 3,
 ) -> dict[str, Any]: ...
+def _panic_for_tests(message: str) -> None: ...

@@ -169,3 +169,12 @@ def test_overrides_set_scene_keys_by_their_dotted_names(tmp_path):
     with pytest.raises(TypeError, match="mapping"):
         pygranhet.biaxial(tmp_path / "x.h5", overrides=["test.shear_damping=1"], progress=False)
     assert not (tmp_path / "x.h5").exists()
+
+
+def test_a_rust_panic_is_a_granhet_error_not_a_base_exception():
+    # `_panic_for_tests` panics inside the same guard every long call goes through;
+    # without it the panic would be pyo3's PanicException, a BaseException that
+    # `except GranhetError` (and `except Exception`) would not catch.
+    with pytest.raises(pygranhet.SimulationError, match="internal error.*boom"):
+        pygranhet._native._panic_for_tests("boom")
+    assert issubclass(pygranhet.SimulationError, pygranhet.GranhetError)

@@ -10,7 +10,7 @@ use dem_core::protocol::{Accuracy, BiaxialConfig, Phase};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::errors::{FileError, SceneError, SimulationError};
+use crate::errors::{FileError, SceneError, SimulationError, guarded};
 
 fn io_to_py(e: IoError) -> PyErr {
     let msg = e.to_string();
@@ -156,20 +156,4 @@ pub fn run_biaxial<'py>(
     d.set_item("overlap_mean", s.overlap[0])?;
     d.set_item("overlap_max", s.overlap[1])?;
     Ok(d)
-}
-
-/// Runs `f`, turning a Rust panic (a bug of granhet, never an expected outcome) into
-/// a [`SimulationError`] that `except GranhetError` catches, instead of the
-/// `PanicException` (a `BaseException`) that would escape it.
-pub(crate) fn guarded<T>(f: impl FnOnce() -> T) -> PyResult<T> {
-    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).map_err(|p| {
-        let what = p
-            .downcast_ref::<&str>()
-            .map(|s| s.to_string())
-            .or_else(|| p.downcast_ref::<String>().cloned())
-            .unwrap_or_else(|| "unknown".into());
-        SimulationError::new_err(format!(
-            "internal error (a bug of granhet; please report it with the scene): {what}"
-        ))
-    })
 }

@@ -73,3 +73,27 @@ pub fn to_py(e: DemError) -> PyErr {
 pub fn analysis_to_py(e: hetero_analysis::AnalysisError) -> PyErr {
     AnalysisError::new_err(e.to_string())
 }
+
+/// Runs `f`, turning a Rust panic (a bug of granhet, never an expected outcome) into
+/// a [`SimulationError`] that `except GranhetError` catches, instead of the
+/// `PanicException` (a `BaseException`) that would escape it.
+pub fn guarded<T>(f: impl FnOnce() -> T) -> PyResult<T> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).map_err(|p| {
+        let what = p
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| p.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "unknown".into());
+        SimulationError::new_err(format!(
+            "internal error (a bug of granhet; please report it with the scene): {what}"
+        ))
+    })
+}
+
+/// Panics with `message` inside [`guarded`]: a test hook, so the suite can check
+/// that a panic reaches Python as a `SimulationError` (nothing in granhet panics on
+/// purpose).
+#[pyfunction]
+pub fn _panic_for_tests(message: &str) -> PyResult<()> {
+    guarded(|| panic!("{message}"))
+}

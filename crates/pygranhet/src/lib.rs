@@ -37,5 +37,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(analysis::shear_band, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::band_evolution, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::consistency, m)?)?;
+    m.add_function(wrap_pyfunction!(errors::_panic_for_tests, m)?)?;
     Ok(())
 }

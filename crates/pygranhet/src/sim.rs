@@ -9,7 +9,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{PyPeriodic, rows2, to_array2};
-use crate::errors::to_py;
+use crate::errors::{SimulationError, guarded, to_py};
 
 /// A wall as Python passes it: a point and the inward normal.
 type PyWall = ((f64, f64), (f64, f64));
@@ -21,6 +21,9 @@ const SIGNAL_BATCH: u64 = 500;
 #[pyclass(module = "pygranhet._native")]
 pub struct Simulation {
     inner: dem_core::Simulation,
+    /// Set when a step panicked (a bug): the state may be half updated, so the
+    /// simulation refuses to step on.
+    panicked: Option<String>,
 }
 
 #[pymethods]
@@ -92,17 +95,31 @@ impl Simulation {
         scene.physics = Some(physics);
         scene.seed = seed;
         let inner = dem_core::Simulation::new(scene).map_err(to_py)?;
-        Ok(Simulation { inner })
+        Ok(Simulation {
+            inner,
+            panicked: None,
+        })
     }
 
     /// Runs `steps` steps with the GIL released; Ctrl-C stops at the next batch
     /// boundary with the state of the steps done so far kept.
     fn run(&mut self, py: Python<'_>, steps: u64) -> PyResult<()> {
+        if let Some(p) = &self.panicked {
+            return Err(SimulationError::new_err(format!(
+                "this Simulation stopped on an internal error ({p}); its state may be half updated: build a new one"
+            )));
+        }
         let mut left = steps;
         while left > 0 {
             let batch = left.min(SIGNAL_BATCH);
             let sim = &mut self.inner;
-            py.detach(|| sim.run(batch)).map_err(to_py)?;
+            match guarded(|| py.detach(|| sim.run(batch))) {
+                Ok(r) => r.map_err(to_py)?,
+                Err(e) => {
+                    self.panicked = Some(e.to_string());
+                    return Err(e);
+                }
+            }
             left -= batch;
             py.check_signals()?;
         }
