@@ -10,7 +10,7 @@ use dem_core::protocol::{Accuracy, BiaxialConfig, Phase};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::errors::{FileError, SceneError, SimulationError, guarded};
+use crate::errors::{FileError, SceneError, SimulationError, check_interrupt, guarded, interrupts};
 
 fn io_to_py(e: IoError) -> PyErr {
     let msg = e.to_string();
@@ -81,6 +81,7 @@ pub fn run_biaxial<'py>(
     // Placement of a large specimen takes a while: without the GIL, so other Python
     // threads run; a Ctrl-C meanwhile is noticed at the first progress check.
     let (b, w) = guarded(|| py.detach(|| io::start(cfg, path, force)))?.map_err(io_to_py)?;
+    let since = interrupts();
     let mut raised: Option<PyErr> = None;
     let mut late: Option<PyErr> = None;
     let result = guarded(|| {
@@ -116,7 +117,7 @@ pub fn run_biaxial<'py>(
                             return ControlFlow::Break(());
                         }
                     }
-                    match py.check_signals() {
+                    match check_interrupt(py, since) {
                         Ok(()) => ControlFlow::Continue(()),
                         Err(e) => {
                             raised = Some(e);

@@ -97,3 +97,40 @@ pub fn guarded<T>(f: impl FnOnce() -> T) -> PyResult<T> {
 pub fn _panic_for_tests(message: &str) -> PyResult<()> {
     guarded(|| panic!("{message}"))
 }
+
+/// Ctrl-Cs (SIGINT) received since the first long call, counted by a handler chained
+/// after Python's own (signal-hook-registry calls the previous handler first, so
+/// Python still raises `KeyboardInterrupt` in its main thread). Python runs signal
+/// handlers only in the main thread, so a run in a worker thread learns of a Ctrl-C
+/// only from this count. A handler that Python code installs later with
+/// `signal.signal(SIGINT, ...)` replaces both.
+static INTERRUPTS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
+/// The count of Ctrl-Cs so far, installing the counter on first use.
+pub fn interrupts() -> u64 {
+    static INSTALL: std::sync::Once = std::sync::Once::new();
+    INSTALL.call_once(|| {
+        #[cfg(unix)]
+        #[allow(unsafe_code)]
+        // SAFETY: the action only increments an atomic, which is async-signal-safe;
+        // it allocates, locks and panics nothing.
+        let _ = unsafe {
+            signal_hook_registry::register(2 /* SIGINT */, || {
+                INTERRUPTS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            })
+        };
+    });
+    INTERRUPTS.load(std::sync::atomic::Ordering::Relaxed)
+}
+
+/// Python's pending signals (main thread), then a Ctrl-C counted since `since` (any
+/// thread): the `KeyboardInterrupt` that stops a long call between two batches.
+pub fn check_interrupt(py: Python<'_>, since: u64) -> PyResult<()> {
+    py.check_signals()?;
+    if interrupts() != since {
+        return Err(pyo3::exceptions::PyKeyboardInterrupt::new_err(
+            "interrupted (Ctrl-C) while running in a worker thread",
+        ));
+    }
+    Ok(())
+}

@@ -9,7 +9,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{PyPeriodic, rows2, to_array2};
-use crate::errors::{SimulationError, guarded, to_py};
+use crate::errors::{SimulationError, check_interrupt, guarded, interrupts, to_py};
 
 /// A wall as Python passes it: a point and the inward normal.
 type PyWall = ((f64, f64), (f64, f64));
@@ -102,13 +102,15 @@ impl Simulation {
     }
 
     /// Runs `steps` steps with the GIL released; Ctrl-C stops at the next batch
-    /// boundary with the state of the steps done so far kept.
+    /// boundary with the state of the steps done so far kept, in the main thread or
+    /// in any other.
     fn run(&mut self, py: Python<'_>, steps: u64) -> PyResult<()> {
         if let Some(p) = &self.panicked {
             return Err(SimulationError::new_err(format!(
                 "this Simulation stopped on an internal error ({p}); its state may be half updated: build a new one"
             )));
         }
+        let since = interrupts();
         let mut left = steps;
         while left > 0 {
             let batch = left.min(SIGNAL_BATCH);
@@ -121,7 +123,7 @@ impl Simulation {
                 }
             }
             left -= batch;
-            py.check_signals()?;
+            check_interrupt(py, since)?;
         }
         Ok(())
     }
