@@ -89,6 +89,10 @@ RUNS: dict[str, tuple[str, list[str]]] = {
         "mean-flow local damping 0.1 at a tenth of the rate (I = 1e-5)",
         ["--set", "test.shear_damping=0.1", "--set", "test.inertial_number=1e-5"],
     ),
+    "damp_none_tenth": (
+        "no damping while shearing, at a tenth of the rate (I = 1e-5)",
+        ["--set", "test.shear_damping=0", "--set", "test.inertial_number=1e-5"],
+    ),
     "damp_none": ("no damping while shearing", ["--set", "test.shear_damping=0"]),
     "damp_visc": (
         f"viscous normal damping {VISCOUS:g} only",
@@ -132,6 +136,8 @@ ENSEMBLES: dict[str, tuple[str, list[str]]] = {
     ),
     "mf01": ("mean-flow damping 0.1, I = 1e-4", ["damp_mf01", "damp_mf01_rep1", "damp_mf01_rep2"]),
     "mf01_tenth": ("mean-flow damping 0.1, I = 1e-5", ["damp_mf01_tenth"]),
+    "none": ("no shearing damping, I = 1e-4", ["damp_none"]),
+    "none_tenth": ("no shearing damping, I = 1e-5", ["damp_none_tenth"]),
 }
 # Strains at which ensembles are compared point by point.
 ENSEMBLE_STRAINS = (0.02, 0.05, 0.10)
