@@ -75,7 +75,8 @@ class RunFile:
         ``velocities``, ``spins``, ``walls`` (``point``, ``normal`` into the specimen,
         ``force``, ``stress``) and ``contacts`` with the keys of
         :meth:`pygranhet.Simulation.contacts` (disk–disk ``pairs``, ``points``,
-        ``forces`` on the first particle, ``normal_force``, ``overlap``; disk–wall
+        ``forces`` on the first particle, ``normal_force``, ``overlap``, ``images``
+        (periodic image shifts, zero in the biaxial test's box); disk–wall
         ``wall_particles``, ``wall_index``, ``wall_points``, ``wall_forces``)."""
         s = self._snapshot(snapshot)
         return _native.read_snapshot(self.path, s.name)

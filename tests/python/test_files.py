@@ -85,6 +85,8 @@ def test_snapshot_contacts_walls_and_shear_rows_match_h5py(run_file):
             np.testing.assert_array_equal(
                 c["normal_force"], g["contacts/normal_force"][:][particle]
             )
+            np.testing.assert_array_equal(c["images"], g["contacts/image"][:][particle])
+            assert c["images"].shape == (len(c["pairs"]), 2) and not c["images"].any()
             np.testing.assert_array_equal(c["wall_particles"], i[wall])
             np.testing.assert_array_equal(c["wall_index"], j[wall])
             np.testing.assert_array_equal(c["wall_forces"], g["contacts/force"][:][wall])

@@ -65,6 +65,15 @@ pub fn particle_couple_stress(
         .collect())
 }
 
+/// Most radii of a size study [choice]: far more than a curve needs (the default is 50).
+pub const MAX_RADII: usize = 10_000;
+/// Most drawn centres of a size study [choice] (the default is 100).
+pub const MAX_CENTRES: usize = 100_000;
+/// Most circles (radii x centres) of a size study [choice]: each is a pass over the
+/// particles, so 1e7 of them is hours on a paper-size specimen and the results'
+/// arrays hold 1e7 values each.
+pub const MAX_CIRCLES: usize = 10_000_000;
+
 /// Couple stress and stress of a region.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RegionCoupleStress {
@@ -346,10 +355,30 @@ pub fn couple_stress_size_study(
             what: "particle",
         });
     }
-    if params.n_radii < 2 {
+    if !(2..=MAX_RADII).contains(&params.n_radii) {
         return Err(AnalysisError::InvalidParameter {
             argument: "n_radii",
-            reason: "must be >= 2".into(),
+            reason: format!("{} must be 2 to {MAX_RADII}", params.n_radii),
+        });
+    }
+    if params.centres.is_none() && params.n_centres > MAX_CENTRES {
+        return Err(AnalysisError::InvalidParameter {
+            argument: "n_centres",
+            reason: format!("{} must be at most {MAX_CENTRES}", params.n_centres),
+        });
+    }
+    let circles = params.n_radii.saturating_mul(
+        params
+            .centres
+            .as_ref()
+            .map_or(params.n_centres, |c| c.len()),
+    );
+    if circles > MAX_CIRCLES {
+        return Err(AnalysisError::InvalidParameter {
+            argument: "n_radii",
+            reason: format!(
+                "n_radii x centres = {circles} circles, more than {MAX_CIRCLES}: fewer radii or centres"
+            ),
         });
     }
     if !(params.threshold > 0.0 && params.threshold < 1.0) {

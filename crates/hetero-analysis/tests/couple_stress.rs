@@ -342,6 +342,36 @@ fn size_study_bad_input() {
             ..
         }
     ));
+    // Runaway sizes are refused before anything is allocated.
+    for (params, argument) in [
+        (
+            SizeStudyParams {
+                n_radii: usize::MAX,
+                ..p.clone()
+            },
+            "n_radii",
+        ),
+        (
+            SizeStudyParams {
+                n_centres: usize::MAX,
+                ..p.clone()
+            },
+            "n_centres",
+        ),
+        (
+            SizeStudyParams {
+                n_radii: 10_000,
+                n_centres: 100_000,
+                ..p.clone()
+            },
+            "n_radii",
+        ),
+    ] {
+        match couple_stress_size_study(&pos, &radii, &c, &b, &params).unwrap_err() {
+            AnalysisError::InvalidParameter { argument: a, .. } => assert_eq!(a, argument),
+            other => panic!("{other:?}"),
+        }
+    }
     assert!(matches!(
         couple_stress_size_study(
             &pos,

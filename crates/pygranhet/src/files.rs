@@ -75,6 +75,13 @@ pub fn read_snapshot<'py>(py: Python<'py>, path: &str, name: &str) -> PyResult<B
     c.set_item("forces", to_array2(py, a.forces))?;
     c.set_item("normal_force", a.normal_force.into_pyarray(py))?;
     c.set_item("overlap", a.overlap.into_pyarray(py))?;
+    let m = a.images.len();
+    c.set_item(
+        "images",
+        ndarray::Array2::from_shape_vec((m, 2), a.images.into_iter().flatten().collect())
+            .expect("m x 2 elements")
+            .into_pyarray(py),
+    )?;
     c.set_item("wall_particles", a.wall_particles.into_pyarray(py))?;
     c.set_item("wall_index", a.wall_index.into_pyarray(py))?;
     c.set_item("wall_points", to_array2(py, a.wall_contact_points))?;

@@ -1155,6 +1155,9 @@ pub struct SnapshotDetail {
     pub normal_force: Vec<f64>,
     /// Disk–disk overlaps, m.
     pub overlap: Vec<f64>,
+    /// Disk–disk periodic image shifts `[sx, sy]`: `j` touches `i` as its image at
+    /// `x_j + (sx Lx, sy Ly)` (zero without periodic sides, as in the biaxial test).
+    pub images: Vec<[i64; 2]>,
     /// Disk–wall contacts: particle ids.
     pub wall_particles: Vec<i64>,
     /// Disk–wall contacts: wall indices.
@@ -1189,6 +1192,11 @@ impl SnapshotDetail {
         let force = two(f64s(&c, "force").map_err(e)?);
         let fnm = f64s(&c, "normal_force").map_err(e)?;
         let overlap = f64s(&c, "overlap").map_err(e)?;
+        let image: Vec<[i64; 2]> = i64s(&c, "image")
+            .map_err(e)?
+            .chunks_exact(2)
+            .map(|c| [c[0], c[1]])
+            .collect();
         let m = i.len();
         let lengths = [
             j.len(),
@@ -1197,6 +1205,7 @@ impl SnapshotDetail {
             force.len(),
             fnm.len(),
             overlap.len(),
+            image.len(),
         ];
         if lengths.iter().any(|&l| l != m) {
             return Err(e(hdf5::Error::from(format!(
@@ -1219,6 +1228,7 @@ impl SnapshotDetail {
                 d.forces.push(force[k]);
                 d.normal_force.push(fnm[k]);
                 d.overlap.push(overlap[k]);
+                d.images.push(image[k]);
             } else {
                 d.wall_particles.push(i[k]);
                 d.wall_index.push(j[k]);
