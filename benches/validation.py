@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 import datetime
 import json
+import math
 import os
 import platform
 import re
@@ -50,6 +51,10 @@ GRID = np.linspace(0.005, 0.15, 291)
 # the preset's overlaps). 5e6, 0.3 of critical, drives the servo unstable (gain 5.3).
 VISCOUS = 4e5
 
+# The consolidation servo cap of the default preset, m/s: rate(I = 1e-4) * H0, with
+# the engine's own operations (BiaxialConfig::strain_rate), so the float is the same.
+DEFAULT_CAP = DEFAULT_I / (2 * 0.005 * math.sqrt(2650.0 / 300e3)) * 1.0
+
 # name -> (what it is, granhet arguments after `biaxial`). Every run is the paper-size
 # specimen (7166 disks, 0.67 m x 1.0 m) of seed 1 unless its arguments say otherwise.
 RUNS: dict[str, tuple[str, list[str]]] = {
@@ -59,6 +64,20 @@ RUNS: dict[str, tuple[str, list[str]]] = {
     "rep3": ("rounding replicate 3", ["--set", "test.replicate=3"]),
     "rate_third": ("a third of the rate (I = 3e-5)", ["--set", "test.inertial_number=3e-5"]),
     "rate_tenth": ("a tenth of the rate (I = 1e-5)", ["--set", "test.inertial_number=1e-5"]),
+    # The consolidation's servo cap is derived from the strain rate when
+    # test.servo_max_speed is absent, so a run at another rate also consolidates a
+    # (slightly) different specimen. Given the default's cap exactly
+    # (rate(I = 1e-4) * H0 = 0.1063990353197863 m/s), the tenth of the rate shears
+    # the very specimen of the default, bit for bit at the start of shearing.
+    "tenth_same_specimen": (
+        "a tenth of the rate on the default's own specimen (its consolidation cap)",
+        [
+            "--set",
+            "test.inertial_number=1e-5",
+            "--set",
+            f"test.servo_max_speed={DEFAULT_CAP!r}",
+        ],
+    ),
     "tenth_rep1": (
         "a tenth of the rate, rounding replicate 1",
         ["--set", "test.inertial_number=1e-5", "--set", "test.replicate=1"],

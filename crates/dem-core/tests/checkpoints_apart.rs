@@ -181,6 +181,45 @@ fn resume_rebuilds_what_a_kill_damaged_and_ends_bitwise_uninterrupted() {
     );
     assert_same_run(&whole, &early);
 
+    // Killed after its final checkpoint and before the rename: resume completes it,
+    // counting its checkpoints as the uninterrupted run does.
+    let last = dir.join("last.h5");
+    {
+        let (mut b, mut w) = io::start(cfg.clone(), &last, true).unwrap();
+        let record = cfg.output.record_interval;
+        let every = cfg.output.checkpoint_interval;
+        loop {
+            let p = b.advance().unwrap();
+            let step = b.simulation().step_count();
+            if p.phase_changed && b.phase() == Phase::Consolidate {
+                w.push_snapshot("generated".into(), b.snapshot());
+            }
+            if let Some(k) = p.snapshot {
+                let e = b.config().output.snapshot_strains[k];
+                w.push_snapshot(format!("axial strain {e}"), b.snapshot());
+            }
+            if p.phase_changed || p.strain_row || step.is_multiple_of(record) {
+                w.push_row(b.row().unwrap());
+            }
+            if p.done {
+                // What `finish` writes first: the final checkpoint file.
+                w.checkpoint(&b.state()).unwrap();
+                break;
+            }
+            if step.is_multiple_of(every) {
+                w.checkpoint(&b.state()).unwrap();
+            }
+        }
+    }
+    assert!(resume(&last).unwrap().is_empty());
+    assert_same_run(&whole, &last);
+    let counts = |p: &Path| {
+        let f = hdf5::File::open(p).unwrap();
+        let n: i64 = f.attr("checkpoints").unwrap().read_scalar().unwrap();
+        (n, f.group("checkpoints").unwrap().member_names().unwrap())
+    };
+    assert_eq!(counts(&whole), counts(&last));
+
     // The newest checkpoint damaged (a full disk, a bad sector): the one before it,
     // and the rows after it are computed again to the same bits. A `.tmp` left by a
     // kill during a checkpoint write is ignored and removed.

@@ -462,6 +462,8 @@ pub struct RunWriter {
     snapshots: Vec<(String, Snapshot)>,
     snapshots_written: usize,
     checkpoints_written: usize,
+    /// Step of the newest checkpoint written or resumed from.
+    last_step: Option<u64>,
     keep: usize,
     notes: Vec<String>,
     _lock: apart::OutputLock,
@@ -582,6 +584,7 @@ impl RunWriter {
             snapshots: Vec::new(),
             snapshots_written: 0,
             checkpoints_written: 0,
+            last_step: None,
             keep: CHECKPOINTS_KEPT,
             notes: Vec::new(),
             _lock: lock,
@@ -668,12 +671,24 @@ impl RunWriter {
             })?;
         }
         let snaps = first + self.snapshots.len();
+        // The state of the checkpoint a run resumed from, with nothing recorded since:
+        // a run killed after its final checkpoint and before its rename. It is not
+        // written twice, so the file counts its checkpoints as an uninterrupted run's.
+        let repeat = self.last_step == Some(state.sim.step)
+            && self.snapshots.is_empty()
+            && self.rows_written == self.rows.len();
         self.snapshots.clear();
-        let ncp = self.checkpoints_written + 1;
-        let target = self.dir.join(apart::checkpoint_name(state.sim.step));
-        write_checkpoint_file(&target, &self.run, &self.rows, snaps, ncp, state)?;
-        apart::sync_dir(&self.dir)?;
+        let ncp = if repeat {
+            self.checkpoints_written
+        } else {
+            let ncp = self.checkpoints_written + 1;
+            let target = self.dir.join(apart::checkpoint_name(state.sim.step));
+            write_checkpoint_file(&target, &self.run, &self.rows, snaps, ncp, state)?;
+            apart::sync_dir(&self.dir)?;
+            ncp
+        };
         self.checkpoints_written = ncp;
+        self.last_step = Some(state.sim.step);
         let files = apart::checkpoint_files(&self.dir);
         for (_, p) in files.iter().take(files.len().saturating_sub(self.keep)) {
             let _ = std::fs::remove_file(p);
@@ -829,6 +844,7 @@ impl RunWriter {
             snapshots: Vec::new(),
             snapshots_written: cp.snapshots,
             checkpoints_written: cp.checkpoints,
+            last_step: Some(cp.state.sim.step),
             keep: CHECKPOINTS_KEPT,
             notes,
             _lock: lock,

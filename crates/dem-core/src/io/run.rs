@@ -109,6 +109,15 @@ pub fn drive(
 ) -> Result<RunSummary, IoError> {
     let record = b.config().output.record_interval;
     let every = b.config().output.checkpoint_interval;
+    if b.is_done() {
+        // Resumed from the final checkpoint (killed before the rename): everything is
+        // recorded; only the completion is left.
+        let n = b.simulation().len();
+        let path = w.path().to_path_buf();
+        let sidecar = w.finish(&b.state())?;
+        let _ = observe(&b, Tick { checkpoint: None });
+        return summarize(&path, sidecar, n);
+    }
     loop {
         let p = b.advance()?;
         let step = b.simulation().step_count();
