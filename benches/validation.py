@@ -155,6 +155,10 @@ ENSEMBLES: dict[str, tuple[str, list[str]]] = {
     ),
     "mf01": ("mean-flow damping 0.1, I = 1e-4", ["damp_mf01", "damp_mf01_rep1", "damp_mf01_rep2"]),
     "mf01_tenth": ("mean-flow damping 0.1, I = 1e-5", ["damp_mf01_tenth"]),
+    "tenth_same": (
+        "a tenth of the rate on the default's own specimen, damping 0.7",
+        ["tenth_same_specimen"],
+    ),
     "none": ("no shearing damping, I = 1e-4", ["damp_none"]),
     "none_tenth": ("no shearing damping, I = 1e-5", ["damp_none_tenth"]),
 }
@@ -622,6 +626,43 @@ def ensemble_lines(res: dict) -> list[str]:
             "the candidate default that (b) points to; it is not the default yet, because "
             "(c) (damping 0.1 against none, and viscous only) and the same-specimen rate "
             "series at that damping are still to be measured."
+        )
+    if "tenth_same" in ens:
+        ts = ens["tenth_same"]
+        d = ts["against_default"]
+        full5 = ens["tenth"]["against_default"]["at"]["0.05"]["dq"]
+        same = (
+            ts["porosity"] == ens["default"]["porosity"]
+            and ts["mech_coordination"] == ens["default"]["mech_coordination"]
+        )
+        w(
+            " On the default's own specimen ("
+            + (
+                "the very same at the start of shearing: porosity and coordination "
+                "equal to the last bit"
+                if same
+                else "its consolidation cap given, yet not the same bits at shear start"
+            )
+            + "), a tenth of the rate moves q at 5 % by "
+            f"{d['at']['0.05']['dq'] / 1e3:+.1f} kPa and the level by "
+            f"{d['mean_q'] / 1e3:+.1f} kPa. So of the "
+            f"{full5 / 1e3:+.1f} kPa at 5 % between the from-scratch ensembles, "
+            f"{(full5 - d['at']['0.05']['dq']) / 1e3:+.1f} kPa "
+            "is the specimen: consolidated under a ten times slower servo cap, it hardens "
+            "less. The consolidation is then not rate-independent either, and the shearing "
+            "alone still misses (b)."
+        )
+    if "none" in ens and "none_tenth" in ens:
+        n1, n10 = ens["none"], ens["none_tenth"]
+        w(
+            f" Without any shearing damping the curve does not converge with the rate: q at 5 % "
+            f"is {k1(n1['at']['0.05']['q'])} kPa at I = 1e-4 and {k1(n10['at']['0.05']['q'])} kPa "
+            f"at 1e-5 (mean q {k1(n1['mean_q'])} and {k1(n10['mean_q'])}), against "
+            f"{k1(ens['tenth']['at']['0.05']['q'])} for the damped ensemble at 1e-5. Undamped "
+            "Hertz contacts are elastic: the energy a slip releases stays as vibration, which "
+            "keeps rearranging the packing, and the slower the shearing the more of it per unit "
+            "of strain. A damping-free run is therefore not a quasi-static reference, and (c) "
+            "is judged among dissipative variants (local or viscous damping)."
         )
     w(
         " The rate also changes the specimen: the consolidation's servo cap is derived "
