@@ -15,6 +15,7 @@ from pygranhet._native import (
 )
 from pygranhet.experiments import biaxial
 from pygranhet.files import RunFile, Snapshot, open_run
+from pygranhet.lammps import read_lammps_dump, write_lammps_data
 from pygranhet.simulation import Simulation
 
 open = open_run  # noqa: A001 - `pygranhet.open(path)` is the documented entry point
@@ -27,9 +28,11 @@ __all__ = [
     "Snapshot",
     "open",
     "open_run",
+    "read_lammps_dump",
     "GranhetError",
     "SceneError",
     "Simulation",
     "SimulationError",
+    "write_lammps_data",
     "__version__",
 ]

@@ -18,6 +18,8 @@ __all__ = [
     "Simulation",
     "read_run",
     "read_snapshot",
+    "read_lammps_dump",
+    "write_lammps_data",
     "run_biaxial",
     "heterogeneity",
     "particle_strain",
@@ -182,6 +184,18 @@ def couple_stress_size_study(
 ) -> dict[str, Any]: ...
 def read_run(path: str) -> dict[str, Any]: ...
 def read_snapshot(path: str, name: str) -> dict[str, Any]: ...
+def read_lammps_dump(path: str) -> list[dict[str, Any]]: ...
+def write_lammps_data(
+    path: str,
+    positions: NDArray[np.float64],
+    radii: NDArray[np.float64],
+    box_: tuple[tuple[float, float], tuple[float, float]],
+    density: NDArray[np.float64],
+    *,
+    velocities: NDArray[np.float64] | None = None,
+    spins: NDArray[np.float64] | None = None,
+    title: str = "granhet packing",
+) -> None: ...
 def run_biaxial(
     output: str,
     *,

@@ -5,12 +5,14 @@
 //! six overlapping neighbours.
 //!
 //! `vs_lammps data FILE` writes the scene as a LAMMPS data file (`atom_style
-//! sphere`; positions printed exactly, so LAMMPS reads the same bits). LAMMPS gives
-//! a `sphere` atom the mass of a ball, `4/3 pi r^3 rho`, also in 2D (checked on
-//! LAMMPS 20220106 with `variable m equal mass[1]`), while a disk here has `pi r^2
-//! rho t` (`t` = 1 m): the data file carries the density `rho_L = 3 rho t / (4 r)`
-//! that gives the same masses. The moment of inertia cannot be matched: LAMMPS's
-//! `nve/sphere` uses a ball's `2/5 m r^2`, a disk here has `1/2 m r^2`;
+//! sphere`, by `dem_core::io::lammps`; positions printed exactly, so LAMMPS reads the
+//! same bits). LAMMPS gives a `sphere` atom the mass of a ball, `4/3 pi r^3 rho`, also
+//! in 2D (checked on LAMMPS 20220106 with `variable m equal mass[1]`), while a disk
+//! here has `pi r^2 rho t` (`t` = 1 m): the data file carries the density
+//! `rho_L = 3 rho t / (4 r)` that gives the same masses. The moments of inertia differ
+//! in the comparison bench: its `fix nve/sphere` uses a ball's `2/5 m r^2`, a disk here
+//! has `1/2 m r^2` (`fix nve/sphere disc` gives the disk's, as the golden tests'
+//! `benches/lammps_golden.py` does);
 //! `vs_lammps run THREADS [STEPS] [frictionless]` runs it here and prints the loop
 //! time, particle-steps per second, the peak resident memory of this process and the
 //! peak of the bytes it allocated from the scene's construction on.
@@ -19,7 +21,6 @@
 mod counting_alloc;
 
 use dem_core::{Scene, Simulation, dense_periodic_packing};
-use std::io::Write;
 
 const NX: usize = 232;
 const NY: usize = 200;
@@ -35,39 +36,28 @@ fn peak_rss_bytes() -> Option<u64> {
     Some(kb * 1024)
 }
 
-fn write_data(path: &str) -> std::io::Result<()> {
+fn write_data(path: &str) -> Result<(), dem_core::io::lammps::LammpsError> {
+    use dem_core::io::lammps::{DataFile, Density};
     let s = scene(true);
     let [x0, x1] = s.periodic.x.expect("periodic in x");
     let [y0, y1] = s.periodic.y.expect("periodic in y");
-    let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
-    writeln!(
-        out,
-        "granhet vs_lammps scene: {NX} x {NY} periodic hexagonal disks"
-    )?;
-    writeln!(out)?;
-    writeln!(out, "{} atoms", s.positions.len())?;
-    writeln!(out, "1 atom types")?;
-    writeln!(out)?;
-    writeln!(out, "{x0:?} {x1:?} xlo xhi")?;
-    writeln!(out, "{y0:?} {y1:?} ylo yhi")?;
-    writeln!(out, "-0.005 0.005 zlo zhi")?;
-    writeln!(out)?;
-    writeln!(out, "Atoms # sphere")?;
-    writeln!(out)?;
-    for (k, (p, r)) in s.positions.iter().zip(&s.radii).enumerate() {
-        // id type diameter density x y z; the density of a ball of this disk's mass.
-        let rho = 0.75 * s.material.density * s.material.thickness / r;
-        writeln!(
-            out,
-            "{} 1 {:?} {:?} {:?} {:?} 0",
-            k + 1,
-            2.0 * r,
-            rho,
-            p[0],
-            p[1]
-        )?;
+    // The density of a ball of each disk's mass.
+    let rho: Vec<f64> = s
+        .radii
+        .iter()
+        .map(|r| 0.75 * s.material.density * s.material.thickness / r)
+        .collect();
+    let title = format!("granhet vs_lammps scene: {NX} x {NY} periodic hexagonal disks");
+    DataFile {
+        title: &title,
+        positions: &s.positions,
+        radii: &s.radii,
+        density: Density::PerAtom(&rho),
+        bounds: [[x0, x1], [y0, y1]],
+        velocities: None,
+        spins: None,
     }
-    out.flush()
+    .write(std::path::Path::new(path))
 }
 
 fn run(threads: usize, steps: u64, frictional: bool) {

@@ -331,41 +331,42 @@ fn pair_chunk_scalar<S: Spec, const V: bool>(c: PairChunk<'_, S>, ctx: &StepCtx)
 }
 
 /// One chunk of the pair pass with the lane kernel (no energies): the same bits as
-/// [`pair_chunk_scalar`], in vector instructions where the processor has them.
+/// [`pair_chunk_scalar`], in vector instructions where the processor has them. `hdt`
+/// is the step the histories integrate over, [`Spec::history_dt`].
 ///
 /// `unsafe` here only calls a function compiled for instructions the processor may
 /// lack, right after asking the processor whether it has them (the library's one other
 /// `unsafe`, outside the tests, is the allocator call of [`crate::memory`]).
 #[allow(unsafe_code)]
-fn pair_chunk_lanes<S: Spec, const V: bool>(c: PairChunk<'_, S>, dt: f64) -> PassChunk {
+fn pair_chunk_lanes<S: Spec, const V: bool>(c: PairChunk<'_, S>, hdt: f64) -> PassChunk {
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx512f") {
             // SAFETY: the processor has AVX-512F, checked on the line above.
-            return unsafe { pair_chunk_avx512::<S, V>(c, dt) };
+            return unsafe { pair_chunk_avx512::<S, V>(c, hdt) };
         }
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the processor has AVX2, checked on the line above.
-            return unsafe { pair_chunk_avx2::<S, V>(c, dt) };
+            return unsafe { pair_chunk_avx2::<S, V>(c, hdt) };
         }
     }
-    pair_chunk_generic::<S, V>(c, dt)
+    pair_chunk_generic::<S, V>(c, hdt)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
-fn pair_chunk_avx512<S: Spec, const V: bool>(c: PairChunk<'_, S>, dt: f64) -> PassChunk {
-    pair_chunk_generic::<S, V>(c, dt)
+fn pair_chunk_avx512<S: Spec, const V: bool>(c: PairChunk<'_, S>, hdt: f64) -> PassChunk {
+    pair_chunk_generic::<S, V>(c, hdt)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn pair_chunk_avx2<S: Spec, const V: bool>(c: PairChunk<'_, S>, dt: f64) -> PassChunk {
-    pair_chunk_generic::<S, V>(c, dt)
+fn pair_chunk_avx2<S: Spec, const V: bool>(c: PairChunk<'_, S>, hdt: f64) -> PassChunk {
+    pair_chunk_generic::<S, V>(c, hdt)
 }
 
 #[inline(always)]
-fn pair_chunk_generic<S: Spec, const V: bool>(c: PairChunk<'_, S>, dt: f64) -> PassChunk {
+fn pair_chunk_generic<S: Spec, const V: bool>(c: PairChunk<'_, S>, hdt: f64) -> PassChunk {
     let PairChunk {
         core,
         limit,
@@ -417,7 +418,7 @@ fn pair_chunk_generic<S: Spec, const V: bool>(c: PairChunk<'_, S>, dt: f64) -> P
                 p.hy[l] = h[1];
             }
         }
-        contact::lanes::pair_lanes::<S, V>(&core.law, dt, limit, &p, &mut o);
+        contact::lanes::pair_lanes::<S, V>(&core.law, hdt, limit, &p, &mut o);
         // `PassChunk::absorb` without branches on the data and without the
         // energies: adding +0.0 leaves `sum_fn` (never -0.0) and `max_ratio` (never
         // below +0.0) as they are, so the bits are the same. The selects run over
@@ -743,7 +744,7 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
                     if track {
                         pair_chunk_scalar::<S, V>(chunk, &ctx)
                     } else {
-                        pair_chunk_lanes::<S, V>(chunk, dt)
+                        pair_chunk_lanes::<S, V>(chunk, S::history_dt(&ctx))
                     }
                 })
                 .collect(),

@@ -29,8 +29,8 @@ pub mod validation;
 pub use engine::{Contact, ListState};
 pub use error::{DemError, Partner, Result};
 pub use scene::{
-    Damping, Limits, Material, Neighbor, Periodic, Physics, Scene, TimeStep, Wall,
-    dense_periodic_packing, hexagonal_lattice, periodic_hex_packing, perturb,
+    ContactConvention, Damping, Limits, Material, Neighbor, Periodic, Physics, Scene, TimeStep,
+    Wall, dense_periodic_packing, hexagonal_lattice, periodic_hex_packing, perturb,
 };
 pub use sim::{PackingSummary, SimState, Simulation};
 pub use state::{EnergyBalance, StepStats, WallState};

@@ -1,10 +1,10 @@
 //! The public simulation object: builds the engine specialised to the scene, runs
 //! steps, chooses and checks the time step, and answers questions about the state.
 
-use crate::contact::{FrictionNoSpin, FrictionSpin, Frictionless, LawParams};
+use crate::contact::{FrictionNoSpin, FrictionSpin, Frictionless, Lammps, LawParams};
 use crate::engine::{Contact, ContactEngine, Engine, ListState};
 use crate::error::{DemError, Partner, Result};
-use crate::scene::{Limits, Neighbor, Physics, Scene, TimeStep};
+use crate::scene::{ContactConvention, Limits, Neighbor, Physics, Scene, TimeStep};
 use crate::state::{Core, EnergyBalance, StepStats, WallState};
 
 /// Time step used by an automatic scene with no particles, s (nothing depends on it).
@@ -56,14 +56,25 @@ impl std::fmt::Debug for Simulation {
     }
 }
 
-fn engine_for(friction: bool, rotation: bool, viscous: bool) -> Box<dyn ContactEngine> {
-    match (friction, rotation, viscous) {
-        (false, _, false) => Box::new(Engine::<Frictionless, false>::new()),
-        (false, _, true) => Box::new(Engine::<Frictionless, true>::new()),
-        (true, false, false) => Box::new(Engine::<FrictionNoSpin, false>::new()),
-        (true, false, true) => Box::new(Engine::<FrictionNoSpin, true>::new()),
-        (true, true, false) => Box::new(Engine::<FrictionSpin, false>::new()),
-        (true, true, true) => Box::new(Engine::<FrictionSpin, true>::new()),
+fn engine_for(physics: &Physics, convention: ContactConvention) -> Box<dyn ContactEngine> {
+    let lammps = convention == ContactConvention::Lammps;
+    match (
+        physics.friction,
+        physics.rotation,
+        physics.viscous_damping,
+        lammps,
+    ) {
+        // Frictionless contacts are the same under both conventions.
+        (false, _, false, _) => Box::new(Engine::<Frictionless, false>::new()),
+        (false, _, true, _) => Box::new(Engine::<Frictionless, true>::new()),
+        (true, false, false, false) => Box::new(Engine::<FrictionNoSpin, false>::new()),
+        (true, false, true, false) => Box::new(Engine::<FrictionNoSpin, true>::new()),
+        (true, true, false, false) => Box::new(Engine::<FrictionSpin, false>::new()),
+        (true, true, true, false) => Box::new(Engine::<FrictionSpin, true>::new()),
+        (true, false, false, true) => Box::new(Engine::<Lammps<FrictionNoSpin>, false>::new()),
+        (true, false, true, true) => Box::new(Engine::<Lammps<FrictionNoSpin>, true>::new()),
+        (true, true, false, true) => Box::new(Engine::<Lammps<FrictionSpin>, false>::new()),
+        (true, true, true, true) => Box::new(Engine::<Lammps<FrictionSpin>, true>::new()),
     }
 }
 
@@ -144,6 +155,7 @@ impl Simulation {
             limits: scene.limits,
             neighbor: scene.neighbor,
             physics,
+            convention: m.contact_convention,
             thickness: m.thickness,
             dt: 0.0,
             dt_prev: 0.0,
@@ -156,7 +168,7 @@ impl Simulation {
             initial_energy: None,
         };
         let mut sim = Simulation {
-            engine: engine_for(physics.friction, physics.rotation, physics.viscous_damping),
+            engine: engine_for(&physics, m.contact_convention),
             n_walls_moving_at_start: core.has_external_input(),
             core,
             failed: None,
@@ -582,6 +594,8 @@ pub struct SimState {
     pub neighbor: Neighbor,
     /// Physics in force.
     pub physics: Physics,
+    /// Lever arms and history increment of frictional contacts.
+    pub contact_convention: ContactConvention,
     /// Out-of-plane thickness, m.
     pub thickness: f64,
     /// Time step of the next step, s.
@@ -641,6 +655,7 @@ impl Simulation {
             limits: c.limits,
             neighbor: c.neighbor,
             physics: c.physics,
+            contact_convention: c.convention,
             thickness: c.thickness,
             dt: c.dt,
             dt_prev: c.dt_prev,
@@ -786,6 +801,7 @@ impl Simulation {
             limits: s.limits,
             neighbor: s.neighbor,
             physics: s.physics,
+            convention: s.contact_convention,
             thickness: s.thickness,
             dt: s.dt,
             dt_prev: s.dt_prev,
@@ -797,8 +813,7 @@ impl Simulation {
             energy: s.energy,
             initial_energy: s.initial_energy,
         };
-        let p = s.physics;
-        let mut engine = engine_for(p.friction, p.rotation, p.viscous_damping);
+        let mut engine = engine_for(&s.physics, s.contact_convention);
         engine.import_lists(&s.lists, n);
         let sim = Simulation {
             core,

@@ -2,7 +2,7 @@
 //! (particles are re-sorted along a Morton curve; `id` maps back to scene order).
 
 use crate::contact::LawParams;
-use crate::scene::{Limits, Neighbor, Physics, TimeStep};
+use crate::scene::{ContactConvention, Limits, Neighbor, Physics, TimeStep};
 
 /// A wall's state.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -142,6 +142,8 @@ pub(crate) struct Core {
     pub limits: Limits,
     pub neighbor: Neighbor,
     pub physics: Physics,
+    /// Lever arms and history increment of frictional contacts (it chose the engine).
+    pub convention: ContactConvention,
     pub thickness: f64,
     pub dt: f64,
     pub dt_prev: f64,

@@ -9,6 +9,7 @@ mod biaxial;
 mod convert;
 mod errors;
 mod files;
+mod lammps;
 mod sim;
 
 /// The native module.
@@ -24,6 +25,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sim::Simulation>()?;
     m.add_function(wrap_pyfunction!(files::read_run, m)?)?;
     m.add_function(wrap_pyfunction!(files::read_snapshot, m)?)?;
+    lammps::register(m)?;
     m.add_function(wrap_pyfunction!(biaxial::run_biaxial, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::heterogeneity, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::particle_strain, m)?)?;

@@ -70,6 +70,7 @@ impl Simulation {
             wall_friction,
             density,
             thickness,
+            ..Material::default()
         };
         scene.damping = Damping {
             local: local_damping,

@@ -62,10 +62,12 @@ pub(crate) struct PairOut {
 }
 
 /// `pair::<S, V>` without energy terms, over all lanes (see the module comment).
+/// `hdt` is the time the tangential velocity is integrated over,
+/// [`Spec::history_dt`] of the step.
 #[inline(always)]
 pub(crate) fn pair_lanes<S: Spec, const V: bool>(
     law: &LawParams,
-    dt: f64,
+    hdt: f64,
     limit: f64,
     p: &PairIn,
     o: &mut PairOut,
@@ -98,8 +100,7 @@ pub(crate) fn pair_lanes<S: Spec, const V: bool>(
         let mut f = [-fn_mag * n[0], -fn_mag * n[1]];
         let (mut q, mut h, mut sliding) = ([0.0, 0.0], [0.0, 0.0], false);
         if S::FRICTION {
-            let li = ar - 0.5 * delta;
-            let lj = br - 0.5 * delta;
+            let (li, lj) = S::lever_arms(ar, br, delta);
             let t = [-n[1], n[0]];
             let mut vt = [vr[0] - vn * n[0], vr[1] - vn * n[1]];
             if S::ROTATION {
@@ -108,7 +109,7 @@ pub(crate) fn pair_lanes<S: Spec, const V: bool>(
             }
             let kt = law.ks * sq;
             let cap = law.mu * fn_mag.abs();
-            let s1 = [p.hx[l] + vt[0] * dt, p.hy[l] + vt[1] * dt];
+            let s1 = [p.hx[l] + vt[0] * hdt, p.hy[l] + vt[1] * hdt];
             let sn = s1[0] * n[0] + s1[1] * n[1];
             let s = [s1[0] - sn * n[0], s1[1] - sn * n[1]];
             let ft = [-kt * s[0], -kt * s[1]];
@@ -145,7 +146,7 @@ pub(crate) fn pair_lanes<S: Spec, const V: bool>(
 #[cfg(test)]
 mod tests {
     use super::super::{
-        Body, FrictionNoSpin, FrictionSpin, Frictionless, Slot, StepCtx, Store2, pair,
+        Body, FrictionNoSpin, FrictionSpin, Frictionless, Lammps, Slot, StepCtx, Store2, pair,
     };
     use super::*;
     use crate::rng::Rng;
@@ -194,13 +195,20 @@ mod tests {
         p
     }
 
-    /// Compares every lane with `pair` bit for bit; returns how many lanes touched
-    /// and how many slid, so the caller can check that the cases were exercised.
+    /// Compares every lane with `pair` bit for bit at a constant step; returns how
+    /// many lanes touched and how many slid, so the caller can check that the cases
+    /// were exercised.
     fn compare<S: Spec, const V: bool>(p: &PairIn, dt: f64) -> (usize, usize) {
+        compare_after::<S, V>(p, dt, dt)
+    }
+
+    /// [`compare`] for a step `dt` after a step `dt_prev` (0: a run's first step); the
+    /// lanes get the history step the engine gives them, `S::history_dt`.
+    fn compare_after<S: Spec, const V: bool>(p: &PairIn, dt: f64, dt_prev: f64) -> (usize, usize) {
         let law = law();
         let ctx = StepCtx {
             dt,
-            dt_prev: dt,
+            dt_prev,
             track: false,
         };
         // The engine's gather adds +0.0 to the first body's position, as `body` does
@@ -212,7 +220,7 @@ mod tests {
         }
         let p = &p;
         let mut o = PairOut::default();
-        pair_lanes::<S, V>(&law, dt, 0.5, p, &mut o);
+        pair_lanes::<S, V>(&law, S::history_dt(&ctx), 0.5, p, &mut o);
         let (mut touching, mut slid) = (0, 0);
         for l in 0..LANES {
             let a = Body {
@@ -316,6 +324,7 @@ mod tests {
                 checked += compare_instruction_sets::<FrictionSpin, false>(&p, dt);
                 checked += compare_instruction_sets::<FrictionSpin, true>(&p, dt);
                 checked += compare_instruction_sets::<Frictionless, false>(&p, dt);
+                checked += compare_instruction_sets::<Lammps<FrictionSpin>, false>(&p, dt);
             }
         }
         // Zero only on a processor with neither extension (nothing to compare).
@@ -353,7 +362,35 @@ mod tests {
             compare::<FrictionNoSpin, true>(&p, dt);
             compare::<Frictionless, false>(&p, dt);
             compare::<Frictionless, true>(&p, dt);
+            compare_after::<Lammps<FrictionSpin>, false>(&p, dt, 0.0);
+            compare_after::<Lammps<FrictionSpin>, true>(&p, dt, dt);
+            compare_after::<Lammps<FrictionNoSpin>, false>(&p, dt, 0.5 * dt);
         }
+    }
+
+    /// The LAMMPS convention (full radii as lever arms, the history integrated over
+    /// the previous step) in lanes gives the scalar kernel's bits, at a run's first
+    /// step (`dt_prev = 0`), at a constant step and after a change of step; the
+    /// default kernels after a change of step too.
+    #[test]
+    fn lanes_equal_the_scalar_kernel_under_the_lammps_convention() {
+        let mut rng = Rng::new(14);
+        let mut totals = [0usize; 2];
+        for _ in 0..300 {
+            let p = random_lanes(&mut rng);
+            for dt in [1e-7, 1e-5, 1e-3] {
+                for dt_prev in [0.0, dt, 0.7 * dt] {
+                    let (t, s) = compare_after::<Lammps<FrictionSpin>, false>(&p, dt, dt_prev);
+                    compare_after::<Lammps<FrictionSpin>, true>(&p, dt, dt_prev);
+                    compare_after::<Lammps<FrictionNoSpin>, false>(&p, dt, dt_prev);
+                    compare_after::<Lammps<FrictionNoSpin>, true>(&p, dt, dt_prev);
+                    compare_after::<FrictionSpin, false>(&p, dt, dt_prev);
+                    totals[0] += t;
+                    totals[1] += s;
+                }
+            }
+        }
+        assert!(totals.iter().all(|&c| c > 500), "{totals:?}");
     }
 
     #[test]

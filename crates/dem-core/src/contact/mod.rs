@@ -4,11 +4,16 @@
 //!   optionally with viscous damping `- sqrt(delta R*) m_eff gamma_n v_n`;
 //! - tangential: a spring on the displacement `DeltaS_t` accumulated since the contact
 //!   formed, `F_t = - sqrt(delta R*) ks DeltaS_t`, capped by Coulomb `mu |F_n|`;
-//! - torque: `F_t` acts at the contact point, `r_i - delta/2` from each centre.
+//! - torque: `F_t` acts at the contact point, `r_i - delta/2` from each centre (the
+//!   default convention; LAMMPS's takes the full radii, see [`Lammps`]).
 //!
 //! [`Spec`] selects at compile time what a scene keeps: a frictionless scene's slots
 //! hold no history and no torque ([`Nothing`] is zero-sized), and the tangential code
-//! is not compiled into its loop.
+//! is not compiled into its loop. [`Lammps`] wraps a frictional choice in the
+//! convention of LAMMPS `pair gran/hertz/history` (see
+//! [`crate::scene::ContactConvention`]): the full radii as the lever arms of the spin
+//! terms and of the torques, and a history increment over the step that brought the
+//! positions here (none at a run's first evaluation, as LAMMPS's setup).
 
 pub(crate) mod lanes;
 
@@ -52,6 +57,30 @@ pub(crate) trait Spec: Send + Sync + 'static {
     type H: Store2;
     /// Torques of a pair on its two particles.
     type Q: Store2;
+    /// The LAMMPS convention ([`Lammps`]): full radii as lever arms, history
+    /// increments over the previous step.
+    const LAMMPS: bool = false;
+
+    /// The lever arms of the spin terms and torques of a contact with overlap
+    /// `delta` between disks of radii `ri` and `rj` (for a wall, `rj` is ignored):
+    /// the distances from the centres to the middle of the overlap, or the full radii
+    /// under the LAMMPS convention.
+    #[inline(always)]
+    fn lever_arms(ri: f64, rj: f64, delta: f64) -> (f64, f64) {
+        if Self::LAMMPS {
+            (ri, rj)
+        } else {
+            (ri - 0.5 * delta, rj - 0.5 * delta)
+        }
+    }
+
+    /// The time the tangential velocity at an evaluation is integrated over: this
+    /// step, or under the LAMMPS convention the step that brought the positions here
+    /// (the one the half-step velocity acted over; 0 at a run's first evaluation).
+    #[inline(always)]
+    fn history_dt(ctx: &StepCtx) -> f64 {
+        if Self::LAMMPS { ctx.dt_prev } else { ctx.dt }
+    }
 }
 
 /// No friction: no history, no torque.
@@ -79,6 +108,17 @@ impl Spec for FrictionSpin {
     const ROTATION: bool = true;
     type H = [f64; 2];
     type Q = [f64; 2];
+}
+
+/// A frictional choice `S` under the LAMMPS convention (frictionless contacts have no
+/// convention to choose: their forces do not depend on it).
+pub(crate) struct Lammps<S>(std::marker::PhantomData<S>);
+impl<S: Spec> Spec for Lammps<S> {
+    const FRICTION: bool = S::FRICTION;
+    const ROTATION: bool = S::ROTATION;
+    type H = S::H;
+    type Q = S::Q;
+    const LAMMPS: bool = true;
 }
 
 /// Per-pair state and output: force on the first particle, torques on both, history.
@@ -190,14 +230,15 @@ fn cross(a: [f64; 2], b: [f64; 2]) -> f64 {
 }
 
 /// Tangential spring with Coulomb cap. `vt` is the tangential relative velocity of
-/// the first body at the contact, `n` the normal, `kt = ks sqrt(delta R*)` and
-/// `kt_old` the stiffness at the previous step (for the energy terms only).
-/// Returns the tangential force on the first body and updates `h`.
+/// the first body at the contact, integrated over `hdt`, `n` the normal,
+/// `kt = ks sqrt(delta R*)` and `kt_old` the stiffness at the previous step (for the
+/// energy terms only). Returns the tangential force on the first body and updates `h`.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn tangential(
     h: &mut [f64; 2],
     vt: [f64; 2],
+    hdt: f64,
     n: [f64; 2],
     ctx: &StepCtx,
     kt: f64,
@@ -206,7 +247,7 @@ fn tangential(
     out: &mut KernelOut,
 ) -> [f64; 2] {
     // Accumulate, then remove the component along the current normal (SPEC, LAMMPS).
-    let s1 = [h[0] + vt[0] * ctx.dt, h[1] + vt[1] * ctx.dt];
+    let s1 = [h[0] + vt[0] * hdt, h[1] + vt[1] * hdt];
     let sn = s1[0] * n[0] + s1[1] * n[1];
     let mut s = [s1[0] - sn * n[0], s1[1] - sn * n[1]];
     let s2_sq = s[0] * s[0] + s[1] * s[1];
@@ -329,8 +370,7 @@ pub(crate) fn pair<S: Spec, const V: bool>(
         } else {
             0.0
         };
-        let li = a.r - 0.5 * delta;
-        let lj = b.r - 0.5 * delta;
+        let (li, lj) = S::lever_arms(a.r, b.r, delta);
         let t = [-n[1], n[0]];
         let mut vt = [vr[0] - vn * n[0], vr[1] - vn * n[1]];
         if S::ROTATION {
@@ -341,6 +381,7 @@ pub(crate) fn pair<S: Spec, const V: bool>(
         let ft = tangential(
             &mut h,
             vt,
+            S::history_dt(ctx),
             n,
             ctx,
             law.ks * sq,
@@ -416,7 +457,7 @@ pub(crate) fn wall<S: Spec, const V: bool>(
         } else {
             0.0
         };
-        let l = a.r - 0.5 * delta;
+        let (l, _) = S::lever_arms(a.r, a.r, delta);
         let t = [-n[1], n[0]];
         let mut vt = [vr[0] - vn * n[0], vr[1] - vn * n[1]];
         if S::ROTATION {
@@ -427,6 +468,7 @@ pub(crate) fn wall<S: Spec, const V: bool>(
         let ft = tangential(
             &mut h,
             vt,
+            S::history_dt(ctx),
             n,
             ctx,
             law.ks * sq,
@@ -542,5 +584,50 @@ pub(crate) mod tests {
         let l = r - 0.5 * delta;
         assert!((slot.q[0] - l * ft).abs() < 1e-12 * fnm * r);
         assert_eq!(slot.q[0], slot.q[1]);
+    }
+
+    /// The LAMMPS convention: the spin term and the torques take the full radii, and
+    /// the history integrates over the previous step (nothing at a run's first
+    /// evaluation); the normal force is the default's to the bit.
+    #[test]
+    fn lammps_convention_uses_full_radii_and_the_previous_step() {
+        let (r1, r2, delta) = (0.005, 0.003, 2e-4);
+        let a = Body {
+            v: [0.0, 0.1],
+            w: 20.0,
+            ..body([0.0, 0.0], r1)
+        };
+        let b = Body {
+            w: -5.0,
+            ..body([r1 + r2 - delta, 0.0], r2)
+        };
+        let dt = 1e-6;
+        let first = StepCtx {
+            dt,
+            dt_prev: 0.0,
+            track: false,
+        };
+        let mut slot = Slot::<[f64; 2], [f64; 2]>::default();
+        pair::<Lammps<FrictionSpin>, false>(&law(), &first, &a, &b, &mut slot);
+        assert_eq!(slot.h, [0.0, 0.0], "no increment at the first evaluation");
+        assert_eq!(slot.q, [0.0, 0.0]);
+        let mut default = Slot::<[f64; 2], [f64; 2]>::default();
+        pair::<FrictionSpin, false>(&law(), &first, &a, &b, &mut default);
+        assert_eq!(slot.fn_mag.to_bits(), default.fn_mag.to_bits());
+        // Tangential velocity of a relative to b at the contact: v_y + w_a l_a + w_b l_b.
+        let vt = |la: f64, lb: f64| 0.1 + 20.0 * la - 5.0 * lb;
+        assert!((default.h[1] - vt(r1 - 0.5 * delta, r2 - 0.5 * delta) * dt).abs() < 1e-20);
+        let later = StepCtx {
+            dt: 2.0 * dt,
+            dt_prev: dt,
+            track: false,
+        };
+        let mut slot = Slot::<[f64; 2], [f64; 2]>::default();
+        pair::<Lammps<FrictionSpin>, false>(&law(), &later, &a, &b, &mut slot);
+        assert_eq!(slot.h[0], 0.0);
+        assert!((slot.h[1] - vt(r1, r2) * dt).abs() < 1e-20, "{:?}", slot.h);
+        let ft = slot.f[1];
+        assert!((slot.q[0] - r1 * ft).abs() < 1e-15 * ft.abs() * r1);
+        assert!((slot.q[1] - r2 * ft).abs() < 1e-15 * ft.abs() * r2);
     }
 }

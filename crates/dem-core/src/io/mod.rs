@@ -3,6 +3,7 @@
 
 mod apart;
 mod file;
+pub mod lammps;
 mod run;
 pub mod state;
 mod xdmf;

@@ -6,7 +6,7 @@
 use std::collections::BTreeMap;
 
 use crate::protocol::{Phase, ProtocolState, Reference};
-use crate::scene::{Limits, Neighbor, Physics, TimeStep};
+use crate::scene::{ContactConvention, Limits, Neighbor, Physics, TimeStep};
 use crate::state::{EnergyBalance, StepStats, WallState};
 use crate::{ListState, SimState};
 
@@ -69,7 +69,7 @@ pub fn to_arrays(p: &ProtocolState) -> Vec<NamedArray> {
     };
     let st = &s.stats;
     let e = &s.energy;
-    vec![
+    let mut arrays = vec![
         i("id", 1, s.id.iter().map(|&x| x as i64).collect()),
         f("pos", 2, flat2(&s.pos)),
         f("vel", 2, flat2(&s.vel)),
@@ -259,7 +259,13 @@ pub fn to_arrays(p: &ProtocolState) -> Vec<NamedArray> {
         i("rng", 1, p.rng.iter().map(|&x| x as i64).collect()),
         f("servo_integral", 1, p.servo_integral.to_vec()),
         i("strain_rows", 1, vec![p.strain_rows as i64]),
-    ]
+    ];
+    // Written only when it is not the default, so that the checkpoints of every
+    // other run keep their datasets (a missing one reads as the default).
+    if s.contact_convention != ContactConvention::Granhet {
+        arrays.push(i("contact_convention", 1, vec![1]));
+    }
+    arrays
 }
 
 /// Looks arrays up by name, checking their kind.
@@ -323,6 +329,21 @@ impl Lookup {
             6 => Ok(Some([v[0], v[1], v[2], v[3], v[4], v[5]])),
             _ => Err(IoError::Checkpoint(format!(
                 "dataset `{name}` must hold 0 or 6 values"
+            ))),
+        }
+    }
+
+    /// The contact convention: 0 or absent (the default), 1 (LAMMPS).
+    fn convention(&self) -> Result<ContactConvention, IoError> {
+        const NAME: &str = "contact_convention";
+        if !self.map.contains_key(NAME) {
+            return Ok(ContactConvention::Granhet);
+        }
+        match self.fixed_i::<1>(NAME)?[0] {
+            0 => Ok(ContactConvention::Granhet),
+            1 => Ok(ContactConvention::Lammps),
+            k => Err(IoError::Checkpoint(format!(
+                "dataset `{NAME}` holds {k}; 0 (granhet) or 1 (lammps) expected"
             ))),
         }
     }
@@ -467,6 +488,7 @@ pub fn from_arrays(map: BTreeMap<String, Values>) -> Result<ProtocolState, IoErr
             viscous_damping: phys[2] != 0,
             track_energy: phys[3] != 0,
         },
+        contact_convention: lk.convention()?,
         thickness: lk.fixed::<1>("thickness")?[0],
         dt: clock[0],
         dt_prev: clock[1],

@@ -29,6 +29,36 @@ pub struct Material {
     /// Out-of-plane thickness of the disks, m. Default 1 m, the PFC2D and LAMMPS-2D
     /// convention: it sets masses and turns forces per unit length into stresses.
     pub thickness: f64,
+    /// Lever arms and history increment of frictional contacts. Default
+    /// [`ContactConvention::Granhet`]; [`ContactConvention::Lammps`] reproduces LAMMPS
+    /// `pair_style gran/hertz/history` to rounding (the golden tests).
+    pub contact_convention: ContactConvention,
+}
+
+/// How a frictional contact measures its lever arms and integrates its tangential
+/// history. The two conventions differ by O(delta / r) in the spin terms and torques
+/// and by one step's increment at the start of a run; frictionless contacts are the
+/// same under both.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ContactConvention {
+    /// The tangential force acts at the contact point, the middle of the overlap:
+    /// the spin terms of the relative velocity and the torques use `r_i - delta/2`
+    /// from each centre (SPEC section 2: "torque on each disk from `F_t` at its
+    /// contact point"). The history adds `v_t dt` with `dt` the coming step, also at
+    /// the first evaluation of a run (where it counts the scene's initial velocities
+    /// over one step).
+    #[default]
+    Granhet,
+    /// LAMMPS `pair gran/hertz/history`: the lever arms are the full radii `r_i`,
+    /// `r_j` (`wr = (r_i w_i + r_j w_j) / r`, `torque_i -= r_i tor`), and the history
+    /// adds `v_t dt` with `dt` the step that brought the positions to this evaluation,
+    /// so nothing at a run's first evaluation (LAMMPS does not update the history
+    /// during its setup force call). Both codes add the increment first and then
+    /// remove the component along the current normal. Walls take the full radius
+    /// too, as LAMMPS's `fix wall/gran` does (the golden tests cover disk pairs only).
+    /// For LAMMPS to match it also needs a disk's moment of inertia
+    /// (`fix nve/sphere disc`) and the disks' masses (see [`crate::io::lammps`]).
+    Lammps,
 }
 
 impl Default for Material {
@@ -40,6 +70,7 @@ impl Default for Material {
             wall_friction: 0.0,
             density: 2650.0,
             thickness: 1.0,
+            contact_convention: ContactConvention::Granhet,
         }
     }
 }
