@@ -51,6 +51,12 @@ class Simulation:
         Keep the energy balance (see :meth:`energy`).
     seed : int
         Seed of every random choice.
+    contact_convention : {"granhet", "lammps"}
+        ``"granhet"`` (the default): the lever arm of a contact is the distance from
+        the centre to the contact point, ``r - overlap / 2``. ``"lammps"``: the full
+        radii, and no tangential increment at the first force evaluation, as LAMMPS's
+        ``gran/hertz/history`` does; frictional runs then agree with LAMMPS to
+        round-off (crates/dem-core/tests/lammps_golden.rs).
 
     Examples
     --------
@@ -86,6 +92,7 @@ class Simulation:
         rotation: bool = True,
         track_energy: bool = False,
         seed: int = 1,
+        contact_convention: str = "granhet",
     ) -> None:
         pos = as_points("positions", positions)
         rad = np.ascontiguousarray(np.asarray(radii, dtype=np.float64))
@@ -98,6 +105,10 @@ class Simulation:
             raise ValueError(f"`velocities` must have shape {pos.shape}, got {vel.shape}")
         if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
             raise TypeError(f"`seed` must be a non-negative int, got {seed!r}")
+        if contact_convention not in ("granhet", "lammps"):
+            raise ValueError(
+                f'`contact_convention` must be "granhet" or "lammps", got {contact_convention!r}'
+            )
         self._params = {
             "kn": kn,
             "ks": ks,
@@ -127,6 +138,7 @@ class Simulation:
             rotation=bool(rotation),
             track_energy=bool(track_energy),
             seed=seed,
+            contact_convention=contact_convention,
         )
 
     def run(self, steps: int) -> None:

@@ -90,3 +90,30 @@ def test_engine_errors_map_to_granhet_errors():
     )
     with pytest.raises(pygranhet.SimulationError, match="overlap"):
         sim.run(100)
+
+
+def test_the_lammps_contact_convention_is_selectable_and_differs_only_when_frictional():
+    pos, box = hex_packing()
+    rng = np.random.default_rng(5)
+    vel = rng.uniform(-0.05, 0.05, pos.shape)
+
+    def run(convention, friction):
+        sim = pygranhet.Simulation(
+            pos,
+            np.full(len(pos), R),
+            velocities=vel,
+            friction=friction,
+            local_damping=0.0,
+            periodic_x=(0.0, box[0]),
+            periodic_y=(0.0, box[1]),
+            contact_convention=convention,
+        )
+        sim.run(300)
+        return sim.positions
+
+    # Without friction the lever arm does not enter: the same bits.
+    np.testing.assert_array_equal(run("granhet", 0.0), run("lammps", 0.0))
+    # With friction the two conventions part (the golden tests measure by how much).
+    assert np.abs(run("granhet", 0.3) - run("lammps", 0.3)).max() > 0
+    with pytest.raises(ValueError, match="contact_convention"):
+        pygranhet.Simulation(pos, np.full(len(pos), R), contact_convention="pfc")

@@ -2,7 +2,7 @@
 //! read-only float64 views and go out as new NumPy arrays that own Rust buffers (no
 //! second copy). Long runs release the GIL and check for Ctrl-C between batches.
 
-use dem_core::{Damping, Material, Periodic, Physics, Scene, TimeStep, Wall};
+use dem_core::{ContactConvention, Damping, Material, Periodic, Physics, Scene, TimeStep, Wall};
 use ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
@@ -34,7 +34,7 @@ impl Simulation {
         wall_friction=0.0, density=2650.0, thickness=1.0, local_damping=0.7,
         viscous_damping=0.0, dt=None, dt_factor=0.2, gravity=(0.0, 0.0),
         periodic_x=None, periodic_y=None, walls=None, rotation=true,
-        track_energy=false, seed=1
+        track_energy=false, seed=1, contact_convention="granhet"
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -58,7 +58,17 @@ impl Simulation {
         rotation: bool,
         track_energy: bool,
         seed: u64,
+        contact_convention: &str,
     ) -> PyResult<Self> {
+        let contact_convention = match contact_convention {
+            "granhet" => ContactConvention::Granhet,
+            "lammps" => ContactConvention::Lammps,
+            other => {
+                return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                    "`contact_convention` must be \"granhet\" or \"lammps\", got {other:?}"
+                )));
+            }
+        };
         let mut scene = Scene::new(rows2("positions", &positions)?, radii.as_array().to_vec());
         if let Some(v) = velocities {
             scene.velocities = rows2("velocities", &v)?;
@@ -70,7 +80,7 @@ impl Simulation {
             wall_friction,
             density,
             thickness,
-            ..Material::default()
+            contact_convention,
         };
         scene.damping = Damping {
             local: local_damping,
