@@ -78,6 +78,17 @@ RUNS: dict[str, tuple[str, list[str]]] = {
             f"test.servo_max_speed={DEFAULT_CAP!r}",
         ],
     ),
+    "mf01_tenth_same": (
+        "mean-flow damping 0.1 at a tenth of the rate, on the default's own specimen",
+        [
+            "--set",
+            "test.shear_damping=0.1",
+            "--set",
+            "test.inertial_number=1e-5",
+            "--set",
+            f"test.servo_max_speed={DEFAULT_CAP!r}",
+        ],
+    ),
     "tenth_rep1": (
         "a tenth of the rate, rounding replicate 1",
         ["--set", "test.inertial_number=1e-5", "--set", "test.replicate=1"],
@@ -158,6 +169,10 @@ ENSEMBLES: dict[str, tuple[str, list[str]]] = {
     "tenth_same": (
         "a tenth of the rate on the default's own specimen, damping 0.7",
         ["tenth_same_specimen"],
+    ),
+    "mf01_tenth_same": (
+        "mean-flow damping 0.1, I = 1e-5, on the default's own specimen",
+        ["mf01_tenth_same"],
     ),
     "none": ("no shearing damping, I = 1e-4", ["damp_none"]),
     "none_tenth": ("no shearing damping, I = 1e-5", ["damp_none_tenth"]),
@@ -511,8 +526,10 @@ def ensembles(data: dict) -> dict:
                 for e in x["at"]
             },
         }
-    mf, mt = out.get("mf01"), out.get("mf01_tenth")
-    if mf is not None and mt is not None:
+    mf = out.get("mf01")
+    for mt in (out.get("mf01_tenth"), out.get("mf01_tenth_same")):
+        if mf is None or mt is None:
+            continue
         mt["against_mf01"] = {
             "mean_q": mt["mean_q"] - mf["mean_q"],
             "mean_q_range": max(mt["mean_q_range"], mf["mean_q_range"]),
@@ -602,6 +619,14 @@ def ensemble_lines(res: dict) -> list[str]:
                 "At damping 0.1, a tenth of the rate against I = 1e-4 (one run at 1e-5)",
             )
         )
+    if "mf01_tenth_same" in ens and "against_mf01" in ens["mf01_tenth_same"]:
+        w(
+            against(
+                ens["mf01_tenth_same"]["against_mf01"],
+                "At damping 0.1, a tenth of the rate on the default's own specimen against "
+                "I = 1e-4",
+            )
+        )
     w("")
     e5 = t["at"]["0.05"]
     w(
@@ -651,6 +676,18 @@ def ensemble_lines(res: dict) -> list[str]:
             "is the specimen: consolidated under a ten times slower servo cap, it hardens "
             "less. The consolidation is then not rate-independent either, and the shearing "
             "alone still misses (b)."
+        )
+    if "mf01_tenth_same" in ens and "against_mf01" in ens["mf01_tenth_same"]:
+        m = ens["mf01_tenth_same"]["against_mf01"]
+        within = abs(m["mean_q"]) <= m["mean_q_range"]
+        w(
+            " At mean-flow damping 0.1 on that same specimen, a tenth of the rate moves the "
+            f"level by {m['mean_q'] / 1e3:+.1f} kPa ("
+            + ("within" if within else "outside")
+            + f" the {k1(m['mean_q_range'])} kPa range of the replicates) and q at 5 % by "
+            f"{m['at']['0.05']['dq'] / 1e3:+.1f} kPa (range {k1(m['at']['0.05']['range'])}): "
+            + ("(b) holds on the level there" if within else "(b) is missed there too")
+            + ", and point by point the hardening branch still moves by a few kPa, now upward."
         )
     if "none" in ens and "none_tenth" in ens:
         n1, n10 = ens["none"], ens["none_tenth"]
