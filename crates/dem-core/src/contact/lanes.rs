@@ -19,7 +19,7 @@ pub(crate) const LANES: usize = 16;
 
 /// The two bodies of each lane's pair (`b` already shifted to the periodic image that
 /// `a` meets) and the pair's tangential history.
-#[derive(Clone, Copy, Default)]
+#[derive(Clone, Copy, Default, Debug)]
 pub(crate) struct PairIn {
     pub ax: [f64; LANES],
     pub ay: [f64; LANES],

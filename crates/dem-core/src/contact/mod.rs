@@ -16,6 +16,8 @@
 //! positions here (none at a run's first evaluation, as LAMMPS's setup).
 
 pub(crate) mod lanes;
+#[cfg(test)]
+mod properties;
 
 /// Storage of two numbers that may be absent: `[f64; 2]` or the zero-sized [`Nothing`].
 pub(crate) trait Store2: Copy + Default + Send + Sync + 'static {
@@ -320,7 +322,10 @@ pub(crate) fn pair<S: Spec, const V: bool>(
                 let ex = dx[0] - (b.v[0] - a.v[0]) * t;
                 let ey = dx[1] - (b.v[1] - a.v[1]) * t;
                 let delta_old = (rsum - ex.hypot(ey)).max(0.0);
-                let kt_old = law.ks * (delta_old * a.r * b.r / rsum).sqrt();
+                // `R*` rounded as the touching branch rounds it: `a.r * b.r` first, so
+                // the result does not depend on which disk comes first.
+                let rstar = a.r * b.r / rsum;
+                let kt_old = law.ks * (delta_old * rstar).sqrt();
                 let d = d2.sqrt();
                 let n = [dx[0] / d, dx[1] / d];
                 let vr = [a.v[0] - b.v[0], a.v[1] - b.v[1]];

@@ -702,12 +702,13 @@ impl BiaxialConfig {
             });
         }
         let cells = s.placement_cells();
-        if cells > (4 * s.max_particles.max(1)) as f64 {
+        // In floating point: `4 * max_particles` wraps past 2^62 as an integer.
+        let most_cells = 4.0 * s.max_particles.max(1) as f64;
+        if cells > most_cells {
             return Err(ProtocolError::Limit {
                 field: "specimen.initial_radius_factor",
                 message: format!(
-                    "placement would need a grid of about {cells:.3e} cells (one per placed diameter, 2 radius_max initial_radius_factor); at most 4 specimen.max_particles = {}: raise specimen.initial_radius_factor",
-                    4 * s.max_particles
+                    "placement would need a grid of about {cells:.3e} cells (one per placed diameter, 2 radius_max initial_radius_factor); at most 4 specimen.max_particles = {most_cells:.0}: raise specimen.initial_radius_factor"
                 ),
             });
         }
