@@ -162,6 +162,17 @@ fn resume_rebuilds_what_a_kill_damaged_and_ends_bitwise_uninterrupted() {
     );
     assert_same_run(&whole, &garbled);
 
+    // A snapshot file damaged: its copy in the run file takes its place.
+    let bad_snap = dir.join("badsnap.h5");
+    copy_run(&cut, &bad_snap);
+    std::fs::write(
+        checkpoint_dir(&bad_snap).join("snapshot-000001.h5"),
+        b"garbage",
+    )
+    .unwrap();
+    assert!(resume(&bad_snap).unwrap().is_empty());
+    assert_same_run(&whole, &bad_snap);
+
     // The run file gone.
     let gone = dir.join("gone.h5");
     copy_run(&cut, &gone);

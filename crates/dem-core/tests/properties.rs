@@ -1028,7 +1028,6 @@ fn checkpoint_round_trip_is_the_identity() {
 /// (checked above) and only the `ProtocolState` value differs. Ignored until
 /// `from_arrays` reads the reference points back into the walls.
 #[test]
-#[ignore = "from_arrays drops WallState::ref_point of walls that moved since the last rebuild"]
 fn checkpoint_arrays_keep_wall_reference_points() {
     let mut scene = Scene::new(vec![[0.005, 0.0049]], vec![0.005]);
     let mut top = Wall::new([0.0, 0.02], [0.0, -1.0]);

@@ -438,9 +438,31 @@ fn rebuild_part(part: &Path, dir: &Path, cp: &Loaded) -> Result<(), IoError> {
         }
         append_rows(&ts, 0, &cp.rows)?;
         let snaps = f.create_group("snapshots")?;
+        // The run file being replaced, when it still opens: a second copy of every
+        // snapshot it had written, for a snapshot file that cannot be read.
+        let old = hdf5::File::open(part).ok();
         for k in 0..cp.snapshots {
-            let sf = hdf5::File::open(dir.join(apart::snapshot_name(k)))?;
-            sf.group("snapshot")?.copy_to(&snaps, &format!("{k:06}"))?;
+            let name = format!("{k:06}");
+            let from_file = hdf5::File::open(dir.join(apart::snapshot_name(k)))
+                .and_then(|sf| sf.group("snapshot")?.copy_to(&snaps, &name));
+            if let Err(e) = from_file {
+                if snaps.link_exists(&name) {
+                    snaps.unlink(&name)?;
+                }
+                let copied = old
+                    .as_ref()
+                    .ok_or_else(|| hdf5::Error::from("no readable run file"))
+                    .and_then(|o| {
+                        o.group(&format!("snapshots/{name}"))?
+                            .copy_to(&snaps, &name)
+                    });
+                if copied.is_err() {
+                    return Err(hdf5::Error::from(
+                        format!("snapshot {k}: its file cannot be read ({e}) nor its copy in the run file")
+                            .as_str(),
+                    ));
+                }
+            }
         }
         f.create_group("checkpoints")?;
         Ok(())

@@ -408,19 +408,23 @@ pub fn from_arrays(map: BTreeMap<String, Values>) -> Result<ProtocolState, IoErr
             "wall datasets have different lengths".into(),
         ));
     }
+    let wr = pairs_f(lk.f("wall_ref_point")?);
+    if wr.len() != nwall {
+        return Err(IoError::Checkpoint(
+            "wall datasets have different lengths".into(),
+        ));
+    }
+    // Each wall's own copy of its reference point, as the state held it (the engine
+    // takes the points from `wall_ref_points` too: the two are the same arrays).
     let walls = (0..nwall)
-        .map(|k| {
-            let mut w = WallState {
-                point: wp[k],
-                normal: wn[k],
-                velocity: wv[k],
-                force: wf[k],
-                contacts: wc[k],
-                stiffness: wk[k],
-                ref_point: [0.0, 0.0],
-            };
-            w.ref_point = w.point;
-            w
+        .map(|k| WallState {
+            point: wp[k],
+            normal: wn[k],
+            velocity: wv[k],
+            force: wf[k],
+            contacts: wc[k],
+            stiffness: wk[k],
+            ref_point: wr[k],
         })
         .collect();
     let ts_kind = lk.fixed_i::<1>("time_step_kind")?[0];
@@ -460,7 +464,7 @@ pub fn from_arrays(map: BTreeMap<String, Values>) -> Result<ProtocolState, IoErr
             .collect(),
         ref_pos: pairs_f(lk.f("ref_pos")?),
         walls,
-        wall_ref_points: pairs_f(lk.f("wall_ref_point")?),
+        wall_ref_points: wr,
         damp_impulse: lk
             .f("damp_impulse")?
             .chunks_exact(3)
