@@ -78,11 +78,14 @@ fn killed_run_resumes_bitwise_identical() {
     assert_eq!(f.status, "running");
     // The newest three of checkpoints 0 to 3 at least (the kill may land after a
     // fourth), kept apart from the run file while it is not complete.
-    assert_eq!(f.checkpoint_steps.len(), 3, "{:?}", f.checkpoint_steps);
+    // Besides them, the newest checkpoint synced to the disk (one every 10 s: the
+    // first, step 0, in a run this short) is kept too.
+    let steps = &f.checkpoint_steps;
+    assert!((3..=4).contains(&steps.len()), "{steps:?}");
+    let newest = &steps[steps.len() - 3..];
     assert!(
-        f.checkpoint_steps == [1000, 2000, 3000] || f.checkpoint_steps == [2000, 3000, 4000],
-        "{:?}",
-        f.checkpoint_steps
+        newest == [1000, 2000, 3000] || newest == [2000, 3000, 4000],
+        "{steps:?}"
     );
     assert!(granhet::dem::io::checkpoint_dir(&killed).is_dir());
     // SIGKILL runs no destructor: the lock file stays, but the lock died with the

@@ -85,7 +85,10 @@ def test_killed_file_opens_with_its_newest_checkpoints_apart(run):
     # and maybe 4000, if the kill landed after a fourth) are files of their own.
     assert k["in_file"] == []
     steps = [c["step"] for c in k["checkpoints"]]
-    assert steps in ([1000, 2000, 3000], [2000, 3000, 4000]), steps
+    # Besides the newest three, the newest one synced to the disk (one every 10 s:
+    # the first, in a run this short) may be kept.
+    assert len(steps) in (3, 4), steps
+    assert steps[-3:] in ([1000, 2000, 3000], [2000, 3000, 4000]), steps
     for c in k["checkpoints"]:
         assert c["format"] == "granhet-checkpoint"
         assert c["complete"] == 1

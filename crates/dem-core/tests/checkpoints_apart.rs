@@ -137,10 +137,18 @@ fn resume_rebuilds_what_a_kill_damaged_and_ends_bitwise_uninterrupted() {
         Err(IoError::Interrupted { .. }) => {}
         other => panic!("{other:?}"),
     }
-    // While it lives only the newest checkpoints are kept (3 by default).
-    assert_eq!(checkpoint_files(&cut).len(), 3);
+    // While it lives only the newest checkpoints are kept (3 by default), and the
+    // newest one synced to the disk besides them (the first, in a run this short).
+    let n = checkpoint_files(&cut).len();
+    assert!((3..=4).contains(&n), "{n}");
     let cut_steps = RunFile::read(&partial_path(&cut)).unwrap().checkpoint_steps;
-    assert_eq!(cut_steps.len(), 3);
+    assert_eq!(cut_steps.len(), n);
+    let every = cfg.output.checkpoint_interval;
+    let newest = &cut_steps[n - 3..];
+    assert!(
+        newest.windows(2).all(|w| w[1] - w[0] == every),
+        "{cut_steps:?}"
+    );
 
     // Nothing damaged: the ordinary resume.
     let plain = dir.join("plain.h5");

@@ -141,11 +141,13 @@ pub(super) fn sync_dir(dir: &Path) -> Result<(), IoError> {
 }
 
 /// Writes the HDF5 file `target` by `fill`, crash-safe: under `<target>.tmp`, closed,
-/// synced and renamed to `target`. The caller syncs the directory ([`sync_dir`]) once
-/// after its renames, so they survive a crash of the machine, not only of the
-/// process.
+/// synced (when `sync`) and renamed to `target`. A rename is atomic for every reader
+/// and survives the process being killed at any instant; surviving a crash of the
+/// machine also needs the data synced before it and the directory after it
+/// ([`sync_dir`], called by the caller once after its renames).
 pub(super) fn write_atomic(
     target: &Path,
+    sync: bool,
     fill: impl FnOnce(&hdf5::File) -> hdf5::Result<()>,
 ) -> Result<(), IoError> {
     let tmp = suffixed(target, ".tmp");
@@ -161,10 +163,17 @@ pub(super) fn write_atomic(
         let _ = std::fs::remove_file(&tmp);
         return Err(h5(e));
     }
-    File::open(&tmp)
-        .and_then(|f| f.sync_all())
-        .map_err(|e| create_err(&tmp, e))?;
+    if sync {
+        sync_file(&tmp)?;
+    }
     std::fs::rename(&tmp, target).map_err(|e| create_err(target, e))
+}
+
+/// Syncs a file's data to the disk.
+pub(super) fn sync_file(path: &Path) -> Result<(), IoError> {
+    File::open(path)
+        .and_then(|f| f.sync_all())
+        .map_err(|e| create_err(path, e))
 }
 
 /// The directory a path is in (`.` for a bare name).

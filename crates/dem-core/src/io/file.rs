@@ -246,15 +246,17 @@ struct Loaded {
 }
 
 /// Writes the checkpoint file `target`, crash-safe.
+#[allow(clippy::too_many_arguments)]
 fn write_checkpoint_file(
     target: &Path,
+    sync: bool,
     run: &Identity,
     rows: &[Row],
     snapshots: usize,
     checkpoints: usize,
     state: &ProtocolState,
 ) -> Result<(), IoError> {
-    apart::write_atomic(target, |f| {
+    apart::write_atomic(target, sync, |f| {
         set_str(f, "format", CHECKPOINT_FORMAT)?;
         set_i64(f, "format_version", CHECKPOINT_VERSION)?;
         set_str(f, "software_version", env!("CARGO_PKG_VERSION"))?;
@@ -422,7 +424,7 @@ fn read_identity(part: &Path) -> Result<Identity, IoError> {
 /// Writes the run file `part` anew (crash-safe) from a checkpoint and the snapshot
 /// files of `dir`: what resume does, so a run file a kill damaged costs nothing.
 fn rebuild_part(part: &Path, dir: &Path, cp: &Loaded) -> Result<(), IoError> {
-    apart::write_atomic(part, |f| {
+    apart::write_atomic(part, true, |f| {
         set_str(f, "format", FORMAT)?;
         set_i64(f, "format_version", cp.run.format_version)?;
         set_str(f, "software_version", &cp.run.software_version)?;
@@ -486,10 +488,25 @@ pub struct RunWriter {
     checkpoints_written: usize,
     /// Step of the newest checkpoint written or resumed from.
     last_step: Option<u64>,
+    /// Step of the newest checkpoint synced to the disk, and when.
+    synced_step: Option<u64>,
+    last_sync: std::time::Instant,
+    /// Snapshot files written since the last sync.
+    unsynced: Vec<PathBuf>,
     keep: usize,
     notes: Vec<String>,
     _lock: apart::OutputLock,
 }
+
+/// Seconds between two checkpoints synced to the disk [choice]. Every checkpoint is
+/// renamed into place whole, so a killed process loses nothing whatever this is; a
+/// crash of the machine (power, kernel) can damage checkpoints written since the last
+/// sync, which resume then sets aside for the synced one (at most this long ago,
+/// plus one checkpoint interval). Measured on the small scene of `tests/cli_resume.rs`
+/// checkpointed every 200 steps (186 checkpoints, one thread): 6.6 s with every
+/// checkpoint synced, 4.1 to 4.8 s with one sync every 10 s, 3.3 to 3.5 s with the
+/// old in-place checkpoints.
+pub const SYNC_SECONDS: f64 = 10.0;
 
 /// Checkpoints kept when the scene does not say [choice]: the newest and two before
 /// it, so a damaged newest one still leaves a recent one.
@@ -607,6 +624,9 @@ impl RunWriter {
             snapshots_written: 0,
             checkpoints_written: 0,
             last_step: None,
+            synced_step: None,
+            last_sync: std::time::Instant::now(),
+            unsynced: Vec::new(),
             keep: CHECKPOINTS_KEPT,
             notes: Vec::new(),
             _lock: lock,
@@ -685,12 +705,18 @@ impl RunWriter {
     }
 
     fn write(&mut self, state: &ProtocolState, complete: bool) -> Result<(), IoError> {
+        // Synced (against a crash of the machine; a killed process loses nothing
+        // either way) the first, the last, and one every SYNC_SECONDS.
+        let sync = complete
+            || self.synced_step.is_none()
+            || self.last_sync.elapsed().as_secs_f64() >= SYNC_SECONDS;
         let first = self.snapshots_written;
         for (k, (label, s)) in self.snapshots.iter().enumerate() {
             let target = self.dir.join(apart::snapshot_name(first + k));
-            apart::write_atomic(&target, |f| {
+            apart::write_atomic(&target, false, |f| {
                 write_snapshot(&f.create_group("snapshot")?, label, s)
             })?;
+            self.unsynced.push(target);
         }
         let snaps = first + self.snapshots.len();
         // The state of the checkpoint a run resumed from, with nothing recorded since:
@@ -704,16 +730,30 @@ impl RunWriter {
             self.checkpoints_written
         } else {
             let ncp = self.checkpoints_written + 1;
+            if sync {
+                // The snapshots this checkpoint covers must be as durable as it is.
+                for p in self.unsynced.drain(..) {
+                    apart::sync_file(&p)?;
+                }
+            }
             let target = self.dir.join(apart::checkpoint_name(state.sim.step));
-            write_checkpoint_file(&target, &self.run, &self.rows, snaps, ncp, state)?;
-            apart::sync_dir(&self.dir)?;
+            write_checkpoint_file(&target, sync, &self.run, &self.rows, snaps, ncp, state)?;
+            if sync {
+                apart::sync_dir(&self.dir)?;
+                self.synced_step = Some(state.sim.step);
+                self.last_sync = std::time::Instant::now();
+            }
             ncp
         };
         self.checkpoints_written = ncp;
         self.last_step = Some(state.sim.step);
+        // The newest `keep`, and the newest synced one besides: after a crash of the
+        // machine the unsynced ones may read back damaged and be set aside.
         let files = apart::checkpoint_files(&self.dir);
-        for (_, p) in files.iter().take(files.len().saturating_sub(self.keep)) {
-            let _ = std::fs::remove_file(p);
+        for (step, p) in files.iter().take(files.len().saturating_sub(self.keep)) {
+            if Some(*step) != self.synced_step {
+                let _ = std::fs::remove_file(p);
+            }
         }
         // The run file, in place: a kill inside this write can damage it, and resume
         // rebuilds it from the checkpoint just written.
@@ -867,6 +907,10 @@ impl RunWriter {
             snapshots_written: cp.snapshots,
             checkpoints_written: cp.checkpoints,
             last_step: Some(cp.state.sim.step),
+            // Rebuilt from it and synced: the checkpoint resumed from is durable.
+            synced_step: Some(cp.state.sim.step),
+            last_sync: std::time::Instant::now(),
+            unsynced: Vec::new(),
             keep: CHECKPOINTS_KEPT,
             notes,
             _lock: lock,
@@ -916,13 +960,14 @@ fn convert_in_file(part: &Path, dir: &Path, notes: &mut Vec<String>) -> Result<(
     let sg = file.group("snapshots").map_err(e)?;
     for k in 0..snaps {
         let src = sg.group(&format!("{k:06}")).map_err(e)?;
-        apart::write_atomic(&dir.join(apart::snapshot_name(k)), |f| {
+        apart::write_atomic(&dir.join(apart::snapshot_name(k)), true, |f| {
             src.copy_to(f, "snapshot")
         })?;
     }
     let ncp = names.len();
     write_checkpoint_file(
         &dir.join(apart::checkpoint_name(state.sim.step)),
+        true,
         &run,
         &table,
         snaps,
