@@ -511,11 +511,10 @@ def ensembles(data: dict) -> dict:
             "porosity": float(data[names[0]]["porosity"][0]),
             "mech_coordination": float(data[names[0]]["mechanical_coordination"][0]),
         }
-    base = out.get("default")
-    for key, x in out.items():
-        if base is None or key == "default":
-            continue
-        x["against_default"] = {
+
+    def against(x: dict, base: dict) -> dict:
+        """`x`'s mean curve less `base`'s, against the larger of their ranges."""
+        return {
             "mean_q": x["mean_q"] - base["mean_q"],
             "mean_q_range": max(x["mean_q_range"], base["mean_q_range"]),
             "at": {
@@ -526,21 +525,15 @@ def ensembles(data: dict) -> dict:
                 for e in x["at"]
             },
         }
+
+    base = out.get("default")
+    for key, x in out.items():
+        if base is not None and key != "default":
+            x["against_default"] = against(x, base)
     mf = out.get("mf01")
     for mt in (out.get("mf01_tenth"), out.get("mf01_tenth_same")):
-        if mf is None or mt is None:
-            continue
-        mt["against_mf01"] = {
-            "mean_q": mt["mean_q"] - mf["mean_q"],
-            "mean_q_range": max(mt["mean_q_range"], mf["mean_q_range"]),
-            "at": {
-                e: {
-                    "dq": mt["at"][e]["q"] - mf["at"][e]["q"],
-                    "range": max(mt["at"][e]["range"], mf["at"][e]["range"]),
-                }
-                for e in mt["at"]
-            },
-        }
+        if mf is not None and mt is not None:
+            mt["against_mf01"] = against(mt, mf)
     return out
 
 

@@ -236,6 +236,26 @@ struct Identity {
     format_version: i64,
 }
 
+impl Identity {
+    /// Reads the scene, seed and the run file's versions from the attributes of `f`
+    /// (the run file's own, or those a checkpoint file keeps of its run, named
+    /// `software` and `format`), refusing a format this granhet does not read.
+    fn read(f: &hdf5::File, software: &str, format: &str, path: &Path) -> Result<Self, IoError> {
+        let e = |x: hdf5::Error| h5err(path, x);
+        let id = Identity {
+            scene: get_str(f, "scene").map_err(e)?,
+            seed: f
+                .attr("seed")
+                .and_then(|a| a.read_scalar::<u64>())
+                .map_err(e)?,
+            software_version: get_str(f, software).map_err(e)?,
+            format_version: get_i64(f, format).map_err(e)?,
+        };
+        check_run_format(id.format_version, path)?;
+        Ok(id)
+    }
+}
+
 /// A checkpoint read back, with everything needed to rebuild the run file.
 struct Loaded {
     run: Identity,
@@ -338,16 +358,7 @@ fn read_checkpoint_file(path: &Path) -> Result<Loaded, IoError> {
             env!("CARGO_PKG_VERSION"),
         )));
     }
-    let run = Identity {
-        scene: get_str(&f, "scene").map_err(e)?,
-        seed: f
-            .attr("seed")
-            .and_then(|a| a.read_scalar::<u64>())
-            .map_err(e)?,
-        software_version: get_str(&f, "run_software_version").map_err(e)?,
-        format_version: get_i64(&f, "run_format_version").map_err(e)?,
-    };
-    check_run_format(run.format_version, path)?;
+    let run = Identity::read(&f, "run_software_version", "run_format_version", path)?;
     let n = count(&f, "timeseries_rows", COUNT_LIMIT).map_err(e)?;
     let ts = f.group("timeseries").map_err(e)?;
     let mut rows = vec![[f64::NAN; COLUMNS.len()]; n];
@@ -408,17 +419,7 @@ fn read_identity(part: &Path) -> Result<Identity, IoError> {
             part.display()
         )));
     }
-    let id = Identity {
-        scene: get_str(&f, "scene").map_err(e)?,
-        seed: f
-            .attr("seed")
-            .and_then(|a| a.read_scalar::<u64>())
-            .map_err(e)?,
-        software_version: get_str(&f, "software_version").map_err(e)?,
-        format_version: get_i64(&f, "format_version").map_err(e)?,
-    };
-    check_run_format(id.format_version, part)?;
-    Ok(id)
+    Identity::read(&f, "software_version", "format_version", part)
 }
 
 /// Writes the run file `part` anew (crash-safe) from a checkpoint and the snapshot
