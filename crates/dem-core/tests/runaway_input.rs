@@ -2,7 +2,7 @@
 //! is allocated or stepped, with an error naming the limit's key, what the scene
 //! implies and what to change.
 
-use dem_core::io::{self, IoError, parse_scene, read_scene_text};
+use dem_core::io::{IoError, parse_scene, read_scene_text};
 use dem_core::protocol::{Biaxial, BiaxialConfig, ProtocolError, SpecimenKind};
 
 fn limit_of(cfg: &BiaxialConfig) -> (&'static str, String) {
@@ -101,5 +101,4 @@ fn a_shearing_too_slow_to_end_is_refused_before_the_consolidation() {
     }
     // It failed when the consolidation began, not after running into a budget.
     assert_eq!(b.phase(), dem_core::protocol::Phase::Consolidate);
-    let _ = io::MAX_SCENE_BYTES;
 }

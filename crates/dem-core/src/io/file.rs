@@ -330,6 +330,31 @@ fn read_bounded<T: hdf5::H5Type>(ds: &hdf5::Dataset, limit: usize) -> hdf5::Resu
     ds.read_raw::<T>()
 }
 
+/// The first `n` rows of the time series at `ts`; a column an older version did not
+/// record reads as NaN, a column shorter than `n` (or, when `exact`, of another
+/// length) is an error.
+fn read_rows(ts: &hdf5::Group, n: usize, exact: bool, path: &Path) -> Result<Vec<Row>, IoError> {
+    let e = |x: hdf5::Error| h5err(path, x);
+    let mut rows = vec![[f64::NAN; COLUMNS.len()]; n];
+    for (c, name) in COLUMNS.iter().enumerate() {
+        if !ts.link_exists(name) {
+            continue;
+        }
+        let col = read_bounded::<f64>(&ts.dataset(name).map_err(e)?, COUNT_LIMIT).map_err(e)?;
+        if col.len() < n || (exact && col.len() != n) {
+            return Err(IoError::Checkpoint(format!(
+                "{}: column `{name}` has {} rows, its checkpoint says {n}",
+                path.display(),
+                col.len()
+            )));
+        }
+        for (r, v) in rows.iter_mut().zip(col) {
+            r[c] = v;
+        }
+    }
+    Ok(rows)
+}
+
 /// Reads a checkpoint file, refusing what this granhet cannot continue.
 fn read_checkpoint_file(path: &Path) -> Result<Loaded, IoError> {
     let e = |x: hdf5::Error| h5err(path, x);
@@ -361,24 +386,7 @@ fn read_checkpoint_file(path: &Path) -> Result<Loaded, IoError> {
     let run = Identity::read(&f, "run_software_version", "run_format_version", path)?;
     let n = count(&f, "timeseries_rows", COUNT_LIMIT).map_err(e)?;
     let ts = f.group("timeseries").map_err(e)?;
-    let mut rows = vec![[f64::NAN; COLUMNS.len()]; n];
-    for (c, name) in COLUMNS.iter().enumerate() {
-        if !ts.link_exists(name) {
-            continue;
-        }
-        let ds = ts.dataset(name).map_err(e)?;
-        if ds.size() != n {
-            return Err(IoError::Checkpoint(format!(
-                "{}: column `{name}` has {} rows, the checkpoint says {n}",
-                path.display(),
-                ds.size()
-            )));
-        }
-        let col = read_bounded::<f64>(&ds, COUNT_LIMIT).map_err(e)?;
-        for (r, v) in rows.iter_mut().zip(col) {
-            r[c] = v;
-        }
-    }
+    let rows = read_rows(&ts, n, true, path)?;
     let state = from_arrays(read_arrays(&f.group("state").map_err(e)?).map_err(e)?)?;
     let step = get_i64(&f, "step").map_err(e)?;
     if step != state.sim.step as i64 {
@@ -939,24 +947,7 @@ fn convert_in_file(part: &Path, dir: &Path, notes: &mut Vec<String>) -> Result<(
     let snaps = count(&g, "snapshots", COUNT_LIMIT).map_err(e)?;
     let state = from_arrays(read_arrays(&g).map_err(e)?)?;
     let ts = file.group("timeseries").map_err(e)?;
-    let mut table = vec![[f64::NAN; COLUMNS.len()]; rows];
-    for (c, name) in COLUMNS.iter().enumerate() {
-        if !ts.link_exists(name) {
-            // A column an older version did not record: NaN.
-            continue;
-        }
-        let col = read_bounded::<f64>(&ts.dataset(name).map_err(e)?, COUNT_LIMIT).map_err(e)?;
-        if col.len() < rows {
-            return Err(IoError::Checkpoint(format!(
-                "{}: column `{name}` has {} rows, its checkpoint says {rows}",
-                part.display(),
-                col.len()
-            )));
-        }
-        for (r, v) in table.iter_mut().zip(col) {
-            r[c] = v;
-        }
-    }
+    let table = read_rows(&ts, rows, false, part)?;
     std::fs::create_dir_all(dir).map_err(|x| apart::create_err(dir, x))?;
     let sg = file.group("snapshots").map_err(e)?;
     for k in 0..snaps {

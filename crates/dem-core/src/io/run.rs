@@ -64,6 +64,11 @@ pub fn start(
             return Err(e.into());
         }
     };
+    begin(b, writer)
+}
+
+/// The first row and checkpoint of a run at its first step.
+fn begin(b: Biaxial, mut writer: RunWriter) -> Result<(Biaxial, RunWriter), IoError> {
     writer.push_row(b.row()?);
     writer.checkpoint(&b.state())?;
     Ok((b, writer))
@@ -81,10 +86,7 @@ pub fn reopen(path: &Path) -> Result<(Biaxial, RunWriter), IoError> {
             };
             let cfg = parse_scene(&toml, "scene stored in the file")?;
             writer.set_checkpoints_kept(cfg.output.checkpoints_kept);
-            let b = Biaxial::new(cfg)?;
-            writer.push_row(b.row()?);
-            writer.checkpoint(&b.state())?;
-            return Ok((b, writer));
+            return begin(Biaxial::new(cfg)?, writer);
         }
         Err(e) => return Err(e),
     };
