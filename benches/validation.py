@@ -17,7 +17,6 @@ from __future__ import annotations
 import argparse
 import datetime
 import json
-import math
 import os
 import platform
 import re
@@ -51,78 +50,49 @@ GRID = np.linspace(0.005, 0.15, 291)
 # the preset's overlaps). 5e6, 0.3 of critical, drives the servo unstable (gain 5.3).
 VISCOUS = 4e5
 
-# The consolidation servo cap of the default preset, m/s: rate(I = 1e-4) * H0, with
-# the engine's own operations (BiaxialConfig::strain_rate), so the float is the same.
-DEFAULT_CAP = DEFAULT_I / (2 * 0.005 * math.sqrt(2650.0 / 300e3)) * 1.0
-
 # name -> (what it is, granhet arguments after `biaxial`). Every run is the paper-size
 # specimen (7166 disks, 0.67 m x 1.0 m) of seed 1 unless its arguments say otherwise.
+# The consolidation's servo cap comes from the preset's inertial number
+# (`test.consolidation_inertial_number`), not from the shearing's rate, so every run at
+# 1e-4 consolidation shears the very same specimen, bit for bit at the start of shearing,
+# whatever its shearing rate; the `own_cons_*` runs consolidate at their shearing's rate,
+# as every run did before that key existed, to measure what the specimen contributes.
+D07 = ["--set", "test.shear_damping=0.7"]
+
+
+def rep(k: int) -> list[str]:
+    return ["--set", f"test.replicate={k}"]
+
+
+def rate(i: str) -> list[str]:
+    return ["--set", f"test.inertial_number={i}"]
+
+
+def own_cons(i: str) -> list[str]:
+    return rate(i) + ["--set", f"test.consolidation_inertial_number={i}"]
+
+
 RUNS: dict[str, tuple[str, list[str]]] = {
-    "default": ("the default preset (I = 1e-4)", []),
-    "rep1": ("rounding replicate 1", ["--set", "test.replicate=1"]),
-    "rep2": ("rounding replicate 2", ["--set", "test.replicate=2"]),
-    "rep3": ("rounding replicate 3", ["--set", "test.replicate=3"]),
-    "rate_third": ("a third of the rate (I = 3e-5)", ["--set", "test.inertial_number=3e-5"]),
-    "rate_tenth": ("a tenth of the rate (I = 1e-5)", ["--set", "test.inertial_number=1e-5"]),
-    # The consolidation's servo cap is derived from the strain rate when
-    # test.servo_max_speed is absent, so a run at another rate also consolidates a
-    # (slightly) different specimen. Given the default's cap exactly
-    # (rate(I = 1e-4) * H0 = 0.1063990353197863 m/s), the tenth of the rate shears
-    # the very specimen of the default, bit for bit at the start of shearing.
-    "tenth_same_specimen": (
-        "a tenth of the rate on the default's own specimen (its consolidation cap)",
-        [
-            "--set",
-            "test.inertial_number=1e-5",
-            "--set",
-            f"test.servo_max_speed={DEFAULT_CAP!r}",
-        ],
-    ),
-    "mf01_tenth_same": (
-        "mean-flow damping 0.1 at a tenth of the rate, on the default's own specimen",
-        [
-            "--set",
-            "test.shear_damping=0.1",
-            "--set",
-            "test.inertial_number=1e-5",
-            "--set",
-            f"test.servo_max_speed={DEFAULT_CAP!r}",
-        ],
-    ),
-    "tenth_rep1": (
-        "a tenth of the rate, rounding replicate 1",
-        ["--set", "test.inertial_number=1e-5", "--set", "test.replicate=1"],
-    ),
-    "tenth_rep2": (
-        "a tenth of the rate, rounding replicate 2",
-        ["--set", "test.inertial_number=1e-5", "--set", "test.replicate=2"],
-    ),
-    "rate_3x": ("three times the rate (I = 3e-4)", ["--set", "test.inertial_number=3e-4"]),
-    "rate_10x": (
-        "ten times the rate (I = 1e-3, the fast preset's)",
-        ["--set", "test.inertial_number=1e-3"],
-    ),
+    "default": ("the default preset (mean-flow damping 0.1, I = 1e-4)", []),
+    "rep1": ("rounding replicate 1", rep(1)),
+    "rep2": ("rounding replicate 2", rep(2)),
+    "rep3": ("rounding replicate 3", rep(3)),
+    "rate_third": ("a third of the rate (I = 3e-5)", rate("3e-5")),
+    "rate_tenth": ("a tenth of the rate (I = 1e-5)", rate("1e-5")),
+    "tenth_rep1": ("a tenth of the rate, rounding replicate 1", rate("1e-5") + rep(1)),
+    "tenth_rep2": ("a tenth of the rate, rounding replicate 2", rate("1e-5") + rep(2)),
+    "rate_3x": ("three times the rate (I = 3e-4)", rate("3e-4")),
+    "rate_10x": ("ten times the rate (I = 1e-3, the fast preset's)", rate("1e-3")),
     "rate_10x_noramp": (
         "ten times the rate, no smooth start",
-        ["--set", "test.inertial_number=1e-3", "--set", "test.ramp_strain=0"],
+        rate("1e-3") + ["--set", "test.ramp_strain=0"],
     ),
-    "damp_mf01": ("mean-flow local damping 0.1", ["--set", "test.shear_damping=0.1"]),
-    "damp_mf01_rep1": (
-        "mean-flow local damping 0.1, rounding replicate 1",
-        ["--set", "test.shear_damping=0.1", "--set", "test.replicate=1"],
-    ),
-    "damp_mf01_rep2": (
-        "mean-flow local damping 0.1, rounding replicate 2",
-        ["--set", "test.shear_damping=0.1", "--set", "test.replicate=2"],
-    ),
-    "damp_mf01_tenth": (
-        "mean-flow local damping 0.1 at a tenth of the rate (I = 1e-5)",
-        ["--set", "test.shear_damping=0.1", "--set", "test.inertial_number=1e-5"],
-    ),
-    "damp_none_tenth": (
-        "no damping while shearing, at a tenth of the rate (I = 1e-5)",
-        ["--set", "test.shear_damping=0", "--set", "test.inertial_number=1e-5"],
-    ),
+    "damp_07": ("mean-flow local damping 0.7 (the previous default)", D07),
+    "damp_03": ("mean-flow local damping 0.3", ["--set", "test.shear_damping=0.3"]),
+    "damp_07_rep1": ("mean-flow damping 0.7, rounding replicate 1", D07 + rep(1)),
+    "damp_07_rep2": ("mean-flow damping 0.7, rounding replicate 2", D07 + rep(2)),
+    "damp_07_rep3": ("mean-flow damping 0.7, rounding replicate 3", D07 + rep(3)),
+    "damp_07_tenth": ("mean-flow damping 0.7 at a tenth of the rate", D07 + rate("1e-5")),
     "damp_none": ("no damping while shearing", ["--set", "test.shear_damping=0"]),
     "damp_visc": (
         f"viscous normal damping {VISCOUS:g} only",
@@ -130,19 +100,39 @@ RUNS: dict[str, tuple[str, list[str]]] = {
     ),
     "damp_abs": (
         "absolute-velocity local damping 0.7 (Cundall)",
-        ["--set", "test.shear_damping_frame=absolute"],
+        D07 + ["--set", "test.shear_damping_frame=absolute"],
+    ),
+    "own_cons_tenth": (
+        "a tenth of the rate, consolidated at that rate too",
+        own_cons("1e-5"),
+    ),
+    "own_cons_07_tenth": (
+        "damping 0.7 at a tenth of the rate, consolidated at that rate too",
+        D07 + own_cons("1e-5"),
+    ),
+    "own_cons_07_tenth_rep1": (
+        "damping 0.7 at a tenth of the rate, consolidated at that rate, replicate 1",
+        D07 + own_cons("1e-5") + rep(1),
+    ),
+    "own_cons_07_tenth_rep2": (
+        "damping 0.7 at a tenth of the rate, consolidated at that rate, replicate 2",
+        D07 + own_cons("1e-5") + rep(2),
+    ),
+    "own_cons_none_tenth": (
+        "no shearing damping at a tenth of the rate, consolidated at that rate",
+        ["--set", "test.shear_damping=0"] + own_cons("1e-5"),
     ),
     "ramp_none": ("no smooth start", ["--set", "test.ramp_strain=0"]),
     "thick_d": ("thickness d (0.01 m): the rigid limit", ["--set", "material.thickness=0.01"]),
     "thick_d_3x": (
         "thickness d at three times the rate",
-        ["--set", "material.thickness=0.01", "--set", "test.inertial_number=3e-4"],
+        ["--set", "material.thickness=0.01"] + rate("3e-4"),
     ),
     "old_default": (
         "the previous default (I = 1e-3, absolute damping, no ramp, servo cap 1)",
-        [
-            "--set",
-            "test.inertial_number=1e-3",
+        D07
+        + own_cons("1e-3")
+        + [
             "--set",
             "test.shear_damping_frame=absolute",
             "--set",
@@ -159,23 +149,38 @@ REPLICATES = ["default", "rep1", "rep2", "rep3"]
 # difference between two ensembles larger than the scatter inside each is a
 # systematic effect of what differs between them, not chaos.
 ENSEMBLES: dict[str, tuple[str, list[str]]] = {
-    "default": ("the default preset: mean-flow damping 0.7, I = 1e-4", REPLICATES),
+    "default": ("the default preset: mean-flow damping 0.1, I = 1e-4", REPLICATES),
     "tenth": (
-        "a tenth of the rate: damping 0.7, I = 1e-5",
+        "a tenth of the rate: damping 0.1, I = 1e-5",
         ["rate_tenth", "tenth_rep1", "tenth_rep2"],
     ),
-    "mf01": ("mean-flow damping 0.1, I = 1e-4", ["damp_mf01", "damp_mf01_rep1", "damp_mf01_rep2"]),
-    "mf01_tenth": ("mean-flow damping 0.1, I = 1e-5", ["damp_mf01_tenth"]),
-    "tenth_same": (
-        "a tenth of the rate on the default's own specimen, damping 0.7",
-        ["tenth_same_specimen"],
+    "d07": (
+        "mean-flow damping 0.7, I = 1e-4",
+        ["damp_07", "damp_07_rep1", "damp_07_rep2", "damp_07_rep3"],
     ),
-    "mf01_tenth_same": (
-        "mean-flow damping 0.1, I = 1e-5, on the default's own specimen",
-        ["mf01_tenth_same"],
+    "d07_tenth": ("mean-flow damping 0.7, I = 1e-5", ["damp_07_tenth"]),
+    "own_cons_tenth": ("damping 0.1, I = 1e-5, consolidated at 1e-5", ["own_cons_tenth"]),
+    "own_cons_07_tenth": (
+        "damping 0.7, I = 1e-5, consolidated at 1e-5",
+        ["own_cons_07_tenth", "own_cons_07_tenth_rep1", "own_cons_07_tenth_rep2"],
     ),
     "none": ("no shearing damping, I = 1e-4", ["damp_none"]),
-    "none_tenth": ("no shearing damping, I = 1e-5", ["damp_none_tenth"]),
+    "own_cons_none_tenth": (
+        "no shearing damping, I = 1e-5, consolidated at 1e-5",
+        ["own_cons_none_tenth"],
+    ),
+}
+# The shearing damping variants of criterion (c), the default's own first.
+DAMPING_VARIANTS = ["default", "damp_07", "damp_03", "damp_none", "damp_visc", "damp_abs"]
+# ensemble -> the ensemble it differs from in one thing only (rate, damping or the
+# consolidation's rate).
+PAIRS = {
+    "tenth": "default",
+    "d07": "default",
+    "d07_tenth": "d07",
+    "own_cons_tenth": "tenth",
+    "own_cons_07_tenth": "d07_tenth",
+    "own_cons_none_tenth": "none",
 }
 # Strains at which ensembles are compared point by point.
 ENSEMBLE_STRAINS = (0.02, 0.05, 0.10)
@@ -458,7 +463,7 @@ def plots(res: dict) -> list[str]:
         "validation-rate.png",
     )
     family(
-        ["default", "damp_mf01", "damp_none", "damp_visc", "damp_abs"],
+        DAMPING_VARIANTS,
         "shearing damping",
         "validation-damping.png",
     )
@@ -530,10 +535,10 @@ def ensembles(data: dict) -> dict:
     for key, x in out.items():
         if base is not None and key != "default":
             x["against_default"] = against(x, base)
-    mf = out.get("mf01")
-    for mt in (out.get("mf01_tenth"), out.get("mf01_tenth_same")):
-        if mf is not None and mt is not None:
-            mt["against_mf01"] = against(mt, mf)
+    # Each ensemble against the one it differs from in a single thing.
+    for key, base_key in PAIRS.items():
+        if key in out and base_key in out:
+            out[key]["against"] = {"base": base_key, **against(out[key], out[base_key])}
     return out
 
 
@@ -596,111 +601,94 @@ def ensemble_lines(res: dict) -> list[str]:
             )
         return f"- {label}: " + "; ".join(parts) + "."
 
-    t = ens["tenth"]["against_default"]
-    w(against(t, "A tenth of the rate against the default, both at damping 0.7"))
-    if "mf01" in ens:
-        w(
-            against(
-                ens["mf01"]["against_default"],
-                "Mean-flow damping 0.1 against 0.7, both at I = 1e-4",
-            )
-        )
-    if "mf01_tenth" in ens and "against_mf01" in ens["mf01_tenth"]:
-        w(
-            against(
-                ens["mf01_tenth"]["against_mf01"],
-                "At damping 0.1, a tenth of the rate against I = 1e-4 (one run at 1e-5)",
-            )
-        )
-    if "mf01_tenth_same" in ens and "against_mf01" in ens["mf01_tenth_same"]:
-        w(
-            against(
-                ens["mf01_tenth_same"]["against_mf01"],
-                "At damping 0.1, a tenth of the rate on the default's own specimen against "
-                "I = 1e-4",
-            )
-        )
+    labels = {
+        "tenth": "(b) A tenth of the rate against the default (damping 0.1)",
+        "d07": "(c) Mean-flow damping 0.7 against 0.1, both at I = 1e-4",
+        "d07_tenth": "At damping 0.7, a tenth of the rate against I = 1e-4",
+        "own_cons_tenth": "At damping 0.1 and I = 1e-5, consolidated at 1e-5 against at 1e-4",
+        "own_cons_07_tenth": "At damping 0.7 and I = 1e-5, consolidated at 1e-5 against at 1e-4",
+        "own_cons_none_tenth": "Without shearing damping, I = 1e-5 (consolidated there) "
+        "against I = 1e-4",
+    }
+    for key, label in labels.items():
+        if key in ens and "against" in ens[key]:
+            w(against(ens[key]["against"], label))
     w("")
-    e5 = t["at"]["0.05"]
-    w(
-        f"Reading: at damping 0.7 the tenth of the rate lowers the hardening branch by "
-        f"{abs(e5['dq']) / 1e3:.1f} kPa at 5 % strain, where each ensemble's replicates "
-        f"agree within {k1(e5['range'])} kPa, and the level (mean q) by "
-        f"{abs(t['mean_q']) / 1e3:.1f} kPa against ranges of {k1(t['mean_q_range'])} kPa: "
-        "a systematic rate effect of the default, so criterion (b) is missed on the "
-        "ensembles too, not only on one curve."
-    )
-    if "mf01" in ens and "mf01_tenth" in ens and "against_mf01" in ens["mf01_tenth"]:
-        m = ens["mf01"]["against_default"]["at"]["0.05"]
-        m10 = ens["mf01_tenth"]["against_mf01"]
-        near = abs(ens["mf01"]["at"]["0.05"]["q"] - ens["tenth"]["at"]["0.05"]["q"])
-        w(
-            f" Most of it is the damping: at I = 1e-4, mean-flow damping 0.1 instead of "
-            f"0.7 moves q at 5 % by {m['dq'] / 1e3:+.1f} kPa, to within "
-            f"{near / 1e3:.1f} kPa "
-            "of the slow ensemble's; and at damping 0.1 a tenth of the rate moves q at 5 % by "
-            f"{m10['at']['0.05']['dq'] / 1e3:+.1f} kPa and the level by "
-            f"{m10['mean_q'] / 1e3:+.1f} kPa (range {k1(m10['mean_q_range'])}). Damping 0.1 is "
-            "the candidate default that (b) points to; it is not the default yet, because "
-            "(c) (damping 0.1 against none, and viscous only) and the same-specimen rate "
-            "series at that damping are still to be measured."
+
+    def within(key: str) -> bool | None:
+        if key not in ens or "against" not in ens[key]:
+            return None
+        a = ens[key]["against"]
+        return abs(a["mean_q"]) <= a["mean_q_range"]
+
+    def dq(key: str, e: str = "0.05") -> str:
+        return f"{ens[key]['against']['at'][e]['dq'] / 1e3:+.1f} kPa"
+
+    def dl(key: str) -> str:
+        a = ens[key]["against"]
+        return f"{a['mean_q'] / 1e3:+.1f} kPa (range {k1(a['mean_q_range'])})"
+
+    reading = []
+    b = within("tenth")
+    if b is not None:
+        reading.append(
+            f"At the default damping 0.1 a tenth of the rate moves the level by {dl('tenth')}: "
+            + ("within" if b else "outside")
+            + f" the replicates' scatter, and q at 5 % by {dq('tenth')}; criterion (b) is "
+            + ("met on the level." if b else "missed.")
         )
-    if "tenth_same" in ens:
-        ts = ens["tenth_same"]
-        d = ts["against_default"]
-        full5 = ens["tenth"]["against_default"]["at"]["0.05"]["dq"]
-        same = (
-            ts["porosity"] == ens["default"]["porosity"]
-            and ts["mech_coordination"] == ens["default"]["mech_coordination"]
+    c = within("d07")
+    if c is not None:
+        reading.append(
+            f"Seven times the damping (0.7) moves the level by {dl('d07')}, "
+            + ("within" if c else "outside")
+            + f" the scatter (q at 5 % {dq('d07')}): the mean-flow damping leaves the "
+            "level " + ("alone." if c else "changed.")
         )
-        w(
-            " On the default's own specimen ("
+    if within("d07_tenth") is not None:
+        reading.append(
+            f"But at 0.7 the curve is not converged in rate: a tenth of the rate moves its "
+            f"level by {dl('d07_tenth')} and q at 5 % by {dq('d07_tenth')}, so a strong "
+            "damping of the fluctuations still stiffens the hardening branch at I = 1e-4; "
+            "that is why the default is 0.1, not the 0.7 of the generation."
+        )
+    if within("own_cons_tenth") is not None or within("own_cons_07_tenth") is not None:
+        parts = []
+        for key, damp in (("own_cons_tenth", "0.1"), ("own_cons_07_tenth", "0.7")):
+            if key in ens and "against" in ens[key]:
+                parts.append(f"{dl(key)} in level and {dq(key)} at 5 % at damping {damp}")
+        reading.append(
+            "The consolidation is now the same at every shearing rate "
+            "(`test.consolidation_inertial_number`, the preset's). Consolidated at the "
+            "shearing's own rate, as before that key, a tenth of the rate starts from "
+            f"porosity {ens['own_cons_tenth']['porosity']:.4f} against "
+            f"{ens['default']['porosity']:.4f} and the specimen alone moves the curve by "
+            + "; ".join(parts)
+            + ": that part of the earlier rate effect was the specimen, not the shearing."
+            if "own_cons_tenth" in ens
+            else ""
+        )
+    if "none" in ens and "own_cons_none_tenth" in ens:
+        n1, n10 = ens["none"], ens["own_cons_none_tenth"]
+        reading.append(
+            f"Without any shearing damping the curve does not converge with the rate: mean q "
+            f"is {k1(n1['mean_q'])} kPa at I = 1e-4 and {k1(n10['mean_q'])} kPa at 1e-5 (q at "
+            f"5 % {k1(n1['at']['0.05']['q'])} and {k1(n10['at']['0.05']['q'])}), against "
+            f"{k1(ens['tenth']['at']['0.05']['q'])} for the damped ensemble at 1e-5"
             + (
-                "the very same at the start of shearing: porosity and coordination "
-                "equal to the last bit"
-                if same
-                else "its consolidation cap given, yet not the same bits at shear start"
+                ", far beyond the "
+                f"{abs(ens['own_cons_tenth']['against']['at']['0.05']['dq']) / 1e3:.1f} kPa "
+                "the specimen accounts for"
+                if "against" in ens.get("own_cons_tenth", {})
+                else ""
             )
-            + "), a tenth of the rate moves q at 5 % by "
-            f"{d['at']['0.05']['dq'] / 1e3:+.1f} kPa and the level by "
-            f"{d['mean_q'] / 1e3:+.1f} kPa. So of the "
-            f"{full5 / 1e3:+.1f} kPa at 5 % between the from-scratch ensembles, "
-            f"{(full5 - d['at']['0.05']['dq']) / 1e3:+.1f} kPa "
-            "is the specimen: consolidated under a ten times slower servo cap, it hardens "
-            "less. The consolidation is then not rate-independent either, and the shearing "
-            "alone still misses (b)."
+            + ". Undamped Hertz contacts are "
+            "elastic: the energy a slip releases stays as vibration of the normal contacts, "
+            "which friction does not take out, and it keeps rearranging the packing. A "
+            "damping-free (or nearly free) shearing is therefore not quasi-static at these "
+            "rates, and cannot be the reference that (c) compares against."
         )
-    if "mf01_tenth_same" in ens and "against_mf01" in ens["mf01_tenth_same"]:
-        m = ens["mf01_tenth_same"]["against_mf01"]
-        within = abs(m["mean_q"]) <= m["mean_q_range"]
-        w(
-            " At mean-flow damping 0.1 on that same specimen, a tenth of the rate moves the "
-            f"level by {m['mean_q'] / 1e3:+.1f} kPa ("
-            + ("within" if within else "outside")
-            + f" the {k1(m['mean_q_range'])} kPa range of the replicates) and q at 5 % by "
-            f"{m['at']['0.05']['dq'] / 1e3:+.1f} kPa (range {k1(m['at']['0.05']['range'])}): "
-            + ("(b) holds on the level there" if within else "(b) is missed there too")
-            + ", and point by point the hardening branch still moves by a few kPa, now upward."
-        )
-    if "none" in ens and "none_tenth" in ens:
-        n1, n10 = ens["none"], ens["none_tenth"]
-        w(
-            f" Without any shearing damping the curve does not converge with the rate: q at 5 % "
-            f"is {k1(n1['at']['0.05']['q'])} kPa at I = 1e-4 and {k1(n10['at']['0.05']['q'])} kPa "
-            f"at 1e-5 (mean q {k1(n1['mean_q'])} and {k1(n10['mean_q'])}), against "
-            f"{k1(ens['tenth']['at']['0.05']['q'])} for the damped ensemble at 1e-5. Undamped "
-            "Hertz contacts are elastic: the energy a slip releases stays as vibration, which "
-            "keeps rearranging the packing, and the slower the shearing the more of it per unit "
-            "of strain. A damping-free run is therefore not a quasi-static reference, and (c) "
-            "is judged among dissipative variants (local or viscous damping)."
-        )
-    w(
-        " The rate also changes the specimen: the consolidation's servo cap is derived "
-        "from the strain rate (`test.servo_max_speed` absent), so the runs at 1e-5 start "
-        f"shearing at porosity {ens['tenth']['porosity']:.4f} against "
-        f"{ens['default']['porosity']:.4f}; the speed–accuracy study, which shears one "
-        "specimen at every rate, separates the two."
-    )
+    w("Reading: " + " ".join(x for x in reading if x))
     w("")
     return out
 
@@ -716,15 +704,23 @@ def verdicts(res: dict) -> dict:
     r, sp = res["runs"], res["replicate_spread"]
     d = r["default"]
     v = {"a": abs(d["gap_median"]) <= GAP_LIMIT, "lateral": d["lateral_median"] <= LATERAL_LIMIT}
-    if "rate_tenth" in r:
-        t = r["rate_tenth"]
-        v["b"] = abs(t["mean_q"] - sp["mean_q"]) <= sp["mean_q_range"] or t["inside_spread"] >= 0.5
-    for n in ("damp_mf01", "damp_none"):
+    ens = res.get("ensembles", {})
+
+    def level(key: str) -> bool:
+        a = ens[key]["against"]
+        return abs(a["mean_q"]) <= a["mean_q_range"]
+
+    # (b) and (c) on the level (mean q over 0.5-15 %): ensemble against ensemble where
+    # both are ensembles, else one run against the replicates' range of levels.
+    if "against" in ens.get("tenth", {}):
+        v["b"] = level("tenth")
+    elif "rate_tenth" in r:
+        v["b"] = abs(r["rate_tenth"]["mean_q"] - sp["mean_q"]) <= sp["mean_q_range"]
+    if "against" in ens.get("d07", {}):
+        v["c_damp_07"] = level("d07")
+    for n in DAMPING_VARIANTS[1:]:
         if n in r:
-            x = r[n]
-            v[f"c_{n}"] = abs(x["mean_q"] - sp["mean_q"]) <= sp["mean_q_range"] or (
-                x["inside_spread"] >= 0.5
-            )
+            v[f"c_{n}"] = abs(r[n]["mean_q"] - sp["mean_q"]) <= sp["mean_q_range"]
     return v
 
 
@@ -868,15 +864,28 @@ def findings(res: dict) -> str:
         "is small early and largest late."
     )
     if "b" in v:
-        t = r["rate_tenth"]
-        w(
-            f"- (b) a tenth of the rate (`rate_tenth`, inertial number 1e-5): mean q "
-            f"{shift('rate_tenth')} from the replicates', the curve inside their range on "
-            f"{100 * t['inside_spread']:.0f} % of the strain range, median distance "
-            f"{kpa(t['dev_median'])} kPa against their median spread {kpa(sp['median'])} "
-            f"kPa: {ok[v['b']]} (by the level: within the replicates' range of mean q, or "
-            "inside their range over at least half the strain)."
-        )
+        ens = res.get("ensembles", {})
+        if "against" in ens.get("tenth", {}):
+            e = ens["tenth"]
+            a = e["against"]
+            w(
+                f"- (b) a tenth of the rate (inertial number 1e-5), an ensemble of "
+                f"{len(e['members'])} rounding replicates against the default's "
+                f"{len(ens['default']['members'])}: mean q {a['mean_q'] / 1e3:+.1f} kPa "
+                f"({pct(a['mean_q'] / ens['default']['mean_q'], 1)}) against the larger "
+                f"ensemble range of mean q, {a['mean_q_range'] / 1e3:.1f} kPa: {ok[v['b']]} "
+                "on the level. Point by point (below) the two ensembles differ by "
+                + ", ".join(
+                    f"{x['dq'] / 1e3:+.1f} kPa at {100 * float(k):g} % (range "
+                    f"{x['range'] / 1e3:.1f})"
+                    for k, x in a["at"].items()
+                )
+                + ": replicates that differ by rounding share their early trajectory, so "
+                "their range is near zero early, and the hardening branch still moves by "
+                "a few kPa with the rate."
+            )
+        else:
+            w(f"- (b) a tenth of the rate: mean q {shift('rate_tenth')}: {ok[v['b']]}.")
     rates = [n for n in ("rate_10x", "rate_3x", "default", "rate_third", "rate_tenth") if n in r]
     w(
         "- The rate series, mean q against the default's replicates: "
@@ -885,12 +894,11 @@ def findings(res: dict) -> str:
         "stress; below the default the level moves by a few percent, about the "
         "replicates' own scatter."
     )
-    damp = [n for n in ("damp_mf01", "damp_none", "damp_visc", "damp_abs") if n in r]
+    damp = [n for n in DAMPING_VARIANTS[1:] if n in r]
     w(
         "- (c) the shearing damping, mean q against the replicates': "
         + "; ".join(f"`{n}` ({res['descriptions'][n]}) {shift(n)}" for n in damp)
-        + ". Within the replicates' range of mean q (or inside their range over half the "
-        "strain): "
+        + ". Within the replicates' range of mean q (ensemble against ensemble for 0.7): "
         + "; ".join(f"`{k[2:]}` {ok[v[k]]}" for k in v if k.startswith("c_"))
         + (
             "; the absolute-velocity damping moves the curve by "

@@ -60,15 +60,15 @@ fn walls_carry_the_specimens_stress_at_the_default_shearing_damping() {
     // In equilibrium the Love–Weber stress of the whole specimen is the platen force
     // over the area exactly; what separates them is body force — local damping of
     // the absolute velocity acting against the mean flow, and inertia. Measured on
-    // this specimen to 6 % strain: the default shearing (mean-flow damping 0.7,
-    // smooth start, inertial number 1e-4) 0.23 %; at the previous default rate
-    // (inertial number 1e-3) the mean-flow damping 0.85 % and the absolute-velocity
-    // damping of format version 1 files 4.1 % (6.1 % with that version's servo cap).
-    // The bounds (1 % for the default, 2 % for the mean-flow damping at the faster
-    // rate, 3 % the old damping must exceed) tell the two dampings apart.
+    // this specimen to 6 % strain: the default shearing (mean-flow damping 0.1,
+    // smooth start, inertial number 1e-4) 0.20 %; at the previous default rate
+    // (inertial number 1e-3) and damping 0.7 the mean-flow frame 0.97 % and the
+    // absolute velocity of format version 1 files 4.9 %. The bounds (1 % for the default, 2 % for the mean-flow damping at
+    // the faster rate, 3 % the old damping must exceed) tell the two frames apart.
     let default = wall_against_whole_box(small(), 0.06);
     let mut fast = small();
     fast.test.inertial_number = 1e-3;
+    fast.test.shear_damping = 0.7;
     let mean_flow = wall_against_whole_box(fast.clone(), 0.06);
     fast.test.shear_damping_frame = DampingFrame::Absolute;
     let absolute = wall_against_whole_box(fast, 0.06);
@@ -97,6 +97,9 @@ fn absolute_damping_reproduces_the_bits_of_format_version_1() {
     // The default rate of that version (a version 1 file stores it explicitly).
     cfg.test.inertial_number = 1e-3;
     cfg.legacy_shearing();
+    // Its consolidation's servo cap came from that rate (a file without
+    // `test.consolidation_inertial_number` resumes so).
+    cfg.legacy_consolidation();
     assert_eq!(cfg.test.shear_damping_frame, DampingFrame::Absolute);
     let mut b = Biaxial::new(cfg).unwrap();
     while !b.advance().unwrap().done {}
@@ -117,6 +120,33 @@ fn absolute_damping_reproduces_the_bits_of_format_version_1() {
             f64::from_bits(bits)
         );
     }
+}
+
+#[test]
+fn the_consolidated_specimen_does_not_depend_on_the_shearing_rate() {
+    // Criterion (b) compares shearing rates on one specimen: the consolidation's servo
+    // cap comes from `test.consolidation_inertial_number` (the preset's), not from the
+    // shearing's rate, so a tenth or ten times the rate starts shearing from the same
+    // bits. With the cap taken from the rate (files written before the key) the
+    // specimen differs.
+    let state = |cfg: BiaxialConfig| {
+        let b = to_shear(cfg);
+        (b.simulation().step_count(), b.simulation().positions())
+    };
+    let base = state(small());
+    for inertial in [1e-5, 1e-3] {
+        let mut cfg = small();
+        cfg.test.inertial_number = inertial;
+        assert_eq!(state(cfg.clone()), base, "shearing at I = {inertial}");
+        cfg.legacy_consolidation();
+        assert_ne!(state(cfg).1, base.1, "consolidated at I = {inertial}");
+    }
+    let mut cfg = small();
+    cfg.test.strain_rate = Some(0.5);
+    assert_eq!(state(cfg), base, "an explicit strain rate");
+    let mut cfg = small();
+    cfg.test.consolidation_inertial_number = 1e-3;
+    assert_ne!(state(cfg).1, base.1, "the consolidation's own rate");
 }
 
 #[test]

@@ -96,8 +96,22 @@ pub fn reopen(path: &Path) -> Result<(Biaxial, RunWriter), IoError> {
         // Written before the shearing had keys of its own: it continues as it began.
         cfg.legacy_shearing();
     }
+    if !has_test_key(&toml, "consolidation_inertial_number") {
+        // Written before the consolidation had a rate of its own: its servo cap was
+        // the shearing's rate times the height, and it continues so.
+        cfg.legacy_consolidation();
+    }
     let b = Biaxial::resume(cfg, state)?;
     Ok((b, writer))
+}
+
+/// Whether a stored scene gives `[test] key` (a file's scene is the full
+/// configuration of the software that wrote it, so a key it lacks did not exist then).
+fn has_test_key(toml: &str, key: &str) -> bool {
+    toml.parse::<toml::Table>()
+        .ok()
+        .and_then(|t| t.get("test")?.as_table()?.get(key).cloned())
+        .is_some()
 }
 
 /// Runs to the end, calling `observe` after every step. When `observe` breaks (a
@@ -203,4 +217,29 @@ fn summarize(path: &Path, sidecar: PathBuf, particles: usize) -> Result<RunSumma
         wall_interior_gap: gap,
         overlap,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::protocol::BiaxialConfig;
+
+    #[test]
+    fn a_stored_scene_tells_which_test_keys_it_gives() {
+        let text = crate::io::scene_to_toml(&BiaxialConfig::default());
+        assert!(has_test_key(&text, "consolidation_inertial_number"));
+        assert!(has_test_key(&text, "inertial_number"));
+        // A scene of a version without the key, and keys outside [test].
+        let old: String = text
+            .lines()
+            .filter(|l| !l.starts_with("consolidation_inertial_number"))
+            .map(|l| format!("{l}\n"))
+            .collect();
+        assert!(!has_test_key(&old, "consolidation_inertial_number"));
+        assert!(!has_test_key(
+            "[material]\nconsolidation_inertial_number = 1\n",
+            "consolidation_inertial_number"
+        ));
+        assert!(!has_test_key("not toml [", "inertial_number"));
+    }
 }

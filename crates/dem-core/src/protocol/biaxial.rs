@@ -283,10 +283,7 @@ impl Biaxial {
         };
         let servo = WallServo {
             alpha: cfg.test.servo_alpha,
-            max_speed: cfg
-                .test
-                .servo_max_speed
-                .unwrap_or(cfg.strain_rate() * s.height),
+            max_speed: cfg.consolidation_servo_cap(),
             integral_steps: cfg.test.servo_integral_steps,
         };
         Ok(Biaxial {
@@ -370,10 +367,7 @@ impl Biaxial {
         }
         let servo = WallServo {
             alpha: cfg.test.servo_alpha,
-            max_speed: cfg
-                .test
-                .servo_max_speed
-                .unwrap_or(cfg.strain_rate() * cfg.specimen.height),
+            max_speed: cfg.consolidation_servo_cap(),
             integral_steps: cfg.test.servo_integral_steps,
         };
         Ok(Biaxial {

@@ -164,8 +164,22 @@ pub struct TestConfig {
     /// the largest deviation after 0.2 % strain was 1.3 %, 0.8 % and 0.5 %; 200
     /// keeps a factor of two from the fastest setting tried.
     pub servo_integral_steps: f64,
-    /// Largest servo wall speed, m/s. Absent: `rate * H0`, twice the platen speed
-    /// [choice], so the lateral walls can follow a dilating specimen.
+    /// Inertial number that sets the consolidation's servo speed cap (see
+    /// `servo_max_speed`). Absent from a scene: the accuracy preset's
+    /// ([`Accuracy::inertial_number`]), whatever rate the shearing is given, so a test
+    /// at another rate (`test.inertial_number`, `test.strain_rate`, `--rate`) shears
+    /// the same consolidated specimen [choice, measured: with the cap taken from the
+    /// shearing's own rate, a tenth of the default rate consolidated the paper-size
+    /// specimen under a ten times slower cap, to a porosity of 0.0577 against 0.0579,
+    /// and that specimen alone moved q at 5 % strain by 7 kPa, docs/validation.md].
+    /// Files written before this key existed took the cap from the shearing's rate and
+    /// resume so.
+    #[serde(default = "preset_pending", deserialize_with = "given")]
+    pub consolidation_inertial_number: f64,
+    /// Largest servo wall speed of the consolidation, m/s. Absent: `rate_c * H0`,
+    /// where `rate_c` is the strain rate of `consolidation_inertial_number` (twice the
+    /// platen speed of a shearing at that inertial number [choice]), so the walls can
+    /// follow the specimen without driving it faster than the shearing would.
     pub servo_max_speed: Option<f64>,
     /// Speed cap of the lateral servos while shearing, as a multiple of the cap of
     /// consolidation (`servo_max_speed`). Default 8 [choice, measured]: a dilating
@@ -208,9 +222,13 @@ pub struct TestConfig {
     /// it by the stress heterogeneity of a shear band).
     pub interior_margin_diameters: f64,
     /// Local (Cundall) damping coefficient while shearing, in [0, 1); generation and
-    /// consolidation keep `material.local_damping`. Default 0.7 [choice, measured in
-    /// docs/validation.md]: with `shear_damping_frame = "mean_flow"` it damps only the
-    /// departures from the affine flow, so it does not load the platens.
+    /// consolidation keep `material.local_damping`. Default 0.1 [choice, measured on
+    /// the paper-size specimen, docs/validation.md]: with `shear_damping_frame =
+    /// "mean_flow"` it damps only the departures from the affine flow, so it does not
+    /// load the platens; at 0.1 a tenth of the default rate leaves the curve's level
+    /// within the spread of rounding replicates, where 0.7 lowered it by 3 % (the
+    /// stronger damping stiffens the hardening branch at the default rate). The default
+    /// was 0.7 before (CHANGELOG); a run's file stores the value it ran with.
     pub shear_damping: f64,
     /// What the shearing's local damping acts against: `mean_flow` (the default), the
     /// velocity relative to the affine field the four walls impose (YADE's
@@ -259,6 +277,7 @@ impl Default for TestConfig {
             final_strain: 0.15,
             servo_alpha: 0.5,
             servo_integral_steps: 200.0,
+            consolidation_inertial_number: 1e-4,
             servo_max_speed: None,
             shear_servo_cap: 8.0,
             stress_tolerance: 0.005,
@@ -268,7 +287,7 @@ impl Default for TestConfig {
             max_shear_steps: 100_000_000,
             interior_margin: None,
             interior_margin_diameters: 3.0,
-            shear_damping: 0.7,
+            shear_damping: 0.1,
             shear_damping_frame: DampingFrame::MeanFlow,
             shear_viscous_damping: 0.0,
             ramp_strain: 1e-3,
@@ -484,6 +503,7 @@ impl Default for SceneFile {
             },
             test: TestConfig {
                 inertial_number: preset_pending(),
+                consolidation_inertial_number: preset_pending(),
                 ..d.test
             },
             output: d.output,
@@ -507,6 +527,9 @@ impl From<SceneFile> for BiaxialConfig {
         }
         if cfg.test.inertial_number.is_nan() {
             cfg.test.inertial_number = preset.inertial_number();
+        }
+        if cfg.test.consolidation_inertial_number.is_nan() {
+            cfg.test.consolidation_inertial_number = preset.inertial_number();
         }
         cfg
     }
@@ -743,6 +766,10 @@ impl BiaxialConfig {
             positive("test.strain_rate", r)?;
         }
         positive("test.inertial_number", t.inertial_number)?;
+        positive(
+            "test.consolidation_inertial_number",
+            t.consolidation_inertial_number,
+        )?;
         if !(t.final_strain.is_finite() && t.final_strain > 0.0 && t.final_strain < 0.5) {
             return Err(bad(
                 "test.final_strain",
@@ -884,15 +911,38 @@ impl BiaxialConfig {
         0.5 * (self.specimen.radius_min + self.specimen.radius_max)
     }
 
+    /// The consolidation's servo speed cap, m/s: `test.servo_max_speed`, or the
+    /// strain rate of `test.consolidation_inertial_number` times the specimen's height.
+    pub fn consolidation_servo_cap(&self) -> f64 {
+        self.test.servo_max_speed.unwrap_or_else(|| {
+            self.rate_of(self.test.consolidation_inertial_number) * self.specimen.height
+        })
+    }
+
+    /// Makes the consolidation of files written before
+    /// `test.consolidation_inertial_number` existed: the servo cap was then the
+    /// shearing's strain rate times the height. A run resumed from such a file
+    /// continues as it started.
+    pub fn legacy_consolidation(&mut self) {
+        if self.test.servo_max_speed.is_none() {
+            self.test.servo_max_speed = Some(self.strain_rate() * self.specimen.height);
+        }
+    }
+
+    /// The strain rate whose inertial number `rate d sqrt(rho / p)` at the confining
+    /// stress is `inertial`, 1/s (`d` the mean diameter).
+    fn rate_of(&self, inertial: f64) -> f64 {
+        let d = 2.0 * self.mean_radius();
+        inertial / (d * (self.material.density / self.test.confining_stress).sqrt())
+    }
+
     /// The axial strain rate in force, 1/s: the given one, or the one whose inertial
     /// number `rate d sqrt(rho / p)` at the confining stress is `test.inertial_number`
     /// (`d` the mean diameter).
     pub fn strain_rate(&self) -> f64 {
-        self.test.strain_rate.unwrap_or_else(|| {
-            let d = 2.0 * self.mean_radius();
-            self.test.inertial_number
-                / (d * (self.material.density / self.test.confining_stress).sqrt())
-        })
+        self.test
+            .strain_rate
+            .unwrap_or_else(|| self.rate_of(self.test.inertial_number))
     }
 }
 
@@ -925,12 +975,64 @@ mod tests {
     }
 
     #[test]
+    fn the_consolidation_rate_is_the_presets_whatever_the_shearing_rate() {
+        let base = scene("seed = 1\n");
+        for text in [
+            "[test]\ninertial_number = 1e-5\n",
+            "[test]\nstrain_rate = 0.5\n",
+        ] {
+            let cfg = scene(text);
+            assert_ne!(cfg.strain_rate(), base.strain_rate(), "{text}");
+            assert_eq!(
+                cfg.consolidation_servo_cap().to_bits(),
+                base.consolidation_servo_cap().to_bits(),
+                "{text}"
+            );
+        }
+        // The cap is the consolidation rate's strain rate times the height, with the
+        // operations of the shearing's rate (so a scene at that rate gets the float).
+        let at = scene("[test]\ninertial_number = 1e-4\n");
+        assert_eq!(
+            base.consolidation_servo_cap(),
+            at.strain_rate() * at.specimen.height
+        );
+        let fast = scene("accuracy = \"fast\"\n[test]\ninertial_number = 1e-4\n");
+        let ratio = fast.consolidation_servo_cap() / base.consolidation_servo_cap();
+        assert!((ratio - 10.0).abs() < 1e-12, "fast preset: {ratio}");
+        // Explicit keys win: the cap itself, then the consolidation's inertial number.
+        let cap = scene("[test]\nservo_max_speed = 0.25\nconsolidation_inertial_number = 1e-3\n");
+        assert_eq!(cap.consolidation_servo_cap(), 0.25);
+        let own = scene("[test]\nconsolidation_inertial_number = 1e-5\n");
+        let tenth = scene("[test]\ninertial_number = 1e-5\n");
+        assert_eq!(
+            own.consolidation_servo_cap(),
+            tenth.strain_rate() * tenth.specimen.height
+        );
+        // A file without the key: the cap of its shearing's rate, as it was written.
+        let mut old = scene("[test]\ninertial_number = 1e-3\n");
+        old.legacy_consolidation();
+        assert_eq!(
+            old.consolidation_servo_cap(),
+            old.strain_rate() * old.specimen.height
+        );
+        assert!(matches!(
+            parse_scene("[test]\nconsolidation_inertial_number = 0\n", "test"),
+            Err(IoError::Scene { key: Some(k), .. }) if k == "test.consolidation_inertial_number"
+        ));
+    }
+
+    #[test]
     fn each_preset_supplies_its_values() {
         for a in Accuracy::ALL {
             let cfg = scene(&format!("accuracy = \"{a}\"\n[material]\nkn = 4e9\n"));
             assert_eq!(cfg.accuracy, Some(a));
             assert_eq!(cfg.material.time_step_factor, a.time_step_factor(), "{a}");
             assert_eq!(cfg.test.inertial_number, a.inertial_number(), "{a}");
+            assert_eq!(
+                cfg.test.consolidation_inertial_number,
+                a.inertial_number(),
+                "{a}"
+            );
             assert_eq!(cfg.material.kn, 4e9);
             assert_eq!(BiaxialConfig::with_accuracy(a), {
                 let mut c = cfg.clone();
