@@ -1357,7 +1357,8 @@ const STUCK: std::time::Duration = std::time::Duration::from_secs(60);
 
 /// `read_everything` on a thread of its own, waited for at most [`STUCK`]. A call still
 /// running then is stuck inside the HDF5 C library, which loops forever on some
-/// damaged metadata (see `hdf5_global_heap_object_of_size_zero_hangs_the_readers`);
+/// damaged metadata (a global heap object of size 0 did, before `io::heap`; see
+/// `a_global_heap_object_of_size_zero_is_refused_not_looped_on`);
 /// the stuck thread holds the library's lock, so no later case could run either: the
 /// process exits, naming the case and keeping its files.
 fn watched(c: &'static Corpus, target: Target, dir: PathBuf, d: Vec<Damage>) -> bool {
@@ -1387,9 +1388,10 @@ fn watched(c: &'static Corpus, target: Target, dir: PathBuf, d: Vec<Damage>) -> 
 /// metadata), ranges zeroed and files cut, in each file of a complete run, of an
 /// interrupted one and of a version-1 one: `RunFile::read`, `RunFile::last_state`,
 /// `SnapshotDetail::read` and `RunWriter::resume` return results or errors. No damage
-/// of this corpus aborts the process; one kind makes the HDF5 library loop forever (see
-/// `hdf5_global_heap_object_of_size_zero_hangs_the_readers`), which this seed's cases
-/// do not reach and a watchdog turns into a failure naming the case.
+/// of this corpus aborts the process or hangs it: the one kind that made the HDF5
+/// library loop forever is refused before the library reads it (see
+/// `a_global_heap_object_of_size_zero_is_refused_not_looped_on`), and a watchdog turns
+/// any other into a failure naming the case.
 #[test]
 fn run_file_readers_survive_corruption() {
     let c = corpus();
@@ -1431,13 +1433,13 @@ fn run_file_readers_survive_corruption() {
 /// `H5HG__cache_heap_deserialize` (src/H5HGcache.c: an object of index 0 is taken as
 /// the free space and the parser advances by its size, 0), so reading any
 /// variable-length string of that heap — the root attribute `scene`, read by
-/// `RunFile::read` and by `RunWriter::resume` through the run's identity — never
-/// returns, where an error is due. The corruption property found it (a 4 KiB range
-/// zeroed across the heap of an interrupted run's `.part`). Not fixable in granhet
-/// short of patching the library; ignored, and the watchdog stops it after a minute.
+/// `RunFile::read` and by `RunWriter::resume` through the run's identity — would never
+/// return. The corruption property found it (a 4 KiB range zeroed across the heap of
+/// an interrupted run's `.part`). Every reader walks the heaps first (`io::heap`), so
+/// the file is refused with an error naming the byte, and resume rebuilds the `.part`
+/// from its checkpoint; the watchdog turns a regression into a failure after a minute.
 #[test]
-#[ignore = "HDF5 loops forever on a global-heap object of size 0 (H5HG__cache_heap_deserialize)"]
-fn hdf5_global_heap_object_of_size_zero_hangs_the_readers() {
+fn a_global_heap_object_of_size_zero_is_refused_not_looped_on() {
     let dir = temp_dir("global-heap");
     let path = dir.join("run.h5");
     interrupted_run(&path);
@@ -1454,15 +1456,19 @@ fn hdf5_global_heap_object_of_size_zero_hangs_the_readers() {
     let second = first + 16 + (size as usize).div_ceil(8) * 8;
     bytes[second..second + 16].fill(0);
     std::fs::write(&part, &bytes).expect("the damaged file");
-    let read = |p: PathBuf| move || RunFile::read(&p).is_ok();
     let (tx, rx) = std::sync::mpsc::channel();
-    let reader = read(part.clone());
+    let p = part.clone();
     std::thread::spawn(move || {
-        let _ = tx.send(reader());
+        let read = RunFile::read(&p).map(|_| ());
+        let resumed = RunWriter::resume(&p).map(|(w, _, _)| w.path().to_path_buf());
+        let _ = tx.send((read, resumed));
     });
     match rx.recv_timeout(STUCK) {
-        Ok(ok) => {
-            assert!(!ok, "a damaged heap read back");
+        Ok((read, resumed)) => {
+            let e = read.expect_err("a damaged heap read back").to_string();
+            assert!(e.contains("global heap") && e.contains("byte"), "{e}");
+            // The checkpoints are intact: resume rebuilds the run file from them.
+            assert!(resumed.is_ok(), "{resumed:?}");
             let _ = std::fs::remove_dir_all(&dir);
         }
         Err(_) => {

@@ -34,7 +34,7 @@ use hdf5::types::VarLenUnicode;
 use crate::Partner;
 use crate::protocol::{COLUMNS, Phase, ProtocolState, Row, Snapshot};
 
-use super::{IoError, apart};
+use super::{IoError, apart, heap};
 
 use super::state::{NamedArray, Values, from_arrays, to_arrays};
 
@@ -63,6 +63,21 @@ fn h5err(path: &Path, e: hdf5::Error) -> IoError {
         path: path.display().to_string(),
         message: e.to_string(),
     }
+}
+
+/// Opens an HDF5 file for reading, after [`heap::check`]: a damaged global heap the
+/// library would loop on is an error instead.
+pub(super) fn open(path: impl AsRef<Path>) -> hdf5::Result<hdf5::File> {
+    let path = path.as_ref();
+    heap::check(path).map_err(|m| hdf5::Error::from(m.as_str()))?;
+    hdf5::File::open(path)
+}
+
+/// Opens an HDF5 file for reading and writing, after [`heap::check`].
+fn open_rw(path: impl AsRef<Path>) -> hdf5::Result<hdf5::File> {
+    let path = path.as_ref();
+    heap::check(path).map_err(|m| hdf5::Error::from(m.as_str()))?;
+    hdf5::File::open_rw(path)
 }
 
 fn text(s: &str) -> Result<VarLenUnicode, hdf5::Error> {
@@ -358,7 +373,7 @@ fn read_rows(ts: &hdf5::Group, n: usize, exact: bool, path: &Path) -> Result<Vec
 /// Reads a checkpoint file, refusing what this granhet cannot continue.
 fn read_checkpoint_file(path: &Path) -> Result<Loaded, IoError> {
     let e = |x: hdf5::Error| h5err(path, x);
-    let f = hdf5::File::open(path).map_err(e)?;
+    let f = open(path).map_err(e)?;
     let format = get_str(&f, "format").map_err(e)?;
     if format != CHECKPOINT_FORMAT {
         return Err(IoError::Checkpoint(format!(
@@ -419,7 +434,7 @@ fn check_run_format(version: i64, path: &Path) -> Result<(), IoError> {
 /// The root attributes of a run file that say which run it is.
 fn read_identity(part: &Path) -> Result<Identity, IoError> {
     let e = |x: hdf5::Error| h5err(part, x);
-    let f = hdf5::File::open(part).map_err(e)?;
+    let f = open(part).map_err(e)?;
     let format = get_str(&f, "format").map_err(e)?;
     if format != FORMAT {
         return Err(IoError::Checkpoint(format!(
@@ -451,10 +466,10 @@ fn rebuild_part(part: &Path, dir: &Path, cp: &Loaded) -> Result<(), IoError> {
         let snaps = f.create_group("snapshots")?;
         // The run file being replaced, when it still opens: a second copy of every
         // snapshot it had written, for a snapshot file that cannot be read.
-        let old = hdf5::File::open(part).ok();
+        let old = open(part).ok();
         for k in 0..cp.snapshots {
             let name = format!("{k:06}");
-            let from_file = hdf5::File::open(dir.join(apart::snapshot_name(k)))
+            let from_file = open(dir.join(apart::snapshot_name(k)))
                 .and_then(|sf| sf.group("snapshot")?.copy_to(&snaps, &name));
             if let Err(e) = from_file {
                 if snaps.link_exists(&name) {
@@ -546,7 +561,7 @@ impl RunWriter {
         let lock = apart::OutputLock::acquire(&final_path)?;
         let dir = apart::checkpoint_dir(&final_path);
         let has_checkpoint = apart::has_checkpoint_trace(&dir)
-            || hdf5::File::open(&part)
+            || open(&part)
                 .and_then(|f| complete_checkpoints(&f.group("checkpoints")?))
                 .is_ok_and(|v| !v.is_empty());
         if has_checkpoint {
@@ -767,7 +782,7 @@ impl RunWriter {
         // The run file, in place: a kill inside this write can damage it, and resume
         // rebuilds it from the checkpoint just written.
         let part = self.part.clone();
-        let file = hdf5::File::open_rw(&part).map_err(|e| h5err(&part, e))?;
+        let file = open_rw(&part).map_err(|e| h5err(&part, e))?;
         let run = || -> hdf5::Result<()> {
             append_rows(
                 &file.group("timeseries")?,
@@ -776,7 +791,7 @@ impl RunWriter {
             )?;
             let sg = file.group("snapshots")?;
             for k in first..snaps {
-                let sf = hdf5::File::open(self.dir.join(apart::snapshot_name(k)))?;
+                let sf = open(self.dir.join(apart::snapshot_name(k)))?;
                 sf.group("snapshot")?.copy_to(&sg, &format!("{k:06}"))?;
             }
             set_i64(&file, "checkpoints", ncp as i64)?;
@@ -934,7 +949,7 @@ impl RunWriter {
 fn convert_in_file(part: &Path, dir: &Path, notes: &mut Vec<String>) -> Result<(), IoError> {
     let e = |x: hdf5::Error| h5err(part, x);
     let run = read_identity(part)?;
-    let file = hdf5::File::open(part).map_err(e)?;
+    let file = open(part).map_err(e)?;
     let cps = file.group("checkpoints").map_err(e)?;
     let names = complete_checkpoints(&cps).map_err(e)?;
     let Some(last) = names.last() else {
@@ -1118,7 +1133,7 @@ impl RunFile {
     /// Reads a run's file (complete or `.part`).
     pub fn read(path: &Path) -> Result<RunFile, IoError> {
         let e = |x: hdf5::Error| h5err(path, x);
-        let file = hdf5::File::open(path).map_err(e)?;
+        let file = open(path).map_err(e)?;
         let ts = file.group("timeseries").map_err(e)?;
         let mut timeseries = BTreeMap::new();
         let rows = ts.dataset("step").map_err(e)?.size();
@@ -1191,7 +1206,7 @@ impl RunFile {
             }
         }
         let e = |x: hdf5::Error| h5err(path, x);
-        let file = hdf5::File::open(path).map_err(e)?;
+        let file = open(path).map_err(e)?;
         let cps = file.group("checkpoints").map_err(e)?;
         let names = complete_checkpoints(&cps).map_err(e)?;
         let Some(last) = names.last() else {
@@ -1247,7 +1262,7 @@ impl SnapshotDetail {
     /// Reads the snapshot group `name` (a [`SnapshotInfo::name`]) of a run's file.
     pub fn read(path: &Path, name: &str) -> Result<SnapshotDetail, IoError> {
         let e = |x: hdf5::Error| h5err(path, x);
-        let file = hdf5::File::open(path).map_err(e)?;
+        let file = open(path).map_err(e)?;
         let g = file.group(&format!("snapshots/{name}")).map_err(e)?;
         let f64s = |g: &hdf5::Group, n: &str| read_bounded::<f64>(&g.dataset(n)?, ELEMENT_LIMIT);
         let i64s = |g: &hdf5::Group, n: &str| read_bounded::<i64>(&g.dataset(n)?, ELEMENT_LIMIT);

@@ -3,6 +3,7 @@
 
 mod apart;
 mod file;
+mod heap;
 pub mod lammps;
 mod run;
 pub mod state;

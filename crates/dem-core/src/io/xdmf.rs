@@ -13,7 +13,7 @@ pub fn write_sidecar(h5: &Path) -> Result<PathBuf, IoError> {
         path: h5.display().to_string(),
         message: x.to_string(),
     };
-    let file = hdf5::File::open(h5).map_err(e)?;
+    let file = super::file::open(h5).map_err(e)?;
     let sg = file.group("snapshots").map_err(e)?;
     let names = super::file::by_number(sg.member_names().map_err(e)?);
     let href = h5
