@@ -89,8 +89,30 @@ fn protocol_state_arrays_round_trip_exactly() {
 
 #[test]
 fn experiment_resumed_from_file_equals_uninterrupted() {
-    let cfg = small();
-    let dir = std::env::temp_dir().join(format!("granhet-resume-{}", std::process::id()));
+    let granhet = resumed_from_file_equals_uninterrupted(small(), "granhet");
+    // The LAMMPS contact convention as a scene key: it parses, runs, differs from the
+    // default and resumes to its own bits (its checkpoints carry the convention).
+    let mut cfg = dem_core::io::parse_scene(
+        "[specimen]\nwidth = 0.15\nheight = 0.225\n[material]\ncontact_convention = \"lammps\"\n[test]\nfinal_strain = 0.02\n",
+        "lammps scene",
+    )
+    .unwrap();
+    assert_eq!(
+        cfg.material.contact_convention,
+        dem_core::ContactConvention::Lammps
+    );
+    cfg.seed = small().seed;
+    let lammps = resumed_from_file_equals_uninterrupted(cfg, "lammps");
+    assert_ne!(bits(&granhet.state()), bits(&lammps.state()));
+    let e =
+        dem_core::io::parse_scene("[material]\ncontact_convention = \"pfc\"\n", "bad").unwrap_err();
+    assert!(e.to_string().contains("material.contact_convention"), "{e}");
+}
+
+/// Checkpoints `cfg`'s run into a file mid-consolidation, resumes it from the file and
+/// runs both to the end: the same bits. Returns the uninterrupted run.
+fn resumed_from_file_equals_uninterrupted(cfg: BiaxialConfig, tag: &str) -> Biaxial {
+    let dir = std::env::temp_dir().join(format!("granhet-resume-{tag}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("run.h5");
     // Uninterrupted reference.
@@ -133,6 +155,7 @@ fn experiment_resumed_from_file_equals_uninterrupted() {
     assert_eq!(f.checkpoint_steps, vec![at]);
     assert_eq!(f.status, "running");
     std::fs::remove_dir_all(&dir).unwrap();
+    full
 }
 
 #[test]

@@ -247,7 +247,7 @@ impl Biaxial {
                 wall_friction: m.wall_friction,
                 density: m.density,
                 thickness: m.thickness,
-                contact_convention: crate::scene::ContactConvention::Granhet,
+                contact_convention: m.contact_convention,
             },
             damping: Damping {
                 local: m.local_damping,

@@ -119,6 +119,11 @@ pub struct MaterialConfig {
     /// ([`Accuracy::time_step_factor`]; 0.2 for `default`, SPEC [choice]).
     #[serde(default = "preset_pending", deserialize_with = "given")]
     pub time_step_factor: f64,
+    /// Lever arms and history increment of frictional contacts: `granhet` (the
+    /// default: the contact point, SPEC section 2) or `lammps` (the full radii, as
+    /// LAMMPS `gran/hertz/history`; see [`crate::scene::ContactConvention`]). Files
+    /// written before this key existed ran with `granhet`.
+    pub contact_convention: crate::scene::ContactConvention,
 }
 
 impl Default for MaterialConfig {
@@ -133,6 +138,7 @@ impl Default for MaterialConfig {
             local_damping: 0.7,
             viscous_damping: 0.0,
             time_step_factor: 0.2,
+            contact_convention: crate::scene::ContactConvention::Granhet,
         }
     }
 }

@@ -39,7 +39,8 @@ pub struct Material {
 /// history. The two conventions differ by O(delta / r) in the spin terms and torques
 /// and by one step's increment at the start of a run; frictionless contacts are the
 /// same under both.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum ContactConvention {
     /// The tangential force acts at the contact point, the middle of the overlap:
     /// the spin terms of the relative velocity and the torques use `r_i - delta/2`
