@@ -98,6 +98,11 @@ RUNS: dict[str, tuple[str, list[str]]] = {
         f"viscous normal damping {VISCOUS:g} only",
         ["--set", "test.shear_damping=0", "--set", f"test.shear_viscous_damping={VISCOUS:g}"],
     ),
+    "damp_visc_tenth": (
+        f"viscous normal damping {VISCOUS:g} only, at a tenth of the rate",
+        ["--set", "test.shear_damping=0", "--set", f"test.shear_viscous_damping={VISCOUS:g}"]
+        + rate("1e-5"),
+    ),
     "damp_abs": (
         "absolute-velocity local damping 0.7 (Cundall)",
         D07 + ["--set", "test.shear_damping_frame=absolute"],
@@ -165,6 +170,8 @@ ENSEMBLES: dict[str, tuple[str, list[str]]] = {
         ["own_cons_07_tenth", "own_cons_07_tenth_rep1", "own_cons_07_tenth_rep2"],
     ),
     "none": ("no shearing damping, I = 1e-4", ["damp_none"]),
+    "visc": (f"viscous normal damping {VISCOUS:g} only, I = 1e-4", ["damp_visc"]),
+    "visc_tenth": (f"viscous normal damping {VISCOUS:g} only, I = 1e-5", ["damp_visc_tenth"]),
     "own_cons_none_tenth": (
         "no shearing damping, I = 1e-5, consolidated at 1e-5",
         ["own_cons_none_tenth"],
@@ -181,6 +188,7 @@ PAIRS = {
     "own_cons_tenth": "tenth",
     "own_cons_07_tenth": "d07_tenth",
     "own_cons_none_tenth": "none",
+    "visc_tenth": "visc",
 }
 # Strains at which ensembles are compared point by point.
 ENSEMBLE_STRAINS = (0.02, 0.05, 0.10)
@@ -251,7 +259,8 @@ def figures(s: dict) -> dict:
     q, qi = s["q"][past], s["q_interior"][past]
     rel = (q - qi) / qi
     lat = np.abs(s["sigma_lateral"][e > 0.002] / 300e3 - 1.0)
-    first = past.argmax()
+    # The series hold the shearing's rows: the first is the start of shearing.
+    first = 0
     return {
         "gap_median": float(np.median(rel)),
         "gap_abs_median": float(np.median(np.abs(rel))),
@@ -887,12 +896,19 @@ def findings(res: dict) -> str:
         else:
             w(f"- (b) a tenth of the rate: mean q {shift('rate_tenth')}: {ok[v['b']]}.")
     rates = [n for n in ("rate_10x", "rate_3x", "default", "rate_third", "rate_tenth") if n in r]
+    slow = [abs(r[n]["mean_q_shift"]) for n in ("rate_third", "rate_tenth") if n in r]
+    reach = sp["mean_q_range"] / sp["mean_q"]
     w(
         "- The rate series, mean q against the default's replicates: "
         + "; ".join(f"`{n}` {shift(n)}" for n in rates if n != "default")
-        + ". The faster rates carry inertia and damping force on top of the contact "
-        "stress; below the default the level moves by a few percent, about the "
-        "replicates' own scatter."
+        + ". The faster rates carry inertia and damping force on top of the contact stress"
+        + (
+            f"; below the default the level moves by at most {pct(max(slow), 1)}, "
+            + ("within" if max(slow) <= reach else "beyond")
+            + f" the replicates' own range ({pct(reach, 1)})."
+            if slow
+            else "."
+        )
     )
     damp = [n for n in DAMPING_VARIANTS[1:] if n in r]
     w(
@@ -909,6 +925,39 @@ def findings(res: dict) -> str:
             else "."
         )
     )
+    # The variants that move the level: are they themselves converged in rate?
+    ens = res.get("ensembles", {})
+    conv, unconverged = [], []
+    for key, base, what in (
+        ("own_cons_none_tenth", "none", "without damping"),
+        ("visc_tenth", "visc", "with viscous damping only"),
+    ):
+        if "against" in ens.get(key, {}):
+            a = ens[key]["against"]
+            conv.append(
+                f"{what} mean q goes from {ens[base]['mean_q'] / 1e3:.1f} to "
+                f"{ens[key]['mean_q'] / 1e3:.1f} kPa at a tenth of the rate "
+                f"({a['mean_q'] / 1e3:+.1f} kPa, against the replicates' "
+                f"{sp['mean_q_range'] / 1e3:.1f})"
+            )
+            unconverged.append(abs(a["mean_q"]) > sp["mean_q_range"])
+    local = [v[k] for k in ("c_damp_07", "c_damp_03") if k in v]
+    if conv:
+        w(
+            "  The local dampings of the mean flow (0.1-0.7) "
+            + ("agree" if all(local) else "do not all agree")
+            + " within the replicates' scatter. The weakly dissipative shearings (none, "
+            "viscous only at about 2 % of critical), at the rate: "
+            + "; ".join(conv)
+            + (
+                ". Neither is converged in rate, so neither is a quasi-static curve to "
+                "compare with; among the shearings that meet (a) and (b), (c) "
+                + ("holds." if all(local) else "is missed.")
+                if all(unconverged)
+                else ". At least one of them is converged in rate and still differs from "
+                "the default beyond the scatter: (c) is missed for it."
+            )
+        )
     if "preset_time" in res:
         pt = res["preset_time"]
         w(

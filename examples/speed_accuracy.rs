@@ -34,7 +34,8 @@ const FACTORS: [f64; 10] = [0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.45, 0.
 /// Inertial numbers of the loading-rate sweep (paper-size specimen): a decade in two
 /// steps, so that a tenth of each rate from 3e-4 up is in the sweep.
 const INERTIAL: [f64; 6] = [3e-5, 1e-4, 3e-4, 1e-3, 3e-3, 1e-2];
-/// Rates of the damping sweep: the `default` preset's and the `fast` one's.
+/// Rates of the damping sweep: three times the `default` preset's and the `fast` one's
+/// (the default's own rate is on the validation page, docs/validation.md).
 const DAMPING_RATES: [f64; 2] = [3e-4, 1e-3];
 /// Local damping coefficients of the damping sweep, in both frames (0 once).
 const DAMPING: [f64; 3] = [0.1, 0.3, 0.7];

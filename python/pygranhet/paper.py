@@ -86,12 +86,12 @@ QUICK: dict[str, dict[str, Any]] = {
 
 #: The first-peak detector of every specimen (SPEC section 5): the curve read on the
 #: rows by strain (0.02 %), a first peak only where q then falls by at least
-#: ``min_prominence`` Pa: 57 kPa, the largest difference at one strain between four
+#: ``min_prominence`` Pa: 63 kPa, the largest difference at one strain between four
 #: rounding-perturbed replicates of the paper-size specimen A at the default preset,
 #: measured by ``python benches/validation.py`` (docs/validation.md, "The first
 #: peak"). The same parameters serve the quick specimens, whose own spread is not
 #: measured.
-FIRST_PEAK: dict[str, Any] = {"min_prominence": 57e3, "strain_step": 2e-4}
+FIRST_PEAK: dict[str, Any] = {"min_prominence": 63e3, "strain_step": 2e-4}
 
 #: Strain maps are drawn at this many snapshots of the shearing, evenly spread.
 N_STRAIN_MAPS = 4

@@ -390,15 +390,16 @@ impl Default for BiaxialConfig {
 pub enum Accuracy {
     /// Twice the default time step at ten times the default rate: a twentieth of the
     /// shearing steps, for a curve that is not quasi-static on the paper-size
-    /// specimen (mean q some 25 % above the default's, the platens ahead of the
-    /// interior at the start; docs/validation.md, `rate_10x`); single collisions and
-    /// the energy of undamped scenes are integrated less accurately (impact contact
-    /// time about 1 % off). For a first look and for small specimens.
+    /// specimen (mean q 7 % above the default's replicates, beyond their 2 % range,
+    /// the platens ahead of the interior at the start; docs/validation.md,
+    /// `rate_10x`, at factor 0.2); single collisions and the energy of undamped scenes
+    /// are integrated less accurately (impact contact time about 1 % off). For a first
+    /// look and for small specimens.
     Fast,
     /// Factor 0.2 (SPEC) at inertial number 1e-4: on the paper-size specimen the
-    /// platens' deviator equals the interior's within 0.3 % (median), and slower
-    /// rates move the curve's level by a few percent, about the scatter of rounding
-    /// replicates (docs/validation.md).
+    /// platens' deviator equals the interior's within 0.1 % (median), and a third
+    /// and a tenth of the rate move the curve's level by 0.8 % and 0.3 %, within the
+    /// 2 % range of rounding replicates (docs/validation.md).
     #[default]
     Default,
     /// Half the default time step at a third of the default rate: three times the
