@@ -934,11 +934,15 @@ def findings(res: dict) -> str:
     ):
         if "against" in ens.get(key, {}):
             a = ens[key]["against"]
+            off = ens[key]["mean_q"] - sp["mean_q"]
             conv.append(
                 f"{what} mean q goes from {ens[base]['mean_q'] / 1e3:.1f} to "
                 f"{ens[key]['mean_q'] / 1e3:.1f} kPa at a tenth of the rate "
                 f"({a['mean_q'] / 1e3:+.1f} kPa, against the replicates' "
-                f"{sp['mean_q_range'] / 1e3:.1f})"
+                f"{sp['mean_q_range'] / 1e3:.1f}), which is {off / 1e3:+.1f} kPa from the "
+                "default's level, "
+                + ("within" if abs(off) <= sp["mean_q_range"] else "beyond")
+                + " their range"
             )
             unconverged.append(abs(a["mean_q"]) > sp["mean_q_range"])
     local = [v[k] for k in ("c_damp_07", "c_damp_03") if k in v]
