@@ -133,6 +133,17 @@ RUNS: dict[str, tuple[str, list[str]]] = {
         "thickness d at three times the rate",
         ["--set", "material.thickness=0.01"] + rate("3e-4"),
     ),
+    **{
+        f"spec_{x}": (f"specimen {x.upper()} (seed {k}), the default preset", ["--seed", str(k)])
+        for k, x in ((2, "b"), (3, "c"), (4, "d"))
+    },
+    **{
+        f"thick_d_{x}": (
+            f"specimen {x.upper()} (seed {k}) at thickness d",
+            ["--seed", str(k), "--set", "material.thickness=0.01"],
+        )
+        for k, x in ((2, "b"), (3, "c"), (4, "d"))
+    },
     "old_default": (
         "the previous default (I = 1e-3, absolute damping, no ramp, servo cap 1)",
         D07
@@ -177,6 +188,9 @@ ENSEMBLES: dict[str, tuple[str, list[str]]] = {
         ["own_cons_none_tenth"],
     ),
 }
+# Specimens B-D of the paper at both thicknesses (A is `default` and `thick_d`).
+SPECIMENS_BD = ["spec_b", "spec_c", "spec_d"]
+THICK_BD = ["thick_d_b", "thick_d_c", "thick_d_d"]
 # The shearing damping variants of criterion (c), the default's own first.
 DAMPING_VARIANTS = ["default", "damp_07", "damp_03", "damp_none", "damp_visc", "damp_abs"]
 # ensemble -> the ensemble it differs from in one thing only (rate, damping or the
@@ -384,7 +398,7 @@ def analyse(out: Path) -> dict:
         "stress_std": float(g[:, 1].std(ddof=1)),
     }
     res["ensembles"] = ensembles(data)
-    for n in ["default", "thick_d", "old_default"]:
+    for n in ["default", "thick_d", "old_default", *SPECIMENS_BD, *THICK_BD]:
         if n in data:
             try:
                 res["runs"][n]["heterogeneity"] = heterogeneity(out, n)
@@ -1015,6 +1029,30 @@ def findings(res: dict) -> str:
             "at 0.1 %: it removes the jump in platen speed and costs nothing measurable."
         )
         w("")
+
+    def span_bd() -> str:
+        """Mean h_r, peak and dilatancy of A-D at both thicknesses, where all ran."""
+        soft, hard = ["default", *SPECIMENS_BD], ["thick_d", *THICK_BD]
+        if not all(n in r and "mean_h_r" in r[n].get("heterogeneity", {}) for n in soft + hard):
+            return ""
+
+        def rng(names, f):
+            v = [f(r[n]) for n in names]
+            return min(v), max(v)
+
+        def h(x):
+            return x["heterogeneity"]["mean_h_r"]
+
+        hs, hh = rng(soft, h), rng(hard, h)
+        ps, ph = rng(soft, lambda x: x["peak_q"]), rng(hard, lambda x: x["peak_q"])
+        es, eh = rng(soft, lambda x: x["ev_final"]), rng(hard, lambda x: x["ev_final"])
+        return (
+            f"; over specimens A-D, mean h_r is {hs[0]:.3f}-{hs[1]:.3f} at 1 m and "
+            f"{hh[0]:.3f}-{hh[1]:.3f} at d, the peak q {kpa(ps[0])}-{kpa(ps[1])} and "
+            f"{kpa(ph[0])}-{kpa(ph[1])} kPa, the volumetric strain at 15 % "
+            f"{pct(es[0], 2)} to {pct(es[1], 2)} and {pct(eh[0], 2)} to {pct(eh[1], 2)}"
+        )
+
     if "thick_d" in r:
         t = r["thick_d"]
         ht = d.get("heterogeneity", {})
@@ -1022,7 +1060,7 @@ def findings(res: dict) -> str:
         w("## Thickness: the soft paper regime and the rigid limit")
         w("")
         rows = []
-        for n in ("default", "thick_d", "thick_d_3x"):
+        for n in ("default", *SPECIMENS_BD, "thick_d", *THICK_BD, "thick_d_3x"):
             if n not in r:
                 continue
             x = r[n]
@@ -1078,7 +1116,9 @@ def findings(res: dict) -> str:
             f"{t['steps'] / d['steps']:.1f} times the steps. The paper's Table 1 (mean h_r "
             f"0.225-0.266) points to the soft regime: specimen A's mean h_r is "
             f"{ht.get('mean_h_r', float('nan')):.3f} at thickness 1 m and "
-            f"{hd.get('mean_h_r', float('nan')):.3f} at d. **Decision:** the paper preset "
+            f"{hd.get('mean_h_r', float('nan')):.3f} at d"
+            + span_bd()
+            + ". **Decision:** the paper preset "
             "keeps thickness 1 m, named the paper's soft regime, and reports its overlaps "
             "in every run (`overlap_mean`, `overlap_max`); the rigid limit is the named "
             "choice `examples/rigid_limit.toml` (`material.thickness = 0.01`), whose gap "

@@ -104,14 +104,19 @@ def test_accuracy_presets_apply_and_explicit_keys_win(tmp_path):
     fast = pygranhet.biaxial(tmp_path / "f.h5", scene=scene, accuracy="fast", progress=False)
     stored = tomllib.loads(pygranhet.open(tmp_path / "f.h5").scene)
     assert stored["accuracy"] == "fast"
+    # The preset also sets the consolidation's rate (its servo cap), apart from the
+    # shearing's.
+    assert stored["test"]["consolidation_inertial_number"] == 1e-3
     # The fast preset doubles the time-step factor (0.4 against 0.2) and shears at
     # ten times the rate (inertial number 1e-3 against 1e-4): the same strain in clearly
     # fewer steps (the generation's length varies, so not by a fixed ratio).
     assert fast["steps"] < 0.8 * default["steps"], (fast["steps"], default["steps"])
-    # A factor and an inertial number the scene gives explicitly win over the preset's.
+    # A factor and inertial numbers the scene gives explicitly win over the preset's.
     pinned = tmp_path / "pinned.toml"
     pinned.write_text(
-        SCENE.replace("[test]\n", "[test]\ninertial_number = 1e-4\n")
+        SCENE.replace(
+            "[test]\n", "[test]\ninertial_number = 1e-4\nconsolidation_inertial_number = 1e-4\n"
+        )
         + "[material]\ntime_step_factor = 0.2\n"
     )
     same = pygranhet.biaxial(tmp_path / "p.h5", scene=pinned, accuracy="fast", progress=False)
