@@ -129,6 +129,21 @@ RUNS: dict[str, tuple[str, list[str]]] = {
     ),
     "ramp_none": ("no smooth start", ["--set", "test.ramp_strain=0"]),
     "thick_d": ("thickness d (0.01 m): the rigid limit", ["--set", "material.thickness=0.01"]),
+    # The rigid limit "validated the same way" (issue 12): its own rounding replicates
+    # and a tenth of its rate (about 7.4 million shearing steps; resumable from its
+    # checkpoints with `granhet resume`).
+    "thick_d_rep1": (
+        "thickness d, rounding replicate 1",
+        ["--set", "material.thickness=0.01"] + rep(1),
+    ),
+    "thick_d_rep2": (
+        "thickness d, rounding replicate 2",
+        ["--set", "material.thickness=0.01"] + rep(2),
+    ),
+    "thick_d_tenth": (
+        "thickness d at a tenth of the rate (I = 1e-5)",
+        ["--set", "material.thickness=0.01"] + rate("1e-5"),
+    ),
     "thick_d_3x": (
         "thickness d at three times the rate",
         ["--set", "material.thickness=0.01"] + rate("3e-4"),
