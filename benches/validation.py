@@ -683,12 +683,18 @@ def ensemble_lines(res: dict) -> list[str]:
             + f" the scatter (q at 5 % {dq('d07')}): the mean-flow damping leaves the "
             "level " + ("alone." if c else "changed.")
         )
-    if within("d07_tenth") is not None:
+    c7 = within("d07_tenth")
+    if c7 is not None:
         reading.append(
-            f"But at 0.7 the curve is not converged in rate: a tenth of the rate moves its "
-            f"level by {dl('d07_tenth')} and q at 5 % by {dq('d07_tenth')}, so a strong "
-            "damping of the fluctuations still stiffens the hardening branch at I = 1e-4; "
-            "that is why the default is 0.1, not the 0.7 of the generation."
+            f"At 0.7 a tenth of the rate moves the level by {dl('d07_tenth')} and q at 5 % "
+            f"by {dq('d07_tenth')}: "
+            + (
+                "converged in rate too."
+                if c7
+                else "not converged in rate, so a strong damping of the fluctuations still "
+                "stiffens the hardening branch at I = 1e-4; that is why the default is 0.1, "
+                "not the 0.7 of the generation."
+            )
         )
     if within("own_cons_tenth") is not None or within("own_cons_07_tenth") is not None:
         parts = []
