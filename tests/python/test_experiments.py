@@ -35,7 +35,7 @@ def test_biaxial_runs_reports_progress_and_writes_a_complete_file(tmp_path):
     assert "shear" in phases and len(phases) >= 2
     run = pygranhet.open(out)
     assert run.status == "complete" and run.seed == 3
-    with pytest.raises(pygranhet.FileError, match="exists"):
+    with pytest.raises(pygranhet.FileError, match=r"exists; refusing .*\(pass force=True\)$"):
         pygranhet.biaxial(out, scene=scene, progress=False)
 
 

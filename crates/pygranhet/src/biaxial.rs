@@ -15,6 +15,10 @@ use crate::errors::{FileError, SceneError, SimulationError, check_interrupt, gua
 fn io_to_py(e: IoError) -> PyErr {
     let msg = e.to_string();
     match e {
+        // The engine's message names the command-line flag; in Python it is an argument.
+        IoError::Exists { path } => FileError::new_err(format!(
+            "{path} exists; refusing to overwrite it (pass force=True)"
+        )),
         IoError::Scene { .. } => SceneError::new_err(msg),
         IoError::Protocol(_) => SimulationError::new_err(msg),
         _ => FileError::new_err(msg),
