@@ -763,7 +763,7 @@ def verdicts(res: dict) -> dict:
     if "against" in ens.get("d07", {}):
         v["c_damp_07"] = level("d07")
     for n in DAMPING_VARIANTS[1:]:
-        if n in r:
+        if n in r and f"c_{n}" not in v:
             v[f"c_{n}"] = abs(r[n]["mean_q"] - sp["mean_q"]) <= sp["mean_q_range"]
     return v
 
