@@ -15,6 +15,8 @@ TOOLS=(
   "matplotlib>=3.8"    # plots (imported lazily by the package)
   "tqdm>=4.66"         # progress bars of runs from Python
   "mypy>=1.11"         # stubtest: _native.pyi against the built module
+  "dask[distributed]>=2024.8"  # the heterogeneity study's workers (pygranhet.study)
+  "pyarrow>=15"        # the study's results table (Parquet)
 )
 if [ ! -x "$VENV/bin/python" ]; then
   python3 -m venv "$VENV"

@@ -13,7 +13,7 @@ from pygranhet._native import (
     SimulationError,
     __version__,
 )
-from pygranhet.experiments import biaxial
+from pygranhet.experiments import biaxial, resume
 from pygranhet.files import RunFile, Snapshot, open_run
 from pygranhet.lammps import read_lammps_dump, write_lammps_data
 from pygranhet.simulation import Simulation
@@ -29,6 +29,7 @@ __all__ = [
     "open",
     "open_run",
     "read_lammps_dump",
+    "resume",
     "GranhetError",
     "SceneError",
     "Simulation",

@@ -21,6 +21,8 @@ __all__ = [
     "read_lammps_dump",
     "write_lammps_data",
     "run_biaxial",
+    "resume_biaxial",
+    "resolve_scene",
     "heterogeneity",
     "particle_strain",
     "find_peaks",
@@ -33,6 +35,7 @@ __all__ = [
     "shear_band",
     "band_evolution",
     "consistency",
+    "packing_structure",
 ]
 
 __version__: str
@@ -183,6 +186,21 @@ def couple_stress_size_study(
     periodic: _Periodic | None = None,
     centres: NDArray[np.float64] | None = None,
 ) -> dict[str, Any]: ...
+def packing_structure(
+    positions: NDArray[np.float64],
+    radii: NDArray[np.float64],
+    pairs: NDArray[np.int64],
+    points: NDArray[np.float64],
+    forces: NDArray[np.float64],
+    wall_particles: NDArray[np.int64],
+    wall_points: NDArray[np.float64],
+    wall_forces: NDArray[np.float64],
+    box_: tuple[tuple[float, float], tuple[float, float]] | None = None,
+    *,
+    n_neighbors: int = 6,
+    margin_diameters: float = 2.0,
+    periodic: _Periodic | None = None,
+) -> dict[str, Any]: ...
 def read_run(path: str) -> dict[str, Any]: ...
 def read_snapshot(path: str, name: str) -> dict[str, Any]: ...
 def read_lammps_dump(path: str) -> list[dict[str, Any]]: ...
@@ -197,6 +215,20 @@ def write_lammps_data(
     spins: NDArray[np.float64] | None = None,
     title: str = "granhet packing",
 ) -> None: ...
+def resolve_scene(
+    *,
+    scene: str | None = None,
+    seed: int | None = None,
+    rate: float | None = None,
+    accuracy: str | None = None,
+    overrides: list[str] | None = None,
+) -> str: ...
+def resume_biaxial(
+    path: str,
+    *,
+    progress: Callable[[int, str, float, float], object] | None = None,
+    every: int = 1000,
+) -> dict[str, Any]: ...
 def run_biaxial(
     output: str,
     *,

@@ -85,19 +85,7 @@ def biaxial(
     if accuracy is not None and not isinstance(accuracy, str):
         raise TypeError(f"`accuracy` must be a str or None, got {accuracy!r}")
     sets = None if overrides is None else _override_strings(overrides)
-    close: Callable[[], None] | None = None
-    callback: Progress | None
-    if progress is True:
-        try:
-            callback, close = _tqdm_progress(_final_strain(text))
-        except ImportError:
-            callback = None
-    elif progress is False or progress is None:
-        callback = None
-    elif callable(progress):
-        callback = progress
-    else:
-        raise TypeError(f"`progress` must be a bool or a callable, got {progress!r}")
+    callback, close = _progress(progress, text)
     try:
         return _native.run_biaxial(
             os.fspath(output),
@@ -110,6 +98,46 @@ def biaxial(
             progress=callback,
             every=every,
         )
+    finally:
+        if close is not None:
+            close()
+
+
+def _progress(
+    progress: bool | Progress | None, scene: str | None
+) -> tuple[Progress | None, Callable[[], None] | None]:
+    """The callable the engine calls and what closes it afterwards."""
+    if progress is True:
+        try:
+            return _tqdm_progress(_final_strain(scene))
+        except ImportError:
+            return None, None
+    if progress is False or progress is None:
+        return None, None
+    if callable(progress):
+        return progress, None
+    raise TypeError(f"`progress` must be a bool or a callable, got {progress!r}")
+
+
+def resume(
+    path: str | os.PathLike[str], *, progress: bool | Progress = True, every: int = 1000
+) -> dict[str, Any]:
+    """Continue the interrupted run ``path`` (its ``.h5.part``, or the name it will
+    have) from its last checkpoint to the end, as ``granhet resume`` does: bit for bit
+    the run that was not interrupted. ``progress`` and ``every`` as in
+    :func:`biaxial`; returns the same summary.
+
+    Raises
+    ------
+    pygranhet.FileError
+        No interrupted run at ``path``, a file another live run holds, or a damaged
+        file (the message says what is wrong).
+    """
+    if isinstance(every, bool) or not isinstance(every, int) or every < 1:
+        raise ValueError(f"`every` must be a positive int, got {every!r}")
+    callback, close = _progress(progress, None)
+    try:
+        return _native.resume_biaxial(os.fspath(path), progress=callback, every=every)
     finally:
         if close is not None:
             close()

@@ -4,7 +4,8 @@
 //! wall geometry — no simulation types — so specimens from any source (this workspace's
 //! engine, LAMMPS, PFC, image analysis) can be analysed. Formulas follow the project
 //! specification (heterogeneity §1, particle strain and shear bands §3, force chains §4,
-//! first peak, its markers and replicate statistics §5, couple stress §6).
+//! first peak, its markers and replicate statistics §5, couple stress §6, the packing's
+//! covariates of the heterogeneity study §9).
 //!
 //! Conventions: SI units; tensors are tension-positive inside the crate and reported
 //! compression-positive through [`to_compression_positive`] / [`principal_stress`]; 2D
@@ -48,6 +49,7 @@ mod force_chains;
 mod geometry;
 mod heterogeneity;
 mod neighbors;
+mod packing;
 mod peak;
 mod periodic;
 mod rng;
@@ -78,6 +80,7 @@ pub use neighbors::{
     Neighborhoods, contact_neighbors, delaunay_neighbors, delaunay_neighbors_periodic, k_nearest,
     k_nearest_periodic,
 };
+pub use packing::{PackingParams, PackingStructure, packing_structure};
 pub use peak::{
     LinearFit, Marker, Peak, PeakMarkers, PeakParams, PeakReport, Peaks, ReplicatePeakStats,
     ReplicateSpread, find_peaks, linear_fit, local_maxima, moving_average, peak_markers,

@@ -710,3 +710,81 @@ pub fn consistency<'py>(
     d.set_item("coarse_n", c.coarse.n)?;
     Ok(d)
 }
+
+/// The packing's covariates of the heterogeneity study (SPEC section 9): hexatic
+/// order of the `n_neighbors` shell (particles within `margin_diameters` of the walls
+/// of `box_` left out of its means), mechanical coordination, overlaps / d and the
+/// porosity of `box_` = `((xmin, ymin), (xmax, ymax))` (None: no walls, NaN porosity,
+/// wall contacts counted in the coordination only), across the sides of `periodic`.
+#[pyfunction]
+#[pyo3(signature = (positions, radii, pairs, points, forces, wall_particles, wall_points, wall_forces, box_=None, *, n_neighbors=6, margin_diameters=2.0, periodic=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn packing_structure<'py>(
+    py: Python<'py>,
+    positions: PyReadonlyArray2<'py, f64>,
+    radii: PyReadonlyArray1<'py, f64>,
+    pairs: PyReadonlyArray2<'py, i64>,
+    points: PyReadonlyArray2<'py, f64>,
+    forces: PyReadonlyArray2<'py, f64>,
+    wall_particles: PyReadonlyArray1<'py, i64>,
+    wall_points: PyReadonlyArray2<'py, f64>,
+    wall_forces: PyReadonlyArray2<'py, f64>,
+    box_: Option<((f64, f64), (f64, f64))>,
+    n_neighbors: usize,
+    margin_diameters: f64,
+    periodic: Option<PyPeriodic>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let periodic = periodic_box("periodic", periodic)?;
+    let pos = rows2("positions", &positions)?;
+    let rad = radii.as_array().to_vec();
+    let c = ContactArrays::new(
+        &pairs,
+        &points,
+        &forces,
+        &wall_particles,
+        &wall_points,
+        &wall_forces,
+    )?;
+    let boundary = match box_ {
+        Some(((x0, y0), (x1, y1))) => Boundary::Box {
+            min: [x0, y0],
+            max: [x1, y1],
+        },
+        None => Boundary::None,
+    };
+    let params = hetero_analysis::PackingParams {
+        n_neighbors,
+        margin_diameters,
+    };
+    let s = py
+        .detach(|| {
+            hetero_analysis::packing_structure(
+                &pos,
+                &rad,
+                &c.view().with_periodic(periodic),
+                &boundary,
+                &params,
+            )
+        })
+        .map_err(analysis_to_py)?;
+    let d = PyDict::new(py);
+    let n = s.psi6_particle.len();
+    let flat: Vec<f64> = s.psi6_particle.iter().flat_map(|p| [p[0], p[1]]).collect();
+    d.set_item(
+        "psi6_particle",
+        Array2::from_shape_vec((n, 2), flat)
+            .expect("n x 2 elements")
+            .into_pyarray(py),
+    )?;
+    d.set_item("near_boundary", s.near_boundary.into_pyarray(py))?;
+    d.set_item("psi6", s.psi6)?;
+    d.set_item("psi6_global", s.psi6_global)?;
+    d.set_item("n_included", s.n_included)?;
+    d.set_item("mechanical_coordination", s.mechanical_coordination)?;
+    d.set_item("rattlers", s.rattlers)?;
+    d.set_item("mean_overlap", s.mean_overlap)?;
+    d.set_item("max_overlap", s.max_overlap)?;
+    d.set_item("n_overlaps", s.n_overlaps)?;
+    d.set_item("porosity", s.porosity)?;
+    Ok(d)
+}

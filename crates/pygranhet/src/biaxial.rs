@@ -46,6 +46,23 @@ pub fn run_biaxial<'py>(
     progress: Option<Py<PyAny>>,
     every: u64,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let cfg = config(scene, seed, rate, accuracy, overrides)?;
+    let path = Path::new(output);
+    // Placement of a large specimen takes a while: without the GIL, so other Python
+    // threads run; a Ctrl-C meanwhile is noticed at the first progress check.
+    let (b, w) = guarded(|| py.detach(|| io::start(cfg, path, force)))?.map_err(io_to_py)?;
+    drive(py, b, w, progress, every)
+}
+
+/// The configuration of a run: `scene` (TOML text) or the preset, the accuracy
+/// preset, the `KEY=VALUE` overrides, the seed and the shearing rate.
+fn config(
+    scene: Option<&str>,
+    seed: Option<u64>,
+    rate: Option<f64>,
+    accuracy: Option<&str>,
+    overrides: Option<Vec<String>>,
+) -> PyResult<BiaxialConfig> {
     let accuracy = accuracy
         .map(|a| {
             a.parse::<Accuracy>().map_err(|e| {
@@ -80,11 +97,54 @@ pub fn run_biaxial<'py>(
     if let Some(r) = rate {
         cfg.test.strain_rate = Some(r);
     }
+    Ok(cfg)
+}
+
+/// The full configuration a run of these arguments would have, as the TOML text its
+/// file stores (every key, defaults and preset filled in), checked as a run checks
+/// it: a bad key or value raises `SceneError` naming it. Nothing is run or written.
+#[pyfunction]
+#[pyo3(signature = (*, scene=None, seed=None, rate=None, accuracy=None, overrides=None))]
+pub fn resolve_scene(
+    scene: Option<&str>,
+    seed: Option<u64>,
+    rate: Option<f64>,
+    accuracy: Option<&str>,
+    overrides: Option<Vec<String>>,
+) -> PyResult<String> {
+    let cfg = config(scene, seed, rate, accuracy, overrides)?;
+    cfg.validate()
+        .map_err(|e| SceneError::new_err(format!("scene: {e}")))?;
+    Ok(io::scene_to_toml(&cfg))
+}
+
+/// Resumes the interrupted run `path` (its `.h5.part`, or the final name) from its
+/// last checkpoint and drives it to the end, as `granhet resume` does, bit for bit
+/// the run that was not interrupted; `progress` and `every` as in [`run_biaxial`].
+/// Returns the run's summary.
+#[pyfunction]
+#[pyo3(signature = (path, *, progress=None, every=1000))]
+pub fn resume_biaxial<'py>(
+    py: Python<'py>,
+    path: &str,
+    progress: Option<Py<PyAny>>,
+    every: u64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let path = Path::new(path);
+    let (b, w) = guarded(|| py.detach(|| io::reopen(path)))?.map_err(io_to_py)?;
+    drive(py, b, w, progress, every)
+}
+
+/// Drives a started or reopened run to the end, reporting progress every `every`
+/// steps and stopping after a checkpoint on Ctrl-C or an exception of `progress`.
+fn drive<'py>(
+    py: Python<'py>,
+    b: dem_core::protocol::Biaxial,
+    w: io::RunWriter,
+    progress: Option<Py<PyAny>>,
+    every: u64,
+) -> PyResult<Bound<'py, PyDict>> {
     let every = every.max(1);
-    let path = Path::new(output);
-    // Placement of a large specimen takes a while: without the GIL, so other Python
-    // threads run; a Ctrl-C meanwhile is noticed at the first progress check.
-    let (b, w) = guarded(|| py.detach(|| io::start(cfg, path, force)))?.map_err(io_to_py)?;
     let since = interrupts();
     let mut raised: Option<PyErr> = None;
     let mut late: Option<PyErr> = None;

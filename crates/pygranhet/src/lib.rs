@@ -27,6 +27,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(files::read_snapshot, m)?)?;
     lammps::register(m)?;
     m.add_function(wrap_pyfunction!(biaxial::run_biaxial, m)?)?;
+    m.add_function(wrap_pyfunction!(biaxial::resume_biaxial, m)?)?;
+    m.add_function(wrap_pyfunction!(biaxial::resolve_scene, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::heterogeneity, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::particle_strain, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::find_peaks, m)?)?;
@@ -39,6 +41,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(analysis::shear_band, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::band_evolution, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::consistency, m)?)?;
+    m.add_function(wrap_pyfunction!(analysis::packing_structure, m)?)?;
     m.add_function(wrap_pyfunction!(errors::_panic_for_tests, m)?)?;
     Ok(())
 }
