@@ -21,7 +21,7 @@ Top-level keys (a key not listed is an error naming it)::
     min_prominence = 63e3       # the first-peak threshold, Pa (SPEC section 5)
     couple_stress = true        # the characterization size and its null model
     [quick]                     # what --quick changes: seeds and scene keys
-    seeds = [1, 2]
+    seeds = [1, 2]              # every family's seeds (its own `seeds` too)
     scene = { specimen = { width = 0.1, height = 0.15 } }
     [[family]]                  # one table per family
     name = "hexagonal"
@@ -72,7 +72,8 @@ FIRST_PEAK_DEFAULT = 63e3
 BOOTSTRAP = 2000
 BOOTSTRAP_SEED = 0
 #: Shuffles of the tangential-force signs in the couple-stress null model.
-NULL_SHUFFLES = 1
+#: Other thresholds the characterization size is read at (SPEC section 6's sweep).
+THRESHOLD_SWEEP = (0.02, 0.10)
 RESULTS = "results.parquet"
 RESULTS_CSV = "results.csv"
 SUMMARY = "summary.json"
@@ -206,6 +207,7 @@ def load(study: str | os.PathLike[str] | dict[str, Any], *, quick: bool = False)
     if not isinstance(couple, bool):
         raise StudyError(f"`analysis.couple_stress` must be true or false, got {couple!r}")
     flat_base = _dotted(base)
+    quick_seeds = False
     if quick:
         q = raw.get("quick", {})
         if not isinstance(q, dict):
@@ -215,6 +217,7 @@ def load(study: str | os.PathLike[str] | dict[str, Any], *, quick: bool = False)
                 raise StudyError(f"unknown key `quick.{k}` (known: seeds, scene)")
         if "seeds" in q:
             seeds = _seeds(q["seeds"], "quick.seeds")
+            quick_seeds = True
         if not isinstance(q.get("scene", {}), dict):
             raise StudyError("`quick.scene` must be a table of scene keys")
         flat_base.update(_dotted(q.get("scene", {})))
@@ -260,6 +263,9 @@ def load(study: str | os.PathLike[str] | dict[str, Any], *, quick: bool = False)
         if not isinstance(levels, list) or not levels:
             raise StudyError(f"`{where}.levels` must be a non-empty list")
         fseeds = _seeds(fam["seeds"], f"{where}.seeds") if "seeds" in fam else seeds
+        if quick_seeds:
+            # --quick: every family takes the quick seeds, its own ones included.
+            fseeds = seeds
         for li, lv in enumerate(levels):
             lwhere = f"{where}.levels[{li}]"
             if lv is None:
@@ -319,6 +325,20 @@ def _shuffled_contacts(contacts: dict[str, Any], positions: Any, seed: int) -> d
     sign = np.random.default_rng(seed).choice([-1.0, 1.0], size=len(f))[:, None]
     c["forces"] = fn + sign * ft
     return c
+
+
+def _size_at(res: Any, threshold: float) -> float:
+    """The characterization size in diameters read on a computed study's ratio curve
+    at another threshold: the smallest R beyond which ``J(mu_R)/J(mu at R = d)`` stays
+    below it (NaN when it never does, or the ratio is undefined)."""
+    ratio = np.asarray(res.ratio)
+    if ratio.size == 0 or not np.all(np.isfinite(ratio)):
+        return math.nan
+    above = np.nonzero(ratio >= threshold)[0]
+    k = 0 if above.size == 0 else int(above[-1]) + 1
+    if k >= ratio.size:
+        return math.nan
+    return float(res.radii[k] / res._get("diameter"))
 
 
 def _angle(sin_value: float) -> float:
@@ -403,6 +423,9 @@ def analyse(h5: str | os.PathLike[str], analysis: dict[str, Any]) -> dict[str, A
         for tag, res in (("", cs), ("null_", null)):
             size = res.characterization_size_over_d
             r[f"{tag}characterization_size_over_d"] = nan if size is None else float(size)
+            # The threshold swept (SPEC section 6): the same curve read at 2 % and 10 %.
+            for t in THRESHOLD_SWEEP:
+                r[f"{tag}characterization_size_over_d_t{round(100 * t):02d}"] = _size_at(res, t)
     r["final_axial_strain"] = float(e[-1])
     r["final_volumetric_strain"] = float(rows["volumetric_strain"][-1])
     r["wall_interior_gap"] = (

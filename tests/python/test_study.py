@@ -108,6 +108,28 @@ def test_the_covariates_are_the_engines_own_figures(serial: Path) -> None:
     assert p.max_overlap == pytest.approx(rows["overlap_max"][0], rel=1e-12)
 
 
+def test_the_threshold_sweep_reads_the_engines_curve_as_the_engine_does(serial: Path) -> None:
+    from pygranhet.analysis import CoupleStressSize
+
+    run = pygranhet.open(serial / "runs" / "random-00-s1.h5")
+    ref = run.shear_snapshots()[0]
+    args = (ref.positions, ref.radii, run.contacts(ref), run.box(ref))
+    for t in (0.02, 0.05, 0.1, 0.3):
+        cs = CoupleStressSize(threshold=t).compute(*args)
+        size = cs.characterization_size_over_d
+        got = study._size_at(cs, t)
+        assert (size is None and math.isnan(got)) or got == size, (t, size, got)
+    import pyarrow.parquet as pq
+
+    rows = {r["id"]: r for r in pq.read_table(serial / study.RESULTS).to_pylist()}
+    r = rows["random-00-s1"]
+    cs = CoupleStressSize().compute(*args)
+    for t in study.THRESHOLD_SWEEP:
+        want = study._size_at(cs, t)
+        got = r[f"characterization_size_over_d_t{round(100 * t):02d}"]
+        assert (math.isnan(want) and math.isnan(got)) or want == got
+
+
 def test_two_local_workers_give_the_serial_table_bit_for_bit(serial: Path, tmp_path: Path) -> None:
     study.run(TINY, tmp_path, workers=2)
     assert table_bytes(tmp_path) == table_bytes(serial)
