@@ -83,15 +83,28 @@ pub fn run_resume(file: &Path) -> Result<RunSummary, IoError> {
     Ok(summary)
 }
 
+/// A stress in kPa as written: whole kPa from 1 kPa up, every digit below (300 Pa is
+/// `0.3`, not `0`).
+fn kpa(p: f64) -> String {
+    if p >= 1e3 {
+        format!("{:.0}", p / 1e3)
+    } else {
+        format!("{}", p / 1e3)
+    }
+}
+
 fn describe(b: &Biaxial, output: &Path) {
     let c = b.config();
+    for w in c.warnings() {
+        eprintln!("warning: {w}");
+    }
     eprintln!(
-        "granhet biaxial: {} disks, {:.3} m x {:.3} m, seed {}, confining {:.0} kPa, rate {:.4} 1/s, to {:.1} % axial strain -> {}",
+        "granhet biaxial: {} disks, {:.3} m x {:.3} m, seed {}, confining {} kPa, rate {:.4} 1/s, to {:.1} % axial strain -> {}",
         b.simulation().len(),
         c.specimen.width,
         c.specimen.height,
         c.seed,
-        c.test.confining_stress / 1e3,
+        kpa(c.test.confining_stress),
         b.strain_rate(),
         100.0 * c.test.final_strain,
         output.display()

@@ -37,3 +37,35 @@ fn runaway_arguments_are_refused_with_what_to_pass() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_confining_stress_meant_in_kpa_is_warned_of_and_printed_as_given() {
+    let dir = std::env::temp_dir().join(format!("granhet-kpa-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("soft.h5");
+    let o = Command::new(BIN)
+        .args(["biaxial", "-o", out.to_str().unwrap(), "--force"])
+        .args([
+            "--set",
+            "test.confining_stress=300",
+            "--set",
+            "specimen.width=0.05",
+        ])
+        .args([
+            "--set",
+            "specimen.height=0.075",
+            "--set",
+            "test.final_strain=0.002",
+        ])
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{e}");
+    assert!(
+        e.contains("warning: test.confining_stress = 300 Pa is below 1 kPa"),
+        "{e}"
+    );
+    // Not "confining 0 kPa".
+    assert!(e.contains("confining 0.3 kPa"), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

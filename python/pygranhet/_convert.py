@@ -52,3 +52,63 @@ def as_periodic(name: str, value: object) -> Periodic | None:
             )
         axes.append((lo, hi))
     return (axes[0], axes[1])
+
+
+Box = tuple[tuple[float, float], tuple[float, float]]
+
+
+def as_pair(name: str, value: object) -> tuple[float, float]:
+    """Two finite floats ``(x, y)``, or ``TypeError``/``ValueError`` naming ``name``."""
+    if isinstance(value, (str, bytes)) or not isinstance(value, (tuple, list, np.ndarray)):
+        raise TypeError(f"`{name}` must be a pair (x, y) of numbers, got {value!r}")
+    if len(value) != 2:
+        raise TypeError(f"`{name}` must be a pair (x, y) of numbers, got {len(value)}: {value!r}")
+    try:
+        x, y = float(value[0]), float(value[1])
+    except (TypeError, ValueError):
+        raise TypeError(f"`{name}` must be a pair (x, y) of numbers, got {value!r}") from None
+    if not (np.isfinite(x) and np.isfinite(y)):
+        raise ValueError(f"`{name}` must be finite, got {value!r}")
+    return x, y
+
+
+def as_interval(name: str, value: object) -> tuple[float, float] | None:
+    """``(lo, hi)`` finite with ``lo < hi``, or None."""
+    if value is None:
+        return None
+    if isinstance(value, (str, bytes)) or not isinstance(value, (tuple, list, np.ndarray)):
+        raise TypeError(f"`{name}` must be an interval (lo, hi) or None, got {value!r}")
+    if len(value) != 2:
+        raise TypeError(f"`{name}` must be an interval (lo, hi) or None, got {value!r}")
+    lo, hi = as_pair(name, value)
+    if not lo < hi:
+        raise ValueError(f"`{name}` = ({lo}, {hi}) must have lo < hi")
+    return lo, hi
+
+
+def as_box(name: str, value: object, positions: NDArray[np.float64] | None = None) -> Box | None:
+    """The walls' box ``((xmin, ymin), (xmax, ymax))`` with ``max > min``, or None.
+    With ``positions``, every centre must lie inside it (a box of the walls holds
+    its particles; a box in other units or of another snapshot would not)."""
+    if value is None:
+        return None
+    shape = f"`{name}` must be ((xmin, ymin), (xmax, ymax))"
+    if isinstance(value, (str, bytes)) or not isinstance(value, (tuple, list, np.ndarray)):
+        raise TypeError(f"{shape}, got {value!r}")
+    if len(value) != 2 or any(
+        isinstance(c, (str, bytes)) or not isinstance(c, (tuple, list, np.ndarray)) for c in value
+    ):
+        raise TypeError(f"{shape}, got {value!r}")
+    lo, hi = as_pair(f"{name}[0]", value[0]), as_pair(f"{name}[1]", value[1])
+    if not (hi[0] > lo[0] and hi[1] > lo[1]):
+        raise ValueError(f"{shape} with max > min, got {value!r}")
+    if positions is not None and positions.size:
+        x, y = positions[:, 0], positions[:, 1]
+        outside = int(np.sum((x < lo[0]) | (x > hi[0]) | (y < lo[1]) | (y > hi[1])))
+        if outside:
+            raise ValueError(
+                f"`{name}` {(lo, hi)} leaves {outside} of {len(positions)} particle centres "
+                "outside: pass the box of the walls that hold these particles, in metres "
+                f"(the centres span x {x.min():.4g}..{x.max():.4g}, y {y.min():.4g}..{y.max():.4g})"
+            )
+    return (lo, hi)

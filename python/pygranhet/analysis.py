@@ -5,13 +5,14 @@ Rust (``hetero-analysis``); this module validates, converts once and plots."""
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from pygranhet import _native
-from pygranhet._convert import Periodic, as_periodic, as_points
+from pygranhet._convert import Periodic, as_box, as_periodic, as_points
 
 if TYPE_CHECKING:
     from pygranhet.files import RunFile
@@ -109,9 +110,7 @@ class Heterogeneity(_Compute):
         pos = as_points("positions", positions)
         rad = _radii(radii, pos.shape[0])
         per = as_periodic("periodic", periodic)
-        if box is not None:
-            (x0, y0), (x1, y1) = box
-            box = ((float(x0), float(y0)), (float(x1), float(y1)))
+        box = as_box("box", box, pos if per is None else None)
         self._result = _native.heterogeneity(
             pos,
             rad,
@@ -801,6 +800,13 @@ _ContactArrays = tuple[
 def _contact_arrays(contacts: Any) -> _ContactArrays:
     """The six contact arrays, checked: ``pairs`` (M, 2) integers with ``points`` and
     ``forces`` (M, 2) (force on the first particle); wall contacts optional."""
+    if not isinstance(contacts, Mapping):
+        raise TypeError(
+            "`contacts` must be a mapping of contact arrays (`pairs`, `points`, `forces`, "
+            "optionally `wall_particles`, `wall_points`, `wall_forces`), as "
+            "RunFile.contacts(snapshot) or Simulation.contacts() give; got "
+            f"{type(contacts).__name__}"
+        )
     try:
         pairs = np.asarray(contacts["pairs"])
         points = as_points("points", contacts["points"])
@@ -1077,6 +1083,7 @@ class CoupleStressSize(_Compute):
         rad = _radii(radii, pos.shape[0])
         arrays = _contact_arrays(contacts)
         per = _contacts_box(contacts, periodic)
+        box = as_box("box", box, pos if per is None else None)
         self._result = _native.couple_stress_size_study(
             pos,
             rad,
@@ -1169,9 +1176,7 @@ class PackingStructure(_Compute):
         rad = _radii(radii, pos.shape[0])
         arrays = _contact_arrays(contacts)
         per = _contacts_box(contacts, periodic)
-        if box is not None:
-            (x0, y0), (x1, y1) = box
-            box = ((float(x0), float(y0)), (float(x1), float(y1)))
+        box = as_box("box", box, pos if per is None else None)
         self._result = _native.packing_structure(
             pos,
             rad,
@@ -1467,6 +1472,7 @@ class Consistency(_Compute):
         pos = as_points("positions", positions)
         h = _series("heterogeneity", heterogeneity)
         e = _series("strain", strain)
+        box = as_box("box", box)
         self._result = _native.consistency(
             pos, h, e, box, nx=self.nx, ny=self.ny, min_count=self.min_count
         )

@@ -8,9 +8,48 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from pygranhet import _native
-from pygranhet._convert import Periodic, as_points
+from pygranhet._convert import Periodic, as_interval, as_pair, as_points
 
 Wall = tuple[tuple[float, float], tuple[float, float]]
+
+# The engine names its parameters by their scene keys; the Python arguments by theirs.
+_ARGUMENTS = {
+    "material.kn": "kn",
+    "material.ks": "ks",
+    "material.friction": "friction",
+    "material.wall_friction": "wall_friction",
+    "material.density": "density",
+    "material.thickness": "thickness",
+    "damping.local": "local_damping",
+    "damping.viscous_normal": "viscous_damping",
+    "time_step.dt": "dt",
+    "time_step.factor": "dt_factor",
+}
+
+
+def _python_terms(message: str) -> str:
+    for key, arg in _ARGUMENTS.items():
+        message = message.replace(f"`{key}`", f"`{arg}`")
+    return message
+
+
+def _walls(walls: object) -> list[Wall] | None:
+    if walls is None:
+        return None
+    if isinstance(walls, (str, bytes)) or not isinstance(walls, Sequence):
+        raise TypeError(f"`walls` must be a sequence of ((x, y), (nx, ny)), got {walls!r}")
+    out = []
+    for i, w in enumerate(walls):
+        if isinstance(w, (str, bytes)) or not isinstance(w, Sequence) or len(w) != 2:
+            raise TypeError(
+                f"`walls[{i}]` must be ((x, y), (nx, ny)): a point of the wall and its normal "
+                f"into the domain, got {w!r}"
+            )
+        point, normal = as_pair(f"walls[{i}] point", w[0]), as_pair(f"walls[{i}] normal", w[1])
+        if normal == (0.0, 0.0):
+            raise ValueError(f"`walls[{i}]` has a zero normal")
+        out.append((point, normal))
+    return out
 
 
 class Simulation:
@@ -117,29 +156,35 @@ class Simulation:
             "dt": dt,
             "seed": seed,
         }
-        self._native = _native.Simulation(
-            pos,
-            rad,
-            velocities=vel,
-            kn=float(kn),
-            ks=float(ks),
-            friction=float(friction),
-            wall_friction=float(wall_friction),
-            density=float(density),
-            thickness=float(thickness),
-            local_damping=float(local_damping),
-            viscous_damping=float(viscous_damping),
-            dt=None if dt is None else float(dt),
-            dt_factor=float(dt_factor),
-            gravity=(float(gravity[0]), float(gravity[1])),
-            periodic_x=periodic_x,
-            periodic_y=periodic_y,
-            walls=list(walls) if walls is not None else None,
-            rotation=bool(rotation),
-            track_energy=bool(track_energy),
-            seed=seed,
-            contact_convention=contact_convention,
-        )
+        grav = as_pair("gravity", gravity)
+        px, py = as_interval("periodic_x", periodic_x), as_interval("periodic_y", periodic_y)
+        wall_list = _walls(walls)
+        try:
+            self._native = _native.Simulation(
+                pos,
+                rad,
+                velocities=vel,
+                kn=float(kn),
+                ks=float(ks),
+                friction=float(friction),
+                wall_friction=float(wall_friction),
+                density=float(density),
+                thickness=float(thickness),
+                local_damping=float(local_damping),
+                viscous_damping=float(viscous_damping),
+                dt=None if dt is None else float(dt),
+                dt_factor=float(dt_factor),
+                gravity=grav,
+                periodic_x=px,
+                periodic_y=py,
+                walls=wall_list,
+                rotation=bool(rotation),
+                track_energy=bool(track_energy),
+                seed=seed,
+                contact_convention=contact_convention,
+            )
+        except _native.SceneError as e:
+            raise type(e)(_python_terms(str(e))) from None
 
     def run(self, steps: int) -> None:
         """Advance ``steps`` steps with the GIL released; Ctrl-C stops the run within

@@ -74,7 +74,8 @@ def test_bad_shapes_and_types_name_the_argument():
 
 
 def test_engine_errors_map_to_granhet_errors():
-    with pytest.raises(pygranhet.SceneError, match="material.kn"):
+    # Named by the Python argument, not the engine's scene key `material.kn`.
+    with pytest.raises(pygranhet.SceneError, match="`kn` = -1"):
         pygranhet.Simulation([[0.0, 0.0]], [R], kn=-1.0)
     with pytest.raises(pygranhet.SceneError, match="particle 1: invalid `radius`"):
         pygranhet.Simulation([[0.0, 0.0], [1.0, 0.0]], [R, 0.0])

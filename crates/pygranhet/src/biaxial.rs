@@ -47,6 +47,14 @@ pub fn run_biaxial<'py>(
     every: u64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let cfg = config(scene, seed, rate, accuracy, overrides)?;
+    for w in cfg.warnings() {
+        PyErr::warn(
+            py,
+            &py.get_type::<pyo3::exceptions::PyUserWarning>(),
+            &std::ffi::CString::new(w).unwrap_or_default(),
+            1,
+        )?;
+    }
     let path = Path::new(output);
     // Placement of a large specimen takes a while: without the GIL, so other Python
     // threads run; a Ctrl-C meanwhile is noticed at the first progress check.

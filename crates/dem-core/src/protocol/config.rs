@@ -647,6 +647,21 @@ impl SpecimenConfig {
 }
 
 impl BiaxialConfig {
+    /// Valid values that are most likely a unit slip, each as a sentence naming its
+    /// key: a confining stress below 1 kPa (stresses are in Pa; the paper's 300 kPa
+    /// is `300e3`, and `300` runs a test a thousand times softer).
+    pub fn warnings(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        let p = self.test.confining_stress;
+        if p < 1e3 {
+            out.push(format!(
+                "test.confining_stress = {p} Pa is below 1 kPa: stresses are in Pa \
+                 (300 kPa is 300e3)"
+            ));
+        }
+        out
+    }
+
     /// Checks every parameter; the error names the first bad one by its TOML key.
     pub fn validate(&self) -> Result<(), ProtocolError> {
         let s = &self.specimen;
@@ -957,6 +972,20 @@ impl BiaxialConfig {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn a_confining_stress_in_kpa_is_warned_of_by_its_key() {
+        let mut c = super::BiaxialConfig::default();
+        assert!(c.warnings().is_empty());
+        c.test.confining_stress = 300.0;
+        let w = c.warnings();
+        assert_eq!(w.len(), 1);
+        assert!(
+            w[0].starts_with("test.confining_stress = 300 Pa"),
+            "{}",
+            w[0]
+        );
+    }
+
     use super::*;
     use crate::io::{IoError, parse_scene, scene_to_toml};
 
