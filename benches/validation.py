@@ -144,6 +144,14 @@ RUNS: dict[str, tuple[str, list[str]]] = {
         "thickness d at a tenth of the rate (I = 1e-5)",
         ["--set", "material.thickness=0.01"] + rate("1e-5"),
     ),
+    "thick_d_d07": (
+        "thickness d, mean-flow damping 0.7",
+        ["--set", "material.thickness=0.01"] + D07,
+    ),
+    "thick_d_none": (
+        "thickness d, no shearing damping",
+        ["--set", "material.thickness=0.01", "--set", "test.shear_damping=0"],
+    ),
     "thick_d_3x": (
         "thickness d at three times the rate",
         ["--set", "material.thickness=0.01"] + rate("3e-4"),
@@ -1151,8 +1159,9 @@ def findings(res: dict) -> str:
                 if "thick_d_3x" in r
                 else ""
             )
-            + ". Replicates and damping variants of the rigid limit are not run here "
-            "(each costs five times the soft regime's run)."
+            + ". The rigid limit is validated as the preset is, with its own rounding "
+            "replicates, a tenth and three times its rate and two shearing dampings, in "
+            "[validation-rigid.md](validation-rigid.md) (`benches/validation_rigid.py`)."
         )
         w("")
     w("## The first peak")

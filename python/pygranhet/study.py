@@ -645,6 +645,23 @@ class _Lock:
         self.path.unlink(missing_ok=True)
 
 
+def _replicate_spread(rows: list[dict[str, Any]]) -> None:
+    """The peaks' uncertainty from replicates (SPEC section 5): beside each row, the
+    number of seeds of its level and the standard deviation (ddof 1) of the first and
+    global peaks over them (NaN with fewer than two)."""
+    groups: dict[tuple[str, int], list[dict[str, Any]]] = {}
+    for r in rows:
+        groups.setdefault((r["family"], r["level_index"]), []).append(r)
+    for members in groups.values():
+        for peak in ("first_peak_q", "global_peak_q"):
+            v = [m[peak] for m in members if math.isfinite(m[peak])]
+            sd = float(np.std(v, ddof=1)) if len(v) >= 2 else math.nan
+            for m in members:
+                m[f"level_{peak}_std"] = sd
+        for m in members:
+            m["level_seeds"] = len(members)
+
+
 def _write_table(directory: Path, rows: list[dict[str, Any]]) -> None:
     import pyarrow as pa
     import pyarrow.parquet as pq
@@ -768,6 +785,7 @@ def run(
         rows = _execute(s, directory, scheduler, workers, serial, progress is True, say)
         wall = time.perf_counter() - t0
         how = {r["id"]: (r.pop("_how"), r.pop("_seconds")) for r in rows}
+        _replicate_spread(rows)
         _write_table(directory, rows)
         summary = {
             "study": s.name,

@@ -90,6 +90,11 @@ def test_a_serial_study_writes_its_table_summary_and_figure(serial: Path) -> Non
         assert r["software_version"] == pygranhet.__version__
         assert math.isfinite(r["global_peak_q"]) and r["global_peak_q"] > 0
         assert 0 < r["friction_angle_deg"] < 60
+    # The peaks' uncertainty from the seeds of a level: the random family's two.
+    g = [by["random-00-s1"]["global_peak_q"], by["random-00-s2"]["global_peak_q"]]
+    assert by["random-00-s1"]["level_seeds"] == 2
+    assert by["random-00-s2"]["level_global_peak_q_std"] == float(np.std(g, ddof=1))
+    assert math.isnan(by["friction-00-s3"]["level_global_peak_q_std"])  # one seed
     s = (serial / study.SUMMARY).read_text()
     assert '"fits"' in s and '"first_peak_q~mean_h_r"' in s
     assert (serial / study.FIGURE).stat().st_size > 10_000
