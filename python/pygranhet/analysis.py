@@ -350,15 +350,29 @@ class ParticleStrain(_Compute):
         return self._get("degenerate")
 
     def plot(
-        self, radii: ArrayLike, ax: Any = None, field: str = "max_shear", cmap: str = "magma"
+        self,
+        radii: ArrayLike | None = None,
+        ax: Any = None,
+        field: str = "max_shear",
+        cmap: str = "magma",
     ) -> Any:
-        """Particles of the current configuration drawn to scale with ``radii``,
-        coloured by ``field`` (``max_shear``, ``volumetric``, ``rotation`` or
-        ``d2min``). Returns the Axes."""
+        """Particles of the current configuration coloured by ``field``
+        (``max_shear``, ``volumetric``, ``rotation`` or ``d2min``): disks drawn to scale
+        with ``radii`` (one number or one per particle), or without them dots at the
+        centres. Returns the Axes."""
         if field not in ("max_shear", "volumetric", "rotation", "d2min"):
             raise ValueError(f"`field` must be a per-particle scalar, got {field!r}")
         values = self._get(field)
         assert self._current is not None
+        if radii is None:
+            import matplotlib.pyplot as plt
+
+            if ax is None:
+                _, ax = plt.subplots()
+            pts = ax.scatter(self._current[:, 0], self._current[:, 1], c=values, s=4, cmap=cmap)
+            ax.set_aspect("equal")
+            ax.figure.colorbar(pts, ax=ax, label=field)
+            return ax
         rad = _radii(radii, self._current.shape[0])
         return _draw_disks(ax, self._current, rad, values, cmap, field)
 

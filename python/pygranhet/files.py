@@ -12,7 +12,7 @@ from numpy.typing import NDArray
 from pygranhet import _native
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class Snapshot:
     """One snapshot of a run: particles by id at a recorded strain."""
 
@@ -26,8 +26,15 @@ class Snapshot:
     radii: NDArray[np.float64]
     contacts: int
 
+    def __repr__(self) -> str:
+        return (
+            f"Snapshot({self.name!r}, label={self.label!r}, phase={self.phase!r}, "
+            f"step={self.step}, axial_strain={self.axial_strain:.6g}, "
+            f"particles={self.radii.size}, contacts={self.contacts})"
+        )
 
-@dataclass(frozen=True)
+
+@dataclass(frozen=True, repr=False)
 class RunFile:
     """A run's file: the scene as TOML, the seed, the status (``complete`` or not),
     the time series by column, the snapshots and the steps of the checkpoints."""
@@ -40,13 +47,52 @@ class RunFile:
     snapshots: list[Snapshot]
     checkpoint_steps: NDArray[np.uint64]
 
-    def snapshot(self, label: str) -> Snapshot:
-        """The snapshot with this label."""
+    def __repr__(self) -> str:
+        rows = len(next(iter(self.timeseries.values()), ()))
+        n = self.snapshots[0].radii.size if self.snapshots else 0
+        return (
+            f"RunFile({self.path!r}, status={self.status!r}, seed={self.seed}, "
+            f"particles={n}, rows={rows}, snapshots={len(self.snapshots)})"
+        )
+
+    @property
+    def phases(self) -> list[str]:
+        """The phase of every time-series row by name (``timeseries['phase']`` holds
+        their codes, indices into :data:`pygranhet._native.PHASES`)."""
+        return [_native.PHASES[int(c)] for c in self.timeseries["phase"]]
+
+    def snapshot(
+        self,
+        label: str | None = None,
+        *,
+        name: str | None = None,
+        strain: float | None = None,
+        exact: bool = False,
+    ) -> Snapshot:
+        """One snapshot: by its ``label``, by its stored ``name``, or the snapshot of
+        the shearing nearest to axial ``strain`` (with ``exact``, only one within
+        1e-9 of it). Exactly one of the three is given."""
+        given = [
+            k for k, v in (("label", label), ("name", name), ("strain", strain)) if v is not None
+        ]
+        if len(given) != 1:
+            raise TypeError(f"give exactly one of `label`, `name`, `strain`; got {given or 'none'}")
+        if strain is not None:
+            shear = self.shear_snapshots()
+            if not shear:
+                raise KeyError(f"{self.path} has no snapshot of the shearing")
+            best = min(shear, key=lambda s: abs(s.axial_strain - float(strain)))
+            if exact and abs(best.axial_strain - float(strain)) > 1e-9:
+                have = ", ".join(f"{s.axial_strain:.6g}" for s in shear)
+                raise KeyError(f"no snapshot at axial strain {strain!r} (there are: {have})")
+            return best
+        key, want = ("label", label) if label is not None else ("name", name)
         for s in self.snapshots:
-            if s.label == label:
+            if getattr(s, key) == want:
                 return s
-        labels = ", ".join(s.label for s in self.snapshots)
-        raise KeyError(f"no snapshot labelled {label!r} (there are: {labels})")
+        have = ", ".join(getattr(s, key) for s in self.snapshots)
+        what = "labelled" if key == "label" else "named"
+        raise KeyError(f"no snapshot {what} {want!r} (there are: {have})")
 
     def _snapshot(self, snapshot: Snapshot | str) -> Snapshot:
         if isinstance(snapshot, Snapshot):

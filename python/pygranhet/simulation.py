@@ -247,8 +247,10 @@ class Simulation:
         return self._native.periodic
 
     def stats(self) -> dict[str, float]:
-        """Figures of the last step: contacts, sliding contacts, unbalanced-force
-        ratio, kinetic energy, largest overlap ratio."""
+        """Figures of the last step: ``contacts``, ``wall_contacts``, ``sliding``,
+        ``sum_normal_force``, ``max_overlap_ratio``, ``kinetic_energy`` and
+        ``unbalanced_ratio`` (the name of the run files' column; also under its older
+        key ``unbalanced_force_ratio``)."""
         return self._native.stats()
 
     def energy(self) -> dict[str, float] | None:

@@ -305,7 +305,7 @@ def compressed_box(seed=1, friction=0.3):
     sim = pygranhet.Simulation(pos, radii, friction=friction, walls=walls, local_damping=0.7)
     for _ in range(100):
         sim.run(500)
-        if sim.stats()["unbalanced_force_ratio"] < 1e-4:
+        if sim.stats()["unbalanced_ratio"] < 1e-4:
             break
     return sim, box
 
@@ -314,7 +314,7 @@ def test_love_weber_stress_of_a_packing_at_rest_equals_the_wall_stress():
     from pygranhet.analysis import RegionStress
 
     sim, ((x0, y0), (x1, y1)) = compressed_box()
-    assert sim.stats()["unbalanced_force_ratio"] < 1e-4
+    assert sim.stats()["unbalanced_ratio"] < 1e-4
     area = (x1 - x0) * (y1 - y0)
     s = RegionStress().compute(sim.positions, sim.contacts(), area=area)
     f = sim.wall_forces()

@@ -126,3 +126,29 @@ def test_a_format_version_1_file_reads_its_missing_columns_as_nan():
         "porosity",
     ]:
         assert ts[name].shape == ts["q"].shape and np.isnan(ts[name]).all(), name
+
+
+def test_snapshots_by_strain_and_name_short_reprs_and_named_phases(tmp_path):
+    out = tmp_path / "r.h5"
+    scene = tmp_path / "s.toml"
+    scene.write_text(
+        "[specimen]\nwidth = 0.05\nheight = 0.075\n[test]\nfinal_strain = 0.01\n"
+        "[output]\nsnapshot_strains = [0.0, 0.005, 0.01]\n"
+    )
+    pygranhet.biaxial(out, scene=scene, progress=False)
+    run = pygranhet.open(out)
+    shear = run.shear_snapshots()
+    assert run.snapshot(strain=0.0051) is min(shear, key=lambda s: abs(s.axial_strain - 0.0051))
+    assert run.snapshot(strain=shear[1].axial_strain, exact=True) is shear[1]
+    with pytest.raises(KeyError, match="no snapshot at axial strain 0.0051"):
+        run.snapshot(strain=0.0051, exact=True)
+    assert run.snapshot(name=shear[2].name) is shear[2]
+    with pytest.raises(TypeError, match="exactly one of"):
+        run.snapshot(label=shear[0].label, strain=0.0)
+    # Short reprs: a few hundred characters, not the arrays.
+    assert len(repr(run)) < 300 and "status='complete'" in repr(run)
+    assert len(repr(shear[0])) < 300 and "particles=" in repr(shear[0])
+    phases = run.phases
+    assert len(phases) == len(run.timeseries["phase"])
+    assert phases[0] in pygranhet._native.PHASES and phases[-1] == "done"
+    assert "shear" in phases

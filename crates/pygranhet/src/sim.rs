@@ -201,10 +201,10 @@ impl Simulation {
         d.set_item("sum_normal_force", s.sum_normal_force)?;
         d.set_item("max_overlap_ratio", s.max_overlap_ratio)?;
         d.set_item("kinetic_energy", s.kinetic_energy)?;
-        d.set_item(
-            "unbalanced_force_ratio",
-            s.unbalanced_force_ratio(self.inner.len()),
-        )?;
+        let ratio = s.unbalanced_force_ratio(self.inner.len());
+        // The time series' column name; the older key stays for existing scripts.
+        d.set_item("unbalanced_ratio", ratio)?;
+        d.set_item("unbalanced_force_ratio", ratio)?;
         Ok(d)
     }
 
