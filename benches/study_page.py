@@ -139,6 +139,8 @@ def main() -> None:
     g = fa["global_peak_q~mean_h_r"]
     f1 = fa["first_peak_q~mean_h_r"]
     secs = sum(v["seconds"] for v in summary["runs"].values())
+    kinds = [v["how"] for v in summary["runs"].values()]
+    how = ", ".join(f"{kinds.count(k)} {k}" for k in dict.fromkeys(kinds))
     lines: list[str] = []
     w = lines.append
     w("# The heterogeneity study")
@@ -212,11 +214,11 @@ def main() -> None:
     w("## The quick study")
     w("")
     w(
-        f"`python -m pygranhet study examples/heterogeneity_study.toml --out "
-        f"target/study/quick --quick --workers 1`, then `python benches/study_page.py`: "
+        "`python -m pygranhet study examples/heterogeneity_study.toml --out "
+        "target/study/quick --quick`, then `python benches/study_page.py`: "
         f"{len(rows)} specimens over {len(summary['families'])} families in "
-        f"{summary['wall_seconds']:.0f} s of wall clock ({secs:.0f} s of runs and "
-        "analyses; one worker, the machine's other core busy with another benchmark). "
+        f"{summary['wall_seconds']:.0f} s of wall clock on {summary['execution']} "
+        f"({secs:.0f} s of runs and analyses, {how}). "
         f"Mean h_r spans {min(hr):.3f} to {max(hr):.3f}."
     )
     w("")
@@ -270,14 +272,7 @@ def main() -> None:
         claim.append(
             f"Over all {g['n']} specimens the global peak falls with mean h_r: "
             f"{g['slope'] / 1e3:+.0f} ± {g['slope_se'] / 1e3:.0f} kPa per unit h_r, R² "
-            f"{g['r_squared']:.2f}"
-            + (
-                f"; with porosity and coordination held, the partial correlation is "
-                f"{g['partial_r']:.2f} (p {g['partial_p_value']:.2g})"
-                if "partial_r" in g
-                else ""
-            )
-            + "."
+            f"{g['r_squared']:.2f}" + "."
             if g["slope"] < 0
             else f"Over all {g['n']} specimens the global peak against mean h_r has a "
             f"slope of {g['slope'] / 1e3:+.0f} ± {g['slope_se'] / 1e3:.0f} kPa per unit "
@@ -295,11 +290,68 @@ def main() -> None:
             "peak: on these quasi-static curves the paper's first peak is mostly the "
             "global one."
         )
+    gt = fa["global_peak_q~mean_h_t"]
+    for name, ft in (("h_r", g), ("h_t", gt)):
+        if "partial_p_value" in ft:
+            held = ft["partial_p_value"] < 0.05
+            claim.append(
+                f"Holding porosity and coordination, the global peak's partial correlation "
+                f"with mean {name} is {ft['partial_r']:.2f} (p {ft['partial_p_value']:.2g}): "
+                + (
+                    f"{name} carries information beyond density."
+                    if held
+                    else "its relation with the peak is explained by density and "
+                    "coordination at this sample size."
+                )
+            )
+    gd = summary["fits"].get("disordered", {}).get("global_peak_q~mean_h_r", {})
+    if gd.get("slope") is not None:
+        text = (
+            f"Without the nearly perfect lattices (mean h_r below 0.05; {gd['n']} specimens "
+            f"left), the global peak's slope is {gd['slope'] / 1e3:+.0f} ± "
+            f"{gd['slope_se'] / 1e3:.0f} kPa per unit h_r, R² {gd['r_squared']:.2f} "
+            f"(verdict {gd['verdict']})"
+        )
+        if "partial_p_value" in gd:
+            text += (
+                f"; holding porosity and coordination, its partial correlation is "
+                f"{gd['partial_r']:.2f} (p {gd['partial_p_value']:.2g}): "
+                + (
+                    "among disordered packings too, h_r carries information beyond density."
+                    if gd["partial_p_value"] < 0.05
+                    else "among disordered packings the relation is carried by density and "
+                    "coordination, and the all-specimen partial correlation comes from the "
+                    "lattices."
+                )
+            )
+        claim.append(text + ("" if text.endswith(".") else "."))
+    if distinct:
+        claim.append(
+            f"Only {len(distinct)} of the {len(first)} first peaks come before the global "
+            "maximum; the others are the global maximum itself, so the first-peak fit is "
+            "mostly a fit of global maxima."
+        )
+    gaps = []
+    for fam in dict.fromkeys(r["family"] for r in rows):
+        a = [r["characterization_size_over_d"] for r in rows if r["family"] == fam]
+        b = [r["null_characterization_size_over_d"] for r in rows if r["family"] == fam]
+        a = [x for x in a if x is not None and math.isfinite(x)]
+        b = [x for x in b if x is not None and math.isfinite(x)]
+        if a and b:
+            gaps.append(abs(float(np.median(a)) - float(np.median(b))))
+    if gaps:
+        claim.append(
+            "The couple-stress characterization size is within "
+            f"{max(gaps):.1f} d of its null model's in every family (at 5 %): at the start "
+            "of shearing it measures the decay of uncorrelated couples, not a material "
+            "length."
+        )
     claim.append(
         "Heterogeneity and density move together across the families (the map above), "
-        "so the partial correlation is the figure that separates them; at the quick "
-        "size (640 disks) the scatter between seeds is large, and the full study's "
-        "larger specimens are the measurement to quote."
+        "so the partial correlation is the figure that separates them. These are small "
+        "specimens (about 640 disks, two seeds a level; `generation_friction` 0.1 is the "
+        "random family's own scene, so those two specimens appear in both); the full "
+        "study's larger specimens and three seeds a level are the measurement to quote."
     )
     w(" ".join(claim))
     w("")

@@ -74,6 +74,10 @@ BOOTSTRAP_SEED = 0
 #: Shuffles of the tangential-force signs in the couple-stress null model.
 #: Other thresholds the characterization size is read at (SPEC section 6's sweep).
 THRESHOLD_SWEEP = (0.02, 0.10)
+#: Mean h_r below which a specimen counts as a nearly perfect lattice: left out of the
+#: `disordered` fits [choice: the hexagonal family's measured map jumps from below
+#: 0.01 (perturbation up to 0.1 r) to above 0.25 (0.2 r)].
+LATTICE_H_R = 0.05
 RESULTS = "results.parquet"
 RESULTS_CSV = "results.csv"
 SUMMARY = "summary.json"
@@ -583,12 +587,17 @@ def fit(x: Sequence[float], y: Sequence[float], covariates: np.ndarray | None = 
 
 
 def fits(rows: list[dict[str, Any]]) -> dict[str, Any]:
-    """The fits of SPEC section 5 over all specimens and per family: the first peak
-    (where the specimen has one) and the global peak against mean h_r and mean h_t."""
+    """The fits of SPEC section 5 over all specimens, over all but the nearly perfect
+    lattices (``disordered``) and per family: the first peak (where the specimen has
+    one) and the global peak against mean h_r and mean h_t."""
     out: dict[str, Any] = {}
-    groups = {"all": rows} | {
-        f: [r for r in rows if r["family"] == f] for f in dict.fromkeys(r["family"] for r in rows)
-    }
+    # Besides all specimens and each family: all but the nearly perfect lattices
+    # (mean h_r below LATTICE_H_R), whose peaks stand apart and could alone make a line
+    # through two clusters.
+    groups = {
+        "all": rows,
+        "disordered": [r for r in rows if r["mean_h_r"] >= LATTICE_H_R],
+    } | {f: [r for r in rows if r["family"] == f] for f in dict.fromkeys(r["family"] for r in rows)}
     for g, members in groups.items():
         out[g] = {}
         for peak in ("first_peak_q", "global_peak_q"):
@@ -798,6 +807,11 @@ def run(
             "analysis": s.analysis,
             "fits": fits(rows),
             "wall_seconds": wall,
+            "execution": "serial"
+            if serial
+            else f"scheduler {scheduler}"
+            if scheduler is not None
+            else f"LocalCluster of {workers or os.cpu_count() or 1} worker processes",
             "runs": {k: {"how": v[0], "seconds": v[1]} for k, v in how.items()},
         }
         from pygranhet.paper import _finite
