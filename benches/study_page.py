@@ -127,6 +127,11 @@ def main() -> None:
     ap.add_argument("--study", type=Path, default=ROOT / "target" / "study" / "quick")
     a = ap.parse_args()
     rows = rows_of(a.study)
+    from pygranhet import study
+
+    default = ROOT / "examples" / "heterogeneity_study.toml"
+    n_full = len(study.load(default).specimens)
+    n_quick = len(study.load(default, quick=True).specimens)
     summary = json.loads((a.study / "summary.json").read_text())
     plot_map(rows, DOCS / "study-families.png")
     shutil.copy2(a.study / "study.png", DOCS / "study-quick.png")
@@ -206,9 +211,10 @@ def main() -> None:
         "The study file's keys are documented in `pygranhet.study`; "
         "`examples/heterogeneity_study.toml` is the default study: random packings "
         "(8 seeds), generation friction 0–0.5, hexagonal lattices perturbed by 0.5 % to "
-        "20 % of d, a perturbed lattice with 2–20 % vacancies and radii ±5 % to ±20 %, "
-        "three seeds per level (65 specimens of about 2,600 disks to 10 %); `--quick` "
-        "makes it 40 specimens of about 640 disks (0.2 m x 0.3 m) to 8 %, two seeds each."
+        "20 % of d, a perturbed lattice with 1–20 % vacancies and radii ±5 % to ±20 %, "
+        f"three seeds per level ({n_full} specimens of about 2,600 disks to 10 %); "
+        f"`--quick` makes it {n_quick} specimens of about 640 disks (0.2 m x 0.3 m) to "
+        "8 %, two seeds each."
     )
     w("")
     w("## The quick study")
