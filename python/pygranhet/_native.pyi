@@ -23,6 +23,7 @@ __all__ = [
     "run_biaxial",
     "resume_biaxial",
     "resolve_scene",
+    "generate_specimen",
     "heterogeneity",
     "particle_strain",
     "find_peaks",
@@ -215,6 +216,14 @@ def write_lammps_data(
     spins: NDArray[np.float64] | None = None,
     title: str = "granhet packing",
 ) -> None: ...
+def generate_specimen(
+    *,
+    scene: str | None = None,
+    seed: int | None = None,
+    accuracy: str | None = None,
+    overrides: list[str] | None = None,
+    until: str = "generated",
+) -> dict[str, Any]: ...
 def resolve_scene(
     *,
     scene: str | None = None,

@@ -6,7 +6,7 @@ use std::ops::ControlFlow;
 use std::path::Path;
 
 use dem_core::io::{self, IoError};
-use dem_core::protocol::{Accuracy, BiaxialConfig, Phase};
+use dem_core::protocol::{Accuracy, BOTTOM, BiaxialConfig, LEFT, Phase, RIGHT, TOP};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -124,6 +124,67 @@ pub fn resolve_scene(
     cfg.validate()
         .map_err(|e| SceneError::new_err(format!("scene: {e}")))?;
     Ok(io::scene_to_toml(&cfg))
+}
+
+/// The specimen of a biaxial scene made by its own generation, without a run file:
+/// `until = "generated"` stops when the generation ends (placement, expansion and
+/// low-friction cycling to equilibrium, before any servo acts), `"consolidated"` at the
+/// start of shearing (isotropically consolidated to the confining stress and
+/// re-equilibrated at the test friction). Returns the positions and radii by id, the
+/// walls' box, the step and the phase reached. Ctrl-C stops it (KeyboardInterrupt).
+#[pyfunction]
+#[pyo3(signature = (*, scene=None, seed=None, accuracy=None, overrides=None, until="generated"))]
+pub fn generate_specimen<'py>(
+    py: Python<'py>,
+    scene: Option<&str>,
+    seed: Option<u64>,
+    accuracy: Option<&str>,
+    overrides: Option<Vec<String>>,
+    until: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    let stop = match until {
+        "generated" => Phase::Consolidate,
+        "consolidated" => Phase::Shear,
+        other => {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "`until` must be \"generated\" or \"consolidated\", got {other:?}"
+            )));
+        }
+    };
+    let cfg = config(scene, seed, None, accuracy, overrides)?;
+    let mut b = guarded(|| py.detach(|| dem_core::protocol::Biaxial::new(cfg)))?
+        .map_err(|e| SimulationError::new_err(e.to_string()))?;
+    let since = interrupts();
+    loop {
+        // A thousand steps at a time without the GIL, then a look for Ctrl-C.
+        let reached = guarded(|| {
+            py.detach(|| {
+                for _ in 0..1000 {
+                    if b.phase().code() >= stop.code() {
+                        return Ok(true);
+                    }
+                    b.advance()?;
+                }
+                Ok::<bool, dem_core::protocol::ProtocolError>(b.phase().code() >= stop.code())
+            })
+        })?
+        .map_err(|e| SimulationError::new_err(e.to_string()))?;
+        if reached {
+            break;
+        }
+        check_interrupt(py, since)?;
+    }
+    let sim = b.simulation();
+    let walls = sim.walls();
+    let (x0, x1) = (walls[LEFT].point[0], walls[RIGHT].point[0]);
+    let (y0, y1) = (walls[BOTTOM].point[1], walls[TOP].point[1]);
+    let d = PyDict::new(py);
+    d.set_item("positions", crate::convert::to_array2(py, sim.positions()))?;
+    d.set_item("radii", numpy::IntoPyArray::into_pyarray(sim.radii(), py))?;
+    d.set_item("box", ((x0, y0), (x1, y1)))?;
+    d.set_item("step", sim.step_count())?;
+    d.set_item("phase", b.phase().name())?;
+    Ok(d)
 }
 
 /// Resumes the interrupted run `path` (its `.h5.part`, or the final name) from its

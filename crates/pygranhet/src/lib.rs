@@ -29,6 +29,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(biaxial::run_biaxial, m)?)?;
     m.add_function(wrap_pyfunction!(biaxial::resume_biaxial, m)?)?;
     m.add_function(wrap_pyfunction!(biaxial::resolve_scene, m)?)?;
+    m.add_function(wrap_pyfunction!(biaxial::generate_specimen, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::heterogeneity, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::particle_strain, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::find_peaks, m)?)?;
