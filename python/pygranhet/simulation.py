@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -192,6 +193,72 @@ class Simulation:
         if isinstance(steps, bool) or not isinstance(steps, int) or steps < 0:
             raise ValueError(f"`steps` must be a non-negative int, got {steps!r}")
         self._native.run(steps)
+
+    def run_until(
+        self,
+        *,
+        unbalanced_ratio: float | None = None,
+        kinetic_energy: float | None = None,
+        time: float | None = None,
+        max_steps: int,
+        check_every: int = 100,
+    ) -> tuple[str, int]:
+        """Run until the first condition given holds, checked every ``check_every``
+        steps, as PFC's ``solve ratio`` does: the unbalanced-force ratio
+        (``stats()['unbalanced_ratio']``, with at least one contact) at most
+        ``unbalanced_ratio``, the kinetic energy at most ``kinetic_energy`` (J), the
+        simulated time at least ``time`` (s); never more than ``max_steps`` steps.
+        Returns ``(reason, steps)``: the condition that held (``"unbalanced_ratio"``,
+        ``"kinetic_energy"``, ``"time"``, or ``"max_steps"`` when none did) and the
+        steps taken. Ctrl-C stops it as it stops :meth:`run`.
+
+        >>> import pygranhet
+        >>> sim = pygranhet.Simulation([[0.0, 0.0], [0.0099, 0.0]], [0.005, 0.005],
+        ...                            local_damping=0.7)
+        >>> sim.run_until(kinetic_energy=1e-12, max_steps=100_000)[0]
+        'kinetic_energy'
+        """
+        if all(c is None for c in (unbalanced_ratio, kinetic_energy, time)):
+            raise ValueError(
+                "give at least one of `unbalanced_ratio`, `kinetic_energy`, `time` "
+                "(`max_steps` alone is `run(max_steps)`)"
+            )
+        for name, v in (
+            ("unbalanced_ratio", unbalanced_ratio),
+            ("kinetic_energy", kinetic_energy),
+            ("time", time),
+        ):
+            if v is not None and not (isinstance(v, int | float) and not isinstance(v, bool)
+                                      and math.isfinite(v) and v >= 0):  # fmt: skip
+                raise ValueError(f"`{name}` must be a finite number >= 0, got {v!r}")
+        for name, n in (("max_steps", max_steps), ("check_every", check_every)):
+            if (
+                isinstance(n, bool)
+                or not isinstance(n, int)
+                or n < (0 if name == "max_steps" else 1)
+            ):
+                raise ValueError(
+                    f"`{name}` must be an int >= {0 if name == 'max_steps' else 1}, got {n!r}"
+                )
+        return self._native.run_until(
+            unbalanced_ratio=None if unbalanced_ratio is None else float(unbalanced_ratio),
+            kinetic_energy=None if kinetic_energy is None else float(kinetic_energy),
+            time=None if time is None else float(time),
+            max_steps=max_steps,
+            check_every=check_every,
+        )
+
+    def set_wall_velocity(self, index: int, velocity: tuple[float, float]) -> None:
+        """Move wall ``index`` (in the order of ``walls``) at ``velocity`` (vx, vy), m/s,
+        from the next step."""
+        if isinstance(index, bool) or not isinstance(index, int) or index < 0:
+            raise ValueError(f"`index` must be a wall index >= 0, got {index!r}")
+        self._native.set_wall_velocity(index, as_pair("velocity", velocity))
+
+    def walls(self) -> dict[str, NDArray[np.float64]]:
+        """The walls as (n_walls, 2) arrays: ``point``, ``normal`` (into the domain),
+        ``velocity`` (m/s), ``force`` the particles exert on each (N)."""
+        return self._native.walls()
 
     def __len__(self) -> int:
         return len(self._native)

@@ -139,6 +139,118 @@ impl Simulation {
         Ok(())
     }
 
+    /// Runs until the first of the given conditions holds, checked every
+    /// `check_every` steps: the unbalanced-force ratio at most `unbalanced_ratio` (with
+    /// at least one contact: a packing without contacts is not in equilibrium), the
+    /// kinetic energy at most `kinetic_energy` J, the simulated time at least `time` s;
+    /// `max_steps` caps the steps of this call. Returns `(reason, steps)`: which
+    /// condition held (`"unbalanced_ratio"`, `"kinetic_energy"`, `"time"` or
+    /// `"max_steps"`) and the steps taken. Ctrl-C stops it as it stops `run`.
+    #[pyo3(signature = (*, unbalanced_ratio=None, kinetic_energy=None, time=None, max_steps, check_every=100))]
+    fn run_until(
+        &mut self,
+        py: Python<'_>,
+        unbalanced_ratio: Option<f64>,
+        kinetic_energy: Option<f64>,
+        time: Option<f64>,
+        max_steps: u64,
+        check_every: u64,
+    ) -> PyResult<(&'static str, u64)> {
+        if let Some(p) = &self.panicked {
+            return Err(SimulationError::new_err(format!(
+                "this Simulation stopped on an internal error ({p}); its state may be half updated: build a new one"
+            )));
+        }
+        let n = self.inner.len();
+        let held = |sim: &dem_core::Simulation| -> Option<&'static str> {
+            // The figures of a step exist once a step was taken.
+            let stepped = sim.step_count() > 0;
+            let st = sim.stats();
+            if let Some(r) = unbalanced_ratio
+                && stepped
+                && st.contacts + st.wall_contacts > 0
+                && st.unbalanced_force_ratio(n) <= r
+            {
+                return Some("unbalanced_ratio");
+            }
+            if let Some(k) = kinetic_energy
+                && stepped
+                && st.kinetic_energy <= k
+            {
+                return Some("kinetic_energy");
+            }
+            if let Some(t) = time
+                && sim.time() >= t
+            {
+                return Some("time");
+            }
+            None
+        };
+        let since = interrupts();
+        let start = self.inner.step_count();
+        let every = check_every.max(1);
+        loop {
+            let done = self.inner.step_count() - start;
+            if let Some(reason) = held(&self.inner) {
+                return Ok((reason, done));
+            }
+            if done >= max_steps {
+                return Ok(("max_steps", done));
+            }
+            // Batches of checks without the GIL, then a look for Ctrl-C.
+            let batch_end = (done + SIGNAL_BATCH.max(every)).min(max_steps);
+            let sim = &mut self.inner;
+            let r = guarded(|| {
+                py.detach(|| -> dem_core::Result<()> {
+                    loop {
+                        let done = sim.step_count() - start;
+                        if done >= batch_end {
+                            return Ok(());
+                        }
+                        sim.run(every.min(batch_end - done))?;
+                        if held(sim).is_some() {
+                            return Ok(());
+                        }
+                    }
+                })
+            });
+            match r {
+                Ok(r) => r.map_err(to_py)?,
+                Err(e) => {
+                    self.panicked = Some(e.to_string());
+                    return Err(e);
+                }
+            }
+            check_interrupt(py, since)?;
+        }
+    }
+
+    /// Sets the velocity `(vx, vy)` (m/s) of wall `index` (in the order the walls
+    /// were given); the wall moves with it from the next step.
+    fn set_wall_velocity(&mut self, index: usize, velocity: (f64, f64)) -> PyResult<()> {
+        self.inner
+            .set_wall_velocity(index, [velocity.0, velocity.1])
+            .map_err(to_py)
+    }
+
+    /// The walls: `point` and `normal` (into the domain) of each, its `velocity`
+    /// (m/s) and the `force` the particles exert on it (N), each an (n_walls, 2) array.
+    fn walls<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let w = self.inner.walls();
+        let d = PyDict::new(py);
+        d.set_item("point", to_array2(py, w.iter().map(|w| w.point).collect()))?;
+        d.set_item(
+            "normal",
+            to_array2(py, w.iter().map(|w| w.normal).collect()),
+        )?;
+        d.set_item(
+            "velocity",
+            to_array2(py, w.iter().map(|w| w.velocity).collect()),
+        )?;
+        d.set_item("force", to_array2(py, w.iter().map(|w| w.force).collect()))?;
+        Ok(d)
+    }
+
     /// Number of particles.
     fn __len__(&self) -> usize {
         self.inner.len()
