@@ -213,10 +213,10 @@ class Simulation:
         steps taken. Ctrl-C stops it as it stops :meth:`run`.
 
         >>> import pygranhet
-        >>> sim = pygranhet.Simulation([[0.0, 0.0], [0.0099, 0.0]], [0.005, 0.005],
-        ...                            local_damping=0.7)
-        >>> sim.run_until(kinetic_energy=1e-12, max_steps=100_000)[0]
-        'kinetic_energy'
+        >>> sim = pygranhet.Simulation([[0.0, 0.0], [0.0099, 0.0]], [0.005, 0.005])
+        >>> reason, steps = sim.run_until(time=1e-4, max_steps=100_000, check_every=1)
+        >>> reason, bool(sim.time >= 1e-4 > sim.time - sim.dt)
+        ('time', True)
         """
         if all(c is None for c in (unbalanced_ratio, kinetic_energy, time)):
             raise ValueError(
