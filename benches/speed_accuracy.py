@@ -893,7 +893,7 @@ def render(records: list[dict], images: list[str]) -> str:
         "`test.shear_damping` alpha in the frame `test.shear_damping_frame` (`mean_flow`: "
         "the velocity relative to the affine flow of the walls; `absolute`: Cundall's "
         "form), or none, or viscous normal damping only (`test.shear_viscous_damping` "
-        f"{fmt(paper.get('viscous'), '.0e')} 1/(s m^0.5): "
+        f"{fmt(paper.get('viscous'), '.0e')} 1/(m s): "
         f"{fmt(paper.get('viscous_ratio'), '.2f')} of the critical damping of a disk pair at "
         "the specimen's mean overlap). Generation and consolidation keep "
         "`material.local_damping`, so the specimen and its preparation are the same in "

@@ -39,7 +39,7 @@ const INERTIAL: [f64; 6] = [3e-5, 1e-4, 3e-4, 1e-3, 3e-3, 1e-2];
 const DAMPING_RATES: [f64; 2] = [3e-4, 1e-3];
 /// Local damping coefficients of the damping sweep, in both frames (0 once).
 const DAMPING: [f64; 3] = [0.1, 0.3, 0.7];
-/// Viscous normal damping of the viscous-only row, 1/(s m^0.5) (its fraction of the
+/// Viscous normal damping of the viscous-only row, 1/(m s) (its fraction of the
 /// critical damping at the specimen's mean overlap is computed and recorded): 4e5, as
 /// on the validation page, below the servo's loop-gain limit (5e6 is refused).
 const VISCOUS: f64 = 4e5;

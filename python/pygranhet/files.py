@@ -70,8 +70,10 @@ class RunFile:
         exact: bool = False,
     ) -> Snapshot:
         """One snapshot: by its ``label``, by its stored ``name``, or the snapshot of
-        the shearing nearest to axial ``strain`` (with ``exact``, only one within
-        1e-9 of it). Exactly one of the three is given."""
+        the shearing nearest to axial ``strain``; with ``exact``, only the snapshot
+        asked for at that strain (``output.snapshot_strains``; it is taken at the first
+        step past it, so its recorded ``axial_strain`` exceeds it by up to a step's
+        increment). Exactly one of the three is given."""
         given = [
             k for k, v in (("label", label), ("name", name), ("strain", strain)) if v is not None
         ]
@@ -81,11 +83,18 @@ class RunFile:
             shear = self.shear_snapshots()
             if not shear:
                 raise KeyError(f"{self.path} has no snapshot of the shearing")
-            best = min(shear, key=lambda s: abs(s.axial_strain - float(strain)))
-            if exact and abs(best.axial_strain - float(strain)) > 1e-9:
-                have = ", ".join(f"{s.axial_strain:.6g}" for s in shear)
+            if exact:
+                prefix = "axial strain "
+                for s in shear:
+                    if s.label.startswith(prefix) and float(s.label[len(prefix) :]) == float(
+                        strain
+                    ):
+                        return s
+                have = ", ".join(
+                    s.label[len(prefix) :] for s in shear if s.label.startswith(prefix)
+                )
                 raise KeyError(f"no snapshot at axial strain {strain!r} (there are: {have})")
-            return best
+            return min(shear, key=lambda s: abs(s.axial_strain - float(strain)))
         key, want = ("label", label) if label is not None else ("name", name)
         for s in self.snapshots:
             if getattr(s, key) == want:
@@ -102,8 +111,9 @@ class RunFile:
         raise TypeError(f"`snapshot` must be a Snapshot or a label, got {type(snapshot).__name__}")
 
     def shear_snapshots(self) -> list[Snapshot]:
-        """The snapshots of the shearing, from the reference state (the first one taken
-        in the ``shear`` phase, at zero axial strain) to the last (``done``)."""
+        """The snapshots of the shearing, from the first one taken in the ``shear``
+        phase (the reference state, at zero axial strain, when 0 is in
+        ``output.snapshot_strains``, as it is by default) to the last (``done``)."""
         for k, s in enumerate(self.snapshots):
             if s.phase == "shear":
                 return [t for t in self.snapshots[k:] if t.phase in ("shear", "done")]

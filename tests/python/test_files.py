@@ -139,7 +139,9 @@ def test_snapshots_by_strain_and_name_short_reprs_and_named_phases(tmp_path):
     run = pygranhet.open(out)
     shear = run.shear_snapshots()
     assert run.snapshot(strain=0.0051) is min(shear, key=lambda s: abs(s.axial_strain - 0.0051))
-    assert run.snapshot(strain=shear[1].axial_strain, exact=True) is shear[1]
+    # Exact: the snapshot asked for at 0.005, recorded at the first step past it.
+    assert run.snapshot(strain=0.005, exact=True) is shear[1]
+    assert shear[1].axial_strain >= 0.005
     with pytest.raises(KeyError, match="no snapshot at axial strain 0.0051"):
         run.snapshot(strain=0.0051, exact=True)
     assert run.snapshot(name=shear[2].name) is shear[2]

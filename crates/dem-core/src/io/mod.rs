@@ -252,6 +252,16 @@ pub fn apply_sets(cfg: BiaxialConfig, sets: &[String]) -> Result<BiaxialConfig, 
         };
         let key = key.trim();
         let value = value.trim();
+        if key == "accuracy" {
+            // The preset fills other keys when a scene is read; set here, on a scene
+            // whose keys are all filled already, it would be stored and not applied.
+            return Err(failed(
+                Some(key.to_string()),
+                "the accuracy preset is not a key to set: pass --accuracy (the command) \
+                 or accuracy= (Python), which fill the preset's keys"
+                    .to_string(),
+            ));
+        }
         let parsed = toml::from_str::<toml::Table>(&format!("v = {value}"))
             .ok()
             .and_then(|mut t| t.remove("v"))
@@ -275,4 +285,27 @@ pub fn apply_sets(cfg: BiaxialConfig, sets: &[String]) -> Result<BiaxialConfig, 
     let cfg = parse_scene(&text, "--set")?;
     cfg.validate().map_err(|e| failed(None, e.to_string()))?;
     Ok(cfg)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_accuracy_preset_is_refused_as_a_set_key_naming_the_option() {
+        let e = apply_sets(BiaxialConfig::default(), &["accuracy=fast".to_string()])
+            .expect_err("accuracy=fast would be stored and not applied");
+        let msg = e.to_string();
+        assert!(
+            msg.contains("accuracy") && msg.contains("--accuracy"),
+            "{msg}"
+        );
+        // Other keys still set.
+        let c = apply_sets(
+            BiaxialConfig::default(),
+            &["test.shear_damping=0.2".to_string()],
+        )
+        .unwrap();
+        assert_eq!(c.test.shear_damping, 0.2);
+    }
 }

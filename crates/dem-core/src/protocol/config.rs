@@ -40,7 +40,7 @@ pub struct SpecimenConfig {
     /// the generation friction, so the expanded packing carries a small stress and the
     /// consolidation has little left to do.
     pub porosity: f64,
-    /// Radius multiplier at placement (random kind), in (0, 1). Default 0.5 [choice]:
+    /// Radius multiplier at placement (random kind), in (0, 1]. Default 0.5 [choice]:
     /// the placement solid fraction is then a quarter of the final one, far below the
     /// random-sequential-addition limit (0.547) where rejection stalls.
     pub initial_radius_factor: f64,
@@ -113,7 +113,7 @@ pub struct MaterialConfig {
     pub thickness: f64,
     /// Local damping coefficient. Default 0.7 (SPEC [choice], the PFC default).
     pub local_damping: f64,
-    /// Viscous normal damping, 1/(s m^0.5). Default 0.
+    /// Viscous normal damping, 1/(m s). Default 0.
     pub viscous_damping: f64,
     /// Automatic time-step factor. Absent from a scene: the accuracy preset's
     /// ([`Accuracy::time_step_factor`]; 0.2 for `default`, SPEC [choice]).
@@ -243,7 +243,7 @@ pub struct TestConfig {
     /// body force against the flow of about `alpha <|F_unbalanced|>` per disk; the
     /// form of files written before this key existed).
     pub shear_damping_frame: DampingFrame,
-    /// Viscous normal damping while shearing, 1/(s m^0.5) (as
+    /// Viscous normal damping while shearing, 1/(m s) (as
     /// `material.viscous_damping`). Default 0.
     pub shear_viscous_damping: f64,
     /// Axial strain over which the platens (and the servo speed cap of the lateral
@@ -347,8 +347,9 @@ pub struct BiaxialConfig {
     /// Seed of every random choice. Default 1 (the paper preset's specimen).
     pub seed: u64,
     /// Accuracy preset named by the scene (`accuracy = "fast" | "default" |
-    /// "accurate"`). Absent: `default`. It supplies `material.time_step_factor` and
-    /// `test.inertial_number` where the scene does not give them; explicit values win.
+    /// "accurate"`). Absent: `default`. It supplies `material.time_step_factor`,
+    /// `test.inertial_number` and `test.consolidation_inertial_number` where the scene
+    /// does not give them; explicit values win.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub accuracy: Option<Accuracy>,
     /// Specimen.
@@ -382,7 +383,7 @@ impl Default for BiaxialConfig {
 /// command line) gives explicitly wins over the preset, and `--rate` changes the
 /// shearing only.
 ///
-/// | preset | `material.time_step_factor` | `test.inertial_number` |
+/// | preset | `material.time_step_factor` | `test.inertial_number` and `test.consolidation_inertial_number` |
 /// | --- | --- | --- |
 /// | `fast` | 0.4 | 1e-3 |
 /// | `default` | 0.2 | 1e-4 |

@@ -95,7 +95,7 @@ pub struct Damping {
     /// `F_i <- F_i - alpha |F_i| sign(v_i)` per component, and the same on the moment.
     /// Default 0.7, the PFC default for quasi-static problems.
     pub local: f64,
-    /// Viscous normal damping gamma_n, 1/(s m^0.5) (LAMMPS `gran/hertz/history` form):
+    /// Viscous normal damping gamma_n, 1/(m s) (LAMMPS `gran/hertz/history` form):
     /// the normal force gets `- sqrt(delta R*) m_eff gamma_n v_n`. Default 0 (off).
     pub viscous_normal: f64,
 }
