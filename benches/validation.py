@@ -45,7 +45,7 @@ LATERAL_LIMIT = 0.01
 FROM_STRAIN = 0.005
 # Common strain grid of the curve comparisons.
 GRID = np.linspace(0.005, 0.15, 291)
-# Viscous normal damping of the viscous-only variant, 1/(s m^0.5): the largest round
+# Viscous normal damping of the viscous-only variant, 1/(m s): the largest round
 # value the servo's loop gain allows (0.42 of the 0.5 limit; about 2 % of critical at
 # the preset's overlaps). 5e6, 0.3 of critical, drives the servo unstable (gain 5.3).
 VISCOUS = 4e5

@@ -303,6 +303,37 @@ def render(res: dict) -> str:
             f"spread on {100 * a['inside_spread']:.0f} % of the grid."
         )
     w("")
+    w("## What it means for the named choice")
+    w("")
+    failed = [
+        (crit, n, what) for crit, n, what in VARIANTS if n in recs and vd[n].get(crit) is False
+    ]
+    missing = [n for _, n, _ in VARIANTS if n not in recs]
+    if not failed and not missing:
+        w(
+            "The rigid limit meets (a)-(c) at the default rate, as the paper preset does: "
+            "its curves belong to the material, not to the rate or the damping."
+        )
+    else:
+        parts = []
+        for crit, n, what in failed:
+            a = recs[n]["against"]
+            parts.append(f"{what} moves the level by {a['level_shift'] / 1e3:+.1f} kPa ({crit})")
+        if parts:
+            w(
+                "At the default rate the rigid limit meets (a) but not all of (b)-(c): "
+                + "; ".join(parts)
+                + f", against the replicates' {ens['mean_q_range'] / 1e3:.1f} kPa. Its "
+                "curves depend on that choice beyond the scatter of rounding, so a result "
+                "of the rigid limit is quoted with its shearing damping and rate, and a "
+                "comparison between specimens is made at the same ones; the paper preset "
+                "(thickness 1 m), which meets (a)-(c), is the regime of the validated "
+                "results."
+            )
+        if missing:
+            w("")
+            w(f"Not run yet: {', '.join(f'`{n}`' for n in missing)}.")
+    w("")
     return "\n".join(lines)
 
 
