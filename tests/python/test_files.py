@@ -53,9 +53,11 @@ def test_open_matches_h5py(run_file):
         run.snapshot("nonexistent")
 
 
-def test_a_missing_or_foreign_file_is_a_file_error(tmp_path):
+def test_a_missing_or_foreign_file_is_a_file_error(tmp_path, capfd):
     with pytest.raises(pygranhet.FileError, match="missing.h5"):
         pygranhet.open(tmp_path / "missing.h5")
+    # One message, not the HDF5 library's error stack on stderr.
+    assert "HDF5-DIAG" not in capfd.readouterr().err
     other = tmp_path / "other.h5"
     with h5py.File(other, "w") as f:
         f["x"] = [1, 2, 3]
