@@ -331,6 +331,22 @@ def main() -> None:
                 )
             )
         claim.append(text + ("" if text.endswith(".") else "."))
+    fd = summary["fits"].get("disordered", {}).get("first_peak_q~mean_h_r", {})
+    if fd.get("slope") is not None and "partial_p_value" in fd:
+        claim.append(
+            f"The first peak, the paper's quantity, keeps its relation without the lattices: "
+            f"{fd['slope'] / 1e3:+.0f} ± {fd['slope_se'] / 1e3:.0f} kPa per unit h_r over "
+            f"{fd['n']} specimens, partial correlation {fd['partial_r']:.2f} (p "
+            f"{fd['partial_p_value']:.2g})"
+            + (
+                ", beyond what density and coordination explain."
+                if fd["partial_p_value"] < 0.05
+                else ", which density and coordination explain."
+            )
+            if fd["verdict"] == "resolved"
+            else f"Without the lattices the first peak's slope is not resolved ({fd['n']} "
+            "specimens)."
+        )
     if distinct:
         claim.append(
             f"Only {len(distinct)} of the {len(first)} first peaks come before the global "

@@ -811,7 +811,7 @@ def run(
             if serial
             else f"scheduler {scheduler}"
             if scheduler is not None
-            else f"LocalCluster of {workers or os.cpu_count() or 1} worker processes",
+            else _cluster_name(workers or os.cpu_count() or 1),
             "runs": {k: {"how": v[0], "seconds": v[1]} for k, v in how.items()},
         }
         from pygranhet.paper import _finite
@@ -825,6 +825,10 @@ def run(
             say("matplotlib is not installed: no figure")
         say(f"{len(rows)} specimens in {wall:.1f} s: {directory}")
         return summary
+
+
+def _cluster_name(n: int) -> str:
+    return f"a LocalCluster of {n} worker process{'' if n == 1 else 'es'}"
 
 
 def _execute(
