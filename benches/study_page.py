@@ -14,9 +14,13 @@ import argparse
 import json
 import math
 import shutil
+import sys
 from pathlib import Path
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from validation import table  # noqa: E402 - the markdown tables of the validation page
 
 ROOT = Path(__file__).resolve().parent.parent
 DOCS = ROOT / "docs"
@@ -115,11 +119,6 @@ def fit_rows(summary: dict) -> list[list[str]]:
                 ]
             )
     return out
-
-
-def table(header: list[str], rows: list[list[str]]) -> list[str]:
-    out = ["| " + " | ".join(header) + " |", "| " + " | ".join("---" for _ in header) + " |"]
-    return out + ["| " + " | ".join(r) + " |" for r in rows]
 
 
 def main() -> None:

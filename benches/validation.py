@@ -250,6 +250,18 @@ def run_one(binary: Path, out: Path, name: str, threads: int) -> None:
     print(f"{name}: {time.monotonic() - t0:.0f} s", file=sys.stderr)
 
 
+def frozen_binary(granhet: Path, out: Path) -> Path:
+    """`out/granhet`: a copy of the binary made once, so a rebuild during the runs
+    cannot mix two binaries in one cache."""
+    if not granhet.exists():
+        raise SystemExit(f"{granhet} not found: cargo build --release --bin granhet")
+    out.mkdir(parents=True, exist_ok=True)
+    frozen = out / "granhet"
+    if not frozen.exists():
+        shutil.copy2(granhet, frozen)
+    return frozen
+
+
 def run_all(binary: Path, out: Path, jobs: int, names: list[str]) -> None:
     out.mkdir(parents=True, exist_ok=True)
     threads = max(1, (os.cpu_count() or 2) // jobs)
@@ -1226,14 +1238,7 @@ def main() -> None:
     a = ap.parse_args()
     names = a.only.split(",") if a.only else list(RUNS)
     if not a.render_only:
-        if not a.granhet.exists():
-            raise SystemExit(f"{a.granhet} not found: cargo build --release --bin granhet")
-        # A copy, so a rebuild during the runs cannot mix two binaries.
-        a.out.mkdir(parents=True, exist_ok=True)
-        frozen = a.out / "granhet"
-        if not frozen.exists():
-            shutil.copy2(a.granhet, frozen)
-        run_all(frozen, a.out, a.jobs, names)
+        run_all(frozen_binary(a.granhet, a.out), a.out, a.jobs, names)
     res = analyse(a.out)
     timing = DOCS / "validation-preset-time.json"
     if a.time_preset:

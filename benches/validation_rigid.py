@@ -19,7 +19,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -346,13 +345,7 @@ def main() -> None:
     a = ap.parse_args()
     stored = json.loads(DATA.read_text()) if DATA.exists() else {}
     if not a.render_only:
-        if not a.granhet.exists():
-            raise SystemExit(f"{a.granhet} not found: cargo build --release --bin granhet")
-        a.out.mkdir(parents=True, exist_ok=True)
-        frozen = a.out / "granhet"
-        if not frozen.exists():
-            shutil.copy2(a.granhet, frozen)
-        v.run_all(frozen, a.out, a.jobs, NAMES)
+        v.run_all(v.frozen_binary(a.granhet, a.out), a.out, a.jobs, NAMES)
     res = analyse(a.out, stored)
     res["machine"] = v.machine()
     res["cores"] = os.cpu_count()

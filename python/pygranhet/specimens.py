@@ -81,10 +81,35 @@ def generate(
     )
 
 
-def _common(width: float, height: float, seed: int, extra: dict[str, Any]) -> dict[str, Any]:
+def _common(width: float, height: float, extra: dict[str, Any]) -> dict[str, Any]:
     keys: dict[str, Any] = {"specimen.width": float(width), "specimen.height": float(height)}
     keys.update({k: v for k, v in extra.items() if v is not None})
     return keys
+
+
+def _random_kind(
+    width: float,
+    height: float,
+    radius_min: float,
+    radius_max: float,
+    porosity: float,
+    friction: float,
+    seed: int,
+    until: str,
+    overrides: Mapping[str, Any] | None,
+) -> Packing:
+    keys = _common(
+        width,
+        height,
+        {
+            "specimen.kind": "random",
+            "specimen.radius_min": float(radius_min),
+            "specimen.radius_max": float(radius_max),
+            "specimen.porosity": float(porosity),
+            "specimen.friction": float(friction),
+        },
+    )
+    return generate(overrides={**keys, **(overrides or {})}, seed=seed, until=until)
 
 
 def random(
@@ -103,19 +128,8 @@ def random(
     last stage scales the radii to it, so they end near, not at, ``radius``),
     cycling at the generation ``friction`` to equilibrium. ``overrides``: more scene
     keys (e.g. ``{"specimen.expansion_stages": 8}``)."""
-    keys = _common(
-        width,
-        height,
-        seed,
-        {
-            "specimen.kind": "random",
-            "specimen.radius_min": float(radius),
-            "specimen.radius_max": float(radius),
-            "specimen.porosity": float(porosity),
-            "specimen.friction": float(friction),
-        },
-    )
-    return generate(overrides={**keys, **(overrides or {})}, seed=seed, until=until)
+    r = float(radius)
+    return _random_kind(width, height, r, r, porosity, friction, seed, until, overrides)
 
 
 def polydisperse(
@@ -134,19 +148,8 @@ def polydisperse(
     study's ±5 % to ±20 % family), otherwise as :func:`random`."""
     if not (0.0 <= float(spread) < 1.0):
         raise ValueError(f"`spread` must be in [0, 1), got {spread!r}")
-    keys = _common(
-        width,
-        height,
-        seed,
-        {
-            "specimen.kind": "random",
-            "specimen.radius_min": float(radius) * (1.0 - float(spread)),
-            "specimen.radius_max": float(radius) * (1.0 + float(spread)),
-            "specimen.porosity": float(porosity),
-            "specimen.friction": float(friction),
-        },
-    )
-    return generate(overrides={**keys, **(overrides or {})}, seed=seed, until=until)
+    lo, hi = float(radius) * (1.0 - float(spread)), float(radius) * (1.0 + float(spread))
+    return _random_kind(width, height, lo, hi, porosity, friction, seed, until, overrides)
 
 
 def hexagonal(
@@ -168,7 +171,6 @@ def hexagonal(
     keys = _common(
         width,
         height,
-        seed,
         {
             "specimen.kind": "hexagonal",
             "specimen.radius_min": float(radius),

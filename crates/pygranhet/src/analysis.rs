@@ -30,6 +30,17 @@ fn periodic_box(argument: &str, periodic: Option<PyPeriodic>) -> PyResult<Period
     Ok(b)
 }
 
+/// The walls of `box_` = `((xmin, ymin), (xmax, ymax))`, or none.
+fn walls_box(box_: Option<((f64, f64), (f64, f64))>) -> Boundary {
+    match box_ {
+        Some(((x0, y0), (x1, y1))) => Boundary::Box {
+            min: [x0, y0],
+            max: [x1, y1],
+        },
+        None => Boundary::None,
+    }
+}
+
 /// Per-particle radial and circumferential heterogeneous degrees (SPEC section 1).
 /// `box_` is `((xmin, ymin), (xmax, ymax))` of the walls, or None for no walls;
 /// `periodic` the periodic sides (shells then reach across them).
@@ -47,13 +58,7 @@ pub fn heterogeneity<'py>(
     let periodic = periodic_box("periodic", periodic)?;
     let pos = rows2("positions", &positions)?;
     let rad = radii.as_array().to_vec();
-    let boundary = match box_ {
-        Some(((x0, y0), (x1, y1))) => Boundary::Box {
-            min: [x0, y0],
-            max: [x1, y1],
-        },
-        None => Boundary::None,
-    };
+    let boundary = walls_box(box_);
     let params = HeterogeneityParams {
         n_neighbors,
         margin_diameters,
@@ -513,13 +518,7 @@ pub fn couple_stress_size_study<'py>(
         &wall_points,
         &wall_forces,
     )?;
-    let boundary = match box_ {
-        Some(((x0, y0), (x1, y1))) => Boundary::Box {
-            min: [x0, y0],
-            max: [x1, y1],
-        },
-        None => Boundary::None,
-    };
+    let boundary = walls_box(box_);
     let params = hetero_analysis::SizeStudyParams {
         n_radii,
         n_centres,
@@ -745,13 +744,7 @@ pub fn packing_structure<'py>(
         &wall_points,
         &wall_forces,
     )?;
-    let boundary = match box_ {
-        Some(((x0, y0), (x1, y1))) => Boundary::Box {
-            min: [x0, y0],
-            max: [x1, y1],
-        },
-        None => Boundary::None,
-    };
+    let boundary = walls_box(box_);
     let params = hetero_analysis::PackingParams {
         n_neighbors,
         margin_diameters,
