@@ -37,6 +37,7 @@ __all__ = [
     "band_evolution",
     "consistency",
     "packing_structure",
+    "fabric",
 ]
 
 __version__: str
@@ -211,6 +212,18 @@ def packing_structure(
     *,
     n_neighbors: int = 6,
     margin_diameters: float = 2.0,
+    periodic: _Periodic | None = None,
+) -> dict[str, Any]: ...
+def fabric(
+    positions: NDArray[np.float64],
+    pairs: NDArray[np.int64],
+    points: NDArray[np.float64],
+    forces: NDArray[np.float64],
+    wall_particles: NDArray[np.int64],
+    wall_points: NDArray[np.float64],
+    wall_forces: NDArray[np.float64],
+    *,
+    force_weighted: bool = False,
     periodic: _Periodic | None = None,
 ) -> dict[str, Any]: ...
 def read_run(path: str) -> dict[str, Any]: ...

@@ -504,3 +504,34 @@ def test_band_track_rejects_what_it_cannot_track():
         track.compute(run).plot(field="width")
     with pytest.raises(ValueError, match="`k_std`"):
         BandTrack(k_std=-1.0)
+
+
+def test_the_fabric_of_a_sheared_specimen_turns_to_the_loading_axis(tmp_path):
+    from pygranhet.analysis import Fabric
+
+    out = tmp_path / "f.h5"
+    scene = tmp_path / "f.toml"
+    scene.write_text(
+        "[specimen]\nwidth = 0.1\nheight = 0.15\n[test]\nfinal_strain = 0.04\n"
+        "[output]\nsnapshot_strains = [0.0, 0.04]\n"
+    )
+    pygranhet.biaxial(out, scene=scene, progress=False)
+    run = pygranhet.open(out)
+    ref, last = run.shear_snapshots()[0], run.shear_snapshots()[-1]
+    f0 = Fabric().compute(ref.positions, run.contacts(ref))
+    f1 = Fabric().compute(last.positions, run.contacts(last))
+    w1 = Fabric(force_weighted=True).compute(last.positions, run.contacts(last))
+    assert f0.n_contacts == len(run.contacts(ref)["pairs"])
+    assert np.trace(f0.tensor) == pytest.approx(1.0, abs=1e-12)
+    # Compression along y: contacts gather along the loading axis (90 degrees), the
+    # strong ones more so (the force-weighted fabric).
+    assert f1.anisotropy > f0.anisotropy
+    assert abs(f1.direction_deg - 90.0) < 30.0
+    assert w1.anisotropy > f1.anisotropy
+    assert f0.angles_deg.min() >= 0.0 and f0.angles_deg.max() < 180.0
+    import matplotlib
+
+    matplotlib.use("Agg")
+    ax = f1.plot()
+    assert len(ax.patches) == 36
+    assert any("a = " in t.get_text() for t in ax.get_legend().get_texts())

@@ -45,6 +45,7 @@
 mod contacts;
 mod couple_stress;
 mod error;
+mod fabric;
 mod force_chains;
 mod geometry;
 mod heterogeneity;
@@ -65,6 +66,7 @@ pub use couple_stress::{
     region_couple_stress_about,
 };
 pub use error::{AnalysisError, Result};
+pub use fabric::{Fabric, fabric};
 pub use force_chains::{
     ContactNetwork, ForceChain, ForceChainParams, ForceChains, force_chains, strong_network,
 };

@@ -781,3 +781,57 @@ pub fn packing_structure<'py>(
     d.set_item("porosity", s.porosity)?;
     Ok(d)
 }
+
+/// The contact fabric tensor of the disk–disk contacts, its anisotropy and major
+/// direction, and each contact's normal angle (degrees in [0, 180)); with
+/// `force_weighted`, each contact weighs by its normal force.
+#[pyfunction]
+#[pyo3(signature = (positions, pairs, points, forces, wall_particles, wall_points, wall_forces, *, force_weighted=false, periodic=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn fabric<'py>(
+    py: Python<'py>,
+    positions: PyReadonlyArray2<'py, f64>,
+    pairs: PyReadonlyArray2<'py, i64>,
+    points: PyReadonlyArray2<'py, f64>,
+    forces: PyReadonlyArray2<'py, f64>,
+    wall_particles: PyReadonlyArray1<'py, i64>,
+    wall_points: PyReadonlyArray2<'py, f64>,
+    wall_forces: PyReadonlyArray2<'py, f64>,
+    force_weighted: bool,
+    periodic: Option<PyPeriodic>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let periodic = periodic_box("periodic", periodic)?;
+    let pos = rows2("positions", &positions)?;
+    // Wall contacts are checked with the rest and not counted in the fabric.
+    let c = ContactArrays::new(
+        &pairs,
+        &points,
+        &forces,
+        &wall_particles,
+        &wall_points,
+        &wall_forces,
+    )?;
+    let f = py
+        .detach(|| hetero_analysis::fabric(&pos, &c.view().with_periodic(periodic), force_weighted))
+        .map_err(analysis_to_py)?;
+    let d = PyDict::new(py);
+    d.set_item(
+        "tensor",
+        Array2::from_shape_vec(
+            (2, 2),
+            vec![
+                f.tensor[0][0],
+                f.tensor[0][1],
+                f.tensor[1][0],
+                f.tensor[1][1],
+            ],
+        )
+        .expect("2 x 2 elements")
+        .into_pyarray(py),
+    )?;
+    d.set_item("anisotropy", f.anisotropy)?;
+    d.set_item("direction_deg", f.direction_deg)?;
+    d.set_item("angles_deg", f.angles_deg.into_pyarray(py))?;
+    d.set_item("n_contacts", f.n_contacts)?;
+    Ok(d)
+}
