@@ -1173,7 +1173,9 @@ def findings(res: dict) -> str:
             )
             + ". The rigid limit is validated as the preset is, with its own rounding "
             "replicates, a tenth and three times its rate and two shearing dampings, in "
-            "[validation-rigid.md](validation-rigid.md) (`benches/validation_rigid.py`)."
+            "[validation-rigid.md](validation-rigid.md) (`benches/validation_rigid.py`): "
+            "it meets (a) but, at the default rate, neither (b) nor (c); its curves are "
+            "quoted with their rate and damping."
         )
         w("")
     w("## The first peak")

@@ -329,6 +329,21 @@ def render(res: dict) -> str:
                 "(thickness 1 m), which meets (a)-(c), is the regime of the validated "
                 "results."
             )
+        rate = {n: recs[n]["against"]["level_shift"] for n in ("thick_d_3x", "thick_d_tenth")}
+        if len(rate) == 2 and all(n in recs for n in rate):
+            w("")
+            w(
+                f"The rate series is monotonic: three times the rate "
+                f"{rate['thick_d_3x'] / 1e3:+.1f} kPa, the default (its replicates) 0, a tenth "
+                f"{rate['thick_d_tenth'] / 1e3:+.1f} kPa on the level, so the default rate "
+                "is not yet converged in the rigid limit: the stiffer disks (4.5 times the "
+                "steps at the same inertial number) need a slower shearing than the soft "
+                "regime does. The replicates' range of levels (3 runs) is small beside "
+                f"their point-by-point spread ({k(ens['range_median'])} kPa on the "
+                f"median, {k(ens['range_max'])} kPa at most: stick-slip events), so a "
+                "single run's level is a strict test; the trend across the three rates, "
+                "not one number, is the evidence."
+            )
         if missing:
             w("")
             w(f"Not run yet: {', '.join(f'`{n}`' for n in missing)}.")
