@@ -158,14 +158,17 @@ pub fn generate_specimen<'py>(
     loop {
         // A thousand steps at a time without the GIL, then a look for Ctrl-C.
         let reached = guarded(|| {
+            // On a thread of rayon's pool, as a run is (see `drive`).
             py.detach(|| {
-                for _ in 0..1000 {
-                    if b.phase().code() >= stop.code() {
-                        return Ok(true);
+                rayon::scope(|_| {
+                    for _ in 0..1000 {
+                        if b.phase().code() >= stop.code() {
+                            return Ok(true);
+                        }
+                        b.advance()?;
                     }
-                    b.advance()?;
-                }
-                Ok::<bool, dem_core::protocol::ProtocolError>(b.phase().code() >= stop.code())
+                    Ok::<bool, dem_core::protocol::ProtocolError>(b.phase().code() >= stop.code())
+                })
             })
         })?
         .map_err(|e| SimulationError::new_err(e.to_string()))?;
@@ -218,45 +221,51 @@ fn drive<'py>(
     let mut raised: Option<PyErr> = None;
     let mut late: Option<PyErr> = None;
     let result = guarded(|| {
+        // The whole run on a thread of rayon's pool: each step's parallel passes are
+        // then joined by work stealing, not handed to the pool from outside and waited
+        // for (which, with a one-thread pool beside an idle core, made a 361-disk run
+        // from Python 2.8 times slower than the same run beside a busy one).
         py.detach(|| {
-            io::drive(b, w, |b, _tick| {
-                let step = b.simulation().step_count();
-                if b.is_done() {
-                    // The run is complete and renamed: what the callable raises now
-                    // cannot stop it, and must not hide it.
-                    if let Some(cb) = &progress {
-                        Python::attach(|py| {
-                            let args = (step, b.phase().name(), b.axial_strain(), b.deviator());
+            rayon::scope(|_| {
+                io::drive(b, w, |b, _tick| {
+                    let step = b.simulation().step_count();
+                    if b.is_done() {
+                        // The run is complete and renamed: what the callable raises now
+                        // cannot stop it, and must not hide it.
+                        if let Some(cb) = &progress {
+                            Python::attach(|py| {
+                                let args = (step, b.phase().name(), b.axial_strain(), b.deviator());
+                                if let Err(e) = cb.call1(py, args) {
+                                    late = Some(e);
+                                }
+                            });
+                        }
+                        return ControlFlow::Continue(());
+                    }
+                    if !step.is_multiple_of(every) {
+                        return ControlFlow::Continue(());
+                    }
+                    Python::attach(|py| {
+                        if let Some(cb) = &progress {
+                            let q = if b.phase() == Phase::Shear {
+                                b.deviator()
+                            } else {
+                                f64::NAN
+                            };
+                            let args = (step, b.phase().name(), b.axial_strain(), q);
                             if let Err(e) = cb.call1(py, args) {
-                                late = Some(e);
+                                raised = Some(e);
+                                return ControlFlow::Break(());
                             }
-                        });
-                    }
-                    return ControlFlow::Continue(());
-                }
-                if !step.is_multiple_of(every) {
-                    return ControlFlow::Continue(());
-                }
-                Python::attach(|py| {
-                    if let Some(cb) = &progress {
-                        let q = if b.phase() == Phase::Shear {
-                            b.deviator()
-                        } else {
-                            f64::NAN
-                        };
-                        let args = (step, b.phase().name(), b.axial_strain(), q);
-                        if let Err(e) = cb.call1(py, args) {
-                            raised = Some(e);
-                            return ControlFlow::Break(());
                         }
-                    }
-                    match check_interrupt(py, since) {
-                        Ok(()) => ControlFlow::Continue(()),
-                        Err(e) => {
-                            raised = Some(e);
-                            ControlFlow::Break(())
+                        match check_interrupt(py, since) {
+                            Ok(()) => ControlFlow::Continue(()),
+                            Err(e) => {
+                                raised = Some(e);
+                                ControlFlow::Break(())
+                            }
                         }
-                    }
+                    })
                 })
             })
         })
