@@ -1,4 +1,4 @@
-"""How a study scales with dask workers: the same twelve-specimen study run on a
+"""How a study scales with dask workers: the same 24-specimen study run on a
 LocalCluster of 1 and of 2 worker processes (one engine thread each), alternated,
 best of `--repeat`; the tables must be the same bit for bit. Writes
 `docs/study-scaling.json`.
@@ -23,11 +23,12 @@ from pygranhet import study
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "docs" / "study-scaling.json"
 
-# Twelve specimens of 361 disks (examples/small.toml's box) sheared to 5 %: about 4 s
-# each on one core, so the cluster's start-up (about 2 s) is a small part.
+# 24 specimens of 361 disks (examples/small.toml's box) sheared to 5 %: about 2 s
+# each on one core, so the cluster's start-up (about 2 s) is a small part of the
+# whole (with 12 specimens, 27.6 s against 15.6 s: 1.77 times).
 STUDY = {
     "name": "scaling",
-    "seeds": [1, 2, 3],
+    "seeds": [1, 2, 3, 4, 5, 6],
     "scene": {
         "specimen": {"width": 0.15, "height": 0.225},
         "test": {"final_strain": 0.05},
