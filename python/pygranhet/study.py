@@ -706,6 +706,7 @@ def _draw(directory: Path, rows: list[dict[str, Any]], summary: dict[str, Any]) 
                     ax.plot(x, np.array(y) / 1e3, "o", color=f"C{k}", label=f, ms=5)
             ft = summary["fits"]["all"][f"{peak}~{h}"]
             if ft.get("slope") is not None:
+                # All specimens: the line and its 95 % bootstrap band.
                 have = [r for r in rows if math.isfinite(r[peak])]
                 xa = np.array([r[h] for r in have])
                 ya = np.array([r[peak] for r in have])
@@ -720,6 +721,14 @@ def _draw(directory: Path, rows: list[dict[str, Any]], summary: dict[str, Any]) 
                 lo, hi = np.percentile(lines, [2.5, 97.5], axis=0)
                 ax.fill_between(xs, lo / 1e3, hi / 1e3, color="0.8", label="95 % bootstrap")
                 ax.plot(xs, (ft["intercept"] + ft["slope"] * xs) / 1e3, "k-", lw=1)
+            # Each family's own least-squares line over its own range of h.
+            for k, f in enumerate(fams):
+                fam_fit = summary["fits"].get(f, {}).get(f"{peak}~{h}", {})
+                if fam_fit.get("slope") is not None:
+                    x0, x1 = fam_fit["x_range"]
+                    xf = np.array([x0, x1])
+                    yf = fam_fit["intercept"] + fam_fit["slope"] * xf
+                    ax.plot(xf, yf / 1e3, "-", color=f"C{k}", lw=1.2, alpha=0.8)
                 ax.set_title(
                     f"{peak.replace('_q', '')}: R² {ft['r_squared']:.2f}, "
                     f"p {ft['p_value']:.2g}, partial r {ft.get('partial_r', math.nan):.2f}",
