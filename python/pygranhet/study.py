@@ -721,6 +721,11 @@ def _draw(directory: Path, rows: list[dict[str, Any]], summary: dict[str, Any]) 
                 lo, hi = np.percentile(lines, [2.5, 97.5], axis=0)
                 ax.fill_between(xs, lo / 1e3, hi / 1e3, color="0.8", label="95 % bootstrap")
                 ax.plot(xs, (ft["intercept"] + ft["slope"] * xs) / 1e3, "k-", lw=1)
+                ax.set_title(
+                    f"{peak.replace('_q', '')}: R² {ft['r_squared']:.2f}, "
+                    f"p {ft['p_value']:.2g}, partial r {ft.get('partial_r', math.nan):.2f}",
+                    fontsize=9,
+                )
             # Each family's own least-squares line over its own range of h.
             for k, f in enumerate(fams):
                 fam_fit = summary["fits"].get(f, {}).get(f"{peak}~{h}", {})
@@ -729,11 +734,6 @@ def _draw(directory: Path, rows: list[dict[str, Any]], summary: dict[str, Any]) 
                     xf = np.array([x0, x1])
                     yf = fam_fit["intercept"] + fam_fit["slope"] * xf
                     ax.plot(xf, yf / 1e3, "-", color=f"C{k}", lw=1.2, alpha=0.8)
-                ax.set_title(
-                    f"{peak.replace('_q', '')}: R² {ft['r_squared']:.2f}, "
-                    f"p {ft['p_value']:.2g}, partial r {ft.get('partial_r', math.nan):.2f}",
-                    fontsize=9,
-                )
             ax.set_xlabel(h)
             ax.set_ylabel(f"{peak.replace('_q', '')} q (kPa)")
     axes[1][0].legend(fontsize=7)  # the global peaks: every specimen has one
