@@ -81,35 +81,28 @@ def generate(
     )
 
 
-def _common(width: float, height: float, extra: dict[str, Any]) -> dict[str, Any]:
-    keys: dict[str, Any] = {"specimen.width": float(width), "specimen.height": float(height)}
-    keys.update({k: v for k, v in extra.items() if v is not None})
-    return keys
-
-
-def _random_kind(
+def _build(
     width: float,
     height: float,
-    radius_min: float,
-    radius_max: float,
-    porosity: float,
-    friction: float,
+    keys: dict[str, Any],
     seed: int,
     until: str,
     overrides: Mapping[str, Any] | None,
 ) -> Packing:
-    keys = _common(
-        width,
-        height,
-        {
-            "specimen.kind": "random",
-            "specimen.radius_min": float(radius_min),
-            "specimen.radius_max": float(radius_max),
-            "specimen.porosity": float(porosity),
-            "specimen.friction": float(friction),
-        },
-    )
-    return generate(overrides={**keys, **(overrides or {})}, seed=seed, until=until)
+    """A family's ``keys`` in a ``width`` x ``height`` box, then the caller's
+    ``overrides``, generated."""
+    box = {"specimen.width": float(width), "specimen.height": float(height)}
+    return generate(overrides={**box, **keys, **(overrides or {})}, seed=seed, until=until)
+
+
+def _random_keys(radius_min: float, radius_max: float, porosity: float, friction: float) -> dict:
+    return {
+        "specimen.kind": "random",
+        "specimen.radius_min": float(radius_min),
+        "specimen.radius_max": float(radius_max),
+        "specimen.porosity": float(porosity),
+        "specimen.friction": float(friction),
+    }
 
 
 def random(
@@ -128,8 +121,8 @@ def random(
     last stage scales the radii to it, so they end near, not at, ``radius``),
     cycling at the generation ``friction`` to equilibrium. ``overrides``: more scene
     keys (e.g. ``{"specimen.expansion_stages": 8}``)."""
-    r = float(radius)
-    return _random_kind(width, height, r, r, porosity, friction, seed, until, overrides)
+    keys = _random_keys(radius, radius, porosity, friction)
+    return _build(width, height, keys, seed, until, overrides)
 
 
 def polydisperse(
@@ -149,7 +142,7 @@ def polydisperse(
     if not (0.0 <= float(spread) < 1.0):
         raise ValueError(f"`spread` must be in [0, 1), got {spread!r}")
     lo, hi = float(radius) * (1.0 - float(spread)), float(radius) * (1.0 + float(spread))
-    return _random_kind(width, height, lo, hi, porosity, friction, seed, until, overrides)
+    return _build(width, height, _random_keys(lo, hi, porosity, friction), seed, until, overrides)
 
 
 def hexagonal(
@@ -168,16 +161,12 @@ def hexagonal(
     displaced at random by up to ``perturbation`` radii along each axis (the study's
     0.5 % to 20 % of d is 0.01 to 0.4), a fraction ``vacancies`` of sites left
     empty, cycled at the generation ``friction`` to equilibrium."""
-    keys = _common(
-        width,
-        height,
-        {
-            "specimen.kind": "hexagonal",
-            "specimen.radius_min": float(radius),
-            "specimen.radius_max": float(radius),
-            "specimen.perturbation": float(perturbation),
-            "specimen.vacancies": float(vacancies),
-            "specimen.friction": float(friction),
-        },
-    )
-    return generate(overrides={**keys, **(overrides or {})}, seed=seed, until=until)
+    keys = {
+        "specimen.kind": "hexagonal",
+        "specimen.radius_min": float(radius),
+        "specimen.radius_max": float(radius),
+        "specimen.perturbation": float(perturbation),
+        "specimen.vacancies": float(vacancies),
+        "specimen.friction": float(friction),
+    }
+    return _build(width, height, keys, seed, until, overrides)

@@ -349,12 +349,11 @@ def _angle(sin_value: float) -> float:
     return math.degrees(math.asin(min(1.0, max(-1.0, sin_value))))
 
 
-def analyse(h5: str | os.PathLike[str], analysis: dict[str, Any]) -> dict[str, Any]:
-    """The row of a complete run file: covariates at the start of shearing, peaks and
-    their markers, friction and dilatancy angles, the band, the characterization size.
-    Missing results are NaN (a specimen with no first peak has NaN there)."""
-    import tomllib as _t
-
+def analyse(run: str | os.PathLike[str] | Any, analysis: dict[str, Any]) -> dict[str, Any]:
+    """The row of a complete run file (a path, or a :class:`pygranhet.RunFile`
+    already open): covariates at the start of shearing, peaks and their markers,
+    friction and dilatancy angles, the band, the characterization size. Missing
+    results are NaN (a specimen with no first peak has NaN there)."""
     from pygranhet.analysis import (
         BandTrack,
         CoupleStressSize,
@@ -362,9 +361,10 @@ def analyse(h5: str | os.PathLike[str], analysis: dict[str, Any]) -> dict[str, A
         Heterogeneity,
         PackingStructure,
     )
-    from pygranhet.files import open_run
+    from pygranhet.files import RunFile, open_run
 
-    run = open_run(h5)
+    if not isinstance(run, RunFile):
+        run = open_run(run)
     ref = run.shear_snapshots()[0]
     box = run.box(ref)
     contacts = run.contacts(ref)
@@ -375,7 +375,7 @@ def analyse(h5: str | os.PathLike[str], analysis: dict[str, Any]) -> dict[str, A
     peak = FirstPeak(min_prominence=analysis["min_prominence"], strain_step=2e-4).compute(
         e, q, volumetric=rows["volumetric_strain"], sliding=rows["sliding_fraction"]
     )
-    confining = float(_t.loads(run.scene)["test"]["confining_stress"])
+    confining = float(tomllib.loads(run.scene)["test"]["confining_stress"])
     inc = het.included
     nan = math.nan
 
@@ -465,7 +465,8 @@ def run_specimen(spec: Specimen, out: str, analysis: dict[str, Any]) -> dict[str
         biaxial(h5, scene=toml, progress=False)
         how = "run"
     seconds = time.perf_counter() - t0
-    if open_run(h5).scene != spec.scene:
+    run = open_run(h5)
+    if run.scene != spec.scene:
         raise FileExistsError(f"{h5} was run from another scene: it belongs to another study")
     row: dict[str, Any] = {
         "id": spec.id,
@@ -475,7 +476,7 @@ def run_specimen(spec: Specimen, out: str, analysis: dict[str, Any]) -> dict[str
         "seed": spec.seed,
         "keys": json.dumps(spec.keys, sort_keys=True),
     }
-    row |= analyse(h5, analysis)
+    row |= analyse(run, analysis)
     row["file"] = str(Path("runs") / h5.name)
     row["software_version"] = _native.__version__
     # How this row's run was obtained and its cost: not part of the table (they depend
@@ -547,7 +548,7 @@ def fit(x: Sequence[float], y: Sequence[float], covariates: np.ndarray | None = 
     if n < 3 or np.ptp(xa) == 0:
         return out | {"slope": None, "verdict": "too few specimens or no spread in x"}
     reg = PeakRegression().compute(xa, ya)
-    r = math.copysign(math.sqrt(max(reg.r_squared, 0.0)), reg.slope) if n > 2 else math.nan
+    r = math.copysign(math.sqrt(max(reg.r_squared, 0.0)), reg.slope)
     dof = n - 2
     t = r * math.sqrt(dof / max(1e-300, 1 - r * r)) if abs(r) < 1 else math.inf
     rng = np.random.default_rng(BOOTSTRAP_SEED)

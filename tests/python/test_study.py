@@ -194,17 +194,21 @@ def test_a_killed_client_resumes_on_rerun(serial: Path, tmp_path: Path) -> None:
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline:
         if (out / "runs" / "random-00-s2.h5.part").exists():
-            time.sleep(0.3)
+            # Past placement, before the end (the run takes about a second).
+            time.sleep(0.2)
             break
         time.sleep(0.02)
     p.send_signal(signal.SIGKILL)
     p.wait()
     assert (out / "runs" / "random-00-s1.h5").exists()
+    # Killed mid-run: the second run is left as its .part, not complete.
+    assert (out / "runs" / "random-00-s2.h5.part").exists()
+    assert not (out / "runs" / "random-00-s2.h5").exists()
     assert not (out / study.RESULTS).exists()
     s = study.run(TINY, out, serial=True)
     how = {k: v["how"] for k, v in s["runs"].items()}
     assert how["random-00-s1"] == "reused"
-    assert how["random-00-s2"] in ("resumed", "reused")
+    assert how["random-00-s2"] == "resumed"
     assert table_bytes(out) == table_bytes(serial)
 
 

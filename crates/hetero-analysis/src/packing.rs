@@ -117,7 +117,8 @@ pub fn packing_structure(
     }
     let periodic: &PeriodicBox = &contacts.periodic;
     let nb = knn_periodic(positions, params.n_neighbors, "n_neighbors", periodic)?;
-    let psi6_particle: Vec<[f64; 2]> = (0..n)
+    // Each shell's psi6, or the neighbour on its centre (no polar angle).
+    let shells: Vec<std::result::Result<[f64; 2], usize>> = (0..n)
         .into_par_iter()
         .with_min_len(512)
         .map(|i| {
@@ -126,24 +127,29 @@ pub fn packing_structure(
             let (mut re, mut im) = (0.0, 0.0);
             for &j in ids {
                 let d = periodic.delta(c, positions[j]);
+                if d[0] == 0.0 && d[1] == 0.0 {
+                    return Err(j);
+                }
                 let t = 6.0 * d[1].atan2(d[0]);
                 re += t.cos();
                 im += t.sin();
             }
             let k = ids.len() as f64;
-            [re / k, im / k]
+            Ok([re / k, im / k])
         })
         .collect();
-    for i in 0..n {
-        if let Some(&j) = nb.of(i).iter().find(|&&j| {
-            let d = periodic.delta(positions[i], positions[j]);
-            d[0] == 0.0 && d[1] == 0.0
-        }) {
-            return Err(AnalysisError::DuplicatePoint {
-                argument: "positions",
-                first: i.min(j),
-                second: i.max(j),
-            });
+    let mut psi6_particle = Vec::with_capacity(n);
+    for (i, shell) in shells.into_iter().enumerate() {
+        // The first in index order, whatever the thread count.
+        match shell {
+            Ok(p) => psi6_particle.push(p),
+            Err(j) => {
+                return Err(AnalysisError::DuplicatePoint {
+                    argument: "positions",
+                    first: i.min(j),
+                    second: i.max(j),
+                });
+            }
         }
     }
     let mean_d = 2.0 * radii.iter().sum::<f64>() / n as f64;
