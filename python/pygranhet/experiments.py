@@ -14,20 +14,107 @@ from pygranhet import _native
 Progress = Callable[[int, str, float, float], object]
 
 
-def _tqdm_progress(final_strain_hint: float = 0.15) -> tuple[Progress, Callable[[], None]]:
+#: The progress bar's share of each stage of a run, in percent of the bar (from, to):
+#: the generation (phases ``expand`` and ``settle``), the consolidation
+#: (``consolidate`` and ``equilibrate``) and the shearing (``shear``); ``done`` is 100.
+BAR_SHARES: dict[str, tuple[float, float]] = {
+    "generation": (0.0, 20.0),
+    "consolidation": (20.0, 30.0),
+    "shear": (30.0, 100.0),
+}
+_STAGES = {
+    "expand": "generation",
+    "settle": "generation",
+    "consolidate": "consolidation",
+    "equilibrate": "consolidation",
+    "shear": "shear",
+}
+#: Steps at which a phase of unknown length (settling, consolidation) has covered
+#: half of what is left of its share of the bar [choice: the 361-disk scene of
+#: examples/small.toml settles in about 6,000 steps and consolidates in 11,000].
+BAR_HALF_STEPS = 10_000
+
+
+def _bar_position(
+    position: float,
+    started: dict[str, tuple[int, float]],
+    step: int,
+    phase: str,
+    strain: float,
+    final_strain: float,
+    expand_steps: int,
+) -> float:
+    """Where the bar stands after a report, never behind ``position``: the expansion
+    by steps against its known length (the first half of the generation's share);
+    the settling and the consolidation, whose lengths are not known in advance, from
+    where the bar stood when they began towards the end of their share, half of the
+    way after :data:`BAR_HALF_STEPS` steps (``k / (k + BAR_HALF_STEPS)`` after k);
+    the shearing by axial strain against the final strain; 100 when ``done``."""
+    if phase == "done":
+        return 100.0
+    stage = _STAGES.get(phase)
+    if stage is None:
+        return position
+    lo, hi = BAR_SHARES[stage]
+    if stage == "shear":
+        at = lo + (hi - lo) * min(max(strain / final_strain, 0.0), 1.0)
+    elif phase == "expand":
+        at = lo + 0.5 * (hi - lo) * min(step / max(expand_steps, 1), 1.0)
+    else:
+        k0, p0 = started.setdefault(phase, (step, max(position, lo)))
+        k = max(step - k0, 0)
+        at = p0 + (hi - p0) * k / (k + BAR_HALF_STEPS)
+    return min(max(position, at), 100.0)
+
+
+def _tqdm_progress(
+    final_strain_hint: float = 0.15, expand_steps: int = 1000
+) -> tuple[Progress, Callable[[], None]]:
+    """A tqdm bar over the whole run (:data:`BAR_SHARES`, :func:`_bar_position`):
+    ``final_strain_hint`` is the scene's final strain, ``expand_steps`` the length of
+    its expansion (``specimen.expansion_stages * specimen.stage_steps``)."""
     from tqdm.auto import tqdm
 
     bar = tqdm(total=100.0, unit="%", bar_format="{l_bar}{bar}| {n:.1f}/{total:.0f} % {postfix}")
+    started: dict[str, tuple[int, float]] = {}
 
     def update(step: int, phase: str, strain: float, q: float) -> None:
+        bar.n = _bar_position(bar.n, started, step, phase, strain, final_strain_hint, expand_steps)
         if phase == "shear":
-            bar.n = min(100.0, 100.0 * strain / final_strain_hint)
             bar.set_postfix_str(f"strain {100 * strain:.2f} %, q {q / 1e3:.1f} kPa", refresh=False)
         else:
             bar.set_postfix_str(f"{phase}, step {step}", refresh=False)
         bar.refresh()
 
     return update, bar.close
+
+
+def _bar_hints(scene: str | None) -> tuple[float, int]:
+    """The final strain and the expansion's length in steps of a scene (resolved
+    against the preset), for the bar; the preset's when it cannot be read (the run
+    reports a bad scene itself)."""
+    import tomllib
+
+    try:
+        resolved = _native.resolve_scene(scene=scene)
+        spec = tomllib.loads(resolved)["specimen"]
+        expand = int(spec["expansion_stages"]) * max(int(spec["stage_steps"]), 1)
+    except Exception:  # the run itself reports what is wrong with the scene
+        return _final_strain(scene), 1000
+    return _final_strain(resolved), expand
+
+
+def _run_scene(path: str | os.PathLike[str]) -> str | None:
+    """The scene stored in the interrupted run ``path`` (or its ``.part``), or None."""
+    from pygranhet.files import open_run
+
+    for p in (os.fspath(path), os.fspath(path) + ".part"):
+        if os.path.exists(p):
+            try:
+                return open_run(p).scene
+            except Exception:  # resume reports a damaged file itself
+                return None
+    return None
 
 
 def _final_strain(scene: str | None) -> float:
@@ -65,13 +152,16 @@ def biaxial(
     :class:`~pygranhet.SceneError` naming it.
 
     The GIL is released while the engine runs. ``progress`` is True (a tqdm bar,
-    when tqdm is installed), False, or a callable ``f(step, phase, axial_strain, q)``
-    called every ``every`` steps. Ctrl-C, or an exception from the callable, stops the
-    run after a checkpoint and is re-raised; ``granhet resume`` continues the
-    ``.h5.part`` file bit for bit. The callable is called once more when the run is
-    complete (phase ``"done"``); what it raises then is a :class:`RuntimeWarning`, and
-    the complete run's summary is returned. An existing ``output`` is kept unless
-    ``force``; an output another live run holds is refused, naming its pid.
+    when tqdm is installed, over the whole run: generation 0–20 %, consolidation
+    20–30 %, shearing 30–100 % by axial strain against the final strain, 100 % when
+    the run is complete; see :data:`BAR_SHARES`), False, or a callable ``f(step,
+    phase, axial_strain, q)`` called every ``every`` steps. Ctrl-C, or an exception
+    from the callable, stops the run after a checkpoint and is re-raised; ``granhet
+    resume`` continues the ``.h5.part`` file bit for bit. The callable is called once
+    more when the run is complete (phase ``"done"``); what it raises then is a
+    :class:`RuntimeWarning`, and the complete run's summary is returned. An existing
+    ``output`` is kept unless ``force``; an output another live run holds is refused,
+    naming its pid.
 
     Returns the summary: path, sidecar, steps, particles, peak q and its strain, the
     final axial and volumetric strains, ``wall_interior_gap`` (the median over the
@@ -109,7 +199,7 @@ def _progress(
     """The callable the engine calls and what closes it afterwards."""
     if progress is True:
         try:
-            return _tqdm_progress(_final_strain(scene))
+            return _tqdm_progress(*_bar_hints(scene))
         except ImportError:
             return None, None
     if progress is False or progress is None:
@@ -135,7 +225,7 @@ def resume(
     """
     if isinstance(every, bool) or not isinstance(every, int) or every < 1:
         raise ValueError(f"`every` must be a positive int, got {every!r}")
-    callback, close = _progress(progress, None)
+    callback, close = _progress(progress, _run_scene(path) if progress is True else None)
     try:
         return _native.resume_biaxial(os.fspath(path), progress=callback, every=every)
     finally:
