@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use dem_core::io::{self, IoError, RunSummary, Tick};
-use dem_core::protocol::{Accuracy, Biaxial, BiaxialConfig, Phase};
+use dem_core::protocol::{Accuracy, Biaxial, BiaxialConfig, Phase, Placement, take_given};
 use indicatif::{ProgressBar, ProgressStyle};
 
 /// Overrides given on the command line.
@@ -63,6 +63,48 @@ pub fn run_new(cfg: BiaxialConfig, output: &Path, force: bool) -> Result<RunSumm
     let summary = drive(b, w)?;
     report(&summary, start.elapsed().as_secs_f64(), 0);
     Ok(summary)
+}
+
+/// Starts a new run of the caller's packing (see [`given_specimen`]) and drives it
+/// to the end.
+pub fn run_new_given(
+    cfg: BiaxialConfig,
+    placed: Placement,
+    output: &Path,
+    force: bool,
+) -> Result<RunSummary, IoError> {
+    let start = Instant::now();
+    let (b, w) = io::start_given(cfg, placed, output, force)?;
+    describe(&b, output);
+    let summary = drive(b, w)?;
+    report(&summary, start.elapsed().as_secs_f64(), 0);
+    Ok(summary)
+}
+
+/// The last frame of the LAMMPS dump `path` as the specimen of `cfg`, in the dump's
+/// box (x and y bounds); the error says what is wrong with the file or the packing.
+pub fn given_specimen(
+    mut cfg: BiaxialConfig,
+    path: &Path,
+) -> Result<(BiaxialConfig, Placement), String> {
+    let frames = io::lammps::read_dump(path).map_err(|e| e.to_string())?;
+    let Some(f) = frames.last() else {
+        return Err("the dump has no frame".into());
+    };
+    let bounds = [
+        [f.bounds[0][0], f.bounds[1][0]],
+        [f.bounds[0][1], f.bounds[1][1]],
+    ];
+    let limit = dem_core::scene::Limits::default().max_overlap_ratio;
+    let placed = take_given(
+        &mut cfg.specimen,
+        &f.positions,
+        &f.radii,
+        Some(bounds),
+        limit,
+    )
+    .map_err(|e| format!("{e} (frame at timestep {})", f.timestep))?;
+    Ok((cfg, placed))
 }
 
 /// Resumes an interrupted run and drives it to the end.

@@ -3,7 +3,10 @@
 use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
-use granhet::biaxial::{Overrides, apply, default_output, load_scene, run_new, run_resume};
+use granhet::biaxial::{
+    Overrides, apply, default_output, given_specimen, load_scene, run_new, run_new_given,
+    run_resume,
+};
 use granhet::dem::protocol::{Accuracy, BiaxialConfig};
 use granhet::demo::{DemoParams, run_demo};
 
@@ -77,6 +80,12 @@ struct RunArgs {
     /// applied after the scene and the preset, before --seed and --rate.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
+    /// The specimen is the last frame of this LAMMPS dump (`dump custom` with `id`,
+    /// `radius` or `diameter`, and `x y`) in the dump's box, instead of a generated
+    /// one: settled, consolidated and sheared as the scene says (specimen kind
+    /// `given`; the scene's generation keys are replaced by the packing's).
+    #[arg(long, value_name = "DUMP")]
+    specimen: Option<PathBuf>,
     /// Output HDF5 file (default biaxial-seed<seed>.h5).
     #[arg(long, short)]
     output: Option<PathBuf>,
@@ -101,7 +110,17 @@ fn run_experiment(cfg: BiaxialConfig, a: RunArgs) -> std::process::ExitCode {
         },
     );
     let output = a.output.unwrap_or_else(|| default_output(&cfg));
-    match run_new(cfg, &output, a.force) {
+    let result = match &a.specimen {
+        None => run_new(cfg, &output, a.force),
+        Some(dump) => match given_specimen(cfg, dump) {
+            Ok((cfg, placed)) => run_new_given(cfg, placed, &output, a.force),
+            Err(message) => {
+                eprintln!("error: --specimen {}: {message}", dump.display());
+                return std::process::ExitCode::FAILURE;
+            }
+        },
+    };
+    match result {
         Ok(_) => std::process::ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");

@@ -273,6 +273,12 @@ def run_biaxial(
     force: bool = False,
     progress: Callable[[int, str, float, float], object] | None = None,
     every: int = 1000,
+    specimen: tuple[
+        NDArray[np.float64],
+        NDArray[np.float64],
+        tuple[tuple[float, float], tuple[float, float]] | None,
+    ]
+    | None = None,
 ) -> dict[str, Any]: ...
 def shear_band(
     positions: NDArray[np.float64],

@@ -140,6 +140,8 @@ def biaxial(
     force: bool = False,
     progress: bool | Progress = True,
     every: int = 1000,
+    specimen: Any = None,
+    box: Any = None,
 ) -> dict[str, Any]:
     """Run the biaxial test into the HDF5 file ``output``: the paper's preset, or
     the TOML ``scene`` file, with optional ``seed`` and axial strain ``rate`` (1/s).
@@ -163,6 +165,18 @@ def biaxial(
     ``output`` is kept unless ``force``; an output another live run holds is refused,
     naming its pid.
 
+    ``specimen`` tests a packing of one's own instead of the scene's generation: a
+    :class:`~pygranhet.specimens.Packing`, a run file's snapshot, a LAMMPS dump's
+    path (its last frame), a dict or a tuple ``(positions, radii[, box])`` (see
+    :func:`pygranhet.specimens.as_given`). The walls are put on its box (``box``
+    ``((xmin, ymin), (xmax, ymax))`` replaces it; a snapshot or an array has none, and
+    the disks' bounding box is used), the packing is moved so that the box's corner
+    is the origin, and it is settled at the generation friction, consolidated and
+    sheared as the scene says (specimen kind ``given``: the box size, radius range
+    and porosity keys are the packing's). The file keeps the packing as its
+    snapshot ``given``. A bad packing raises :class:`~pygranhet.SceneError` naming
+    what is wrong (two disks overlapping by a radius, a centre outside the box).
+
     Returns the summary: path, sidecar, steps, particles, peak q and its strain, the
     final axial and volumetric strains, ``wall_interior_gap`` (the median over the
     shearing past 0.5 % strain of ``(q - q_interior) / q_interior``, SPEC's
@@ -175,6 +189,12 @@ def biaxial(
     if accuracy is not None and not isinstance(accuracy, str):
         raise TypeError(f"`accuracy` must be a str or None, got {accuracy!r}")
     sets = None if overrides is None else _override_strings(overrides)
+    if specimen is None and box is not None:
+        raise ValueError("`box` is the box of a given `specimen`; pass one with it")
+    if specimen is not None:
+        from pygranhet.specimens import as_given
+
+        specimen = as_given(specimen, box)
     callback, close = _progress(progress, text)
     try:
         return _native.run_biaxial(
@@ -187,6 +207,7 @@ def biaxial(
             force=force,
             progress=callback,
             every=every,
+            specimen=specimen,
         )
     finally:
         if close is not None:

@@ -170,3 +170,78 @@ def hexagonal(
         "specimen.friction": float(friction),
     }
     return _build(width, height, keys, seed, until, overrides)
+
+
+Box = tuple[tuple[float, float], tuple[float, float]]
+
+
+def as_given(specimen: Any, box: Any = None) -> tuple[np.ndarray, np.ndarray, Box | None]:
+    """The packing ``specimen`` as the engine takes it for a biaxial test of one's own
+    packing: ``(positions (N, 2), radii (N,), box or None)``.
+
+    ``specimen`` is a :class:`Packing` (its box), a run file's
+    :class:`~pygranhet.files.Snapshot` (no box: the disks' bounding box), a LAMMPS
+    dump's path (its last frame, in the dump's x and y bounds), a dict with
+    ``positions`` and ``radii`` (and optionally ``box``), or a tuple ``(positions,
+    radii)`` or ``(positions, radii, box)``. ``box`` ``((xmin, ymin), (xmax, ymax))``
+    (m) replaces the packing's own. Raises ``TypeError`` or ``ValueError`` naming
+    ``specimen`` or ``box``; the engine checks the rest (radii, overlaps, centres
+    inside the box) and names it.
+    """
+    own: Any = None
+    if isinstance(specimen, (str, os.PathLike)):
+        from pygranhet.lammps import read_lammps_dump
+
+        frames = read_lammps_dump(specimen)
+        if not frames:
+            raise ValueError(f"`specimen`: the LAMMPS dump {os.fspath(specimen)!r} has no frame")
+        last = frames[-1]
+        positions, radii = last["positions"], last["radii"]
+        b = np.asarray(last["box"], dtype=np.float64)
+        own = ((b[0, 0], b[1, 0]), (b[0, 1], b[1, 1]))
+    elif isinstance(specimen, Mapping):
+        missing = [k for k in ("positions", "radii") if k not in specimen]
+        if missing:
+            raise ValueError(f"`specimen` dict lacks {missing}: it needs `positions` and `radii`")
+        positions, radii, own = specimen["positions"], specimen["radii"], specimen.get("box")
+    elif isinstance(specimen, tuple):
+        if len(specimen) not in (2, 3):
+            raise ValueError(
+                "`specimen` tuple must be (positions, radii) or (positions, radii, box), "
+                f"got {len(specimen)} items"
+            )
+        positions, radii = specimen[0], specimen[1]
+        own = specimen[2] if len(specimen) == 3 else None
+    elif hasattr(specimen, "positions") and hasattr(specimen, "radii"):
+        positions, radii = specimen.positions, specimen.radii
+        own = getattr(specimen, "box", None)
+    else:
+        raise TypeError(
+            "`specimen` must be a Packing, a Snapshot, a LAMMPS dump path, a dict or a "
+            f"tuple (positions, radii[, box]); got {type(specimen).__name__}"
+        )
+    pos = np.ascontiguousarray(positions, dtype=np.float64)
+    rad = np.ascontiguousarray(radii, dtype=np.float64)
+    if pos.ndim != 2 or pos.shape[1] != 2:
+        raise ValueError(f"`specimen` positions must have shape (N, 2), got {pos.shape}")
+    if rad.ndim != 1 or rad.shape[0] != pos.shape[0]:
+        raise ValueError(
+            f"`specimen` radii must have shape ({pos.shape[0]},), one per position, got {rad.shape}"
+        )
+    chosen = own if box is None else box
+    return (
+        pos,
+        rad,
+        None if chosen is None else _as_box("box" if box is not None else "specimen box", chosen),
+    )
+
+
+def _as_box(name: str, value: Any) -> Box:
+    try:
+        (x0, y0), (x1, y1) = value
+        out = ((float(x0), float(y0)), (float(x1), float(y1)))
+    except (TypeError, ValueError):
+        raise TypeError(
+            f"`{name}` must be ((xmin, ymin), (xmax, ymax)) in m, got {value!r}"
+        ) from None
+    return out

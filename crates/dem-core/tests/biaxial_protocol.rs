@@ -3,7 +3,9 @@
 //! reaches the confining stress with wall and interior stresses in agreement, and the
 //! lateral servo holds the confining stress during shearing.
 
-use dem_core::protocol::{Biaxial, BiaxialConfig, COLUMNS, Phase, Row, SpecimenKind, porosity};
+use dem_core::protocol::{
+    Biaxial, BiaxialConfig, COLUMNS, Phase, Row, SpecimenKind, porosity, take_given,
+};
 
 /// A specimen of about 640 disks of the paper's material (0.2 m x 0.3 m), sheared
 /// to 4 % axial strain: a few seconds.
@@ -234,4 +236,52 @@ fn hexagonal_specimen_runs_through_the_test() {
     run_until(&mut b, |_| false);
     assert!(b.is_done());
     assert!(b.axial_strain() >= cfg.test.final_strain);
+}
+
+#[test]
+fn a_given_packing_runs_as_the_same_generated_one_bit_for_bit() {
+    // A perturbed lattice with vacancies, drawn by the engine and handed back as the
+    // caller's packing: the settling, consolidation and shearing see the same disks at
+    // rest, so every row is the same bits. Equal disks: a given packing's radius range
+    // (and so its length scale, the skin and the interior margins) is the one its
+    // disks have, where a generated one's is the range they were drawn from.
+    let mut cfg = small();
+    cfg.specimen.kind = SpecimenKind::Hexagonal;
+    cfg.specimen.width = 0.08;
+    cfg.specimen.height = 0.12;
+    cfg.specimen.perturbation = 0.1;
+    cfg.specimen.vacancies = 0.05;
+    cfg.test.final_strain = 0.003;
+    let placed = dem_core::protocol::place(&cfg.specimen, &mut dem_core::rng::Rng::new(cfg.seed))
+        .expect("a lattice");
+    let mut given = cfg.clone();
+    let limit = dem_core::scene::Limits::default().max_overlap_ratio;
+    let bounds = [[0.0, 0.0], [cfg.specimen.width, cfg.specimen.height]];
+    let p = take_given(
+        &mut given.specimen,
+        &placed.positions,
+        &placed.radii,
+        Some(bounds),
+        limit,
+    )
+    .unwrap();
+    assert_eq!(given.specimen.kind, SpecimenKind::Given);
+    assert_eq!(given.specimen.width, cfg.specimen.width);
+    assert_eq!(given.specimen.radius_max, cfg.specimen.radius_max);
+    let mut a = Biaxial::new(cfg).unwrap();
+    let mut b = Biaxial::with_packing(given, p).unwrap();
+    let ra = run_until(&mut a, |_| false);
+    let rb = run_until(&mut b, |_| false);
+    assert!(b.is_done() && ra.len() == rb.len());
+    for (k, (x, y)) in ra.iter().zip(&rb).enumerate() {
+        for c in 0..COLUMNS.len() {
+            assert!(
+                x[c].to_bits() == y[c].to_bits(),
+                "row {k}, column {}: {} against {}",
+                COLUMNS[c],
+                x[c],
+                y[c]
+            );
+        }
+    }
 }

@@ -6,7 +6,8 @@ use std::ops::ControlFlow;
 use std::path::Path;
 
 use dem_core::io::{self, IoError};
-use dem_core::protocol::{Accuracy, BOTTOM, BiaxialConfig, LEFT, Phase, RIGHT, TOP};
+use dem_core::protocol::{Accuracy, BOTTOM, BiaxialConfig, LEFT, Phase, RIGHT, TOP, take_given};
+use numpy::{PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -31,8 +32,13 @@ fn io_to_py(e: IoError) -> PyErr {
 /// `every` steps. Returns the run's
 /// summary. Ctrl-C (or an exception raised by `progress`) stops the run after a
 /// checkpoint; the exception is re-raised and the `.part` file can be resumed.
+///
+/// `specimen`, when given, is the caller's packing `(positions (N, 2), radii (N,),
+/// box)` with `box` `((xmin, ymin), (xmax, ymax))` or None for the disks' bounding
+/// box: the specimen kind `given` instead of the scene's generation (see
+/// `dem_core::protocol::take_given`); a bad packing raises `SceneError` naming it.
 #[pyfunction]
-#[pyo3(signature = (output, *, scene=None, seed=None, rate=None, accuracy=None, overrides=None, force=false, progress=None, every=1000))]
+#[pyo3(signature = (output, *, scene=None, seed=None, rate=None, accuracy=None, overrides=None, force=false, progress=None, every=1000, specimen=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn run_biaxial<'py>(
     py: Python<'py>,
@@ -45,8 +51,23 @@ pub fn run_biaxial<'py>(
     force: bool,
     progress: Option<Py<PyAny>>,
     every: u64,
+    specimen: Option<GivenArgs<'py>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let cfg = config(scene, seed, rate, accuracy, overrides)?;
+    let mut cfg = config(scene, seed, rate, accuracy, overrides)?;
+    let placed = match specimen {
+        None => None,
+        Some((positions, radii, bounds)) => {
+            let positions = crate::convert::rows2("specimen positions", &positions)?;
+            let radii = radii.as_array().to_vec();
+            let bounds = bounds.map(|((x0, y0), (x1, y1))| [[x0, y0], [x1, y1]]);
+            let limit = dem_core::scene::Limits::default().max_overlap_ratio;
+            let p = take_given(&mut cfg.specimen, &positions, &radii, bounds, limit)
+                .map_err(|e| SceneError::new_err(format!("specimen: {e}")))?;
+            cfg.validate()
+                .map_err(|e| SceneError::new_err(format!("specimen: {e}")))?;
+            Some(p)
+        }
+    };
     for w in cfg.warnings() {
         PyErr::warn(
             py,
@@ -58,9 +79,22 @@ pub fn run_biaxial<'py>(
     let path = Path::new(output);
     // Placement of a large specimen takes a while: without the GIL, so other Python
     // threads run; a Ctrl-C meanwhile is noticed at the first progress check.
-    let (b, w) = guarded(|| py.detach(|| io::start(cfg, path, force)))?.map_err(io_to_py)?;
+    let (b, w) = guarded(|| {
+        py.detach(|| match placed {
+            Some(p) => io::start_given(cfg, p, path, force),
+            None => io::start(cfg, path, force),
+        })
+    })?
+    .map_err(io_to_py)?;
     drive(py, b, w, progress, every)
 }
+
+/// A packing from Python: positions, radii and an optional box.
+type GivenArgs<'py> = (
+    PyReadonlyArray2<'py, f64>,
+    PyReadonlyArray1<'py, f64>,
+    Option<((f64, f64), (f64, f64))>,
+);
 
 /// The configuration of a run: `scene` (TOML text) or the preset, the accuracy
 /// preset, the `KEY=VALUE` overrides, the seed and the shearing rate.

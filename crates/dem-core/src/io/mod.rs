@@ -14,7 +14,7 @@ pub use file::{
     CHECKPOINTS_KEPT, FORMAT, FORMAT_VERSION, RunFile, RunWriter, SnapshotDetail, SnapshotInfo,
     partial_path, phase_name,
 };
-pub use run::{RunSummary, Tick, drive, reopen, start};
+pub use run::{RunSummary, Tick, drive, reopen, start, start_given};
 pub use xdmf::{sidecar_path, write_sidecar};
 
 use crate::protocol::{BiaxialConfig, ProtocolError};

@@ -7,7 +7,7 @@
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
-use crate::protocol::{Biaxial, Phase};
+use crate::protocol::{Biaxial, Phase, Placement, SpecimenKind};
 
 use super::{IoError, RunFile, RunWriter, parse_scene, scene_to_toml};
 
@@ -52,11 +52,40 @@ pub fn start(
     path: &Path,
     force: bool,
 ) -> Result<(Biaxial, RunWriter), IoError> {
+    start_with(cfg, None, path, force)
+}
+
+/// Starts a new run of the caller's packing `placed` (with `cfg`, both as
+/// [`crate::protocol::take_given`] made them) into `path`, as [`start`] does. The
+/// packing is stored as the snapshot `given` and in the first checkpoint.
+pub fn start_given(
+    cfg: crate::protocol::BiaxialConfig,
+    placed: Placement,
+    path: &Path,
+    force: bool,
+) -> Result<(Biaxial, RunWriter), IoError> {
+    start_with(cfg, Some(placed), path, force)
+}
+
+fn start_with(
+    cfg: crate::protocol::BiaxialConfig,
+    placed: Option<Placement>,
+    path: &Path,
+    force: bool,
+) -> Result<(Biaxial, RunWriter), IoError> {
     cfg.validate()?;
     let toml = scene_to_toml(&cfg);
     let mut writer = RunWriter::create(path, &toml, cfg.seed, force)?;
     writer.set_checkpoints_kept(cfg.output.checkpoints_kept);
-    let b = match Biaxial::new(cfg) {
+    let given = placed.is_some();
+    let made = match placed {
+        Some(p) => Biaxial::with_packing(cfg, p),
+        None => Biaxial::new(cfg),
+    };
+    if given && let Ok(b) = &made {
+        writer.push_snapshot("given".into(), b.snapshot());
+    }
+    let b = match made {
         Ok(b) => b,
         Err(e) => {
             let _ = std::fs::remove_file(writer.partial());
@@ -85,6 +114,11 @@ pub fn reopen(path: &Path) -> Result<(Biaxial, RunWriter), IoError> {
                 return Err(no);
             };
             let cfg = parse_scene(&toml, "scene stored in the file")?;
+            if cfg.specimen.kind == SpecimenKind::Given {
+                // Its disks came from the caller and are stored only from the first
+                // checkpoint on: there is nothing to start again from.
+                return Err(no);
+            }
             writer.set_checkpoints_kept(cfg.output.checkpoints_kept);
             return begin(Biaxial::new(cfg)?, writer);
         }

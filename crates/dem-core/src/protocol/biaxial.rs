@@ -11,7 +11,7 @@ use crate::{Contact, SimState, Simulation, WallState};
 
 use super::ProtocolError;
 use super::config::{BiaxialConfig, DampingFrame, MAX_ROWS};
-use super::specimen;
+use super::specimen::{self, Placement};
 
 /// Wall indices of the specimen box (the order of [`Wall::rectangle`]).
 pub const BOTTOM: usize = 0;
@@ -232,6 +232,26 @@ impl Biaxial {
         cfg.validate()?;
         let mut rng = Rng::new(cfg.seed);
         let placed = specimen::place(&cfg.specimen, &mut rng)?;
+        Self::build(cfg, placed, rng)
+    }
+
+    /// The experiment on the caller's packing: `cfg` and `placed` as
+    /// [`super::take_given`] made them (kind `given`), settled in its box, then
+    /// consolidated and sheared as any specimen.
+    pub fn with_packing(cfg: BiaxialConfig, placed: Placement) -> Result<Self, ProtocolError> {
+        cfg.validate()?;
+        if cfg.specimen.kind != super::SpecimenKind::Given {
+            return Err(ProtocolError::InvalidParameter {
+                field: "specimen.kind",
+                value: format!("{:?}", cfg.specimen.kind).to_lowercase(),
+                reason: "a packing from the caller is a `given` specimen (see take_given)",
+            });
+        }
+        let rng = Rng::new(cfg.seed);
+        Self::build(cfg, placed, rng)
+    }
+
+    fn build(cfg: BiaxialConfig, placed: Placement, rng: Rng) -> Result<Self, ProtocolError> {
         let s = &cfg.specimen;
         let m = &cfg.material;
         let mean_r = cfg.mean_radius();
@@ -279,7 +299,7 @@ impl Biaxial {
                 Phase::Expand,
                 placed.expansion.powf(1.0 / s.expansion_stages as f64),
             ),
-            super::SpecimenKind::Hexagonal => (Phase::Settle, 1.0),
+            super::SpecimenKind::Hexagonal | super::SpecimenKind::Given => (Phase::Settle, 1.0),
         };
         let servo = WallServo {
             alpha: cfg.test.servo_alpha,

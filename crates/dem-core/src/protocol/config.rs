@@ -18,6 +18,11 @@ pub enum SpecimenKind {
     /// A hexagonal lattice with a seeded random perturbation and optional vacancies
     /// (the low-heterogeneity end of a family), cycled to equilibrium.
     Hexagonal,
+    /// The caller's packing (positions and radii, e.g. from a LAMMPS dump or another
+    /// run), taken as it is in its box and cycled to equilibrium like a lattice; made
+    /// by [`crate::protocol::Biaxial::with_packing`], which fills the box size, radius
+    /// range and porosity keys from the packing. A scene cannot make one by itself.
+    Given,
 }
 
 /// The specimen (SPEC section 2, specimen generation).
@@ -624,7 +629,7 @@ impl SpecimenConfig {
     pub fn particle_estimate(&self) -> f64 {
         let (w, h) = (self.width, self.height);
         match self.kind {
-            SpecimenKind::Random => {
+            SpecimenKind::Random | SpecimenKind::Given => {
                 let a = std::f64::consts::PI * self.radius_min * self.radius_min;
                 ((1.0 - self.porosity) * w * h / a).ceil().max(1.0)
             }

@@ -15,7 +15,7 @@ pub use config::{
     MAX_PLACEMENT_FRACTION, MAX_ROWS, MAX_SNAPSHOTS, MIN_CHECKPOINT_INTERVAL, MaterialConfig,
     OutputConfig, SpecimenConfig, SpecimenKind, TestConfig, UnknownAccuracy,
 };
-pub use specimen::{Placement, place, porosity};
+pub use specimen::{Placement, place, porosity, take_given};
 
 use crate::DemError;
 
