@@ -53,6 +53,127 @@ def _radii(value: ArrayLike, n: int) -> NDArray[np.float64]:
     return arr
 
 
+#: The typeset (matplotlib mathtext) axis and colorbar labels of every figure, by the
+#: quantity's name: strains in percent, stresses in kPa.
+LABELS: dict[str, str] = {
+    "x": "$x$ (m)",
+    "y": "$y$ (m)",
+    "axial_strain": r"axial strain $\varepsilon_a$ (%)",
+    "volumetric_strain": r"volumetric strain $\varepsilon_v$ (%)",
+    "q": "deviator stress $q$ (kPa)",
+    "first_peak_q": r"first peak $q_\mathrm{peak}$ (kPa)",
+    "h_r": "$h_r$",
+    "h_t": "$h_t$",
+    "h": "heterogeneous degree $h$",
+    "max_shear": r"maximum shear $\varepsilon_1 - \varepsilon_2$",
+    "volumetric": r"$\mathrm{tr}\,\varepsilon$ (tension $+$)",
+    "rotation": r"rotation $\omega$ (rad)",
+    "d2min": r"$D^2_\mathrm{min}$ (m$^2$)",
+    "spread": "replicate spread of $q$ (kPa)",
+    "R/d": "$R/d$",
+    "J": r"$J\,/\,(p\,d)^2$",
+    "J(mu_R)": r"$J(\mu_R)$",
+    "<J>(R)": r"$\langle J \rangle(R)$",
+    "inclination": r"band inclination $\theta_b$ (° from $+x$)",
+    "thickness": "band thickness $t_b/d$",
+}
+
+
+def _norm(norm: Any, vmin: float | None, vmax: float | None) -> Any:
+    """One colour normalisation from ``norm`` or ``vmin``/``vmax`` (not both)."""
+    from matplotlib.colors import Normalize
+
+    if norm is not None:
+        if vmin is not None or vmax is not None:
+            raise ValueError("give either `norm` or `vmin`/`vmax`, not both")
+        return norm
+    return Normalize(vmin=vmin, vmax=vmax)
+
+
+def _number(v: float) -> str:
+    """A coefficient for a figure's text: three significant figures or the integer."""
+    a = abs(v)
+    if a >= 100 or a == 0:
+        return f"{v:.0f}"
+    if a >= 10:
+        return f"{v:.1f}"
+    return f"{v:.3g}"
+
+
+def _annotate(ax: Any, x: ArrayLike, y: ArrayLike, names: Any) -> None:
+    """Name each point, set off its marker by a few points up and to the right."""
+    for xi, yi, name in zip(np.asarray(x), np.asarray(y), names, strict=True):
+        ax.annotate(
+            str(name), (xi, yi), xytext=(5, 5), textcoords="offset points", fontsize="small"
+        )
+
+
+def histogram_bins(hets: Any, bins: int = 30) -> NDArray[np.float64]:
+    """Common bin edges for the h_r and h_t histograms of one or several computed
+    :class:`Heterogeneity` objects: ``bins`` equal bins over the range of both degrees
+    of the included particles of every one, so that all histograms compare bin by bin.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pygranhet.analysis import Heterogeneity, histogram_bins
+    >>> pos = np.random.default_rng(0).uniform(0, 1, (300, 2))
+    >>> h = Heterogeneity().compute(pos, 0.01)
+    >>> edges = histogram_bins([h], bins=10)
+    >>> len(edges), bool(edges[0] <= np.nanmin(h.h_r) and edges[-1] >= np.nanmax(h.h_t))
+    (11, True)
+    """
+    if isinstance(hets, Heterogeneity):
+        hets = [hets]
+    if isinstance(bins, bool) or not isinstance(bins, int) or bins < 1:
+        raise ValueError(f"`bins` must be a positive int, got {bins!r}")
+    values = [v for h in hets for v in (h.h_r[h.included], h.h_t[h.included])]
+    pooled = np.concatenate(values) if values else np.zeros(0)
+    pooled = pooled[np.isfinite(pooled)]
+    if pooled.size == 0:
+        raise ValueError("no finite heterogeneous degree to bin")
+    return np.histogram_bin_edges(pooled, bins=bins)
+
+
+def plot_histograms(
+    hets: Any, names: Any = None, axes: Any = None, bins: int | ArrayLike = 30
+) -> Any:
+    """Histograms of h_r (first Axes) and h_t (second) of several specimens (computed
+    :class:`Heterogeneity` objects, named ``names`` in the legends), all on the same
+    bin edges (:func:`histogram_bins`, or ``bins`` given as edges), as step outlines.
+    ``axes`` is two Axes (made side by side when None). Returns the two Axes."""
+    import matplotlib.pyplot as plt
+
+    hets = list(hets)
+    if not hets:
+        raise ValueError("`hets` must hold at least one Heterogeneity")
+    names = [f"specimen {k + 1}" for k in range(len(hets))] if names is None else list(names)
+    if len(names) != len(hets):
+        raise ValueError(f"`names` must have {len(hets)} entries, got {len(names)}")
+    edges = histogram_bins(hets, bins) if isinstance(bins, int) else np.asarray(bins, float)
+    if axes is None:
+        _, axes = plt.subplots(1, 2, figsize=(9, 3.5), layout="constrained", sharey=True)
+    if len(axes) != 2:
+        raise ValueError("`axes` must be two Axes (h_r, h_t)")
+    for ax, field in zip(axes, ("h_r", "h_t"), strict=True):
+        for k, (h, name) in enumerate(zip(hets, names, strict=True)):
+            v = getattr(h, field)[h.included]
+            mean = getattr(h, f"mean_{field}")
+            ax.hist(
+                v,
+                bins=edges,
+                histtype="step",
+                lw=1.3,
+                color=f"C{k % 10}",
+                label=f"{name} (mean {mean:.3f})",
+            )
+        ax.set_xlabel(LABELS[field])
+        ax.set_xlim(edges[0], edges[-1])
+        ax.legend(fontsize="small")
+    axes[0].set_ylabel("particles")
+    return axes
+
+
 class Heterogeneity(_Compute):
     """Radial and circumferential heterogeneous degrees of each particle (SPEC
     section 1, after Wang and Chu 2016): over the ``n_neighbors`` nearest centres,
@@ -157,45 +278,50 @@ class Heterogeneity(_Compute):
         """Number of particles in the means."""
         return self._get("n_included")
 
-    def plot(self, ax: Any = None, field: str = "h_r", cmap: str = "viridis") -> Any:
+    def plot(
+        self,
+        ax: Any = None,
+        field: str = "h_r",
+        cmap: str = "viridis",
+        vmin: float | None = None,
+        vmax: float | None = None,
+        norm: Any = None,
+        colorbar: bool = True,
+    ) -> Any:
         """Draw the particles to scale, coloured by ``field`` (``"h_r"`` or ``"h_t"``);
-        particles left out of the means are drawn grey. Returns the Axes."""
+        particles left out of the means are drawn grey. ``vmin``/``vmax`` or a
+        matplotlib ``norm`` fix the colour scale (to share it between panels, with
+        ``colorbar=False`` and one colorbar for all). Returns the Axes."""
         if field not in ("h_r", "h_t"):
             raise ValueError(f"`field` must be 'h_r' or 'h_t', got {field!r}")
         values = self._get(field)
-        import matplotlib.pyplot as plt
-        from matplotlib.collections import PatchCollection
-        from matplotlib.patches import Circle
-
-        if ax is None:
-            _, ax = plt.subplots()
         assert self._positions is not None and self._radii is not None
-        inc = self.included
-        circles = [
-            Circle((x, y), r) for (x, y), r in zip(self._positions, self._radii, strict=True)
-        ]
-        colormap = plt.get_cmap(cmap).with_extremes(bad="0.8")
-        coll = PatchCollection(circles, cmap=colormap, edgecolor="none")
-        shown = np.where(inc, values, np.nan)
-        coll.set_array(np.ma.masked_invalid(shown))
-        ax.add_collection(coll)
-        ax.set_aspect("equal")
-        ax.autoscale_view()
-        ax.set_xlabel("x (m)")
-        ax.set_ylabel("y (m)")
-        ax.figure.colorbar(coll, ax=ax, label=field)
-        return ax
+        shown = np.where(self.included, values, np.nan)
+        return _draw_disks(
+            ax,
+            self._positions,
+            self._radii,
+            shown,
+            cmap,
+            LABELS[field],
+            _norm(norm, vmin, vmax),
+            colorbar,
+        )
 
-    def plot_histogram(self, ax: Any = None, bins: int = 30) -> Any:
-        """Histograms of h_r and h_t over the included particles. Returns the Axes."""
+    def plot_histogram(self, ax: Any = None, bins: int | ArrayLike = 30) -> Any:
+        """Histograms of h_r and h_t over the included particles, on the same bin
+        edges: ``bins`` equal bins over the range of both (:func:`histogram_bins`), or
+        ``bins`` given as the edges (e.g. common to several specimens). Returns the
+        Axes."""
         import matplotlib.pyplot as plt
 
         if ax is None:
             _, ax = plt.subplots()
         inc = self.included
-        ax.hist(self.h_r[inc], bins=bins, alpha=0.6, label=f"h_r (mean {self.mean_h_r:.3f})")
-        ax.hist(self.h_t[inc], bins=bins, alpha=0.6, label=f"h_t (mean {self.mean_h_t:.3f})")
-        ax.set_xlabel("heterogeneous degree")
+        edges = histogram_bins([self], bins) if isinstance(bins, int) else np.asarray(bins, float)
+        ax.hist(self.h_r[inc], bins=edges, alpha=0.6, label=f"$h_r$ (mean {self.mean_h_r:.3f})")
+        ax.hist(self.h_t[inc], bins=edges, alpha=0.6, label=f"$h_t$ (mean {self.mean_h_t:.3f})")
+        ax.set_xlabel(LABELS["h"])
         ax.set_ylabel("particles")
         ax.legend()
         return ax
@@ -214,7 +340,10 @@ def _draw_disks(
     values: NDArray[np.float64],
     cmap: str,
     label: str,
+    norm: Any = None,
+    colorbar: bool = True,
 ) -> Any:
+    """Disks to scale coloured by ``values`` (NaN grey) under ``norm``."""
     import matplotlib.pyplot as plt
     from matplotlib.collections import PatchCollection
     from matplotlib.patches import Circle
@@ -223,14 +352,15 @@ def _draw_disks(
         _, ax = plt.subplots()
     circles = [Circle((x, y), r) for (x, y), r in zip(positions, radii, strict=True)]
     colormap = plt.get_cmap(cmap).with_extremes(bad="0.8")
-    coll = PatchCollection(circles, cmap=colormap, edgecolor="none")
+    coll = PatchCollection(circles, cmap=colormap, norm=norm, edgecolor="none")
     coll.set_array(np.ma.masked_invalid(values))
     ax.add_collection(coll)
     ax.set_aspect("equal")
     ax.autoscale_view()
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    ax.figure.colorbar(coll, ax=ax, label=label)
+    ax.set_xlabel(LABELS["x"])
+    ax.set_ylabel(LABELS["y"])
+    if colorbar:
+        ax.figure.colorbar(coll, ax=ax, label=label)
     return ax
 
 
@@ -355,26 +485,38 @@ class ParticleStrain(_Compute):
         ax: Any = None,
         field: str = "max_shear",
         cmap: str = "magma",
+        vmin: float | None = None,
+        vmax: float | None = None,
+        norm: Any = None,
+        colorbar: bool = True,
     ) -> Any:
         """Particles of the current configuration coloured by ``field``
         (``max_shear``, ``volumetric``, ``rotation`` or ``d2min``): disks drawn to scale
         with ``radii`` (one number or one per particle), or without them dots at the
-        centres. Returns the Axes."""
+        centres. ``vmin``/``vmax`` or a matplotlib ``norm`` fix the colour scale: give
+        every panel of a strain-map figure the same one, with ``colorbar=False``, and
+        draw one colorbar for all (see docs/gallery.md). Returns the Axes."""
         if field not in ("max_shear", "volumetric", "rotation", "d2min"):
             raise ValueError(f"`field` must be a per-particle scalar, got {field!r}")
         values = self._get(field)
         assert self._current is not None
+        scale = _norm(norm, vmin, vmax)
         if radii is None:
             import matplotlib.pyplot as plt
 
             if ax is None:
                 _, ax = plt.subplots()
-            pts = ax.scatter(self._current[:, 0], self._current[:, 1], c=values, s=4, cmap=cmap)
+            pts = ax.scatter(
+                self._current[:, 0], self._current[:, 1], c=values, s=4, cmap=cmap, norm=scale
+            )
             ax.set_aspect("equal")
-            ax.figure.colorbar(pts, ax=ax, label=field)
+            ax.set_xlabel(LABELS["x"])
+            ax.set_ylabel(LABELS["y"])
+            if colorbar:
+                ax.figure.colorbar(pts, ax=ax, label=LABELS[field])
             return ax
         rad = _radii(radii, self._current.shape[0])
-        return _draw_disks(ax, self._current, rad, values, cmap, field)
+        return _draw_disks(ax, self._current, rad, values, cmap, LABELS[field], scale, colorbar)
 
     def __repr__(self) -> str:
         return (
@@ -625,8 +767,8 @@ class FirstPeak(_Compute):
                     color=color,
                     label=name if label is None else None,
                 )
-        ax.set_xlabel("axial strain (%)")
-        ax.set_ylabel("q (kPa)")
+        ax.set_xlabel(LABELS["axial_strain"])
+        ax.set_ylabel(LABELS["q"])
         ax.legend()
         return ax
 
@@ -689,8 +831,8 @@ class ReplicateSpread(_Compute):
         ax.axhline(
             self.median / 1e3, color="C0", ls=":", label=f"median {self.median / 1e3:.2f} kPa"
         )
-        ax.set_xlabel("axial strain (%)")
-        ax.set_ylabel("replicate spread of q (kPa)")
+        ax.set_xlabel(LABELS["axial_strain"])
+        ax.set_ylabel(LABELS["spread"])
         ax.legend()
         return ax
 
@@ -776,25 +918,55 @@ class PeakRegression(_Compute):
     intercept_se = property(lambda self: self._get("intercept_se"), doc="Standard error of a.")
     slope_se = property(lambda self: self._get("slope_se"), doc="Standard error of b.")
 
-    def plot(self, ax: Any = None, label: str = "mean h") -> Any:
-        """The specimens and the fitted line. Returns the Axes."""
+    def equation(self, symbol: str = "h") -> str:
+        r"""The fitted line as mathtext, ``$q = a - b\,h$ kPa`` with the fitted
+        numbers in kPa, the sign read off the slope (``+`` when it is positive);
+        ``symbol`` is the mathtext of the degree (e.g. ``"h_r"``).
+
+        Examples
+        --------
+        >>> from pygranhet.analysis import PeakRegression
+        >>> PeakRegression().compute([0.2, 0.3, 0.4], [312e3, 258e3, 204e3]).equation("h_r")
+        '$q = 420 - 540\\,h_r$ kPa'
+        """
+        a, b = self.intercept / 1e3, self.slope / 1e3
+        sign = "-" if b < 0 else "+"
+        return f"$q = {_number(a)} {sign} {_number(abs(b))}\\,{symbol}$ kPa"
+
+    def plot(
+        self,
+        ax: Any = None,
+        label: str = r"mean $h$",
+        symbol: str = "h",
+        names: Any = None,
+    ) -> Any:
+        """The specimens (labelled ``names``, one per point, set off the markers) and
+        the fitted line over the range of the data, named in the legend by its
+        :meth:`equation` in ``symbol`` and its R²; ``label`` is the x-axis label.
+        Returns the Axes."""
         import matplotlib.pyplot as plt
 
         a, b = self.intercept, self.slope
         if ax is None:
             _, ax = plt.subplots()
         x, y = self._data
-        ax.plot(x, y / 1e3, "o", color="k")
-        xs = np.linspace(x.min(), x.max(), 2)
+        ax.plot(x, y / 1e3, "o", color="k", label="specimens")
+        xs = np.array([x.min(), x.max()])
         ax.plot(
             xs,
             (a + b * xs) / 1e3,
             color="C3",
-            label=f"q = {a / 1e3:.0f} + {b / 1e3:.0f} h kPa (R² {self.r_squared:.3f})",
+            label=f"{self.equation(symbol)} ($R^2 = {self.r_squared:.3f}$)",
         )
+        if names is not None:
+            names = list(names)
+            if len(names) != x.size:
+                raise ValueError(f"`names` must have {x.size} entries, got {len(names)}")
+            _annotate(ax, x, y / 1e3, names)
+        ax.margins(x=0.1, y=0.15)  # room for the names beside the markers
         ax.set_xlabel(label)
-        ax.set_ylabel("first peak q (kPa)")
-        ax.legend()
+        ax.set_ylabel(LABELS["first_peak_q"])
+        ax.legend(fontsize="small")
         return ax
 
     def __repr__(self) -> str:
@@ -944,6 +1116,37 @@ class RegionStress(_Compute):
         return f"RegionStress(thickness={self.thickness})"
 
 
+def chain_colors(n: int) -> NDArray[np.float64]:
+    """``n`` distinct RGBA colours, one per force chain: ``tab10`` up to 10,
+    ``tab20`` up to 20, and beyond that hues spaced by the golden ratio, so that
+    chains found one after another (by decreasing stress) differ in colour."""
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import hsv_to_rgb
+
+    if n <= 10:
+        return np.asarray(plt.get_cmap("tab10")(np.arange(n)), dtype=np.float64).reshape(n, 4)
+    if n <= 20:
+        return np.asarray(plt.get_cmap("tab20")(np.arange(n)), dtype=np.float64)
+    hue = (np.arange(n) * 0.6180339887498949) % 1.0
+    value = 0.95 - 0.3 * (np.arange(n) % 3) / 2  # three shades at each hue
+    rgb = hsv_to_rgb(np.stack([hue, np.full(n, 0.85), value], axis=1))
+    return np.column_stack([rgb, np.ones(n)])
+
+
+def _reference_forces(fmax: float) -> list[float]:
+    """The three largest of 1, 2, 5 times a power of ten not above ``fmax``."""
+    e = np.floor(np.log10(fmax))
+    steps = [m * 10.0**p for p in (e - 1, e) for m in (1, 2, 5)]
+    return sorted((f for f in steps if f <= fmax * (1 + 1e-12)), reverse=True)[:3]
+
+
+def _force_text(f: float) -> str:
+    for unit, size in (("MN", 1e6), ("kN", 1e3)):
+        if f >= size:
+            return f"{f / size:g} {unit}"
+    return f"{f:g} N"
+
+
 class ForceChains(_Compute):
     """Force chains after Peters et al., Phys. Rev. E 72, 041307 (2005) (SPEC section
     4): candidates are particles whose most compressive principal stress exceeds the
@@ -1004,11 +1207,29 @@ class ForceChains(_Compute):
         lambda self: self._get("fraction_in_chains"), doc="Fraction of particles in chains."
     )
 
-    def plot(self, ax: Any = None, max_width: float = 3.0) -> Any:
+    @property
+    def forces(self) -> NDArray[np.float64]:
+        """Magnitude of the force of each disk–disk contact, N (what :meth:`plot`
+        draws as widths)."""
+        self._get("chains")
+        return self._forces
+
+    def plot(
+        self,
+        ax: Any = None,
+        max_width: float = 3.0,
+        force_scale: float | None = None,
+        legend: bool = True,
+    ) -> Any:
         """Contacts drawn as segments between centres with width proportional to the
-        force, chains in colour. Returns the Axes."""
+        contact force (``max_width`` points at ``force_scale`` N, by default the
+        largest force; pass the same ``force_scale`` to panels that should compare),
+        grey outside the chains and in the colour of their chain inside one, each chain
+        in its own colour; each chain's particles are marked by dots of its colour.
+        The legend shows reference widths with their forces. Returns the Axes."""
         import matplotlib.pyplot as plt
         from matplotlib.collections import LineCollection
+        from matplotlib.lines import Line2D
 
         self._get("chains")
         assert self._positions is not None
@@ -1019,16 +1240,42 @@ class ForceChains(_Compute):
         start = pos[self._pairs[:, 0]]
         end = start + _nearest(pos[self._pairs[:, 1]] - start, self._periodic)
         segs = np.stack([start, end], axis=1)
-        fmax = self._forces.max() if self._forces.size else 1.0
-        widths = max_width * self._forces / fmax
-        ax.add_collection(LineCollection(list(segs), linewidths=widths, colors="0.6"))
+        fmax = float(self._forces.max()) if self._forces.size else 1.0
+        scale = fmax if force_scale is None else float(force_scale)
+        if not (np.isfinite(scale) and scale > 0):
+            raise ValueError(f"`force_scale` must be a force > 0, N, got {force_scale!r}")
+        widths = max_width * self._forces / scale
+        colors = chain_colors(len(self.chains))
+        chain_of = np.asarray(self.chain_of)
+        ci, cj = chain_of[self._pairs[:, 0]], chain_of[self._pairs[:, 1]]
+        inside = (ci >= 0) & (ci == cj)
+        rgba = np.tile(np.array([0.55, 0.55, 0.55, 1.0]), (len(segs), 1))
+        if inside.any():
+            rgba[inside] = colors[ci[inside]]
+        order = np.argsort(inside, kind="stable")  # the chains' links on top
+        ax.add_collection(
+            LineCollection(list(segs[order]), linewidths=widths[order], colors=rgba[order])
+        )
         for k, chain in enumerate(self.chains):
             line = _unwrapped(pos, chain, self._periodic)
-            ax.plot(line[:, 0], line[:, 1], "-", lw=max_width, color=f"C{k % 10}")
+            ax.plot(line[:, 0], line[:, 1], "o", ms=1.5, color=colors[k], zorder=3)
         ax.set_aspect("equal")
         ax.autoscale_view()
-        ax.set_xlabel("x (m)")
-        ax.set_ylabel("y (m)")
+        ax.set_xlabel(LABELS["x"])
+        ax.set_ylabel(LABELS["y"])
+        if legend and self._forces.size:
+            handles = [
+                Line2D([], [], color="0.55", lw=max_width * f / scale, label=_force_text(f))
+                for f in _reference_forces(scale)
+            ]
+            ax.legend(
+                handles=handles,
+                title=f"contact force ({len(self.chains)} chains)",
+                fontsize="small",
+                title_fontsize="small",
+                loc="upper right",
+                framealpha=0.9,
+            )
         return ax
 
     def __repr__(self) -> str:
@@ -1137,13 +1384,13 @@ class CoupleStressSize(_Compute):
         if ax is None:
             _, ax = plt.subplots()
         x = self.radii / d
-        ax.semilogy(x, self.j_of_mean, label="J(mu_R)")
-        ax.semilogy(x, self.mean_of_j, label="<J>(R)")
+        ax.semilogy(x, self.j_of_mean, label=LABELS["J(mu_R)"])
+        ax.semilogy(x, self.mean_of_j, label=LABELS["<J>(R)"])
         size = self.characterization_size_over_d
         if size is not None:
-            ax.axvline(size, color="C3", ls="--", label=f"size {size:.1f} d")
-        ax.set_xlabel("R / d")
-        ax.set_ylabel("J / (p d)^2")
+            ax.axvline(size, color="C3", ls="--", label=f"size $R_c = {size:.1f}\\,d$")
+        ax.set_xlabel(LABELS["R/d"])
+        ax.set_ylabel(LABELS["J"])
         ax.legend()
         return ax
 
@@ -1298,7 +1545,7 @@ class Fabric(_Compute):
         th = np.linspace(0, 2 * np.pi, 361)
         ta = np.radians(self.direction_deg)
         ax.plot(th, (1 + self.anisotropy * np.cos(2 * (th - ta))) / (2 * np.pi), "k-",
-                label=f"E(θ), a = {self.anisotropy:.3f}")  # fmt: skip
+                label=f"$E(\\theta)$, $a = {self.anisotropy:.3f}$")  # fmt: skip
         ax.set_title(f"contact normals ({self.n_contacts} contacts)")
         ax.legend(loc="lower left", fontsize=7)
         return ax
@@ -1356,13 +1603,42 @@ class ShearBand(_Compute):
         rad = self._get("inclination")
         return None if rad is None else float(np.degrees(rad))
 
-    def plot(self, ax: Any = None) -> Any:
-        """The particles, the band's in red. Returns the Axes."""
-        mask = self.mask
+    def plot(self, ax: Any = None, band_color: str = "C3", other_color: str = "0.82") -> Any:
+        """The band mask in two colours: the particles in the band in ``band_color``,
+        the others in ``other_color``, drawn to scale, with a two-entry legend (no
+        colorbar: the mask has two values). Returns the Axes."""
+        import matplotlib.pyplot as plt
+        from matplotlib.collections import PatchCollection
+        from matplotlib.colors import to_rgba
+        from matplotlib.patches import Circle, Patch
+
+        mask = np.asarray(self.mask, dtype=bool)
         assert self._positions is not None
-        values = np.where(mask, 1.0, 0.0)
-        ax = _draw_disks(ax, self._positions, self._radii, values, "coolwarm", "in band")
-        ax.set_title(f"{self.mode}, inclination {self.inclination or float('nan'):.1f} deg")
+        if ax is None:
+            _, ax = plt.subplots()
+        inside, outside = to_rgba(band_color), to_rgba(other_color)
+        circles = [
+            Circle((x, y), r) for (x, y), r in zip(self._positions, self._radii, strict=True)
+        ]
+        faces = np.where(mask[:, None], inside, outside)
+        ax.add_collection(PatchCollection(circles, facecolors=faces, edgecolor="none"))
+        ax.set_aspect("equal")
+        ax.autoscale_view()
+        ax.set_xlabel(LABELS["x"])
+        ax.set_ylabel(LABELS["y"])
+        n = int(mask.sum())
+        ax.legend(
+            handles=[
+                Patch(color=inside, label=f"in band ({n})"),
+                Patch(color=outside, label=f"outside ({mask.size - n})"),
+            ],
+            fontsize="small",
+            loc="upper right",
+            framealpha=0.9,
+        )
+        incl = self.inclination
+        where = "no band" if incl is None else f"inclination {incl:.1f}°"
+        ax.set_title(f"{self.mode.replace('_', ' ')}, {where}")
         return ax
 
     def mark(self, ax: Any, color: str = "c") -> Any:
@@ -1513,14 +1789,14 @@ class BandTrack(_Compute):
         import matplotlib.pyplot as plt
 
         if field == "inclination":
-            y, ylabel = self.inclination, "band inclination (deg from +x)"
+            y = self.inclination
         else:
-            y, ylabel = self.thickness / self._get("diameter"), "band thickness / d"
+            y = self.thickness / self._get("diameter")
         if ax is None:
             _, ax = plt.subplots()
         ax.plot(100 * self.axial_strain, y, "o-", color=color, label=label, ms=4)
-        ax.set_xlabel("axial strain (%)")
-        ax.set_ylabel(ylabel)
+        ax.set_xlabel(LABELS["axial_strain"])
+        ax.set_ylabel(LABELS[field])
         if label is not None:
             ax.legend()
         return ax

@@ -126,6 +126,58 @@ class RunFile:
         keep = np.isin(self.timeseries["phase"], codes)
         return {k: v[keep] for k, v in self.timeseries.items()}
 
+    def plot(self, axes: Any = None, peak: Any = True, color: str = "k") -> Any:
+        """The run's shearing in two panels sharing the axial strain: the deviator
+        stress ``q`` (kPa) above and the volumetric strain below, both against the
+        axial strain in percent, from the time series' columns ``axial_strain``,
+        ``q`` and ``volumetric_strain`` over :meth:`shear_rows`. The series is
+        compression positive: ``volumetric_strain < 0`` is dilation. With ``peak``
+        (True: :class:`~pygranhet.analysis.FirstPeak` with its defaults; or a
+        ``FirstPeak`` to compute with its own parameters; False: none) the first peak,
+        when there is one, and the global peak are marked on both panels. ``axes`` is
+        two Axes (made, stacked, when None). Returns the two Axes.
+
+        Raises
+        ------
+        ValueError
+            The run has no rows of the shearing (a run stopped before it).
+        """
+        import matplotlib.pyplot as plt
+
+        from pygranhet.analysis import LABELS, FirstPeak
+
+        rows = self.shear_rows()
+        e, q, ev = rows["axial_strain"], rows["q"], rows["volumetric_strain"]
+        if e.size < 2:
+            raise ValueError(f"{self.path} has no rows of the shearing to plot")
+        if axes is None:
+            _, axes = plt.subplots(2, 1, sharex=True, figsize=(6.0, 6.0), layout="constrained")
+        if len(axes) != 2:
+            raise ValueError("`axes` must be two Axes (q, volumetric strain)")
+        ax_q, ax_v = axes
+        ax_q.plot(100 * e, q / 1e3, color=color, lw=1.2)
+        ax_v.plot(100 * e, 100 * ev, color=color, lw=1.2)
+        ax_v.axhline(0.0, color="0.6", lw=0.8, zorder=0)
+        if peak is not False and peak is not None:
+            finder = FirstPeak() if peak is True else peak
+            if not isinstance(finder, FirstPeak):
+                raise TypeError(f"`peak` must be a bool or a FirstPeak, got {peak!r}")
+            finder.compute(e, q, volumetric=ev)
+            marks = [("s", "C0", "global peak", finder.global_strain, finder.global_stress)]
+            first = finder.first
+            if first is not None:
+                marks.insert(0, ("o", "C3", "first peak", first["strain"], first["stress"]))
+            for marker, c, name, ep, qp in marks:
+                text = f"{name}: {qp / 1e3:.1f} kPa at {100 * ep:.2f} %"
+                ax_q.plot(100 * ep, qp / 1e3, marker, color=c, mfc="none", mew=1.5, label=text)
+                ax_v.plot(100 * ep, 100 * np.interp(ep, e, ev), marker, color=c, mfc="none")
+            ax_q.legend(fontsize="small", loc="lower right")
+        ax_q.set_ylabel(LABELS["q"])
+        ax_v.set_ylabel(LABELS["volumetric_strain"] + ", compression $+$")
+        ax_v.set_xlabel(LABELS["axial_strain"])
+        ax_q.set_title(f"{os.path.basename(self.path)}: seed {self.seed}", fontsize="medium")
+        return axes
+
     def arrays(self, snapshot: Snapshot | str) -> dict[str, Any]:
         """What a snapshot holds besides positions and radii, read from the file:
         ``velocities``, ``spins``, ``walls`` (``point``, ``normal`` into the specimen,

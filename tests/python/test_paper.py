@@ -65,6 +65,7 @@ def test_every_figure_is_a_png_of_the_expected_size(quick):
     # The figure set of the issue, by name.
     assert set(paper.FIGURES) == {
         "heterogeneity_A.png",
+        "heterogeneity_histograms.png",
         "strain_maps_A.png",
         "force_chains_A.png",
         "stress_strain.png",
