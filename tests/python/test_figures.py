@@ -537,3 +537,41 @@ def test_every_plot_method_of_the_package_is_drawn_here():
     assert found == set(COVERED)
     tests = {name for name, value in globals().items() if inspect.isfunction(value)}
     assert set(COVERED.values()) <= tests
+
+
+#: How the gallery's code calls each plot method (its objects' names there).
+GALLERY_CALLS = {
+    "analysis.Heterogeneity.plot": "het.plot(",
+    "analysis.Heterogeneity.plot_histogram": "het.plot_histogram(",
+    "analysis.plot_histograms": "plot_histograms(",
+    "analysis.ParticleStrain.plot": "strain.plot(",
+    "analysis.FirstPeak.plot": "peak.plot(",
+    "analysis.ReplicateSpread.plot": "spread.plot(",
+    "analysis.PeakRegression.plot": "reg.plot(",
+    "analysis.ForceChains.plot": "chains.plot(",
+    "analysis.CoupleStressSize.plot": "cs.plot(",
+    "analysis.Fabric.plot": "fabric.plot(",
+    "analysis.ShearBand.plot": "band.plot(",
+    "analysis.ShearBand.mark": ".mark(",
+    "analysis.BandTrack.plot": "track.plot(",
+    "files.RunFile.plot": "run.plot(",
+}
+
+
+def test_the_gallery_shows_every_plot_method():
+    import importlib.util
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    spec = importlib.util.spec_from_file_location("gallery", root / "benches" / "gallery.py")
+    gallery = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(gallery)
+    assert set(GALLERY_CALLS) == set(COVERED) - {"paper._draw"}
+    code = gallery.SETUP + "".join(block for *_, block in gallery.FIGURES)
+    for name, call in GALLERY_CALLS.items():
+        assert call in code, name
+    page = (root / "docs" / "gallery.md").read_text()
+    for file, _, _, block in gallery.FIGURES:
+        assert f"(gallery/{file}.png)" in page and block.rstrip() in page, file
+        png = root / "docs" / "gallery" / f"{file}.png"
+        assert png.read_bytes()[:4] == b"\x89PNG" and png.stat().st_size <= gallery.MAX_BYTES
