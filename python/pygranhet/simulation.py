@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -250,10 +252,111 @@ class Simulation:
 
     def set_wall_velocity(self, index: int, velocity: tuple[float, float]) -> None:
         """Move wall ``index`` (in the order of ``walls``) at ``velocity`` (vx, vy), m/s,
-        from the next step."""
+        from the next step (a servo-controlled wall refuses: its servo sets it)."""
         if isinstance(index, bool) or not isinstance(index, int) or index < 0:
             raise ValueError(f"`index` must be a wall index >= 0, got {index!r}")
         self._native.set_wall_velocity(index, as_pair("velocity", velocity))
+
+    def set_wall_servo(
+        self,
+        index: int,
+        *,
+        max_speed: float,
+        stress: float | None = None,
+        force: float | None = None,
+        length: float | None = None,
+        between: tuple[int, int] | None = None,
+        alpha: float = 0.5,
+        integral_steps: float = 0.0,
+    ) -> None:
+        """Put wall ``index`` under a stress servo, as the biaxial test's walls are
+        (PFC's servo, YADE's ``TriaxialStressController``): before each step its
+        velocity along its normal is set to ``alpha (F - F_target) / (k dt)`` outward,
+        ``F`` the compression-positive normal force the particles exert on it and ``k``
+        the sum of its contact stiffnesses, capped at ``max_speed`` (m/s), plus an
+        integral term over ``integral_steps`` steps (0: none) that removes the standing
+        error of a wall following a steady drift. ``alpha`` in (0, 1] is the fraction of
+        the error one step removes.
+
+        The target is ``force`` (N), or ``stress`` (Pa) over a loaded area of the
+        wall's length times the thickness: ``length`` (m) fixed, or ``between=(a, b)``,
+        the current distance between the facing walls ``a`` and ``b`` (for a platen,
+        the lateral walls), which follows the specimen as they move. A servo replaces
+        the wall's earlier one; :meth:`clear_wall_servo` ends it. The servos are saved
+        with :meth:`save`.
+
+        >>> import numpy as np, pygranhet
+        >>> box = [((0, 0), (0, 1)), ((0, 0.02), (0, -1)), ((0, 0), (1, 0)), ((0.02, 0), (-1, 0))]
+        >>> sim = pygranhet.Simulation([[0.01, 0.005], [0.01, 0.0149]], [0.005, 0.005],
+        ...                            walls=box, friction=0.0)
+        >>> sim.set_wall_servo(1, stress=1e5, between=(2, 3), max_speed=0.05)
+        >>> sim.run(20_000)
+        >>> s = sim.wall_servos()[0]
+        >>> bool(abs(s["measured_force"] / s["target_force"] - 1) < 1e-3)
+        True
+        """
+        if isinstance(index, bool) or not isinstance(index, int) or index < 0:
+            raise ValueError(f"`index` must be a wall index >= 0, got {index!r}")
+        if between is not None:
+            try:
+                a, b = between
+                if any(isinstance(x, bool) or not isinstance(x, int) or x < 0 for x in (a, b)):
+                    raise TypeError
+            except (TypeError, ValueError):
+                raise TypeError(
+                    f"`between` must be two wall indices (a, b), got {between!r}"
+                ) from None
+            between = (a, b)
+        num = {"max_speed": max_speed, "alpha": alpha, "integral_steps": integral_steps}
+        num.update({k: v for k, v in (("stress", stress), ("force", force), ("length", length))
+                    if v is not None})  # fmt: skip
+        for name, v in num.items():
+            if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+                raise ValueError(f"`{name}` must be a finite number, got {v!r}")
+        try:
+            self._native.set_wall_servo(
+                index,
+                max_speed=float(max_speed),
+                stress=None if stress is None else float(stress),
+                force=None if force is None else float(force),
+                length=None if length is None else float(length),
+                between=between,
+                alpha=float(alpha),
+                integral_steps=float(integral_steps),
+            )
+        except _native.SceneError as e:
+            # The engine names the servo's fields `servo.<argument>`.
+            raise type(e)(str(e).replace("servo.", "")) from None
+
+    def clear_wall_servo(self, index: int) -> None:
+        """End the servo of wall ``index``; the wall keeps its last velocity."""
+        self._native.clear_wall_servo(index)
+
+    def wall_servos(self) -> list[dict[str, Any]]:
+        """The servo-controlled walls, in the order they act: ``wall``; ``stress``
+        (Pa) with ``length`` or ``between``, or ``force`` (N); ``alpha``,
+        ``max_speed``, ``integral_steps``; and now ``target_force`` and
+        ``measured_force`` (N, compression positive)."""
+        return self._native.wall_servos()
+
+    def save(self, path: str | os.PathLike[str], *, force: bool = False) -> None:
+        """Write the full state to ``path`` (HDF5, format ``granhet-simulation``: the
+        datasets of a run's checkpoint, with the contact lists and their tangential
+        history, the clocks and the servos), crash-safe: a kill leaves the old file
+        or the new one. :meth:`load` continues it bit for bit. An existing file is
+        kept unless ``force``."""
+        self._native.save(os.fspath(path), force=bool(force))
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str]) -> Simulation:
+        """The simulation :meth:`save` wrote to ``path``, with its servos, to carry
+        on bit for bit as if never stopped; or the last state of a run's file
+        (``pygranhet.biaxial``'s: its four walls, no servos), to continue a specimen
+        from Python. Raises :class:`pygranhet.FileError` for anything else."""
+        self = cls.__new__(cls)
+        self._native = _native.Simulation.load(os.fspath(path))
+        self._params = {"loaded": os.fspath(path)}
+        return self
 
     def walls(self) -> dict[str, NDArray[np.float64]]:
         """The walls as (n_walls, 2) arrays: ``point``, ``normal`` (into the domain),

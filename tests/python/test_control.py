@@ -8,6 +8,7 @@ import pytest
 
 import pygranhet
 from pygranhet import specimens
+from pygranhet.analysis import RegionStress
 
 
 def box_walls(box):
@@ -75,3 +76,107 @@ def test_bad_control_arguments_say_what_to_pass(packing) -> None:
         sim.set_wall_velocity(0, 0.1)
     with pytest.raises(pygranhet.GranhetError, match="wall"):
         sim.set_wall_velocity(9, (0.0, 0.0))
+
+
+def servoed(packing, stress=1e5, integral_steps=0.0):
+    """The packing in its box, every wall under a stress servo over the span between
+    the two walls that bound it."""
+    sim = pygranhet.Simulation(packing.positions, packing.radii, walls=box_walls(packing.box))
+    for wall, span in ((0, (2, 3)), (1, (2, 3)), (2, (0, 1)), (3, (0, 1))):
+        sim.set_wall_servo(
+            wall, stress=stress, between=span, max_speed=0.05, integral_steps=integral_steps
+        )
+    return sim
+
+
+def test_servo_walls_hold_the_stress_and_the_interior_carries_it(packing) -> None:
+    sim = servoed(packing)
+    reason, _ = sim.run_until(unbalanced_ratio=1e-4, max_steps=400_000, check_every=100)
+    assert reason == "unbalanced_ratio"
+    w = sim.walls()
+    (x0, x1), (y0, y1) = (w["point"][0, 0], w["point"][1, 0]), (w["point"][2, 1], w["point"][3, 1])
+    for s in sim.wall_servos():
+        # At rest the servo's speed, alpha (F - F_target) / (k dt), is nearly zero, so
+        # F is at the target: within 1e-4 (measured 3e-6; the ratio check allows a
+        # residual motion of 1e-4 of the forces).
+        assert s["measured_force"] == pytest.approx(s["target_force"], rel=1e-4), s
+        length = (y1 - y0) if s["wall"] < 2 else (x1 - x0)
+        assert s["target_force"] == pytest.approx(1e5 * length, rel=1e-12)
+    # Equilibrium: the Love-Weber stress of the whole box is the walls' (measured
+    # 0.4 % above: the box area is taken between the wall lines; 1 % allowed).
+    st = RegionStress().compute(sim.positions, sim.contacts(), area=(x1 - x0) * (y1 - y0))
+    assert st.tensor[0, 0] == pytest.approx(1e5, rel=0.01), st.tensor
+    assert st.tensor[1, 1] == pytest.approx(1e5, rel=0.01), st.tensor
+
+
+def test_save_and_load_continue_bit_for_bit_with_the_servos(packing, tmp_path) -> None:
+    whole = servoed(packing, integral_steps=200.0)
+    whole.run(3000)
+    cut = servoed(packing, integral_steps=200.0)
+    cut.run(1500)
+    path = tmp_path / "state.h5"
+    cut.save(path)
+    back = pygranhet.Simulation.load(path)
+    assert back.step_count == 1500 and len(back) == len(cut)
+    assert [s["wall"] for s in back.wall_servos()] == [0, 1, 2, 3]
+    back.run(1500)
+    for name in ("positions", "velocities", "spins", "forces"):
+        np.testing.assert_array_equal(getattr(back, name), getattr(whole, name), err_msg=name)
+    for k, v in whole.walls().items():
+        np.testing.assert_array_equal(back.walls()[k], v, err_msg=k)
+    assert back.wall_servos() == whole.wall_servos()
+    assert back.time == whole.time and back.dt == whole.dt
+    # The file is kept unless told.
+    with pytest.raises(pygranhet.FileError, match=r"exists; refusing .*\(pass force=True\)"):
+        back.save(path)
+    back.save(path, force=True)
+    assert pygranhet.Simulation.load(path).step_count == 3000
+
+
+def test_a_runs_last_state_loads_as_a_simulation(tmp_path) -> None:
+    out = tmp_path / "run.h5"
+    keys = {"specimen.width": 0.05, "specimen.height": 0.07, "test.final_strain": 0.002}
+    s = pygranhet.biaxial(out, overrides=keys, progress=False)
+    sim = pygranhet.Simulation.load(out)
+    assert len(sim) == s["particles"] and sim.step_count == s["steps"]
+    assert sim.walls()["point"].shape == (4, 2) and sim.wall_servos() == []
+    sim.run(10)
+    assert sim.step_count == s["steps"] + 10
+
+
+def test_bad_servo_and_file_arguments_say_what_to_pass(packing, tmp_path) -> None:
+    sim = pygranhet.Simulation(packing.positions, packing.radii, walls=box_walls(packing.box))
+    with pytest.raises(ValueError, match="exactly one of `stress`"):
+        sim.set_wall_servo(0, stress=1e5, force=10.0, max_speed=0.1)
+    with pytest.raises(ValueError, match="exactly one of `length`"):
+        sim.set_wall_servo(0, stress=1e5, max_speed=0.1)
+    with pytest.raises(ValueError, match="needs neither"):
+        sim.set_wall_servo(0, force=1.0, length=0.1, max_speed=0.1)
+    with pytest.raises(pygranhet.SceneError, match="`between`.*face each other"):
+        sim.set_wall_servo(0, stress=1e5, between=(1, 2), max_speed=0.1)
+    with pytest.raises(pygranhet.SceneError, match="`alpha` = 0"):
+        sim.set_wall_servo(0, force=1.0, alpha=0.0, max_speed=0.1)
+    with pytest.raises(pygranhet.SceneError, match="`max_speed` = -1"):
+        sim.set_wall_servo(0, force=1.0, max_speed=-1.0)
+    with pytest.raises(pygranhet.SceneError, match="wall.*7"):
+        sim.set_wall_servo(7, force=1.0, max_speed=0.1)
+    with pytest.raises(TypeError, match="`between` must be two wall indices"):
+        sim.set_wall_servo(0, stress=1e5, between=3, max_speed=0.1)
+    with pytest.raises(ValueError, match="`force` must be a finite number"):
+        sim.set_wall_servo(0, force=float("nan"), max_speed=0.1)
+    sim.set_wall_servo(0, force=1.0, max_speed=0.1)
+    with pytest.raises(ValueError, match=r"wall 0 is servo-controlled.*clear_wall_servo\(0\)"):
+        sim.set_wall_velocity(0, (0.1, 0.0))
+    sim.clear_wall_servo(0)
+    sim.set_wall_velocity(0, (0.1, 0.0))
+    with pytest.raises(ValueError, match=r"wall 0 has no servo"):
+        sim.clear_wall_servo(0)
+    with pytest.raises(pygranhet.FileError, match="does not exist"):
+        pygranhet.Simulation.load(tmp_path / "none.h5")
+    other = tmp_path / "other.h5"
+    import h5py
+
+    with h5py.File(other, "w") as f:
+        f.attrs["format"] = "something-else"
+    with pytest.raises(pygranhet.FileError, match="`something-else` file, not a saved simulation"):
+        pygranhet.Simulation.load(other)

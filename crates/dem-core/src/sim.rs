@@ -495,6 +495,11 @@ impl Simulation {
         &self.core.walls
     }
 
+    /// The out-of-plane thickness, m (masses, stresses).
+    pub fn thickness(&self) -> f64 {
+        self.core.thickness
+    }
+
     /// Sets the velocity of wall `index`, m/s.
     pub fn set_wall_velocity(&mut self, index: usize, velocity: [f64; 2]) -> Result<()> {
         let len = self.core.walls.len();

@@ -13,7 +13,7 @@ use pyo3::types::PyDict;
 
 use crate::errors::{FileError, SceneError, SimulationError, check_interrupt, guarded, interrupts};
 
-fn io_to_py(e: IoError) -> PyErr {
+pub(crate) fn io_to_py(e: IoError) -> PyErr {
     let msg = e.to_string();
     match e {
         // The engine's message names the command-line flag; in Python it is an argument.

@@ -8,8 +8,10 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2}
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use crate::biaxial::io_to_py;
 use crate::convert::{PyPeriodic, rows2, to_array2};
 use crate::errors::{SimulationError, check_interrupt, guarded, interrupts, to_py};
+use dem_core::control::{Load, Span, WallControl, WallServo, run_controlled};
 
 /// A wall as Python passes it: a point and the inward normal.
 type PyWall = ((f64, f64), (f64, f64));
@@ -21,6 +23,8 @@ const SIGNAL_BATCH: u64 = 500;
 #[pyclass(module = "pygranhet._native")]
 pub struct Simulation {
     inner: dem_core::Simulation,
+    /// The servo-controlled walls, applied before each step in this order.
+    controls: Vec<WallControl>,
     /// Set when a step panicked (a bug): the state may be half updated, so the
     /// simulation refuses to step on.
     panicked: Option<String>,
@@ -108,6 +112,7 @@ impl Simulation {
         let inner = dem_core::Simulation::new(scene).map_err(to_py)?;
         Ok(Simulation {
             inner,
+            controls: Vec::new(),
             panicked: None,
         })
     }
@@ -125,8 +130,8 @@ impl Simulation {
         let mut left = steps;
         while left > 0 {
             let batch = left.min(SIGNAL_BATCH);
-            let sim = &mut self.inner;
-            match guarded(|| py.detach(|| sim.run(batch))) {
+            let (sim, controls) = (&mut self.inner, &mut self.controls);
+            match guarded(|| py.detach(|| run_controlled(sim, controls, batch))) {
                 Ok(r) => r.map_err(to_py)?,
                 Err(e) => {
                     self.panicked = Some(e.to_string());
@@ -199,7 +204,7 @@ impl Simulation {
             }
             // Batches of checks without the GIL, then a look for Ctrl-C.
             let batch_end = (done + SIGNAL_BATCH.max(every)).min(max_steps);
-            let sim = &mut self.inner;
+            let (sim, controls) = (&mut self.inner, &mut self.controls);
             let r = guarded(|| {
                 py.detach(|| -> dem_core::Result<()> {
                     loop {
@@ -207,7 +212,7 @@ impl Simulation {
                         if done >= batch_end {
                             return Ok(());
                         }
-                        sim.run(every.min(batch_end - done))?;
+                        run_controlled(sim, controls, every.min(batch_end - done))?;
                         if held(sim).is_some() {
                             return Ok(());
                         }
@@ -228,9 +233,146 @@ impl Simulation {
     /// Sets the velocity `(vx, vy)` (m/s) of wall `index` (in the order the walls
     /// were given); the wall moves with it from the next step.
     fn set_wall_velocity(&mut self, index: usize, velocity: (f64, f64)) -> PyResult<()> {
+        if self.controls.iter().any(|c| c.wall == index) {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "wall {index} is servo-controlled: its servo sets its velocity before every step; clear_wall_servo({index}) first"
+            )));
+        }
         self.inner
             .set_wall_velocity(index, [velocity.0, velocity.1])
             .map_err(to_py)
+    }
+
+    /// Puts wall `index` under a stress servo (replacing its servo if it has one):
+    /// before each step its velocity along its normal is set from the force the
+    /// particles exert on it, `v = alpha (F - F_target) / (k dt)` outward (`k` the sum
+    /// of its contact stiffnesses), capped at `max_speed`, plus an integral term over
+    /// `integral_steps` steps (0: none). The target is `force` (N), or `stress` (Pa)
+    /// over the loaded length `length` (m), or over the current distance between the
+    /// facing walls `between = (a, b)`, times the thickness; compression positive.
+    #[pyo3(signature = (index, *, max_speed, stress=None, force=None, length=None, between=None, alpha=0.5, integral_steps=0.0))]
+    #[allow(clippy::too_many_arguments)]
+    fn set_wall_servo(
+        &mut self,
+        index: usize,
+        max_speed: f64,
+        stress: Option<f64>,
+        force: Option<f64>,
+        length: Option<f64>,
+        between: Option<(usize, usize)>,
+        alpha: f64,
+        integral_steps: f64,
+    ) -> PyResult<()> {
+        let value_error = |m: &str| Err(pyo3::exceptions::PyValueError::new_err(m.to_string()));
+        let load = match (stress, force, length, between) {
+            (Some(_), Some(_), _, _) | (None, None, _, _) => {
+                return value_error("give exactly one of `stress` (Pa) and `force` (N)");
+            }
+            (None, Some(f), None, None) => Load::Force(f),
+            (None, Some(_), _, _) => {
+                return value_error(
+                    "`length` and `between` turn a `stress` into a force; a `force` target needs neither",
+                );
+            }
+            (Some(st), None, Some(l), None) => Load::Stress {
+                stress: st,
+                span: Span::Fixed(l),
+            },
+            (Some(st), None, None, Some((a, b))) => Load::Stress {
+                stress: st,
+                span: Span::Between(a, b),
+            },
+            (Some(_), None, _, _) => {
+                return value_error(
+                    "a `stress` target needs exactly one of `length` (m) and `between` (two facing walls)",
+                );
+            }
+        };
+        let c = WallControl {
+            wall: index,
+            load,
+            servo: WallServo {
+                alpha,
+                max_speed,
+                integral_steps,
+            },
+            integral: 0.0,
+        };
+        c.check(&self.inner).map_err(to_py)?;
+        match self.controls.iter_mut().find(|c| c.wall == index) {
+            Some(old) => *old = c,
+            None => self.controls.push(c),
+        }
+        Ok(())
+    }
+
+    /// Ends the servo of wall `index` (it keeps its last velocity); no servo is an
+    /// error naming the servo-controlled walls.
+    fn clear_wall_servo(&mut self, index: usize) -> PyResult<()> {
+        let before = self.controls.len();
+        self.controls.retain(|c| c.wall != index);
+        if self.controls.len() == before {
+            let have: Vec<usize> = self.controls.iter().map(|c| c.wall).collect();
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "wall {index} has no servo (servo-controlled walls: {have:?})"
+            )));
+        }
+        Ok(())
+    }
+
+    /// The servo-controlled walls, each a dict: `wall`, `stress` or `force` (the
+    /// target), `length` or `between`, `alpha`, `max_speed`, `integral_steps`, and now:
+    /// `target_force` and `measured_force` (N, compression positive).
+    fn wall_servos<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        self.controls
+            .iter()
+            .map(|c| {
+                let d = PyDict::new(py);
+                d.set_item("wall", c.wall)?;
+                match c.load {
+                    Load::Force(f) => d.set_item("force", f)?,
+                    Load::Stress { stress, span } => {
+                        d.set_item("stress", stress)?;
+                        match span {
+                            Span::Fixed(l) => d.set_item("length", l)?,
+                            Span::Between(a, b) => d.set_item("between", (a, b))?,
+                        }
+                    }
+                }
+                d.set_item("alpha", c.servo.alpha)?;
+                d.set_item("max_speed", c.servo.max_speed)?;
+                d.set_item("integral_steps", c.servo.integral_steps)?;
+                d.set_item("target_force", c.target_force(&self.inner))?;
+                d.set_item("measured_force", c.measured_force(&self.inner))?;
+                Ok(d)
+            })
+            .collect()
+    }
+
+    /// Writes the full state (particles, walls, contacts with their tangential
+    /// history, clocks, servos) to `path`; an existing file is kept unless `force`.
+    /// [`Simulation::load`] continues it bit for bit.
+    #[pyo3(signature = (path, *, force=false))]
+    fn save(&self, py: Python<'_>, path: &str, force: bool) -> PyResult<()> {
+        let (sim, controls) = (&self.inner, &self.controls);
+        py.detach(|| {
+            dem_core::io::save_simulation(std::path::Path::new(path), sim, controls, force)
+        })
+        .map_err(io_to_py)
+    }
+
+    /// The simulation saved in `path` by `save`, with its servos; or the last state
+    /// of a run's file (a biaxial run: its four walls, without servos).
+    #[staticmethod]
+    fn load(py: Python<'_>, path: &str) -> PyResult<Self> {
+        let (inner, controls) = py
+            .detach(|| dem_core::io::load_simulation(std::path::Path::new(path)))
+            .map_err(io_to_py)?;
+        Ok(Simulation {
+            inner,
+            controls,
+            panicked: None,
+        })
     }
 
     /// The walls: `point` and `normal` (into the domain) of each, its `velocity`

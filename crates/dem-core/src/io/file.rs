@@ -58,7 +58,7 @@ pub fn partial_path(path: &Path) -> PathBuf {
     PathBuf::from(s)
 }
 
-fn h5err(path: &Path, e: hdf5::Error) -> IoError {
+pub(super) fn h5err(path: &Path, e: hdf5::Error) -> IoError {
     IoError::Hdf5 {
         path: path.display().to_string(),
         message: e.to_string(),
@@ -85,7 +85,7 @@ fn text(s: &str) -> Result<VarLenUnicode, hdf5::Error> {
         .map_err(|e| hdf5::Error::from(e.to_string().as_str()))
 }
 
-fn set_str(loc: &hdf5::Location, name: &str, value: &str) -> hdf5::Result<()> {
+pub(super) fn set_str(loc: &hdf5::Location, name: &str, value: &str) -> hdf5::Result<()> {
     if loc.attr(name).is_ok() {
         loc.delete_attr(name)?;
     }
@@ -101,7 +101,7 @@ fn set_f64(loc: &hdf5::Location, name: &str, value: f64) -> hdf5::Result<()> {
     loc.new_attr::<f64>().create(name)?.write_scalar(&value)
 }
 
-fn set_i64(loc: &hdf5::Location, name: &str, value: i64) -> hdf5::Result<()> {
+pub(super) fn set_i64(loc: &hdf5::Location, name: &str, value: i64) -> hdf5::Result<()> {
     if loc.attr(name).is_ok() {
         loc.delete_attr(name)?;
     }
@@ -109,10 +109,10 @@ fn set_i64(loc: &hdf5::Location, name: &str, value: i64) -> hdf5::Result<()> {
 }
 
 /// Attribute that marks a checkpoint group as completely written.
-const COMPLETE: &str = "complete";
+pub(super) const COMPLETE: &str = "complete";
 
 /// Whether a checkpoint group was completely written (its marker is the last write).
-fn is_complete(g: &hdf5::Group) -> bool {
+pub(super) fn is_complete(g: &hdf5::Group) -> bool {
     g.attr(COMPLETE)
         .and_then(|a| a.read_scalar::<i64>())
         .is_ok_and(|v| v == 1)
@@ -146,7 +146,7 @@ fn complete_checkpoints(cps: &hdf5::Group) -> hdf5::Result<Vec<String>> {
         .collect())
 }
 
-fn get_i64(loc: &hdf5::Location, name: &str) -> hdf5::Result<i64> {
+pub(super) fn get_i64(loc: &hdf5::Location, name: &str) -> hdf5::Result<i64> {
     loc.attr(name)?.read_scalar::<i64>()
 }
 
@@ -992,14 +992,14 @@ fn convert_in_file(part: &Path, dir: &Path, notes: &mut Vec<String>) -> Result<(
     Ok(())
 }
 
-fn write_array(g: &hdf5::Group, a: &NamedArray) -> hdf5::Result<()> {
+pub(super) fn write_array(g: &hdf5::Group, a: &NamedArray) -> hdf5::Result<()> {
     match &a.values {
         Values::F64(v) => write(g, a.name, v, a.cols),
         Values::I64(v) => write(g, a.name, v, a.cols),
     }
 }
 
-fn read_arrays(g: &hdf5::Group) -> hdf5::Result<BTreeMap<String, Values>> {
+pub(super) fn read_arrays(g: &hdf5::Group) -> hdf5::Result<BTreeMap<String, Values>> {
     let mut map = BTreeMap::new();
     for name in g.member_names()? {
         let ds = g.dataset(&name)?;

@@ -6,6 +6,7 @@ mod file;
 mod heap;
 pub mod lammps;
 mod run;
+mod simfile;
 pub mod state;
 mod xdmf;
 
@@ -15,6 +16,9 @@ pub use file::{
     partial_path, phase_name,
 };
 pub use run::{RunSummary, Tick, drive, reopen, start, start_given};
+pub use simfile::{
+    SERVO_COLUMNS, SIMULATION_FORMAT, SIMULATION_VERSION, load_simulation, save_simulation,
+};
 pub use xdmf::{sidecar_path, write_sidecar};
 
 use crate::protocol::{BiaxialConfig, ProtocolError};

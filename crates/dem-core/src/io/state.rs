@@ -58,7 +58,35 @@ fn opt(v: Option<f64>) -> Vec<f64> {
 
 /// The arrays of a checkpoint.
 pub fn to_arrays(p: &ProtocolState) -> Vec<NamedArray> {
-    let s = &p.sim;
+    let mut arrays = sim_arrays(&p.sim);
+    arrays.extend([
+        i(
+            "protocol",
+            1,
+            vec![
+                p.phase.code(),
+                p.phase_steps as i64,
+                p.stage as i64,
+                p.next_snapshot as i64,
+            ],
+        ),
+        f("stage_factor", 1, vec![p.stage_factor]),
+        f(
+            "reference",
+            1,
+            p.reference
+                .map_or(vec![], |r| vec![r.height, r.width, r.step as f64, r.time]),
+        ),
+        i("rng", 1, p.rng.iter().map(|&x| x as i64).collect()),
+        f("servo_integral", 1, p.servo_integral.to_vec()),
+        i("strain_rows", 1, vec![p.strain_rows as i64]),
+    ]);
+    arrays
+}
+
+/// The arrays of a simulation's state (every dataset of a checkpoint but the
+/// protocol's).
+pub fn sim_arrays(s: &SimState) -> Vec<NamedArray> {
     let l = &s.lists;
     let (ts_kind, ts_a, ts_ref) = match s.time_step {
         TimeStep::Auto {
@@ -239,26 +267,6 @@ pub fn to_arrays(p: &ProtocolState) -> Vec<NamedArray> {
         f("wall_pair_torque", 1, l.wall_torque.clone()),
         f("wall_pair_history", 2, flat2(&l.wall_history)),
         f("wall_pair_normal_force", 1, l.wall_normal_force.clone()),
-        i(
-            "protocol",
-            1,
-            vec![
-                p.phase.code(),
-                p.phase_steps as i64,
-                p.stage as i64,
-                p.next_snapshot as i64,
-            ],
-        ),
-        f("stage_factor", 1, vec![p.stage_factor]),
-        f(
-            "reference",
-            1,
-            p.reference
-                .map_or(vec![], |r| vec![r.height, r.width, r.step as f64, r.time]),
-        ),
-        i("rng", 1, p.rng.iter().map(|&x| x as i64).collect()),
-        f("servo_integral", 1, p.servo_integral.to_vec()),
-        i("strain_rows", 1, vec![p.strain_rows as i64]),
     ];
     // Written only when it is not the default, so that the checkpoints of every
     // other run keep their datasets (a missing one reads as the default).
@@ -393,6 +401,16 @@ fn pairs_u32(name: &'static str, v: Vec<i64>) -> Result<Vec<[u32; 2]>, IoError> 
 /// by the names; flattened values are accepted).
 pub fn from_arrays(map: BTreeMap<String, Values>) -> Result<ProtocolState, IoError> {
     let lk = Lookup { map };
+    let sim = sim_from(&lk)?;
+    protocol_from(&lk, sim)
+}
+
+/// A simulation's state from the arrays of [`sim_arrays`] (others are ignored).
+pub fn sim_from_arrays(map: BTreeMap<String, Values>) -> Result<SimState, IoError> {
+    sim_from(&Lookup { map })
+}
+
+fn sim_from(lk: &Lookup) -> Result<SimState, IoError> {
     let wp = pairs_f(lk.f("wall_point")?);
     let wn = pairs_f(lk.f("wall_normal")?);
     let wv = pairs_f(lk.f("wall_velocity")?);
@@ -537,6 +555,10 @@ pub fn from_arrays(map: BTreeMap<String, Values>) -> Result<ProtocolState, IoErr
             wall_normal_force: lk.f("wall_pair_normal_force")?,
         },
     };
+    Ok(sim)
+}
+
+fn protocol_from(lk: &Lookup, sim: SimState) -> Result<ProtocolState, IoError> {
     let proto = lk.fixed_i::<4>("protocol")?;
     let reference = match lk.f("reference")?.as_slice() {
         [] => None,
