@@ -21,6 +21,16 @@ Interval = tuple[float, float]
 Periodic = tuple[Interval | None, Interval | None]
 
 
+def _short(value: object) -> str:
+    """``value`` for an error message: an array by its shape and type, anything else
+    by a repr cut to 80 characters (a message must not print a whole array)."""
+    shape = getattr(value, "shape", None)
+    if shape is not None and getattr(value, "dtype", None) is not None:
+        return f"an array of shape {tuple(shape)} ({value.dtype})"  # type: ignore[attr-defined]
+    text = repr(value)
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
 def as_periodic(name: str, value: object) -> Periodic | None:
     """A periodic box ``(x, y)``, each ``(lo, hi)`` floats with ``lo < hi`` or None
     (that axis is not periodic), as :attr:`pygranhet.Simulation.periodic` gives it;
@@ -30,7 +40,7 @@ def as_periodic(name: str, value: object) -> Periodic | None:
         return None
     shape = f"`{name}` must be a pair (x, y) of intervals (lo, hi) or None"
     if isinstance(value, (str, bytes)) or not isinstance(value, (tuple, list)) or len(value) != 2:
-        raise TypeError(f"{shape}, got {value!r}")
+        raise TypeError(f"{shape}, got {_short(value)}")
     axes: list[Interval | None] = []
     for axis, interval in zip("xy", value, strict=True):
         if interval is None:
@@ -41,11 +51,11 @@ def as_periodic(name: str, value: object) -> Periodic | None:
             or not isinstance(interval, (tuple, list, np.ndarray))
             or len(interval) != 2
         ):
-            raise TypeError(f"{shape}; its {axis} entry is {interval!r}")
+            raise TypeError(f"{shape}; its {axis} entry is {_short(interval)}")
         try:
             lo, hi = float(interval[0]), float(interval[1])
         except (TypeError, ValueError):
-            raise TypeError(f"{shape}; its {axis} entry is {interval!r}") from None
+            raise TypeError(f"{shape}; its {axis} entry is {_short(interval)}") from None
         if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
             raise ValueError(
                 f"`{name}`: the {axis} interval ({lo}, {hi}) must be finite with lo < hi"
@@ -60,15 +70,17 @@ Box = tuple[tuple[float, float], tuple[float, float]]
 def as_pair(name: str, value: object) -> tuple[float, float]:
     """Two finite floats ``(x, y)``, or ``TypeError``/``ValueError`` naming ``name``."""
     if isinstance(value, (str, bytes)) or not isinstance(value, (tuple, list, np.ndarray)):
-        raise TypeError(f"`{name}` must be a pair (x, y) of numbers, got {value!r}")
+        raise TypeError(f"`{name}` must be a pair (x, y) of numbers, got {_short(value)}")
     if len(value) != 2:
-        raise TypeError(f"`{name}` must be a pair (x, y) of numbers, got {len(value)}: {value!r}")
+        raise TypeError(
+            f"`{name}` must be a pair (x, y) of numbers, got {len(value)}: {_short(value)}"
+        )
     try:
         x, y = float(value[0]), float(value[1])
     except (TypeError, ValueError):
-        raise TypeError(f"`{name}` must be a pair (x, y) of numbers, got {value!r}") from None
+        raise TypeError(f"`{name}` must be a pair (x, y) of numbers, got {_short(value)}") from None
     if not (np.isfinite(x) and np.isfinite(y)):
-        raise ValueError(f"`{name}` must be finite, got {value!r}")
+        raise ValueError(f"`{name}` must be finite, got {_short(value)}")
     return x, y
 
 
@@ -77,9 +89,9 @@ def as_interval(name: str, value: object) -> tuple[float, float] | None:
     if value is None:
         return None
     if isinstance(value, (str, bytes)) or not isinstance(value, (tuple, list, np.ndarray)):
-        raise TypeError(f"`{name}` must be an interval (lo, hi) or None, got {value!r}")
+        raise TypeError(f"`{name}` must be an interval (lo, hi) or None, got {_short(value)}")
     if len(value) != 2:
-        raise TypeError(f"`{name}` must be an interval (lo, hi) or None, got {value!r}")
+        raise TypeError(f"`{name}` must be an interval (lo, hi) or None, got {_short(value)}")
     lo, hi = as_pair(name, value)
     if not lo < hi:
         raise ValueError(f"`{name}` = ({lo}, {hi}) must have lo < hi")
@@ -94,14 +106,14 @@ def as_box(name: str, value: object, positions: NDArray[np.float64] | None = Non
         return None
     shape = f"`{name}` must be ((xmin, ymin), (xmax, ymax))"
     if isinstance(value, (str, bytes)) or not isinstance(value, (tuple, list, np.ndarray)):
-        raise TypeError(f"{shape}, got {value!r}")
+        raise TypeError(f"{shape}, got {_short(value)}")
     if len(value) != 2 or any(
         isinstance(c, (str, bytes)) or not isinstance(c, (tuple, list, np.ndarray)) for c in value
     ):
-        raise TypeError(f"{shape}, got {value!r}")
+        raise TypeError(f"{shape}, got {_short(value)}")
     lo, hi = as_pair(f"{name}[0]", value[0]), as_pair(f"{name}[1]", value[1])
     if not (hi[0] > lo[0] and hi[1] > lo[1]):
-        raise ValueError(f"{shape} with max > min, got {value!r}")
+        raise ValueError(f"{shape} with max > min, got {_short(value)}")
     if positions is not None and positions.size:
         x, y = positions[:, 0], positions[:, 1]
         outside = int(np.sum((x < lo[0]) | (x > hi[0]) | (y < lo[1]) | (y > hi[1])))

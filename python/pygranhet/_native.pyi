@@ -302,7 +302,7 @@ def shear_band(
     radii: NDArray[np.float64],
     max_shear: NDArray[np.float64],
     *,
-    k_std: float = 2.0,
+    k_std: float | None = None,
     absolute: float | None = None,
 ) -> dict[str, Any]: ...
 def band_evolution(
@@ -310,7 +310,7 @@ def band_evolution(
     radii: list[NDArray[np.float64]],
     max_shear: list[NDArray[np.float64]],
     *,
-    k_std: float = 2.0,
+    k_std: float | None = None,
     absolute: float | None = None,
 ) -> list[dict[str, Any]]: ...
 def consistency(

@@ -1560,19 +1560,40 @@ class Fabric(_Compute):
 
 
 class ShearBand(_Compute):
-    """The shear band of a strain field (SPEC section 3): particles whose maximum
-    shear exceeds ``mean + k_std std`` (default 2 [choice]) or a fixed ``threshold``;
-    the band's inclination (principal axis of its particles, degrees from +x),
-    thickness and centroid, and the deformation mode of the snapshot
-    (``single_band``, ``crossing_bands`` or ``diffuse_bulging``)."""
+    """The shear band of a strain field (SPEC section 3).
 
-    def __init__(self, k_std: float = 2.0, threshold: float | None = None) -> None:
-        k = float(k_std)
-        if not np.isfinite(k) or k < 0:
-            raise ValueError(f"`k_std` must be finite and >= 0, got {k_std!r}")
+    1. The mask: particles whose maximum shear exceeds a threshold. By default the
+       threshold comes from the distribution itself: Otsu's split of
+       ``ln(max_shear)`` into the band and the background, the split with the largest
+       between-class variance. ``k_std`` gives ``mean + k_std std`` instead (SPEC's
+       rule; on small specimens the band inflates the std and ``k_std=2`` keeps a
+       fifth of it), ``threshold`` a fixed strain.
+    2. The deformation mode of the snapshot (``single_band``, ``crossing_bands`` or
+       ``diffuse_bulging``) from the mask's connected parts and their orientations
+       (``hetero_analysis::classify_deformation``).
+    3. The band: the particles of the strongest orientation (within 15 degrees of it,
+       in the part that holds most of them), its inclination, thickness and centroid.
+       A diffuse field has none (None), whatever its mask.
+
+    Inclinations are degrees from +x, counter-clockwise, in [0, 180): a band rising to
+    the right (``/``) lies in (0, 90), a falling one (``\\``) in (90, 180), so the two
+    conjugate bands of a biaxial test (each at 45 + phi/2 from the horizontal, the
+    major principal plane under vertical loading: e.g. 60 and 120) are told apart;
+    :attr:`dip` is the angle from the horizontal in [0, 90] and :attr:`sense`
+    ``"rising"`` or ``"falling"``.
+    """
+
+    def __init__(self, k_std: float | None = None, threshold: float | None = None) -> None:
+        if k_std is not None and threshold is not None:
+            raise ValueError("give at most one of `k_std` and `threshold`")
+        if k_std is not None:
+            k = float(k_std)
+            if not np.isfinite(k) or k < 0:
+                raise ValueError(f"`k_std` must be finite and >= 0, got {k_std!r}")
+            k_std = k
         if threshold is not None and not np.isfinite(float(threshold)):
             raise ValueError(f"`threshold` must be finite, got {threshold!r}")
-        self.k_std = k
+        self.k_std = k_std
         self.threshold = None if threshold is None else float(threshold)
         self._positions: NDArray[np.float64] | None = None
 
@@ -1590,23 +1611,56 @@ class ShearBand(_Compute):
         self._positions, self._radii = pos, rad
         return self
 
+    band = property(
+        lambda self: self._get("band"),
+        doc="Particles of the band along the strongest orientation (all False if none).",
+    )
+    threshold_value = property(
+        lambda self: self._get("threshold"), doc="The threshold on the maximum shear used."
+    )
+
+    @property
+    def inclinations(self) -> NDArray[np.float64]:
+        """Every dominant band orientation of the mode, strongest first, degrees in
+        [0, 180) (two or more: crossing bands)."""
+        return np.degrees(np.asarray(self._get("orientations"), dtype=np.float64))
+
+    @property
+    def dip(self) -> float | None:
+        """The band's angle from the horizontal, degrees in [0, 90], or None."""
+        incl = self.inclination
+        return None if incl is None else min(incl, 180.0 - incl)
+
+    @property
+    def sense(self) -> str | None:
+        """``"rising"`` (``/``, inclination below 90) or ``"falling"`` (``\\``), or
+        None."""
+        incl = self.inclination
+        return None if incl is None else ("rising" if incl <= 90.0 else "falling")
+
     mask = property(lambda self: self._get("mask"), doc="Particles in the band.")
     n_band = property(lambda self: self._get("n_band"), doc="Particles in the band.")
     fraction = property(lambda self: self._get("fraction"), doc="Fraction in the band.")
-    thickness = property(lambda self: self._get("thickness"), doc="Band thickness, m, or None.")
+    thickness = property(
+        lambda self: self._get("thickness"),
+        doc="Band thickness ``sqrt(12) std`` across it, m, or None.",
+    )
     centroid = property(lambda self: self._get("centroid"), doc="Band centroid, m, or None.")
     mode = property(lambda self: self._get("mode"), doc="Deformation mode of the snapshot.")
 
     @property
     def inclination(self) -> float | None:
-        """Inclination of the band from +x, degrees in [0, 180), or None."""
+        """Inclination of the band from +x, degrees in [0, 180) (rising ``/`` below 90,
+        falling above), or None when the field is diffuse."""
         rad = self._get("inclination")
         return None if rad is None else float(np.degrees(rad))
 
     def plot(self, ax: Any = None, band_color: str = "C3", other_color: str = "0.82") -> Any:
-        """The band mask in two colours: the particles in the band in ``band_color``,
-        the others in ``other_color``, drawn to scale, with a two-entry legend (no
-        colorbar: the mask has two values). Returns the Axes."""
+        """The mask in two colours: the particles above the threshold in
+        ``band_color``, the others in ``other_color``, drawn to scale, with a
+        two-entry legend (no colorbar: the mask has two values); the band, when there
+        is one, marked over it by its axis and edges (:meth:`mark`). Returns the
+        Axes."""
         import matplotlib.pyplot as plt
         from matplotlib.collections import PatchCollection
         from matplotlib.colors import to_rgba
@@ -1629,15 +1683,16 @@ class ShearBand(_Compute):
         n = int(mask.sum())
         ax.legend(
             handles=[
-                Patch(color=inside, label=f"in band ({n})"),
-                Patch(color=outside, label=f"outside ({mask.size - n})"),
+                Patch(color=inside, label=f"above threshold ({n})"),
+                Patch(color=outside, label=f"below ({mask.size - n})"),
             ],
             fontsize="small",
             loc="upper right",
             framealpha=0.9,
         )
+        self.mark(ax)
         incl = self.inclination
-        where = "no band" if incl is None else f"inclination {incl:.1f}°"
+        where = "no band" if incl is None else f"band at {incl:.1f}° ({self.sense})"
         ax.set_title(f"{self.mode.replace('_', ' ')}, {where}")
         return ax
 
@@ -1680,14 +1735,15 @@ class BandTrack(_Compute):
 
     Parameters
     ----------
-    k_std, threshold : float
-        The band threshold, as for :class:`ShearBand`.
+    k_std, threshold : float, optional
+        The band threshold, as for :class:`ShearBand` (default: Otsu's split of each
+        snapshot's distribution).
     n_neighbors : int
         Neighbours of the strain fit. Default 6.
     """
 
     def __init__(
-        self, k_std: float = 2.0, threshold: float | None = None, n_neighbors: int = 6
+        self, k_std: float | None = None, threshold: float | None = None, n_neighbors: int = 6
     ) -> None:
         self._band = ShearBand(k_std, threshold)
         self._strain = ParticleStrain(n_neighbors)
@@ -1741,7 +1797,8 @@ class BandTrack(_Compute):
 
     @property
     def inclination(self) -> NDArray[np.float64]:
-        """Band inclination from +x, degrees in [0, 180) (NaN: no band)."""
+        """Band inclination from +x, degrees in [0, 180): rising (``/``) below 90,
+        falling above (NaN: no band, the field is diffuse)."""
         return np.degrees(self._column("inclination"))
 
     @property

@@ -606,7 +606,10 @@ def run(
                 "marker_window": 5,
             }
             | FIRST_PEAK,
-            "shear_band": {"k_std": 2.0, "strain_from": "reference state"},
+            "shear_band": {
+                "threshold": "Otsu split of ln(max_shear)",
+                "strain_from": "reference state",
+            },
             "couple_stress": {"n_radii": 50, "n_centres": 100, "threshold": 0.05, "seed": 0},
             "lateral_stress_max_deviation": "max |sigma_lateral - confining| / confining "
             "over the shearing rows",

@@ -477,10 +477,17 @@ def test_band_track_follows_a_growing_band():
         ax = track.plot(field=field, label="synthetic")
         assert len(ax.lines) == 1 and len(ax.lines[0].get_xdata()) == 3
         assert band.mark(ax) is ax and len(ax.lines) == 4
-    # The default threshold (mean + 2 std) finds no band once the strip holds more
-    # than about a fifth of the specimen: NaN, not an error.
+    # The default threshold, Otsu's split of the distribution, finds the band however
+    # wide; mean + 2 std finds none once the strip holds more than about a fifth of
+    # the specimen (the strip inflates the std): NaN, not an error.
     default = BandTrack().compute(run)
-    assert np.isfinite(default.inclination[0]) and np.isnan(default.inclination[-1])
+    assert np.all(np.abs(default.inclination - 60.0) < 0.5), default.inclination
+    # Its masks differ from half the applied strain's only at the strip's edges,
+    # where the fitted strain is in between (a few particles of 2266).
+    for a, b in zip(default.masks, track.masks, strict=True):
+        assert np.count_nonzero(a != b) <= 5
+    k_std = BandTrack(k_std=2.0).compute(run)
+    assert np.isfinite(k_std.inclination[0]) and np.isnan(k_std.inclination[-1])
 
 
 def test_band_track_rejects_what_it_cannot_track():
@@ -535,3 +542,57 @@ def test_the_fabric_of_a_sheared_specimen_turns_to_the_loading_axis(tmp_path):
     ax = f1.plot()
     assert len(ax.patches) == 36
     assert any("a = " in t.get_text() for t in ax.get_legend().get_texts())
+
+
+def _small_band_field(angles_deg, width, seed=0):
+    """A 390-disk jittered lattice of unit disks (15 x 26) and a strain field: a
+    background |N(0, 0.01)| + 0.002 and 0.05 (1 + 0.3 N) on strips of `width` through
+    the centre (the synthetic fields of hetero-analysis's tests, from numpy)."""
+    rng = np.random.default_rng(seed)
+    j, i = np.divmod(np.arange(15 * 26), 15)
+    pos = np.column_stack([i + 0.5 * (j % 2), j * np.sqrt(3) / 2])
+    pos = pos + rng.uniform(-0.1, 0.1, pos.shape)
+    c = pos.mean(axis=0)
+    inside = np.zeros(len(pos), bool)
+    for a in np.radians(angles_deg):
+        across = (pos[:, 0] - c[0]) * -np.sin(a) + (pos[:, 1] - c[1]) * np.cos(a)
+        inside |= np.abs(across) < width / 2
+    background = np.abs(rng.normal(0, 0.01, len(pos))) + 0.002
+    band = np.maximum(0.05 * (1 + 0.3 * rng.normal(size=len(pos))), 0.01)
+    return pos, np.full(len(pos), 0.5), np.where(inside, band, background), inside
+
+
+def test_shear_band_tells_conjugate_bands_apart_on_a_small_specimen():
+    from pygranhet.analysis import ShearBand
+
+    for deg, sense in ((60.0, "rising"), (120.0, "falling")):
+        pos, rad, eps, truth = _small_band_field([deg], 3.0)
+        b = ShearBand().compute(pos, rad, eps)
+        assert b.mode == "single_band"
+        # Within 3 degrees (measured within 1), and the conjugates apart: 60 is
+        # rising (/), 120 falling (\), both dipping 60 degrees.
+        assert abs(b.inclination - deg) < 3.0, b.inclination
+        assert b.sense == sense and abs(b.dip - 60.0) < 3.0
+        np.testing.assert_allclose(b.inclinations[:1], [b.inclination])
+        # The mask is the strip (precision and recall at least 0.85; measured 0.99 and
+        # 0.92);
+        # the band is the mask's particles along the inclination.
+        hit = np.count_nonzero(b.mask & truth)
+        assert hit / b.mask.sum() > 0.85 and hit / truth.sum() > 0.85
+        assert b.band.sum() >= 0.8 * b.mask.sum() and not np.any(b.band & ~b.mask)
+        # sqrt(12) std across a 3-wide strip of lattice rows.
+        assert 2.0 < b.thickness < 4.5, b.thickness
+        # mean + 2 std, the std inflated by the strip, keeps under half of it.
+        old = ShearBand(k_std=2.0).compute(pos, rad, eps)
+        assert np.count_nonzero(old.mask & truth) / truth.sum() < 0.5
+    # Crossing bands: both orientations; background only: no band, no inclination.
+    pos, rad, eps, _ = _small_band_field([60.0, 120.0], 3.0, seed=2)
+    b = ShearBand().compute(pos, rad, eps)
+    assert b.mode == "crossing_bands"
+    assert sorted(np.round(b.inclinations / 10) * 10) == [60.0, 120.0], b.inclinations
+    pos, rad, eps, _ = _small_band_field([], 3.0, seed=3)
+    b = ShearBand().compute(pos, rad, eps)
+    assert b.mode == "diffuse_bulging" and b.inclination is None and b.sense is None
+    assert not b.band.any() and b.thickness is None
+    with pytest.raises(ValueError, match="at most one of `k_std` and `threshold`"):
+        ShearBand(k_std=2.0, threshold=0.1)

@@ -208,7 +208,12 @@ def test_the_band_mask_has_exactly_two_colours_and_no_colorbar():
     inside = np.all(faces == to_rgba("C3"), axis=1)
     np.testing.assert_array_equal(inside, band.mask)
     texts = [t.get_text() for t in ax.get_legend().get_texts()]
-    assert texts == [f"in band ({band.n_band})", f"outside ({band.mask.size - band.n_band})"]
+    assert texts == [
+        f"above threshold ({band.n_band})",
+        f"below ({band.mask.size - band.n_band})",
+    ]
+    # The band found is marked over the mask: its axis and two edges.
+    assert band.inclination is not None and len(ax.lines) == 3
     assert ax.get_xlabel() == LABELS["x"]
     # The band's axis and edges over a map.
     n = len(ax.lines)

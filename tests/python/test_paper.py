@@ -112,9 +112,13 @@ def test_summary_numbers_are_consistent(quick):
         assert s["confining_stress"] == 300e3
         assert 0 <= s["lateral_stress_max_deviation"] < 0.02
         band = s["band"]
-        assert 0 <= band["inclination_deg"] < 180
-        (x0, y0), (x1, y1) = s["reference_box"]
-        assert 0 < band["thickness"] < math.hypot(x1 - x0, y1 - y0)
+        if band["mode"] == "diffuse_bulging":
+            # No band in the last snapshot: no inclination is invented for it.
+            assert band["inclination_deg"] is None and band["thickness"] is None
+        else:
+            assert 0 <= band["inclination_deg"] < 180
+            (x0, y0), (x1, y1) = s["reference_box"]
+            assert 0 < band["thickness"] < math.hypot(x1 - x0, y1 - y0)
         assert band["track"]["axial_strain"][-1] == band["axial_strain"]
         assert (
             len(band["track"]["inclination_deg"])

@@ -92,10 +92,11 @@ pub use periodic::PeriodicBox;
 pub use rng::SplitMix64;
 pub use shear_band::{
     BandPart, BandSnapshot, BandThreshold, CellGrid, CoarseField, Consistency, Correlation,
-    DeformationMode, ModeParams, ModeReport, MohrCoulomb, ShearBand, SnapshotBands, band_evolution,
-    band_mask, classify_deformation, coarse_grain, compare_mohr_coulomb, correlation,
+    DeformationMode, DominantBand, FOLLOW_TOLERANCE, ModeParams, ModeReport, MohrCoulomb,
+    ShearBand, SnapshotBands, band_along, band_evolution, band_mask, classify_deformation,
+    coarse_grain, compare_mohr_coulomb, correlation, dominant_band,
     heterogeneity_strain_consistency, mobilized_friction_angle, mohr_coulomb_inclination,
-    principal_axis, shear_band,
+    otsu_threshold, principal_axis, shear_band,
 };
 pub use strain::{
     LocalStrain, ParticleStrain, StrainParams, best_fit_deformation, incremental_strain,

@@ -555,26 +555,43 @@ pub fn couple_stress_size_study<'py>(
     Ok(d)
 }
 
-fn band_threshold(k_std: f64, absolute: Option<f64>) -> hetero_analysis::BandThreshold {
-    match absolute {
-        Some(a) => hetero_analysis::BandThreshold::Absolute(a),
-        None => hetero_analysis::BandThreshold::MeanPlusStd(k_std),
+/// `absolute`, else `mean + k_std std`, else (neither given) Otsu's split of the
+/// distribution.
+fn band_threshold(k_std: Option<f64>, absolute: Option<f64>) -> hetero_analysis::BandThreshold {
+    match (absolute, k_std) {
+        (Some(a), _) => hetero_analysis::BandThreshold::Absolute(a),
+        (None, Some(k)) => hetero_analysis::BandThreshold::MeanPlusStd(k),
+        (None, None) => hetero_analysis::BandThreshold::Otsu,
     }
 }
 
 fn band_dict<'py>(
     py: Python<'py>,
+    positions: &[[f64; 2]],
     band: hetero_analysis::ShearBand,
     modes: hetero_analysis::ModeReport,
+    dominant: Option<hetero_analysis::DominantBand>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
+    let mut in_band = vec![false; positions.len()];
+    if let Some(b) = &dominant {
+        for &i in &b.particles {
+            in_band[i] = true;
+        }
+    }
     d.set_item("mask", band.mask.into_pyarray(py))?;
     d.set_item("threshold", band.threshold)?;
     d.set_item("n_band", band.n_band)?;
     d.set_item("fraction", band.fraction)?;
-    d.set_item("inclination", band.inclination)?;
-    d.set_item("thickness", band.thickness)?;
-    d.set_item("centroid", band.centroid.map(|c| (c[0], c[1])))?;
+    d.set_item("inclination", dominant.as_ref().map(|b| b.inclination))?;
+    d.set_item("thickness", dominant.as_ref().map(|b| b.thickness))?;
+    d.set_item(
+        "centroid",
+        dominant.as_ref().map(|b| (b.centroid[0], b.centroid[1])),
+    )?;
+    d.set_item("band", in_band.into_pyarray(py))?;
+    d.set_item("mask_inclination", band.inclination)?;
+    d.set_item("mask_thickness", band.thickness)?;
     let mode = match modes.mode {
         hetero_analysis::DeformationMode::SingleBand => "single_band",
         hetero_analysis::DeformationMode::CrossingBands => "crossing_bands",
@@ -586,23 +603,26 @@ fn band_dict<'py>(
 }
 
 /// The shear band of a strain field (SPEC section 3): the mask of particles whose
-/// maximum shear exceeds `mean + k_std std` (or `absolute`), its inclination,
-/// thickness and centroid, and the deformation mode of the snapshot.
+/// maximum shear exceeds the threshold (Otsu's split of its distribution, or `mean +
+/// k_std std`, or `absolute`), the deformation mode of the snapshot, and the band
+/// along its strongest orientation (`band`, with its inclination, thickness and
+/// centroid; None when diffuse); `mask_inclination` and `mask_thickness` are the
+/// principal axis of the whole mask.
 #[pyfunction]
-#[pyo3(signature = (positions, radii, max_shear, *, k_std=2.0, absolute=None))]
+#[pyo3(signature = (positions, radii, max_shear, *, k_std=None, absolute=None))]
 pub fn shear_band<'py>(
     py: Python<'py>,
     positions: PyReadonlyArray2<'py, f64>,
     radii: PyReadonlyArray1<'py, f64>,
     max_shear: PyReadonlyArray1<'py, f64>,
-    k_std: f64,
+    k_std: Option<f64>,
     absolute: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let pos = rows2("positions", &positions)?;
     let rad = radii.as_array().to_vec();
     let shear = max_shear.as_array().to_vec();
     let threshold = band_threshold(k_std, absolute);
-    let (band, modes) = py
+    let band = py
         .detach(|| {
             let band = hetero_analysis::shear_band(&pos, &shear, None, threshold)?;
             let modes = hetero_analysis::classify_deformation(
@@ -611,23 +631,24 @@ pub fn shear_band<'py>(
                 &band.mask,
                 &hetero_analysis::ModeParams::default(),
             )?;
-            Ok::<_, hetero_analysis::AnalysisError>((band, modes))
+            let dominant = hetero_analysis::dominant_band(&pos, &modes);
+            Ok::<_, hetero_analysis::AnalysisError>((band, modes, dominant))
         })
         .map_err(analysis_to_py)?;
-    band_dict(py, band, modes)
+    band_dict(py, &pos, band.0, band.1, band.2)
 }
 
 /// Band generation and growth over a sequence of snapshots (SPEC section 3): for
 /// each snapshot `k` the band of `max_shear[k]` over `positions[k]` and `radii[k]`,
 /// as [`shear_band`] reports it, through `hetero_analysis::band_evolution`.
 #[pyfunction]
-#[pyo3(signature = (positions, radii, max_shear, *, k_std=2.0, absolute=None))]
+#[pyo3(signature = (positions, radii, max_shear, *, k_std=None, absolute=None))]
 pub fn band_evolution<'py>(
     py: Python<'py>,
     positions: Vec<PyReadonlyArray2<'py, f64>>,
     radii: Vec<PyReadonlyArray1<'py, f64>>,
     max_shear: Vec<PyReadonlyArray1<'py, f64>>,
-    k_std: f64,
+    k_std: Option<f64>,
     absolute: Option<f64>,
 ) -> PyResult<Bound<'py, PyList>> {
     let n = positions.len();
@@ -664,8 +685,8 @@ pub fn band_evolution<'py>(
         })
         .map_err(analysis_to_py)?;
     let out = PyList::empty(py);
-    for b in bands {
-        out.append(band_dict(py, b.band, b.mode)?)?;
+    for (k, b) in bands.into_iter().enumerate() {
+        out.append(band_dict(py, &pos[k], b.band, b.mode, b.dominant)?)?;
     }
     Ok(out)
 }

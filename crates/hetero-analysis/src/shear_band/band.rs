@@ -7,7 +7,7 @@ use crate::error::{AnalysisError, Result};
 use crate::validate;
 
 /// How the band threshold on the maximum shear strain is set.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum BandThreshold {
     /// `mean + k * std` of the selected finite values (population std). SPEC §3 [choice]
     /// default `k = 2`: a Gaussian field without localisation puts 2.3 % of particles
@@ -15,12 +15,49 @@ pub enum BandThreshold {
     MeanPlusStd(f64),
     /// A fixed strain value (dimensionless).
     Absolute(f64),
+    /// From the distribution itself: the split of `max_shear` into two classes, the
+    /// band and the background, with the largest between-class variance (Otsu's
+    /// method, exact over the sorted values). The default [choice]: on 390-disk
+    /// synthetic specimens (tests/modes_and_consistency.rs) it keeps at least 82 % of
+    /// a band 2 to 4 diameters wide at 93 % precision or better, where
+    /// `MeanPlusStd(2)`, its std inflated by the band itself, keeps 44 % on average
+    /// and loses crossing bands. A field without a band is split too, into scattered halves
+    /// that the mode classification finds diffuse. (Split in log space instead, it
+    /// took the near-zero strains of a crystalline specimen's rigid blocks for the
+    /// background and over half of the particles for the band.)
+    #[default]
+    Otsu,
 }
 
-impl Default for BandThreshold {
-    fn default() -> Self {
-        BandThreshold::MeanPlusStd(2.0)
+
+/// Otsu's threshold of the finite `values`: the midpoint of the two sorted values
+/// either side of the split with the largest between-class variance `w0 w1 (m0 -
+/// m1)^2` (so the mask `v > t` is exactly the upper class). `None` with fewer than
+/// two finite values or when all are equal.
+pub fn otsu_threshold(values: &[f64]) -> Option<f64> {
+    let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    if v.len() < 2 {
+        return None;
     }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    let total: f64 = v.iter().sum();
+    let mut below = 0.0;
+    let mut best: Option<(f64, usize)> = None;
+    for k in 1..n {
+        below += v[k - 1];
+        if v[k] == v[k - 1] {
+            // A split between equal values is not a split of the distribution.
+            continue;
+        }
+        let (w0, w1) = (k as f64 / n as f64, (n - k) as f64 / n as f64);
+        let (m0, m1) = (below / k as f64, (total - below) / (n - k) as f64);
+        let between = w0 * w1 * (m0 - m1) * (m0 - m1);
+        if best.is_none_or(|(b, _)| between > b) {
+            best = Some((between, k));
+        }
+    }
+    best.map(|(_, k)| 0.5 * (v[k - 1] + v[k]))
 }
 
 /// Band mask: particles whose `max_shear` exceeds the threshold. Non-finite values
@@ -39,6 +76,20 @@ pub fn band_mask(
         BandThreshold::Absolute(t) => {
             validate::finite_scalar("threshold", t)?;
             t
+        }
+        BandThreshold::Otsu => {
+            let vals: Vec<f64> = (0..max_shear.len())
+                .filter(|&i| ok(i))
+                .map(|i| max_shear[i])
+                .collect();
+            if vals.is_empty() {
+                return Err(AnalysisError::EmptyRegion {
+                    argument: "max_shear",
+                    what: "finite selected value",
+                });
+            }
+            // No split (one value, or all equal): nothing stands out, no band.
+            otsu_threshold(&vals).unwrap_or(f64::INFINITY)
         }
         BandThreshold::MeanPlusStd(k) => {
             validate::finite_scalar("threshold", k)?;
@@ -150,6 +201,81 @@ pub fn shear_band(
     })
 }
 
+/// The band along the strongest dominant orientation of a [`ModeReport`]: the
+/// particles whose local orientation lies within 15 degrees of it, of the part that
+/// holds most of them (the longest band segment at that angle).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DominantBand {
+    /// The orientation, from +x [rad], `[0, pi)`: rising bands (`/`) in `(0, pi/2)`,
+    /// falling ones (`\`) in `(pi/2, pi)`.
+    pub inclination: f64,
+    /// `sqrt(12) * std` of the particles across the inclination [m].
+    pub thickness: f64,
+    /// Their centroid [m].
+    pub centroid: [f64; 2],
+    /// Their ids, ascending.
+    pub particles: Vec<usize>,
+}
+
+/// Angle within which a particle's local orientation belongs to a dominant band: the
+/// half width of the mode histogram's peak window (three 10-degree bins).
+const ALIGNED: f64 = 15.0 * PI / 180.0;
+
+/// The band of `report`'s strongest orientation (see [`DominantBand`]); `None` when
+/// the mode found none (diffuse) or fewer than three particles are aligned with it.
+pub fn dominant_band(positions: &[[f64; 2]], report: &ModeReport) -> Option<DominantBand> {
+    let &o = report.orientations.first()?;
+    band_along(positions, report, o)
+}
+
+/// The band of `report` along its orientation `o` (one of `report.orientations`), as
+/// [`dominant_band`] finds the strongest one's.
+pub fn band_along(positions: &[[f64; 2]], report: &ModeReport, o: f64) -> Option<DominantBand> {
+    let aligned = |a: f64| {
+        let d = (a - o).rem_euclid(PI);
+        d.min(PI - d) <= ALIGNED
+    };
+    let mut count = vec![0usize; report.parts.len()];
+    for (i, l) in report.local_orientation.iter().enumerate() {
+        if let (Some(a), Some(p)) = (*l, report.part_of[i])
+            && aligned(a)
+        {
+            count[p] += 1;
+        }
+    }
+    // The first part with the most aligned particles.
+    let (best, &most) = count
+        .iter()
+        .enumerate()
+        .max_by(|x, y| x.1.cmp(y.1).then(y.0.cmp(&x.0)))?;
+    if most < 3 {
+        return None;
+    }
+    let particles: Vec<usize> = (0..positions.len())
+        .filter(|&i| {
+            report.part_of[i] == Some(best) && report.local_orientation[i].is_some_and(aligned)
+        })
+        .collect();
+    let k = particles.len() as f64;
+    let cx = particles.iter().map(|&i| positions[i][0]).sum::<f64>() / k;
+    let cy = particles.iter().map(|&i| positions[i][1]).sum::<f64>() / k;
+    let normal = [-o.sin(), o.cos()];
+    let var = particles
+        .iter()
+        .map(|&i| {
+            let across = (positions[i][0] - cx) * normal[0] + (positions[i][1] - cy) * normal[1];
+            across * across
+        })
+        .sum::<f64>()
+        / k;
+    Some(DominantBand {
+        inclination: o,
+        thickness: (12.0 * var).sqrt(),
+        centroid: [cx, cy],
+        particles,
+    })
+}
+
 /// Mobilised friction angle `phi = asin((sigma_1 - sigma_3)/(sigma_1 + sigma_3))` [rad] from
 /// compression-positive principal stresses [Pa] with `sigma_1 >= sigma_3 >= 0`,
 /// `sigma_1 > 0`.
@@ -218,7 +344,18 @@ pub struct SnapshotBands {
     pub band: ShearBand,
     /// Its connected parts and the deformation mode.
     pub mode: ModeReport,
+    /// The band followed from snapshot to snapshot: in the first snapshot with a band
+    /// its strongest orientation ([`dominant_band`]), then in each later one the
+    /// orientation closest to the band last followed (so that a band is not swapped
+    /// for its conjugate when the two trade strength), or the strongest when none is
+    /// within [`FOLLOW_TOLERANCE`] of it.
+    pub dominant: Option<DominantBand>,
 }
+
+/// Largest change of orientation, between snapshots, of a band [`band_evolution`]
+/// follows [choice]: 30 degrees, the mode classification's separation of distinct
+/// orientations (conjugate bands lie 60-90 degrees apart).
+pub const FOLLOW_TOLERANCE: f64 = 30.0 * PI / 180.0;
 
 /// Band generation and growth over a sequence of snapshots: band, parts and mode of each.
 pub fn band_evolution(
@@ -232,12 +369,35 @@ pub fn band_evolution(
             what: "snapshot",
         });
     }
+    let mut followed: Option<f64> = None;
     snapshots
         .iter()
         .map(|s| {
             let band = shear_band(s.positions, s.max_shear, s.include, threshold)?;
             let mode = classify_deformation(s.positions, s.radii, &band.mask, mode_params)?;
-            Ok(SnapshotBands { band, mode })
+            let gap = |a: f64, b: f64| {
+                let d = (a - b).rem_euclid(PI);
+                d.min(PI - d)
+            };
+            let near = followed.and_then(|f| {
+                mode.orientations
+                    .iter()
+                    .copied()
+                    .filter(|&o| gap(o, f) <= FOLLOW_TOLERANCE)
+                    .min_by(|&x, &y| gap(x, f).total_cmp(&gap(y, f)))
+            });
+            let dominant = match near {
+                Some(o) => band_along(s.positions, &mode, o),
+                None => dominant_band(s.positions, &mode),
+            };
+            if let Some(d) = &dominant {
+                followed = Some(d.inclination);
+            }
+            Ok(SnapshotBands {
+                band,
+                mode,
+                dominant,
+            })
         })
         .collect()
 }
@@ -251,16 +411,16 @@ mod tests {
         // Values 0 x 99 and 10 once: mean 0.1, std sqrt(0.99) ~ 0.995, threshold ~ 2.09.
         let mut v = vec![0.0; 99];
         v.push(10.0);
-        let (m, t) = band_mask(&v, None, BandThreshold::default()).unwrap();
+        let (m, t) = band_mask(&v, None, BandThreshold::MeanPlusStd(2.0)).unwrap();
         assert!((t - (0.1 + 2.0 * 0.99f64.sqrt())).abs() < 1e-12);
         assert_eq!(m.iter().filter(|&&b| b).count(), 1);
         assert!(m[99]);
         // NaN is excluded, not propagated.
         v[0] = f64::NAN;
-        let (m, t) = band_mask(&v, None, BandThreshold::default()).unwrap();
+        let (m, t) = band_mask(&v, None, BandThreshold::MeanPlusStd(2.0)).unwrap();
         assert!(t.is_finite() && !m[0]);
         assert!(matches!(
-            band_mask(&[f64::NAN], None, BandThreshold::default()),
+            band_mask(&[f64::NAN], None, BandThreshold::MeanPlusStd(2.0)),
             Err(AnalysisError::EmptyRegion {
                 argument: "max_shear",
                 ..

@@ -5,9 +5,9 @@ mod consistency;
 mod modes;
 
 pub use band::{
-    BandSnapshot, BandThreshold, MohrCoulomb, ShearBand, SnapshotBands, band_evolution, band_mask,
-    compare_mohr_coulomb, mobilized_friction_angle, mohr_coulomb_inclination, principal_axis,
-    shear_band,
+    BandSnapshot, BandThreshold, DominantBand, FOLLOW_TOLERANCE, MohrCoulomb, ShearBand,
+    SnapshotBands, band_along, band_evolution, band_mask, compare_mohr_coulomb, dominant_band,
+    mobilized_friction_angle, mohr_coulomb_inclination, otsu_threshold, principal_axis, shear_band,
 };
 pub use consistency::{
     CellGrid, CoarseField, Consistency, Correlation, coarse_grain, correlation,

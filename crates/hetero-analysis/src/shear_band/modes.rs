@@ -109,6 +109,10 @@ pub struct ModeReport {
     /// Dominant band orientations [rad, `[0, pi)`], strongest first, axis-parallel ones
     /// left out.
     pub orientations: Vec<f64>,
+    /// The band orientation each particle was given in step 2 [rad, `[0, pi)`]: its
+    /// elongated part's axis, or its neighbourhood's; `None` outside the counted parts
+    /// and where the neighbourhood is not oriented.
+    pub local_orientation: Vec<Option<f64>>,
 }
 
 fn find(parent: &mut [usize], mut x: usize) -> usize {
@@ -123,8 +127,11 @@ fn find(parent: &mut [usize], mut x: usize) -> usize {
 /// for the steps' thresholds):
 /// 1. connect band particles closer than `link_distance`; count the large parts; if they
 ///    hold too few of the band particles the field is diffuse;
-/// 2. give each particle of a counted part the principal axis of its part's particles
-///    within `local_radius`, when that neighbourhood is anisotropic;
+/// 2. give each particle of a counted part an orientation: the part's own principal
+///    axis when the part is elongated (variance ratio at least `min_anisotropy`: a band
+///    segment, however wide against the specimen), else the principal axis of its
+///    part's particles within `local_radius`, when that neighbourhood is anisotropic
+///    (the arms of an X, the lines of a lattice of slip lines);
 /// 3. histogram those local axes (10-degree bins over 180 degrees, circular) and count the
 ///    dominant orientations, leaving out those along the x and y axes (strips along the
 ///    walls): one is a single band, two or more are crossing bands, none is diffuse
@@ -221,14 +228,16 @@ pub fn classify_deformation(
             counted,
         });
     }
-    let diffuse = |parts, part_of| ModeReport {
+    let mut local_orientation = vec![None; n];
+    let diffuse = |parts, part_of, local_orientation| ModeReport {
         mode: DeformationMode::DiffuseBulging,
         parts,
         part_of,
         orientations: vec![],
+        local_orientation,
     };
     if nb < min_size || (counted_particles as f64) < params.min_connected_fraction * nb as f64 {
-        return Ok(diffuse(parts, part_of));
+        return Ok(diffuse(parts, part_of, local_orientation));
     }
 
     // 2. Local orientations.
@@ -237,7 +246,13 @@ pub fn classify_deformation(
     let mut angles = Vec::new();
     let mut scratch = Vec::new();
     for (a, &xa) in bpos.iter().enumerate() {
-        if !parts[part_local[a]].counted {
+        let part = &parts[part_local[a]];
+        if !part.counted {
+            continue;
+        }
+        if part.elongation * part.elongation >= params.min_anisotropy {
+            angles.push(part.orientation);
+            local_orientation[band[a]] = Some(part.orientation);
             continue;
         }
         scratch.clear();
@@ -254,10 +269,11 @@ pub fn classify_deformation(
             && major > 0.0
         {
             angles.push(ang);
+            local_orientation[band[a]] = Some(ang);
         }
     }
     if (angles.len() as f64) < params.min_oriented_fraction * counted_particles as f64 {
-        return Ok(diffuse(parts, part_of));
+        return Ok(diffuse(parts, part_of, local_orientation));
     }
 
     // 3. Dominant orientations on a circular 18-bin histogram.
@@ -313,5 +329,6 @@ pub fn classify_deformation(
         parts,
         part_of,
         orientations,
+        local_orientation,
     })
 }
