@@ -691,7 +691,16 @@ def _write_table(directory: Path, rows: list[dict[str, Any]]) -> None:
     os.replace(tmp, directory / RESULTS_CSV)
 
 
-def _draw(directory: Path, rows: list[dict[str, Any]], summary: dict[str, Any]) -> None:
+# The study figure's typeset axis labels.
+XLABELS = {"mean_h_r": r"mean $h_r$", "mean_h_t": r"mean $h_t$"}
+YLABELS = {
+    "first_peak_q": r"first peak $q_\mathrm{peak}$ (kPa)",
+    "global_peak_q": r"global peak $q_\mathrm{max}$ (kPa)",
+}
+
+
+def _draw(directory: Path, rows: list[dict[str, Any]], summary: dict[str, Any]) -> Any:
+    """Writes the study figure (peaks against mean h_r and h_t) and returns it."""
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=(12, 9))
@@ -735,11 +744,12 @@ def _draw(directory: Path, rows: list[dict[str, Any]], summary: dict[str, Any]) 
                     xf = np.array([x0, x1])
                     yf = fam_fit["intercept"] + fam_fit["slope"] * xf
                     ax.plot(xf, yf / 1e3, "-", color=f"C{k}", lw=1.2, alpha=0.8)
-            ax.set_xlabel(h)
-            ax.set_ylabel(f"{peak.replace('_q', '')} q (kPa)")
+            ax.set_xlabel(XLABELS[h])
+            ax.set_ylabel(YLABELS[peak])
     axes[1][0].legend(fontsize=7)  # the global peaks: every specimen has one
     fig.tight_layout()
     fig.savefig(directory / FIGURE, dpi=100)
+    return fig
 
 
 def run(

@@ -5,6 +5,7 @@ worker killed mid-study and after the client was killed and the study rerun."""
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import shutil
@@ -65,7 +66,7 @@ def serial(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return out
 
 
-def test_a_serial_study_writes_its_table_summary_and_figure(serial: Path) -> None:
+def test_a_serial_study_writes_its_table_summary_and_figure(serial: Path, tmp_path: Path) -> None:
     import pyarrow.parquet as pq
 
     rows = pq.read_table(serial / study.RESULTS).to_pylist()
@@ -98,6 +99,16 @@ def test_a_serial_study_writes_its_table_summary_and_figure(serial: Path) -> Non
     s = (serial / study.SUMMARY).read_text()
     assert '"fits"' in s and '"first_peak_q~mean_h_r"' in s
     assert (serial / study.FIGURE).stat().st_size > 10_000
+    # Its axes are typeset: peaks against mean h_r and h_t.
+    summary = json.loads(s)
+    fig = study._draw(tmp_path, rows, summary)
+    labels = [(ax.get_xlabel(), ax.get_ylabel()) for ax in fig.axes]
+    assert labels == [
+        (study.XLABELS[h], study.YLABELS[p])
+        for p in ("first_peak_q", "global_peak_q")
+        for h in ("mean_h_r", "mean_h_t")
+    ]
+    assert all(x.startswith("mean $h_") and y.endswith("(kPa)") for x, y in labels)
 
 
 def test_the_covariates_are_the_engines_own_figures(serial: Path) -> None:
