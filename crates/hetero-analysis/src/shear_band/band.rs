@@ -29,7 +29,6 @@ pub enum BandThreshold {
     Otsu,
 }
 
-
 /// Otsu's threshold of the finite `values`: the midpoint of the two sorted values
 /// either side of the split with the largest between-class variance `w0 w1 (m0 -
 /// m1)^2` (so the mask `v > t` is exactly the upper class). `None` with fewer than
