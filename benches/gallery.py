@@ -281,7 +281,7 @@ def page(seconds: float) -> str:
         textwrap.fill(
             "`python -m pygranhet paper --out DIR --quick` (about a minute) draws the "
             "paper's figures of specimens A–D with the same methods, in `paper._draw`: "
-            "their list is in the README (Reproducing the paper); "
+            "their list is in docs/paper.md; "
             "tests/python/test_figures.py checks every one.",
             width=88,
         ),
