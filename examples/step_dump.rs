@@ -27,19 +27,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let frames = dem_core::io::lammps::read_dump(std::path::Path::new(dump))?;
     let f = frames.last().ok_or("the dump has no frame")?;
     let mut scene = Scene::new(f.positions.clone(), f.radii.clone());
-    scene.material = Material {
-        kn: 5e9,
-        ks: 5e8,
-        friction: 0.3,
-        wall_friction: 0.0,
-        density: 2650.0,
-        thickness: 1.0,
-        ..Material::default()
-    };
-    scene.damping = Damping {
-        local: 0.7,
-        viscous_normal: 0.0,
-    };
+    // The binding's defaults are the engine's: SPEC's material, local damping 0.7.
+    scene.material = Material::default();
+    scene.damping = Damping::default();
     scene.time_step = TimeStep::Fixed(dt);
     let [[x0, x1], [y0, y1], _] = f.bounds;
     scene.walls = vec![

@@ -112,7 +112,7 @@ pub(super) fn set_i64(loc: &hdf5::Location, name: &str, value: i64) -> hdf5::Res
 pub(super) const COMPLETE: &str = "complete";
 
 /// Whether a checkpoint group was completely written (its marker is the last write).
-pub(super) fn is_complete(g: &hdf5::Group) -> bool {
+fn is_complete(g: &hdf5::Group) -> bool {
     g.attr(COMPLETE)
         .and_then(|a| a.read_scalar::<i64>())
         .is_ok_and(|v| v == 1)
@@ -146,7 +146,7 @@ fn complete_checkpoints(cps: &hdf5::Group) -> hdf5::Result<Vec<String>> {
         .collect())
 }
 
-pub(super) fn get_i64(loc: &hdf5::Location, name: &str) -> hdf5::Result<i64> {
+fn get_i64(loc: &hdf5::Location, name: &str) -> hdf5::Result<i64> {
     loc.attr(name)?.read_scalar::<i64>()
 }
 
@@ -371,6 +371,38 @@ fn read_rows(ts: &hdf5::Group, n: usize, exact: bool, path: &Path) -> Result<Vec
 }
 
 /// Reads a checkpoint file, refusing what this granhet cannot continue.
+/// Checks that the file `f` (at `path`) is marked complete and was written by this
+/// version or an older one of the software and of its format (`what`, e.g.
+/// `checkpoint version`, at most `newest`); `verb` says what the error asks a newer
+/// version to do (`resume`, `load`).
+pub(super) fn check_complete_and_version(
+    f: &hdf5::File,
+    path: &Path,
+    newest: i64,
+    what: &str,
+    verb: &str,
+) -> Result<(), IoError> {
+    let e = |x: hdf5::Error| h5err(path, x);
+    if !is_complete(f) {
+        return Err(IoError::Checkpoint(format!(
+            "{} is not marked complete",
+            path.display()
+        )));
+    }
+    let version = get_i64(f, "format_version").map_err(e)?;
+    let software = get_str(f, "software_version").map_err(e)?;
+    if version > newest
+        || apart::compare_versions(&software, env!("CARGO_PKG_VERSION")).is_none_or(|o| o.is_gt())
+    {
+        return Err(IoError::Version(format!(
+            "{} was written by granhet {software} ({what} {version}); this is granhet {} ({what} {newest}): {verb} it with that version or later",
+            path.display(),
+            env!("CARGO_PKG_VERSION"),
+        )));
+    }
+    Ok(())
+}
+
 fn read_checkpoint_file(path: &Path) -> Result<Loaded, IoError> {
     let e = |x: hdf5::Error| h5err(path, x);
     let f = open(path).map_err(e)?;
@@ -381,23 +413,7 @@ fn read_checkpoint_file(path: &Path) -> Result<Loaded, IoError> {
             path.display()
         )));
     }
-    if !is_complete(&f) {
-        return Err(IoError::Checkpoint(format!(
-            "{} is not marked complete",
-            path.display()
-        )));
-    }
-    let version = get_i64(&f, "format_version").map_err(e)?;
-    let software = get_str(&f, "software_version").map_err(e)?;
-    if version > CHECKPOINT_VERSION
-        || apart::compare_versions(&software, env!("CARGO_PKG_VERSION")).is_none_or(|o| o.is_gt())
-    {
-        return Err(IoError::Version(format!(
-            "{} was written by granhet {software} (checkpoint version {version}); this is granhet {} (checkpoint version {CHECKPOINT_VERSION}): resume it with that version or later",
-            path.display(),
-            env!("CARGO_PKG_VERSION"),
-        )));
-    }
+    check_complete_and_version(&f, path, CHECKPOINT_VERSION, "checkpoint version", "resume")?;
     let run = Identity::read(&f, "run_software_version", "run_format_version", path)?;
     let n = count(&f, "timeseries_rows", COUNT_LIMIT).map_err(e)?;
     let ts = f.group("timeseries").map_err(e)?;

@@ -15,7 +15,7 @@ use crate::Simulation;
 use crate::control::{Load, Span, WallControl, WallServo};
 
 use super::file::{
-    COMPLETE, get_i64, get_str, h5err, is_complete, open, read_arrays, set_i64, set_str,
+    COMPLETE, check_complete_and_version, get_str, h5err, open, read_arrays, set_i64, set_str,
     write_array,
 };
 use super::state::{sim_arrays, sim_from_arrays};
@@ -175,23 +175,7 @@ pub fn load_simulation(path: &Path) -> Result<(Simulation, Vec<WallControl>), Io
             path.display()
         )));
     }
-    if !is_complete(&f) {
-        return Err(IoError::Checkpoint(format!(
-            "{} is not marked complete",
-            path.display()
-        )));
-    }
-    let version = get_i64(&f, "format_version").map_err(e)?;
-    let software = get_str(&f, "software_version").map_err(e)?;
-    if version > SIMULATION_VERSION
-        || apart::compare_versions(&software, env!("CARGO_PKG_VERSION")).is_none_or(|o| o.is_gt())
-    {
-        return Err(IoError::Version(format!(
-            "{} was written by granhet {software} (simulation format {version}); this is granhet {} (simulation format {SIMULATION_VERSION}): load it with that version or later",
-            path.display(),
-            env!("CARGO_PKG_VERSION"),
-        )));
-    }
+    check_complete_and_version(&f, path, SIMULATION_VERSION, "simulation format", "load")?;
     let state = sim_from_arrays(read_arrays(&f.group("state").map_err(e)?).map_err(e)?)?;
     let ds = f.dataset("servos").map_err(e)?;
     let shape = ds.shape();

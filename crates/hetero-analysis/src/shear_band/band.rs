@@ -71,37 +71,32 @@ pub fn band_mask(
         validate::same_len("include", m.len(), "max_shear", max_shear.len())?;
     }
     let ok = |i: usize| max_shear[i].is_finite() && include.is_none_or(|m| m[i]);
+    // The values the threshold is drawn from: finite and selected, at least one.
+    let selected = || {
+        let vals: Vec<f64> = (0..max_shear.len())
+            .filter(|&i| ok(i))
+            .map(|i| max_shear[i])
+            .collect();
+        if vals.is_empty() {
+            return Err(AnalysisError::EmptyRegion {
+                argument: "max_shear",
+                what: "finite selected value",
+            });
+        }
+        Ok(vals)
+    };
     let t = match threshold {
         BandThreshold::Absolute(t) => {
             validate::finite_scalar("threshold", t)?;
             t
         }
         BandThreshold::Otsu => {
-            let vals: Vec<f64> = (0..max_shear.len())
-                .filter(|&i| ok(i))
-                .map(|i| max_shear[i])
-                .collect();
-            if vals.is_empty() {
-                return Err(AnalysisError::EmptyRegion {
-                    argument: "max_shear",
-                    what: "finite selected value",
-                });
-            }
             // No split (one value, or all equal): nothing stands out, no band.
-            otsu_threshold(&vals).unwrap_or(f64::INFINITY)
+            otsu_threshold(&selected()?).unwrap_or(f64::INFINITY)
         }
         BandThreshold::MeanPlusStd(k) => {
             validate::finite_scalar("threshold", k)?;
-            let vals: Vec<f64> = (0..max_shear.len())
-                .filter(|&i| ok(i))
-                .map(|i| max_shear[i])
-                .collect();
-            if vals.is_empty() {
-                return Err(AnalysisError::EmptyRegion {
-                    argument: "max_shear",
-                    what: "finite selected value",
-                });
-            }
+            let vals = selected()?;
             let n = vals.len() as f64;
             let mean = vals.iter().sum::<f64>() / n;
             let var = vals.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n;
