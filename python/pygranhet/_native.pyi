@@ -181,6 +181,8 @@ def love_weber_stress(
     area: float | None = None,
     thickness: float = 1.0,
     periodic: _Periodic | None = None,
+    radii: NDArray[np.float64] | None = None,
+    weighting: str = "centre",
 ) -> dict[str, Any]: ...
 def force_chains(
     positions: NDArray[np.float64],

@@ -1063,6 +1063,13 @@ class RegionStress(_Compute):
     ----------
     thickness : float
         Out-of-plane thickness, m. Default 1.
+    weighting : {"centre", "area"}
+        How the rectangle counts the disks its edges cut: ``"centre"`` (default)
+        whole when the centre lies inside, ``"area"`` by the fraction of the disk
+        inside (pass ``radii`` to :meth:`compute`). ``"area"`` is the engine's rule
+        for the time series' ``interior_*`` stresses, and gives them to round-off on
+        the same contacts (tests/love_weber_agree.rs); the centre rule differs by the
+        disks the edges cut. Not across periodic sides.
 
     Examples
     --------
@@ -1079,11 +1086,13 @@ class RegionStress(_Compute):
     7136
     """
 
-    def __init__(self, thickness: float = 1.0) -> None:
+    def __init__(self, thickness: float = 1.0, weighting: str = "centre") -> None:
         t = float(thickness)
         if not np.isfinite(t) or t <= 0:
             raise ValueError(f"`thickness` must be finite and > 0, got {thickness!r}")
-        self.thickness = t
+        if weighting not in ("centre", "area"):
+            raise ValueError(f'`weighting` must be "centre" or "area", got {weighting!r}')
+        self.thickness, self.weighting = t, weighting
 
     def compute(
         self,
@@ -1092,15 +1101,25 @@ class RegionStress(_Compute):
         rect: tuple[tuple[float, float], tuple[float, float]] | None = None,
         area: float | None = None,
         periodic: Periodic | None = None,
+        radii: ArrayLike | None = None,
     ) -> RegionStress:
         """Stress of the region ``rect = ((xmin, ymin), (xmax, ymax))``, or of every
         particle over ``area`` (m^2); give exactly one. ``periodic`` is the periodic
-        box ``(x, y)``, each ``(lo, hi)`` or None (:attr:`pygranhet.Simulation.periodic`)."""
+        box ``(x, y)``, each ``(lo, hi)`` or None (:attr:`pygranhet.Simulation.periodic`).
+        ``radii`` (m) are needed by ``weighting="area"``."""
         pos = as_points("positions", positions)
         arrays = _contact_arrays(contacts)
         per = _contacts_box(contacts, periodic)
+        rad = None if radii is None else _radii(radii, pos.shape[0])
         self._result = _native.love_weber_stress(
-            pos, *arrays, rect=rect, area=area, thickness=self.thickness, periodic=per
+            pos,
+            *arrays,
+            rect=rect,
+            area=area,
+            thickness=self.thickness,
+            periodic=per,
+            radii=rad,
+            weighting=self.weighting,
         )
         return self
 
@@ -1113,7 +1132,7 @@ class RegionStress(_Compute):
     n_particles = property(lambda self: self._get("n_particles"), doc="Particles counted.")
 
     def __repr__(self) -> str:
-        return f"RegionStress(thickness={self.thickness})"
+        return f"RegionStress(thickness={self.thickness}, weighting={self.weighting!r})"
 
 
 def chain_colors(n: int) -> NDArray[np.float64]:

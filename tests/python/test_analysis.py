@@ -596,3 +596,40 @@ def test_shear_band_tells_conjugate_bands_apart_on_a_small_specimen():
     assert not b.band.any() and b.thickness is None
     with pytest.raises(ValueError, match="at most one of `k_std` and `threshold`"):
         ShearBand(k_std=2.0, threshold=0.1)
+
+
+def test_region_stress_by_area_is_the_runs_interior_stress(tmp_path):
+    """`RegionStress(weighting="area")` on a snapshot's contacts gives the engine's
+    `interior_*` columns of the same step to round-off; the centre rule differs by the
+    disks the region's edges cut."""
+    import tomllib
+
+    import pygranhet
+    from pygranhet.analysis import RegionStress
+
+    out = tmp_path / "run.h5"
+    keys = {"specimen.width": 0.08, "specimen.height": 0.12, "test.final_strain": 0.002}
+    pygranhet.biaxial(out, overrides=keys, progress=False)
+    run = pygranhet.open(out)
+    snap = run.shear_snapshots()[0]
+    (row,) = np.flatnonzero(run.timeseries["step"] == snap.step)
+    scene = tomllib.loads(run.scene)
+    d = scene["specimen"]["radius_min"] + scene["specimen"]["radius_max"]
+    m = d * scene["test"]["interior_margin_diameters"]
+    (x0, y0), (x1, y1) = run.box(snap)
+    # The interior's margins: the diameters given, at most a quarter of the side
+    # (`BiaxialConfig::interior_margins`).
+    mx, my = min(m, 0.25 * (x1 - x0)), min(m, 0.25 * (y1 - y0))
+    rect = ((x0 + mx, y0 + my), (x1 - mx, y1 - my))
+    contacts = run.contacts(snap)
+    area = RegionStress(weighting="area").compute(
+        snap.positions, contacts, rect=rect, radii=snap.radii
+    )
+    for (a, b), col in (((0, 0), "interior_xx"), ((1, 1), "interior_yy")):
+        assert area.tensor[a, b] == pytest.approx(run.timeseries[col][row], rel=1e-12)
+    centre = RegionStress().compute(snap.positions, contacts, rect=rect)
+    assert abs(centre.tensor[1, 1] / area.tensor[1, 1] - 1) > 1e-3
+    with pytest.raises(ValueError, match="needs the particles' `radii`"):
+        RegionStress(weighting="area").compute(snap.positions, contacts, rect=rect)
+    with pytest.raises(ValueError, match='`weighting` must be "centre" or "area"'):
+        RegionStress(weighting="areas")

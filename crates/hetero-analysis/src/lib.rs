@@ -103,6 +103,6 @@ pub use strain::{
     incremental_strain_periodic, particle_strain, particle_strain_periodic,
 };
 pub use stress::{
-    Region, RegionStress, love_weber_contact_sum, love_weber_stress, particle_moment_sums,
-    particle_stress, wall_stress,
+    Region, RegionStress, Weighting, love_weber_contact_sum, love_weber_stress,
+    love_weber_stress_weighted, particle_moment_sums, particle_stress, strip_fraction, wall_stress,
 };

@@ -245,6 +245,105 @@ pub fn love_weber_stress(
     ))
 }
 
+/// How a region counts the particles its edges cut.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Weighting {
+    /// A particle belongs whole when its centre lies inside ([`Region::contains`]).
+    #[default]
+    Centre,
+    /// A particle counts by the fraction of its disk inside a rectangle: the product of
+    /// its two axis-wise fractions (exact on the edges, within a sliver's area at the
+    /// corners), so the estimate does not jump as centres cross the edges. The
+    /// engine's interior stress (`dem_core::Simulation::love_weber_stress`, the
+    /// `interior_*` columns of a run) is weighted so.
+    Area,
+}
+
+/// Fraction of a disk of radius `r` whose centre lies `a` inside one edge and `b`
+/// inside the opposite one (negative: outside), between the two edges.
+pub fn strip_fraction(a: f64, b: f64, r: f64) -> f64 {
+    // Fraction of the disk beyond a chord at distance d >= 0 from the centre.
+    fn cap(d: f64, r: f64) -> f64 {
+        if d >= r {
+            return 0.0;
+        }
+        let u = d / r;
+        (u.acos() - u * (1.0 - u * u).sqrt()) / PI
+    }
+    let out = |d: f64| {
+        if d >= 0.0 {
+            cap(d, r)
+        } else {
+            1.0 - cap(-d, r)
+        }
+    };
+    (1.0 - out(a) - out(b)).max(0.0)
+}
+
+/// [`love_weber_stress`] with the particles cut by the region's edges counted as
+/// `weighting` says: [`Weighting::Centre`] is [`love_weber_stress`];
+/// [`Weighting::Area`] needs the `radii` and a [`Region::Rect`] (or [`Region::All`],
+/// where every weight is 1), and no periodic axis.
+pub fn love_weber_stress_weighted(
+    positions: &[[f64; 2]],
+    radii: &[f64],
+    contacts: &Contacts<'_>,
+    region: &Region,
+    thickness: f64,
+    weighting: Weighting,
+) -> Result<RegionStress> {
+    if weighting == Weighting::Centre {
+        return love_weber_stress(positions, contacts, region, thickness);
+    }
+    validate::same_len("radii", radii.len(), "positions", positions.len())?;
+    validate::positive_values("radii", radii)?;
+    contacts.periodic.validate()?;
+    if contacts.periodic.x.is_some() || contacts.periodic.y.is_some() {
+        return Err(AnalysisError::InvalidParameter {
+            argument: "weighting",
+            reason: "area weighting is not defined across periodic sides: use the centre rule"
+                .into(),
+        });
+    }
+    let weight = |p: usize| -> Result<f64> {
+        let [x, y] = positions[p];
+        let r = radii[p];
+        match *region {
+            Region::All { .. } => Ok(1.0),
+            Region::Rect { min, max } => Ok(strip_fraction(x - min[0], max[0] - x, r)
+                * strip_fraction(y - min[1], max[1] - y, r)),
+            Region::Circle { .. } => Err(AnalysisError::InvalidParameter {
+                argument: "weighting",
+                reason:
+                    "area weighting is defined for rectangles: use the centre rule for a circle"
+                        .into(),
+            }),
+        }
+    };
+    region.validate_periodic(&contacts.periodic)?;
+    check_thickness(thickness)?;
+    let sums = particle_moment_sums(positions, contacts)?;
+    let mut total = ZERO2;
+    let mut count = 0;
+    for (p, s) in sums.iter().enumerate() {
+        let w = weight(p)?;
+        if w > 0.0 {
+            total = add(total, scale(*s, w));
+            count += 1;
+        }
+    }
+    if count == 0 {
+        return Err(AnalysisError::EmptyRegion {
+            argument: "region",
+            what: "particle",
+        });
+    }
+    Ok(RegionStress::from_tensor(
+        scale(total, 1.0 / (region.area() * thickness)),
+        count,
+    ))
+}
+
 /// Love–Weber stress of the whole specimen, contact-sum form: each pair contributes
 /// `(x_j - x_i) (x) f_ij` (branch vector times the force on `i`), each wall contact
 /// `(x_c - x_p) (x) f`; divided by `area * thickness`. Algebraically equal to

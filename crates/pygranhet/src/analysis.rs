@@ -341,12 +341,14 @@ impl ContactArrays {
     }
 }
 
-/// Love–Weber stress of the particles with centres inside a region (wall contacts
-/// included), reported compression positive. `rect` is `((xmin, ymin), (xmax, ymax))`;
-/// without it every particle counts, over `area` (m^2). With `periodic` the arms are
-/// nearest images and the rectangle wraps.
+/// Love–Weber stress of the particles of a region (wall contacts included), reported
+/// compression positive. `rect` is `((xmin, ymin), (xmax, ymax))`; without it every
+/// particle counts, over `area` (m^2). `weighting` `"centre"` counts the particles
+/// whose centres lie inside, `"area"` the fraction of each disk inside (needs
+/// `radii`; the engine's interior stress). With `periodic` the arms are nearest
+/// images and the rectangle wraps (centre rule only).
 #[pyfunction]
-#[pyo3(signature = (positions, pairs, points, forces, wall_particles, wall_points, wall_forces, *, rect=None, area=None, thickness=1.0, periodic=None))]
+#[pyo3(signature = (positions, pairs, points, forces, wall_particles, wall_points, wall_forces, *, rect=None, area=None, thickness=1.0, periodic=None, radii=None, weighting="centre"))]
 #[allow(clippy::too_many_arguments)]
 pub fn love_weber_stress<'py>(
     py: Python<'py>,
@@ -361,9 +363,29 @@ pub fn love_weber_stress<'py>(
     area: Option<f64>,
     thickness: f64,
     periodic: Option<PyPeriodic>,
+    radii: Option<PyReadonlyArray1<'py, f64>>,
+    weighting: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let periodic = periodic_box("periodic", periodic)?;
     let pos = rows2("positions", &positions)?;
+    let weighting = match weighting {
+        "centre" => hetero_analysis::Weighting::Centre,
+        "area" => hetero_analysis::Weighting::Area,
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "`weighting` must be \"centre\" or \"area\", got {other:?}"
+            )));
+        }
+    };
+    let radii = match (radii, weighting) {
+        (Some(r), _) => r.as_array().to_vec(),
+        (None, hetero_analysis::Weighting::Centre) => Vec::new(),
+        (None, hetero_analysis::Weighting::Area) => {
+            return Err(PyValueError::new_err(
+                "`weighting=\"area\"` needs the particles' `radii`",
+            ));
+        }
+    };
     let c = ContactArrays::new(
         &pairs,
         &points,
@@ -384,11 +406,13 @@ pub fn love_weber_stress<'py>(
             ));
         }
     };
-    let s = hetero_analysis::love_weber_stress(
+    let s = hetero_analysis::love_weber_stress_weighted(
         &pos,
+        &radii,
         &c.view().with_periodic(periodic),
         &region,
         thickness,
+        weighting,
     )
     .map_err(analysis_to_py)?;
     let cp = hetero_analysis::to_compression_positive(s.tensor);
