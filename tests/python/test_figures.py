@@ -532,7 +532,7 @@ def test_every_plot_method_of_the_package_is_drawn_here():
     found = {f"analysis.{name}" for name, _ in inspect.getmembers(analysis, inspect.isfunction)
              if name.startswith("plot")}  # fmt: skip
     for cls_name, cls in inspect.getmembers(analysis, inspect.isclass):
-        if cls.__module__ != analysis.__name__:
+        if not cls.__module__.startswith(analysis.__name__ + "."):
             continue
         for name, _ in inspect.getmembers(cls, inspect.isfunction):
             if name.startswith("plot") or name == "mark":
