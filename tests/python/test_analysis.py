@@ -633,3 +633,16 @@ def test_region_stress_by_area_is_the_runs_interior_stress(tmp_path):
         RegionStress(weighting="area").compute(snap.positions, contacts, rect=rect)
     with pytest.raises(ValueError, match='`weighting` must be "centre" or "area"'):
         RegionStress(weighting="areas")
+
+
+def test_force_chain_parameters_take_the_engines_range():
+    """Python accepts what hetero-analysis accepts, no more: `max_angle_deg` in
+    (0, 90) (90 passed in Python and failed in Rust once)."""
+    from pygranhet.analysis import ForceChains
+
+    sim, _ = compressed_box(seed=3)
+    for bad in (0.0, 90.0, 120.0):
+        with pytest.raises(ValueError, match=r"`max_angle_deg` must be in \(0, 90\)"):
+            ForceChains(max_angle_deg=bad)
+    fc = ForceChains(max_angle_deg=89.9).compute(sim.positions, sim.radii, sim.contacts())
+    assert len(fc.chains) >= 1

@@ -65,8 +65,10 @@ class ForceChains(_Compute):
         self, max_angle_deg: float = 45.0, min_particles: int = 3, thickness: float = 1.0
     ) -> None:
         a = float(max_angle_deg)
-        if not (0.0 < a <= 90.0):
-            raise ValueError(f"`max_angle_deg` must be in (0, 90], got {max_angle_deg!r}")
+        # The engine's range (hetero_analysis::force_chains): at 90 degrees every
+        # contact would qualify, and the chain criterion says nothing.
+        if not (0.0 < a < 90.0):
+            raise ValueError(f"`max_angle_deg` must be in (0, 90), got {max_angle_deg!r}")
         if (
             isinstance(min_particles, bool)
             or not isinstance(min_particles, int)
