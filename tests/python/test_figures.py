@@ -360,7 +360,7 @@ def test_run_file_plot_is_q_and_eps_v_against_eps_a(runs):
 def test_the_paper_figures(runs, hets, tmp_path, monkeypatch):
     specimens = [paper._Specimen(name, run) for name, run in zip("ABCD", runs, strict=True)]
     figs = {}
-    monkeypatch.setattr(paper, "_save", lambda fig, out, name: figs.__setitem__(name, fig))
+    monkeypatch.setattr(paper.figures, "_save", lambda fig, out, name: figs.__setitem__(name, fig))
     # Sheared to 3 % only, q still rises: no first peak, no fit, the points are drawn.
     assert all(s.first is None for s in specimens)
     paper._draw(tmp_path, specimens, {"h_r": None, "h_t": None})
