@@ -38,6 +38,7 @@ __all__ = [
     "consistency",
     "packing_structure",
     "fabric",
+    "analysis_defaults",
 ]
 
 __version__: str
@@ -326,3 +327,4 @@ def consistency(
     min_count: int = 3,
 ) -> dict[str, Any]: ...
 def _panic_for_tests(message: str) -> None: ...
+def analysis_defaults() -> dict[str, dict[str, Any]]: ...

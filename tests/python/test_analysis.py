@@ -646,3 +646,32 @@ def test_force_chain_parameters_take_the_engines_range():
             ForceChains(max_angle_deg=bad)
     fc = ForceChains(max_angle_deg=89.9).compute(sim.positions, sim.radii, sim.contacts())
     assert len(fc.chains) >= 1
+
+
+def test_analysis_defaults_are_declared_once_in_rust():
+    """Every default parameter of an analysis, in its Python class and in the binding
+    function it calls, is hetero-analysis's own `Default` (`_native.analysis_defaults`):
+    a default changed in Rust reaches Python, and one changed elsewhere fails here."""
+    import inspect
+
+    from pygranhet import _native, analysis
+
+    classes = {
+        "heterogeneity": (analysis.Heterogeneity, _native.heterogeneity),
+        "packing": (analysis.PackingStructure, _native.packing_structure),
+        "strain": (analysis.ParticleStrain, _native.particle_strain),
+        "force_chains": (analysis.ForceChains, _native.force_chains),
+        "first_peak": (analysis.FirstPeak, _native.find_peaks),
+        "couple_stress": (analysis.CoupleStressSize, _native.couple_stress_size_study),
+    }
+    assert set(classes) == set(analysis.DEFAULTS)
+    for name, (cls, binding) in classes.items():
+        py = inspect.signature(cls).parameters
+        rs = inspect.signature(binding).parameters
+        for param, value in analysis.DEFAULTS[name].items():
+            assert py[param].default == value, (name, param, "Python")
+            assert rs[param].default == value, (name, param, "binding")
+    assert (
+        inspect.signature(analysis.BandTrack).parameters["n_neighbors"].default
+        == (analysis.DEFAULTS["strain"]["n_neighbors"])
+    )

@@ -880,3 +880,51 @@ pub fn fabric<'py>(
     d.set_item("n_contacts", f.n_contacts)?;
     Ok(d)
 }
+
+/// The analyses' default parameters, from hetero-analysis's own `Default`s (the one
+/// place they are declared): `{analysis: {parameter: value}}` for `heterogeneity`,
+/// `packing`, `strain`, `force_chains`, `first_peak` and `couple_stress`. The Python
+/// classes take their defaults from here.
+#[pyfunction]
+pub fn analysis_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    let h = HeterogeneityParams::default();
+    let het = PyDict::new(py);
+    het.set_item("n_neighbors", h.n_neighbors)?;
+    het.set_item("margin_diameters", h.margin_diameters)?;
+    d.set_item("heterogeneity", het)?;
+    let p = hetero_analysis::PackingParams::default();
+    let pk = PyDict::new(py);
+    pk.set_item("n_neighbors", p.n_neighbors)?;
+    pk.set_item("margin_diameters", p.margin_diameters)?;
+    d.set_item("packing", pk)?;
+    let s = hetero_analysis::StrainParams::default();
+    let st = PyDict::new(py);
+    // The strain's neighbours are the heterogeneity's shell (SPEC section 3).
+    st.set_item("n_neighbors", h.n_neighbors)?;
+    st.set_item("degeneracy_tolerance", s.degeneracy_tolerance)?;
+    d.set_item("strain", st)?;
+    let f = hetero_analysis::ForceChainParams::default();
+    let fc = PyDict::new(py);
+    fc.set_item("max_angle_deg", f.max_angle_deg)?;
+    fc.set_item("min_particles", f.min_particles)?;
+    fc.set_item("thickness", f.thickness)?;
+    d.set_item("force_chains", fc)?;
+    let k = hetero_analysis::PeakParams::default();
+    let pe = PyDict::new(py);
+    pe.set_item("smoothing_window", k.smoothing_window)?;
+    pe.set_item("prominence_fraction", k.prominence_fraction)?;
+    pe.set_item("min_prominence", k.min_prominence)?;
+    pe.set_item("min_rows_before", k.min_rows_before)?;
+    pe.set_item("marker_window", k.marker_window)?;
+    d.set_item("first_peak", pe)?;
+    let c = hetero_analysis::SizeStudyParams::default();
+    let cs = PyDict::new(py);
+    cs.set_item("n_radii", c.n_radii)?;
+    cs.set_item("n_centres", c.n_centres)?;
+    cs.set_item("threshold", c.threshold)?;
+    cs.set_item("seed", c.seed)?;
+    cs.set_item("thickness", c.thickness)?;
+    d.set_item("couple_stress", cs)?;
+    Ok(d)
+}

@@ -9,7 +9,7 @@ One module per analysis, mirroring hetero-analysis's modules: ``heterogeneity``,
 
 from __future__ import annotations
 
-from pygranhet.analysis._base import LABELS, NotComputedError
+from pygranhet.analysis._base import DEFAULTS, LABELS, NotComputedError
 from pygranhet.analysis.consistency import Consistency
 from pygranhet.analysis.couple_stress import CoupleStressSize
 from pygranhet.analysis.fabric import Fabric
@@ -22,6 +22,7 @@ from pygranhet.analysis.strain import ParticleStrain
 from pygranhet.analysis.stress import RegionStress
 
 __all__ = [
+    "DEFAULTS",
     "BandTrack",
     "Consistency",
     "CoupleStressSize",

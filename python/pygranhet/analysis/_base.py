@@ -9,10 +9,17 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from pygranhet import _native
 from pygranhet._convert import Periodic, as_periodic, as_points
 
 if TYPE_CHECKING:
     pass
+
+
+#: The analyses' default parameters, ``{analysis: {parameter: value}}``, from
+#: hetero-analysis's own ``Default``s: the one place they are declared; every
+#: analysis's signature takes its defaults from here.
+DEFAULTS: dict[str, dict[str, Any]] = _native.analysis_defaults()
 
 
 class NotComputedError(AttributeError):

@@ -9,7 +9,14 @@ from numpy.typing import ArrayLike
 
 from pygranhet import _native
 from pygranhet._convert import Periodic, as_box, as_points
-from pygranhet.analysis._base import LABELS, _Compute, _contact_arrays, _contacts_box, _radii
+from pygranhet.analysis._base import (
+    DEFAULTS,
+    LABELS,
+    _Compute,
+    _contact_arrays,
+    _contacts_box,
+    _radii,
+)
 
 if TYPE_CHECKING:
     pass
@@ -41,11 +48,11 @@ class CoupleStressSize(_Compute):
 
     def __init__(
         self,
-        n_radii: int = 50,
-        n_centres: int = 100,
-        threshold: float = 0.05,
-        seed: int = 0,
-        thickness: float = 1.0,
+        n_radii: int = DEFAULTS["couple_stress"]["n_radii"],
+        n_centres: int = DEFAULTS["couple_stress"]["n_centres"],
+        threshold: float = DEFAULTS["couple_stress"]["threshold"],
+        seed: int = DEFAULTS["couple_stress"]["seed"],
+        thickness: float = DEFAULTS["couple_stress"]["thickness"],
         centres: ArrayLike | None = None,
     ) -> None:
         for name, v in (("n_radii", n_radii), ("n_centres", n_centres)):

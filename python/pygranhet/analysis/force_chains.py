@@ -10,6 +10,7 @@ from numpy.typing import ArrayLike, NDArray
 from pygranhet import _native
 from pygranhet._convert import Periodic, as_points
 from pygranhet.analysis._base import (
+    DEFAULTS,
     LABELS,
     _Compute,
     _contact_arrays,
@@ -62,7 +63,10 @@ class ForceChains(_Compute):
     the ``periodic`` box, chains run on across the periodic sides."""
 
     def __init__(
-        self, max_angle_deg: float = 45.0, min_particles: int = 3, thickness: float = 1.0
+        self,
+        max_angle_deg: float = DEFAULTS["force_chains"]["max_angle_deg"],
+        min_particles: int = DEFAULTS["force_chains"]["min_particles"],
+        thickness: float = DEFAULTS["force_chains"]["thickness"],
     ) -> None:
         a = float(max_angle_deg)
         # The engine's range (hetero_analysis::force_chains): at 90 degrees every

@@ -10,7 +10,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from pygranhet import _native
 from pygranhet._convert import Periodic, as_box, as_periodic, as_points
-from pygranhet.analysis._base import LABELS, _Compute, _draw_disks, _norm, _radii
+from pygranhet.analysis._base import DEFAULTS, LABELS, _Compute, _draw_disks, _norm, _radii
 
 if TYPE_CHECKING:
     pass
@@ -111,7 +111,11 @@ class Heterogeneity(_Compute):
     True
     """
 
-    def __init__(self, n_neighbors: int = 6, margin_diameters: float = 2.0) -> None:
+    def __init__(
+        self,
+        n_neighbors: int = DEFAULTS["heterogeneity"]["n_neighbors"],
+        margin_diameters: float = DEFAULTS["heterogeneity"]["margin_diameters"],
+    ) -> None:
         if isinstance(n_neighbors, bool) or not isinstance(n_neighbors, int) or n_neighbors < 3:
             raise ValueError(f"`n_neighbors` must be an int >= 3, got {n_neighbors!r}")
         margin = float(margin_diameters)

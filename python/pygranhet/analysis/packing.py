@@ -9,7 +9,7 @@ from numpy.typing import ArrayLike
 
 from pygranhet import _native
 from pygranhet._convert import Periodic, as_box, as_points
-from pygranhet.analysis._base import _Compute, _contact_arrays, _contacts_box, _radii
+from pygranhet.analysis._base import DEFAULTS, _Compute, _contact_arrays, _contacts_box, _radii
 
 if TYPE_CHECKING:
     pass
@@ -30,7 +30,11 @@ class PackingStructure(_Compute):
     The parameters are checked by the engine's analysis, which names the bad one.
     """
 
-    def __init__(self, n_neighbors: int = 6, margin_diameters: float = 2.0) -> None:
+    def __init__(
+        self,
+        n_neighbors: int = DEFAULTS["packing"]["n_neighbors"],
+        margin_diameters: float = DEFAULTS["packing"]["margin_diameters"],
+    ) -> None:
         self.n_neighbors, self.margin_diameters = n_neighbors, margin_diameters
 
     def compute(

@@ -9,7 +9,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from pygranhet import _native
-from pygranhet.analysis._base import LABELS, _annotate, _Compute, _number, _series
+from pygranhet.analysis._base import DEFAULTS, LABELS, _annotate, _Compute, _number, _series
 
 if TYPE_CHECKING:
     pass
@@ -72,11 +72,11 @@ class FirstPeak(_Compute):
 
     def __init__(
         self,
-        smoothing_window: int = 1,
-        prominence_fraction: float = 0.02,
-        min_prominence: float | None = None,
-        min_rows_before: int = 10,
-        marker_window: int = 5,
+        smoothing_window: int = DEFAULTS["first_peak"]["smoothing_window"],
+        prominence_fraction: float = DEFAULTS["first_peak"]["prominence_fraction"],
+        min_prominence: float | None = DEFAULTS["first_peak"]["min_prominence"],
+        min_rows_before: int = DEFAULTS["first_peak"]["min_rows_before"],
+        marker_window: int = DEFAULTS["first_peak"]["marker_window"],
         strain_step: float | None = None,
     ) -> None:
         self.smoothing_window = _odd_window("smoothing_window", smoothing_window)

@@ -10,7 +10,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from pygranhet import _native
 from pygranhet._convert import as_points
-from pygranhet.analysis._base import LABELS, _Compute, _radii, _series
+from pygranhet.analysis._base import DEFAULTS, LABELS, _Compute, _radii, _series
 from pygranhet.analysis.strain import ParticleStrain
 
 if TYPE_CHECKING:
@@ -201,7 +201,10 @@ class BandTrack(_Compute):
     """
 
     def __init__(
-        self, k_std: float | None = None, threshold: float | None = None, n_neighbors: int = 6
+        self,
+        k_std: float | None = None,
+        threshold: float | None = None,
+        n_neighbors: int = DEFAULTS["strain"]["n_neighbors"],
     ) -> None:
         self._band = ShearBand(k_std, threshold)
         self._strain = ParticleStrain(n_neighbors)

@@ -10,7 +10,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from pygranhet import _native
 from pygranhet._convert import Periodic, as_periodic, as_points
-from pygranhet.analysis._base import LABELS, _Compute, _draw_disks, _norm, _radii
+from pygranhet.analysis._base import DEFAULTS, LABELS, _Compute, _draw_disks, _norm, _radii
 
 if TYPE_CHECKING:
     pass
@@ -44,7 +44,11 @@ class ParticleStrain(_Compute):
     True
     """
 
-    def __init__(self, n_neighbors: int = 6, degeneracy_tolerance: float = 1e-10) -> None:
+    def __init__(
+        self,
+        n_neighbors: int = DEFAULTS["strain"]["n_neighbors"],
+        degeneracy_tolerance: float = DEFAULTS["strain"]["degeneracy_tolerance"],
+    ) -> None:
         if isinstance(n_neighbors, bool) or not isinstance(n_neighbors, int) or n_neighbors < 2:
             raise ValueError(f"`n_neighbors` must be an int >= 2, got {n_neighbors!r}")
         tol = float(degeneracy_tolerance)
