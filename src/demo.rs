@@ -63,13 +63,8 @@ pub fn demo_scene(p: &DemoParams) -> Scene {
     let velocities = (0..p.particles)
         .map(|_| [rng.range(-0.1, 0.1), rng.range(-0.1, 0.1)])
         .collect();
-    let material = Material {
-        kn: 5e9,
-        ks: 5e8,
-        friction: 0.3,
-        wall_friction: 0.0,
-        ..Material::default()
-    };
+    // SPEC's material: kn 5e9, ks 5e8, friction 0.3, frictionless walls.
+    let material = Material::default();
     Scene {
         positions,
         radii,

@@ -30,6 +30,12 @@ _ARGUMENTS = {
 }
 
 
+#: The defaults of a :class:`Simulation` by argument name, from the engine's own
+#: (``Material``, ``Damping``, ``TimeStep`` and ``Scene`` defaults): the one place
+#: they are declared.
+DEFAULTS: dict[str, Any] = _native.simulation_defaults()
+
+
 def _python_terms(message: str) -> str:
     for key, arg in _ARGUMENTS.items():
         message = message.replace(f"`{key}`", f"`{arg}`")
@@ -117,23 +123,23 @@ class Simulation:
         radii: ArrayLike,
         *,
         velocities: ArrayLike | None = None,
-        kn: float = 5e9,
-        ks: float = 5e8,
-        friction: float = 0.3,
-        wall_friction: float = 0.0,
-        density: float = 2650.0,
-        thickness: float = 1.0,
-        local_damping: float = 0.7,
-        viscous_damping: float = 0.0,
+        kn: float = DEFAULTS["kn"],
+        ks: float = DEFAULTS["ks"],
+        friction: float = DEFAULTS["friction"],
+        wall_friction: float = DEFAULTS["wall_friction"],
+        density: float = DEFAULTS["density"],
+        thickness: float = DEFAULTS["thickness"],
+        local_damping: float = DEFAULTS["local_damping"],
+        viscous_damping: float = DEFAULTS["viscous_damping"],
         dt: float | None = None,
-        dt_factor: float = 0.2,
-        gravity: tuple[float, float] = (0.0, 0.0),
+        dt_factor: float = DEFAULTS["dt_factor"],
+        gravity: tuple[float, float] = DEFAULTS["gravity"],
         periodic_x: tuple[float, float] | None = None,
         periodic_y: tuple[float, float] | None = None,
         walls: Sequence[Wall] | None = None,
         rotation: bool = True,
         track_energy: bool = False,
-        seed: int = 1,
+        seed: int = DEFAULTS["seed"],
         contact_convention: str = "granhet",
     ) -> None:
         pos = as_points("positions", positions)

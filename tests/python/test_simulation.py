@@ -118,3 +118,25 @@ def test_the_lammps_contact_convention_is_selectable_and_differs_only_when_frict
     assert np.abs(run("granhet", 0.3) - run("lammps", 0.3)).max() > 0
     with pytest.raises(ValueError, match="contact_convention"):
         pygranhet.Simulation(pos, np.full(len(pos), R), contact_convention="pfc")
+
+
+def test_simulation_defaults_are_the_engines():
+    """`Simulation`'s defaults, in Python and in the binding, are the engine's own
+    (`_native.simulation_defaults`, from `Material`, `Damping`, `TimeStep` and
+    `Scene`): declared once, in Rust."""
+    import inspect
+
+    from pygranhet import _native, simulation
+
+    py = inspect.signature(pygranhet.Simulation).parameters
+    rs = inspect.signature(_native.Simulation).parameters
+    assert simulation.DEFAULTS == _native.simulation_defaults()
+    for name, value in simulation.DEFAULTS.items():
+        assert py[name].default == value, name
+        # pyo3's text signature shows a tuple default (gravity) as `...`.
+        if rs[name].default is not Ellipsis:
+            assert rs[name].default == value, name
+    assert sum(rs[n].default is Ellipsis for n in simulation.DEFAULTS) == 1
+    # SPEC's material and the paper's damping, as the documentation says.
+    d = simulation.DEFAULTS
+    assert (d["kn"], d["ks"], d["friction"], d["local_damping"]) == (5e9, 5e8, 0.3, 0.7)

@@ -544,3 +544,29 @@ impl Simulation {
         format!("{:?}", self.inner)
     }
 }
+
+/// The defaults of a `Simulation` from the engine's own (`Material`, `Damping`,
+/// `TimeStep` and `Scene` defaults: the one place they are declared), by argument
+/// name; `pygranhet.Simulation` takes its signature's defaults from here.
+#[pyfunction]
+pub fn simulation_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let m = Material::default();
+    let dmp = Damping::default();
+    let scene = Scene::default();
+    let d = PyDict::new(py);
+    d.set_item("kn", m.kn)?;
+    d.set_item("ks", m.ks)?;
+    d.set_item("friction", m.friction)?;
+    d.set_item("wall_friction", m.wall_friction)?;
+    d.set_item("density", m.density)?;
+    d.set_item("thickness", m.thickness)?;
+    d.set_item("local_damping", dmp.local)?;
+    d.set_item("viscous_damping", dmp.viscous_normal)?;
+    // The engine's default step is automatic: its factor is `dt_factor`.
+    if let TimeStep::Auto { factor, .. } = scene.time_step {
+        d.set_item("dt_factor", factor)?;
+    }
+    d.set_item("gravity", (scene.gravity[0], scene.gravity[1]))?;
+    d.set_item("seed", scene.seed)?;
+    Ok(d)
+}
