@@ -153,7 +153,7 @@ def _seeds(v: Any, where: str) -> list[int]:
 
 
 def _scene_text(scene: dict[str, Any]) -> str:
-    from pygranhet.paper import _toml_dumps
+    from pygranhet.paper.scenes import _toml_dumps
 
     return _toml_dumps(scene) + "\n"
 
@@ -834,7 +834,7 @@ def run(
             else _cluster_name(workers or os.cpu_count() or 1),
             "runs": {k: {"how": v[0], "seconds": v[1]} for k, v in how.items()},
         }
-        from pygranhet.paper import _finite
+        from pygranhet.paper.analyses import _finite
 
         (directory / SUMMARY).write_text(
             json.dumps(_finite(summary), indent=1, allow_nan=False) + "\n"
