@@ -89,14 +89,15 @@ def _tqdm_progress(
     return update, bar.close
 
 
-def _bar_hints(scene: str | None) -> tuple[float, int]:
-    """The final strain and the expansion's length in steps of a scene (resolved
-    against the preset), for the bar; the preset's when it cannot be read (the run
-    reports a bad scene itself)."""
+def _bar_hints(scene: str | None, **resolve: Any) -> tuple[float, int]:
+    """The final strain and the expansion's length in steps of a scene resolved as
+    the run resolves it (the preset, the accuracy, the overrides: ``resolve`` are
+    :func:`_native.resolve_scene`'s arguments), for the bar; the preset's when it
+    cannot be read (the run reports a bad scene itself)."""
     import tomllib
 
     try:
-        resolved = _native.resolve_scene(scene=scene)
+        resolved = _native.resolve_scene(scene=scene, **resolve)
         spec = tomllib.loads(resolved)["specimen"]
         expand = int(spec["expansion_stages"]) * max(int(spec["stage_steps"]), 1)
     except Exception:  # the run itself reports what is wrong with the scene
@@ -195,7 +196,9 @@ def biaxial(
         from pygranhet.specimens import as_given
 
         specimen = as_given(specimen, box)
-    callback, close = _progress(progress, text)
+    callback, close = _progress(
+        progress, text, seed=seed, rate=rate, accuracy=accuracy, overrides=sets
+    )
     try:
         return _native.run_biaxial(
             os.fspath(output),
@@ -215,12 +218,13 @@ def biaxial(
 
 
 def _progress(
-    progress: bool | Progress | None, scene: str | None
+    progress: bool | Progress | None, scene: str | None, **resolve: Any
 ) -> tuple[Progress | None, Callable[[], None] | None]:
-    """The callable the engine calls and what closes it afterwards."""
+    """The callable the engine calls and what closes it afterwards; ``resolve`` (the
+    run's accuracy, overrides, seed and rate) reaches the bar's hints."""
     if progress is True:
         try:
-            return _tqdm_progress(*_bar_hints(scene))
+            return _tqdm_progress(*_bar_hints(scene, **resolve))
         except ImportError:
             return None, None
     if progress is False or progress is None:

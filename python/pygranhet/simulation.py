@@ -358,7 +358,8 @@ class Simulation:
         """The simulation :meth:`save` wrote to ``path``, with its servos, to carry
         on bit for bit as if never stopped; or the last state of a run's file
         (``pygranhet.biaxial``'s: its four walls, no servos), to continue a specimen
-        from Python. Raises :class:`pygranhet.FileError` for anything else."""
+        from Python. Raises :class:`pygranhet.FileError` for any other file and
+        :class:`pygranhet.SimulationError` for a stored state the engine refuses."""
         self = cls.__new__(cls)
         self._native = _native.Simulation.load(os.fspath(path))
         self._params = {"loaded": os.fspath(path)}

@@ -457,8 +457,10 @@ def test_band_track_follows_a_growing_band():
     track = ShearBand(threshold=0.025).track(run)
     assert list(track.labels) == ["s2", "s3", "s4"]
     np.testing.assert_array_equal(track.axial_strain, [0.01, 0.02, 0.03])
-    # The axis of a strip symmetric about it: 60 deg to within 0.5 deg (lattice).
-    assert np.all(np.abs(track.inclination - 60.0) < 0.5)
+    # The band's orientation is the circular mean of the local axes of 5-diameter
+    # neighbourhoods along it, each a few lattice rows across: 60 deg to within 1 deg
+    # (measured 0.57 deg at worst, on the narrowest strip).
+    assert np.all(np.abs(track.inclination - 60.0) < 1.0), track.inclination
     # Thickness sqrt(12) std across the axis = the strip's width 2w for a uniform
     # strip; the mask resolves each edge to about half a lattice row, so 0.75 D.
     assert np.all(np.abs(track.thickness - 2 * np.array(half)) < 0.75 * D)
@@ -481,7 +483,7 @@ def test_band_track_follows_a_growing_band():
     # wide; mean + 2 std finds none once the strip holds more than about a fifth of
     # the specimen (the strip inflates the std): NaN, not an error.
     default = BandTrack().compute(run)
-    assert np.all(np.abs(default.inclination - 60.0) < 0.5), default.inclination
+    assert np.all(np.abs(default.inclination - 60.0) < 1.0), default.inclination
     # Its masks differ from half the applied strain's only at the strip's edges,
     # where the fitted strain is in between (a few particles of 2266).
     for a, b in zip(default.masks, track.masks, strict=True):

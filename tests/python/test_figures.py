@@ -505,6 +505,9 @@ def test_the_bar_position_of_a_resumed_run_and_its_shares():
     assert experiments._bar_position(40.0, started, 70_000, "done", 0.1, 0.1, 1000) == 100.0
     assert experiments._bar_position(0.0, {}, 500, "expand", 0.0, 0.1, 1000) == 5.0
     assert experiments._bar_hints(SCENE.format(seed=1)) == (0.03, 5 * 200)
+    # The run's overrides reach the bar: its final strain is the run's.
+    sets = ["test.final_strain=0.002", "specimen.stage_steps=100"]
+    assert experiments._bar_hints(None, overrides=sets) == (0.002, 5 * 100)
 
 
 #: Every plot method and figure function of the package, and the test that draws it.

@@ -204,6 +204,6 @@ def test_a_bad_packing_names_what_is_wrong(tmp_path) -> None:
     with pytest.raises(ValueError, match="`box` is the box of a given `specimen`"):
         run(box=((0, 0), (W, H)))
     # A scene cannot ask for a given specimen without giving it.
-    with pytest.raises(pygranhet.SimulationError, match="come from the caller"):
+    with pytest.raises(pygranhet.SceneError, match="come from the caller"):
         pygranhet.biaxial(out, overrides={**KEYS, "specimen.kind": "given"}, progress=False)
     assert not out.exists() and not (tmp_path / "x.h5.part").exists()

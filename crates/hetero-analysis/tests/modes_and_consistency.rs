@@ -287,8 +287,10 @@ fn otsu_finds_a_band_of_known_angle_and_width_on_a_small_specimen() {
                 let band = shear_band(&pos, &eps, None, BandThreshold::Otsu).unwrap();
                 let (p, rec) = precision_recall(&band.mask, &truth);
                 let case =
-                    format!("{deg} deg, w {w}, seed {seed}: precision {p:.2}, recall {rec:.2}");
-                assert!(p >= 0.85 && rec >= 0.7, "{case}");
+                    format!("{deg} deg, w {w}, seed {seed}: precision {p:.3}, recall {rec:.3}");
+                // Measured: precision 0.930 and recall 0.825 at worst (the fields are
+                // seeded: these bounds are the figures the docs quote).
+                assert!(p >= 0.93 && rec >= 0.82, "{case}");
                 let m = classify_deformation(&pos, &r, &band.mask, &params).unwrap();
                 assert_eq!(m.mode, DeformationMode::SingleBand, "{case}");
                 let d = dominant_band(&pos, &m).expect("a band");
@@ -321,14 +323,26 @@ fn otsu_finds_a_band_of_known_angle_and_width_on_a_small_specimen() {
 fn otsu_tells_crossing_bands_and_noise_apart_on_a_small_specimen() {
     let (pos, r) = small_packing();
     let params = ModeParams::default();
-    for seed in 0..3 {
-        let (a1, a2) = (60f64.to_radians(), 120f64.to_radians());
+    for (seed, (d1, d2)) in (0..3).map(|s| (s, (60.0f64, 120.0f64))) {
+        let (a1, a2) = (d1.to_radians(), d2.to_radians());
         let (eps, truth) = small_field(&pos, &[a1, a2], 3.0, seed);
         let band = shear_band(&pos, &eps, None, BandThreshold::Otsu).unwrap();
         let (p, rec) = precision_recall(&band.mask, &truth);
         assert!(p >= 0.85 && rec >= 0.7, "seed {seed}: {p:.2} {rec:.2}");
         let m = classify_deformation(&pos, &r, &band.mask, &params).unwrap();
-        assert_eq!(m.mode, DeformationMode::CrossingBands, "seed {seed}");
+        assert_eq!(
+            m.mode,
+            DeformationMode::CrossingBands,
+            "{d1}/{d2}, seed {seed}"
+        );
+        // mean + 2 std keeps too little of an X to find it.
+        let old = shear_band(&pos, &eps, None, BandThreshold::MeanPlusStd(2.0)).unwrap();
+        let mo = classify_deformation(&pos, &r, &old.mask, &params).unwrap();
+        assert_ne!(
+            mo.mode,
+            DeformationMode::CrossingBands,
+            "mean + 2 std, seed {seed}"
+        );
         for want in [a1, a2] {
             assert!(
                 m.orientations
@@ -422,4 +436,35 @@ fn band_evolution_follows_a_band_through_its_conjugate_growing() {
         "{:?}",
         last.orientations
     );
+}
+
+/// A connected X at 65/115, whose whole part is elongated along the vertical (variance
+/// ratio about tan^2 65 = 4.6): the arms' own neighbourhoods give their orientations,
+/// not the part's 90 degrees (which the axis exclusion would drop as diffuse). It
+/// needs room: on 15 x 22 diameters the two arms, 50 degrees apart, lie within one
+/// 5-diameter neighbourhood along most of their length and read as one wedge at 90
+/// (diffuse); on 30 x 43 they separate. At 70/110 they do not, even there.
+#[test]
+fn a_steep_x_keeps_its_two_arms_where_they_separate() {
+    let pos = jitter(&hex_lattice(30, 50, 1.0, 0.0, [0.0, 0.0]), 0.1, 5);
+    let r = vec![0.5; pos.len()];
+    for seed in 0..3 {
+        let (a1, a2) = (65f64.to_radians(), 115f64.to_radians());
+        let (eps, _) = small_field(&pos, &[a1, a2], 3.0, seed);
+        let band = shear_band(&pos, &eps, None, BandThreshold::Otsu).unwrap();
+        let m = classify_deformation(&pos, &r, &band.mask, &ModeParams::default()).unwrap();
+        assert_eq!(m.mode, DeformationMode::CrossingBands, "seed {seed}");
+        for want in [a1, a2] {
+            assert!(
+                m.orientations
+                    .iter()
+                    .any(|&o| angle_gap(o, want) < 6f64.to_radians()),
+                "seed {seed}: {:?}",
+                m.orientations
+                    .iter()
+                    .map(|o| o.to_degrees())
+                    .collect::<Vec<_>>()
+            );
+        }
+    }
 }

@@ -21,6 +21,11 @@ pub(crate) fn io_to_py(e: IoError) -> PyErr {
             "{path} exists; refusing to overwrite it (pass force=True)"
         )),
         IoError::Scene { .. } => SceneError::new_err(msg),
+        // A parameter the protocol refuses (a scene that cannot make its specimen) is
+        // the scene's error; what happens while running is the simulation's.
+        IoError::Protocol(dem_core::protocol::ProtocolError::InvalidParameter { .. }) => {
+            SceneError::new_err(msg)
+        }
         IoError::Protocol(_) => SimulationError::new_err(msg),
         _ => FileError::new_err(msg),
     }

@@ -17,8 +17,10 @@ if TYPE_CHECKING:
 
 
 #: The analyses' default parameters, ``{analysis: {parameter: value}}``, from
-#: hetero-analysis's own ``Default``s: the one place they are declared; every
-#: analysis's signature takes its defaults from here.
+#: hetero-analysis's own ``Default``s. The analyses with a parameter struct in Rust
+#: (heterogeneity, packing, strain, force chains, first peak, couple stress) take
+#: their signature's defaults from here; the binding's signatures repeat them, held
+#: equal by tests/python/test_analysis.py.
 DEFAULTS: dict[str, dict[str, Any]] = _native.analysis_defaults()
 
 

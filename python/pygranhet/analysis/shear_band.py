@@ -21,11 +21,12 @@ class ShearBand(_Compute):
     """The shear band of a strain field (SPEC section 3).
 
     1. The mask: particles whose maximum shear exceeds a threshold. By default the
-       threshold comes from the distribution itself: Otsu's split of
-       ``ln(max_shear)`` into the band and the background, the split with the largest
-       between-class variance. ``k_std`` gives ``mean + k_std std`` instead (SPEC's
-       rule; on small specimens the band inflates the std and ``k_std=2`` keeps a
-       fifth of it), ``threshold`` a fixed strain.
+       threshold comes from the distribution itself: Otsu's split of ``max_shear``
+       into the band and the background, the split with the largest between-class
+       variance. ``k_std`` gives ``mean + k_std std`` instead (SPEC's rule; on small
+       specimens the band inflates the std and ``k_std=2`` keeps under half of it,
+       44 % on average on hetero-analysis's synthetic bands), ``threshold`` a fixed
+       strain.
     2. The deformation mode of the snapshot (``single_band``, ``crossing_bands`` or
        ``diffuse_bulging``) from the mask's connected parts and their orientations
        (``hetero_analysis::classify_deformation``).
@@ -91,14 +92,21 @@ class ShearBand(_Compute):
 
     @property
     def sense(self) -> str | None:
-        """``"rising"`` (``/``, inclination below 90) or ``"falling"`` (``\\``), or
-        None."""
+        """``"rising"`` (``/``, inclination below 90) or ``"falling"`` (``\\``,
+        from 90 on), or None."""
         incl = self.inclination
-        return None if incl is None else ("rising" if incl <= 90.0 else "falling")
+        return None if incl is None else ("rising" if incl < 90.0 else "falling")
 
-    mask = property(lambda self: self._get("mask"), doc="Particles in the band.")
-    n_band = property(lambda self: self._get("n_band"), doc="Particles in the band.")
-    fraction = property(lambda self: self._get("fraction"), doc="Fraction in the band.")
+    mask = property(
+        lambda self: self._get("mask"),
+        doc="Particles above the threshold (the mask; :attr:`band` is the band in it).",
+    )
+    n_band = property(
+        lambda self: self._get("n_band"), doc="Particles above the threshold (the mask's)."
+    )
+    fraction = property(
+        lambda self: self._get("fraction"), doc="Fraction of the particles above the threshold."
+    )
     thickness = property(
         lambda self: self._get("thickness"),
         doc="Band thickness ``sqrt(12) std`` across it, m, or None.",

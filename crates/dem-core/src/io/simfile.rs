@@ -191,6 +191,13 @@ pub fn load_simulation(path: &Path) -> Result<(Simulation, Vec<WallControl>), Io
     let mut controls = Vec::new();
     for r in raw.chunks_exact(SERVO_COLUMNS.len()) {
         let c = servo_from(r)?;
+        if controls.iter().any(|o: &WallControl| o.wall == c.wall) {
+            return Err(IoError::Checkpoint(format!(
+                "{}: dataset `servos` holds wall {} twice",
+                path.display(),
+                c.wall
+            )));
+        }
         c.check(&sim)
             .map_err(|x| IoError::Checkpoint(format!("{}: servo: {x}", path.display())))?;
         controls.push(c);

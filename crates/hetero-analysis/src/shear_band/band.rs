@@ -18,10 +18,11 @@ pub enum BandThreshold {
     /// From the distribution itself: the split of `max_shear` into two classes, the
     /// band and the background, with the largest between-class variance (Otsu's
     /// method, exact over the sorted values). The default [choice]: on 390-disk
-    /// synthetic specimens (tests/modes_and_consistency.rs) it keeps at least 82 % of
-    /// a band 2 to 4 diameters wide at 93 % precision or better, where
-    /// `MeanPlusStd(2)`, its std inflated by the band itself, keeps 44 % on average
-    /// and loses crossing bands. A field without a band is split too, into scattered halves
+    /// synthetic specimens (tests/modes_and_consistency.rs, which asserts these
+    /// figures) it keeps at least 82 % of a band 2 to 4 diameters wide at 93 %
+    /// precision or better, where `MeanPlusStd(2)`, its std inflated by the band
+    /// itself, keeps under 60 % on average (measured 44 %) and finds no crossing
+    /// bands. A field without a band is split too, into scattered halves
     /// that the mode classification finds diffuse. (Split in log space instead, it
     /// took the near-zero strains of a crystalline specimen's rigid blocks for the
     /// background and over half of the particles for the band.)
@@ -341,8 +342,9 @@ pub struct SnapshotBands {
     /// The band followed from snapshot to snapshot: in the first snapshot with a band
     /// its strongest orientation ([`dominant_band`]), then in each later one the
     /// orientation closest to the band last followed (so that a band is not swapped
-    /// for its conjugate when the two trade strength), or the strongest when none is
-    /// within [`FOLLOW_TOLERANCE`] of it.
+    /// for its conjugate when the two trade strength while both are found), or the
+    /// strongest when none is within [`FOLLOW_TOLERANCE`] of it (then it may be the
+    /// conjugate) or too few particles lie along it.
     pub dominant: Option<DominantBand>,
 }
 
@@ -380,10 +382,9 @@ pub fn band_evolution(
                     .filter(|&o| gap(o, f) <= FOLLOW_TOLERANCE)
                     .min_by(|&x, &y| gap(x, f).total_cmp(&gap(y, f)))
             });
-            let dominant = match near {
-                Some(o) => band_along(s.positions, &mode, o),
-                None => dominant_band(s.positions, &mode),
-            };
+            let dominant = near
+                .and_then(|o| band_along(s.positions, &mode, o))
+                .or_else(|| dominant_band(s.positions, &mode));
             if let Some(d) = &dominant {
                 followed = Some(d.inclination);
             }

@@ -127,11 +127,11 @@ fn find(parent: &mut [usize], mut x: usize) -> usize {
 /// for the steps' thresholds):
 /// 1. connect band particles closer than `link_distance`; count the large parts; if they
 ///    hold too few of the band particles the field is diffuse;
-/// 2. give each particle of a counted part an orientation: the part's own principal
-///    axis when the part is elongated (variance ratio at least `min_anisotropy`: a band
-///    segment, however wide against the specimen), else the principal axis of its
+/// 2. give each particle of a counted part an orientation: the principal axis of its
 ///    part's particles within `local_radius`, when that neighbourhood is anisotropic
-///    (the arms of an X, the lines of a lattice of slip lines);
+///    (a band, the arms of an X); else the part's own axis when the part is elongated
+///    (variance ratio at least `min_anisotropy`: a band wide against a small
+///    specimen, whose neighbourhoods are as wide as they are long);
 /// 3. histogram those local axes (10-degree bins over 180 degrees, circular) and count the
 ///    dominant orientations, leaving out those along the x and y axes (strips along the
 ///    walls): one is a single band, two or more are crossing bands, none is diffuse
@@ -250,24 +250,22 @@ pub fn classify_deformation(
         if !part.counted {
             continue;
         }
-        if part.elongation * part.elongation >= params.min_anisotropy {
-            angles.push(part.orientation);
-            local_orientation[band[a]] = Some(part.orientation);
-            continue;
-        }
         scratch.clear();
         lgrid.for_each_within(xa, local, |b, _| {
             if part_local[b] == part_local[a] {
                 scratch.push(bpos[b]);
             }
         });
-        if scratch.len() < 5 {
-            continue;
-        }
-        if let Some((_, ang, major, minor)) = principal_axis(&scratch)
-            && major >= params.min_anisotropy * minor
-            && major > 0.0
-        {
+        let own = (scratch.len() >= 5)
+            .then(|| principal_axis(&scratch))
+            .flatten()
+            .filter(|&(_, _, major, minor)| major >= params.min_anisotropy * minor && major > 0.0)
+            .map(|(_, ang, _, _)| ang);
+        // The neighbourhood's axis first (the arms of an X keep theirs); the part's
+        // only where the neighbourhood is not oriented but the part is (a band wide
+        // against a small specimen, whose neighbourhoods are as wide as long).
+        let elongated = part.elongation * part.elongation >= params.min_anisotropy;
+        if let Some(ang) = own.or(elongated.then_some(part.orientation)) {
             angles.push(ang);
             local_orientation[band[a]] = Some(ang);
         }
