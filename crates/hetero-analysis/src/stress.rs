@@ -225,18 +225,40 @@ pub fn love_weber_stress(
     region.validate_periodic(&contacts.periodic)?;
     check_thickness(thickness)?;
     let sums = particle_moment_sums(positions, contacts)?;
+    let inside = |p: usize| {
+        Ok(
+            if region.contains_periodic(positions[p], &contacts.periodic) {
+                1.0
+            } else {
+                0.0
+            },
+        )
+    };
+    weighted_region_stress(&sums, inside, region, thickness, "particle centre")
+}
+
+/// `(1/(A t)) sum_p w_p s_p` over the particles of weight `w_p > 0` (a weight of 1
+/// adds `s_p` exactly); `what` names what an empty region lacks.
+fn weighted_region_stress(
+    sums: &[Mat2],
+    weight: impl Fn(usize) -> Result<f64>,
+    region: &Region,
+    thickness: f64,
+    what: &'static str,
+) -> Result<RegionStress> {
     let mut total = ZERO2;
     let mut count = 0;
     for (p, s) in sums.iter().enumerate() {
-        if region.contains_periodic(positions[p], &contacts.periodic) {
-            total = add(total, *s);
+        let w = weight(p)?;
+        if w > 0.0 {
+            total = add(total, scale(*s, w));
             count += 1;
         }
     }
     if count == 0 {
         return Err(AnalysisError::EmptyRegion {
             argument: "region",
-            what: "particle centre",
+            what,
         });
     }
     Ok(RegionStress::from_tensor(
@@ -323,25 +345,7 @@ pub fn love_weber_stress_weighted(
     region.validate_periodic(&contacts.periodic)?;
     check_thickness(thickness)?;
     let sums = particle_moment_sums(positions, contacts)?;
-    let mut total = ZERO2;
-    let mut count = 0;
-    for (p, s) in sums.iter().enumerate() {
-        let w = weight(p)?;
-        if w > 0.0 {
-            total = add(total, scale(*s, w));
-            count += 1;
-        }
-    }
-    if count == 0 {
-        return Err(AnalysisError::EmptyRegion {
-            argument: "region",
-            what: "particle",
-        });
-    }
-    Ok(RegionStress::from_tensor(
-        scale(total, 1.0 / (region.area() * thickness)),
-        count,
-    ))
+    weighted_region_stress(&sums, weight, region, thickness, "particle")
 }
 
 /// Love–Weber stress of the whole specimen, contact-sum form: each pair contributes

@@ -269,6 +269,22 @@ fn precision_recall(mask: &[bool], truth: &[bool]) -> (f64, f64) {
     (hit / found, hit / real)
 }
 
+/// Each of `wants` (rad) among the mode's orientations, within 6 degrees.
+fn has_orientations(m: &hetero_analysis::ModeReport, wants: &[f64], case: &str) {
+    for &want in wants {
+        assert!(
+            m.orientations
+                .iter()
+                .any(|&o| angle_gap(o, want) < 6f64.to_radians()),
+            "{case}: {:?}",
+            m.orientations
+                .iter()
+                .map(|o| o.to_degrees())
+                .collect::<Vec<_>>()
+        );
+    }
+}
+
 fn angle_gap(a: f64, b: f64) -> f64 {
     let d = (a - b).rem_euclid(std::f64::consts::PI);
     d.min(std::f64::consts::PI - d)
@@ -343,18 +359,7 @@ fn otsu_tells_crossing_bands_and_noise_apart_on_a_small_specimen() {
             DeformationMode::CrossingBands,
             "mean + 2 std, seed {seed}"
         );
-        for want in [a1, a2] {
-            assert!(
-                m.orientations
-                    .iter()
-                    .any(|&o| angle_gap(o, want) < 6f64.to_radians()),
-                "seed {seed}: {:?}",
-                m.orientations
-                    .iter()
-                    .map(|o| o.to_degrees())
-                    .collect::<Vec<_>>()
-            );
-        }
+        has_orientations(&m, &[a1, a2], &format!("seed {seed}"));
         // The strongest arm is the band reported.
         let d = dominant_band(&pos, &m).unwrap();
         assert_eq!(d.inclination, m.orientations[0]);
@@ -454,17 +459,6 @@ fn a_steep_x_keeps_its_two_arms_where_they_separate() {
         let band = shear_band(&pos, &eps, None, BandThreshold::Otsu).unwrap();
         let m = classify_deformation(&pos, &r, &band.mask, &ModeParams::default()).unwrap();
         assert_eq!(m.mode, DeformationMode::CrossingBands, "seed {seed}");
-        for want in [a1, a2] {
-            assert!(
-                m.orientations
-                    .iter()
-                    .any(|&o| angle_gap(o, want) < 6f64.to_radians()),
-                "seed {seed}: {:?}",
-                m.orientations
-                    .iter()
-                    .map(|o| o.to_degrees())
-                    .collect::<Vec<_>>()
-            );
-        }
+        has_orientations(&m, &[a1, a2], &format!("seed {seed}"));
     }
 }

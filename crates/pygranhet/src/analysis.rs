@@ -887,44 +887,52 @@ pub fn fabric<'py>(
 /// classes take their defaults from here.
 #[pyfunction]
 pub fn analysis_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    // `{analysis: {field: value}}`, each field read from the struct of that name.
+    macro_rules! group {
+        ($d:expr, $name:literal, $params:expr, [$($field:ident),+]) => {{
+            let p = $params;
+            let g = PyDict::new(py);
+            $(g.set_item(stringify!($field), p.$field)?;)+
+            $d.set_item($name, g)?;
+        }};
+    }
     let d = PyDict::new(py);
     let h = HeterogeneityParams::default();
-    let het = PyDict::new(py);
-    het.set_item("n_neighbors", h.n_neighbors)?;
-    het.set_item("margin_diameters", h.margin_diameters)?;
-    d.set_item("heterogeneity", het)?;
-    let p = hetero_analysis::PackingParams::default();
-    let pk = PyDict::new(py);
-    pk.set_item("n_neighbors", p.n_neighbors)?;
-    pk.set_item("margin_diameters", p.margin_diameters)?;
-    d.set_item("packing", pk)?;
-    let s = hetero_analysis::StrainParams::default();
-    let st = PyDict::new(py);
+    group!(d, "heterogeneity", h, [n_neighbors, margin_diameters]);
+    let packing = hetero_analysis::PackingParams::default();
+    group!(d, "packing", packing, [n_neighbors, margin_diameters]);
     // The strain's neighbours are the heterogeneity's shell (SPEC section 3).
-    st.set_item("n_neighbors", h.n_neighbors)?;
-    st.set_item("degeneracy_tolerance", s.degeneracy_tolerance)?;
-    d.set_item("strain", st)?;
-    let f = hetero_analysis::ForceChainParams::default();
-    let fc = PyDict::new(py);
-    fc.set_item("max_angle_deg", f.max_angle_deg)?;
-    fc.set_item("min_particles", f.min_particles)?;
-    fc.set_item("thickness", f.thickness)?;
-    d.set_item("force_chains", fc)?;
-    let k = hetero_analysis::PeakParams::default();
-    let pe = PyDict::new(py);
-    pe.set_item("smoothing_window", k.smoothing_window)?;
-    pe.set_item("prominence_fraction", k.prominence_fraction)?;
-    pe.set_item("min_prominence", k.min_prominence)?;
-    pe.set_item("min_rows_before", k.min_rows_before)?;
-    pe.set_item("marker_window", k.marker_window)?;
-    d.set_item("first_peak", pe)?;
-    let c = hetero_analysis::SizeStudyParams::default();
-    let cs = PyDict::new(py);
-    cs.set_item("n_radii", c.n_radii)?;
-    cs.set_item("n_centres", c.n_centres)?;
-    cs.set_item("threshold", c.threshold)?;
-    cs.set_item("seed", c.seed)?;
-    cs.set_item("thickness", c.thickness)?;
-    d.set_item("couple_stress", cs)?;
+    let strain = PyDict::new(py);
+    strain.set_item("n_neighbors", h.n_neighbors)?;
+    let tolerance = hetero_analysis::StrainParams::default().degeneracy_tolerance;
+    strain.set_item("degeneracy_tolerance", tolerance)?;
+    d.set_item("strain", strain)?;
+    let chains = hetero_analysis::ForceChainParams::default();
+    group!(
+        d,
+        "force_chains",
+        chains,
+        [max_angle_deg, min_particles, thickness]
+    );
+    let peak = hetero_analysis::PeakParams::default();
+    group!(
+        d,
+        "first_peak",
+        peak,
+        [
+            smoothing_window,
+            prominence_fraction,
+            min_prominence,
+            min_rows_before,
+            marker_window
+        ]
+    );
+    let couple = hetero_analysis::SizeStudyParams::default();
+    group!(
+        d,
+        "couple_stress",
+        couple,
+        [n_radii, n_centres, threshold, seed, thickness]
+    );
     Ok(d)
 }
