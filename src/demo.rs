@@ -72,7 +72,7 @@ pub fn demo_scene(p: &DemoParams) -> Scene {
         material,
         damping: Damping {
             local: 0.3,
-            viscous_normal: 0.0,
+            ..Damping::default()
         },
         gravity: [0.0, -9.81],
         walls: Wall::rectangle(0.0, 0.0, width, height).to_vec(),
@@ -80,6 +80,7 @@ pub fn demo_scene(p: &DemoParams) -> Scene {
             friction: true,
             rotation: true,
             viscous_damping: false,
+            rolling: false,
             track_energy: true,
         }),
         seed: p.seed,

@@ -8,8 +8,13 @@
 
 use rayon::prelude::*;
 
+use crate::contact::geometry::{self as cgeom, PairGeometry};
 use crate::contact::lanes::{LANES, PairIn, PairOut};
-use crate::contact::{self, Body, KernelOut, PairForce, Slot, Spec, StepCtx, Store2, WallSlot};
+use crate::contact::normal::NormalModel;
+use crate::contact::rolling::RollingModel;
+use crate::contact::{
+    self, Body, KernelOut, PairForce, RollOf, SlotOf, Spec, StepCtx, Store1, Store2, WallSlotOf,
+};
 use crate::error::{DemError, Partner, Result};
 use crate::geometry::{self, WALL_BIT};
 use crate::scene::TimeStep;
@@ -66,6 +71,10 @@ pub(crate) trait ContactEngine: Send + Sync {
     fn import_lists(&mut self, lists: &ListState, n: usize);
     fn step(&mut self, core: &mut Core) -> Result<()>;
     fn dt_scan(&self, core: &Core) -> DtScan;
+    /// `min_p sqrt(m_p / k_p)` over the particles with `k_p` the stiffness of one
+    /// contact with an equal disk at the overlap `reference_pressure` gives it (or at
+    /// 1 % of the radius): the time scale before any contact exists, s.
+    fn no_contact_period(&self, core: &Core, reference_pressure: Option<f64>) -> f64;
     fn first_excessive_overlap(&self, core: &Core) -> Option<(usize, Partner, f64)>;
     fn contacts(&self, core: &Core) -> Vec<Contact>;
     /// Net forces (contacts and gravity, before local damping) and torques of the last
@@ -94,6 +103,9 @@ pub struct ListState {
     pub pair_history: Vec<[f64; 2]>,
     /// Normal force magnitude, N.
     pub pair_normal_force: Vec<f64>,
+    /// Rolling displacement of `i` relative to `j`, m (empty without rolling
+    /// resistance).
+    pub pair_rolling: Vec<f64>,
     /// Disk–wall pairs `[particle, wall]`.
     pub wall_pairs: Vec<[u32; 2]>,
     /// Force on the particle, N.
@@ -104,6 +116,9 @@ pub struct ListState {
     pub wall_history: Vec<[f64; 2]>,
     /// Normal force magnitude, N.
     pub wall_normal_force: Vec<f64>,
+    /// Rolling displacement of the particle relative to the wall, m (empty without
+    /// rolling resistance).
+    pub wall_rolling: Vec<f64>,
 }
 
 pub(crate) struct Engine<S: Spec, const V: bool> {
@@ -114,8 +129,10 @@ pub(crate) struct Engine<S: Spec, const V: bool> {
     /// Per pair: the tangential history, apart from the forces so that a rebuild can
     /// free the forces before it keys the histories.
     hist: Vec<S::H>,
+    /// Per pair: the rolling displacement (zero-sized without rolling resistance).
+    roll: Vec<RollOf<S>>,
     wp: Vec<(u32, u32)>,
-    wslots: Vec<WallSlot<S::H>>,
+    wslots: Vec<WallSlotOf<S>>,
     offsets: Vec<u32>,
     entries: Vec<u32>,
 }
@@ -127,6 +144,7 @@ impl<S: Spec, const V: bool> Engine<S, V> {
             shift: Vec::new(),
             slots: Vec::new(),
             hist: Vec::new(),
+            roll: Vec::new(),
             wp: Vec::new(),
             wslots: Vec::new(),
             offsets: vec![0],
@@ -134,6 +152,10 @@ impl<S: Spec, const V: bool> Engine<S, V> {
         }
     }
 }
+
+/// A pair's histories kept across a list rebuild: `(i, j, image, tangential,
+/// rolling)`.
+type OldPair<S> = (u32, u32, u8, [f64; 2], RollOf<S>);
 
 /// Sums of one chunk of a pass over contacts.
 #[derive(Default, Clone, Copy)]
@@ -144,7 +166,9 @@ struct PassChunk {
     max_ratio: f64,
     elastic_n: f64,
     elastic_t: f64,
+    elastic_r: f64,
     slip: f64,
+    slip_r: f64,
     viscous: f64,
     coupling: f64,
     first_bad: Option<usize>,
@@ -161,7 +185,9 @@ impl PassChunk {
         self.sliding += out.sliding as u64;
         self.elastic_n += out.elastic_n;
         self.elastic_t += out.elastic_t;
+        self.elastic_r += out.elastic_r;
         self.slip += out.slip;
+        self.slip_r += out.slip_r;
         self.viscous += out.viscous;
         self.coupling += out.coupling;
         if self.first_bad.is_none()
@@ -182,7 +208,9 @@ impl PassChunk {
             t.max_ratio = t.max_ratio.max(o.max_ratio);
             t.elastic_n += o.elastic_n;
             t.elastic_t += o.elastic_t;
+            t.elastic_r += o.elastic_r;
             t.slip += o.slip;
+            t.slip_r += o.slip_r;
             t.viscous += o.viscous;
             t.coupling += o.coupling;
             t.first_bad = t.first_bad.or(o.first_bad);
@@ -253,7 +281,7 @@ fn net_force<S: Spec>(
     offsets: &[u32],
     entries: &[u32],
     slots: &[PairForce<S::Q>],
-    wslots: &[WallSlot<S::H>],
+    wslots: &[WallSlotOf<S>],
     inv_mass: &[f64],
     g: [f64; 2],
 ) -> ([f64; 2], f64) {
@@ -295,6 +323,7 @@ struct PairChunk<'a, S: Spec> {
     limit: f64,
     slots: &'a mut [PairForce<S::Q>],
     hist: &'a mut [S::H],
+    roll: &'a mut [RollOf<S>],
     ij: &'a [[u32; 2]],
     sh: &'a [u8],
     base: usize,
@@ -307,6 +336,7 @@ fn pair_chunk_scalar<S: Spec, const V: bool>(c: PairChunk<'_, S>, ctx: &StepCtx)
         limit,
         slots,
         hist,
+        roll,
         ij,
         sh,
         base,
@@ -317,15 +347,18 @@ fn pair_chunk_scalar<S: Spec, const V: bool>(c: PairChunk<'_, S>, ctx: &StepCtx)
         let s = geometry::shift_vector(sh[k], core.len);
         let a = body(core, i as usize, [0.0, 0.0]);
         let b = body(core, j as usize, s);
-        // The kernel reads only the history of its slot and writes all of it.
-        let mut slot = Slot::<S::H, S::Q> {
+        // The kernel reads only the histories of its slot and writes all of it.
+        let mut slot = SlotOf::<S> {
             h: hist[k],
+            r: roll[k],
             ..Default::default()
         };
-        let out = contact::pair::<S, V>(&core.law, ctx, &a, &b, &mut slot);
+        let out =
+            contact::kernel::<S, V, true>(&core.law, ctx, S::history_dt(ctx), &a, &b, &mut slot);
         acc.absorb(&out, slot.fn_mag, slot.f, limit, base + k);
         slots[k] = PairForce::of(&slot);
         hist[k] = slot.h;
+        roll[k] = slot.r;
     }
     acc
 }
@@ -372,6 +405,7 @@ fn pair_chunk_generic<S: Spec, const V: bool>(c: PairChunk<'_, S>, hdt: f64) -> 
         limit,
         slots,
         hist,
+        roll,
         ij,
         sh,
         base,
@@ -417,6 +451,9 @@ fn pair_chunk_generic<S: Spec, const V: bool>(c: PairChunk<'_, S>, hdt: f64) -> 
                 p.hx[l] = h[0];
                 p.hy[l] = h[1];
             }
+            if S::R::ON {
+                p.xi[l] = roll[k].get();
+            }
         }
         contact::lanes::pair_lanes::<S, V>(&core.law, hdt, limit, &p, &mut o);
         // `PassChunk::absorb` without branches on the data and without the
@@ -438,6 +475,7 @@ fn pair_chunk_generic<S: Spec, const V: bool>(c: PairChunk<'_, S>, hdt: f64) -> 
             slot.q.set([o.qi[l], o.qj[l]]);
             slot.fn_mag = o.fnm[l];
             hist[start + l].set([o.hx[l], o.hy[l]]);
+            roll[start + l].set(o.xi[l]);
             acc.contacts += (o.ratio[l] > 0.0) as u64;
             acc.sum_fn += sel_fn[l];
             acc.max_ratio = acc.max_ratio.max(sel_ratio[l]);
@@ -486,6 +524,17 @@ impl<S: Spec, const V: bool> Engine<S, V> {
 }
 
 impl<S: Spec, const V: bool> Engine<S, V> {
+    /// The geometry of pair `k` at the current positions.
+    fn pair_geometry(&self, core: &Core, k: usize) -> PairGeometry {
+        let [i, j] = self.ij[k];
+        let s = geometry::shift_vector(self.shift[k], core.len);
+        let (a, b) = (
+            body(core, i as usize, [0.0, 0.0]),
+            body(core, j as usize, s),
+        );
+        PairGeometry::new(a.x, a.r, b.x, b.r)
+    }
+
     /// The error for a contact that failed the checks: overlap beyond the limit, or a
     /// non-finite force.
     fn bad_contact(
@@ -508,17 +557,10 @@ impl<S: Spec, const V: bool> Engine<S, V> {
         let ratio = if is_wall {
             let (p, w) = self.wp[k];
             let wall = &core.walls[w as usize];
-            let x = core.pos[p as usize];
             let r = core.radius[p as usize];
-            (r - (x[0] - wall.point[0]) * wall.normal[0] - (x[1] - wall.point[1]) * wall.normal[1])
-                / r
+            cgeom::wall_overlap(core.pos[p as usize], r, wall.point, wall.normal) / r
         } else {
-            let [a, b] = self.ij[k];
-            let s = geometry::shift_vector(self.shift[k], core.len);
-            let (pa, pb) = (core.pos[a as usize], core.pos[b as usize]);
-            let d = (pb[0] + s[0] - pa[0]).hypot(pb[1] + s[1] - pa[1]);
-            let (ra, rb) = (core.radius[a as usize], core.radius[b as usize]);
-            (ra + rb - d) / ra.min(rb)
+            self.pair_geometry(core, k).ratio
         };
         DemError::ExcessiveOverlap {
             step: core.step,
@@ -542,15 +584,21 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
         self.offsets = Vec::new();
         self.entries = Vec::new();
         self.slots = Vec::new();
-        let mut old: Vec<(u32, u32, u8, [f64; 2])> = Vec::new();
-        let mut old_w: Vec<(u32, u32, [f64; 2])> = Vec::new();
+        // A pair's histories: tangential, and rolling (zero-sized without it).
+        let mut old: Vec<OldPair<S>> = Vec::new();
+        let mut old_w: Vec<(u32, u32, [f64; 2], RollOf<S>)> = Vec::new();
         if S::FRICTION {
-            let kept = |h: [f64; 2]| h != [0.0, 0.0];
-            old.reserve_exact(self.hist.iter().filter(|h| kept(h.get())).count());
-            old_w.reserve_exact(self.wslots.iter().filter(|s| kept(s.h.get())).count());
+            let kept = |h: [f64; 2], r: RollOf<S>| h != [0.0, 0.0] || r.get() != 0.0;
+            let roll = |k: usize| self.roll[k];
+            old.reserve_exact(
+                (0..self.ij.len())
+                    .filter(|&k| kept(self.hist[k].get(), roll(k)))
+                    .count(),
+            );
+            old_w.reserve_exact(self.wslots.iter().filter(|s| kept(s.h.get(), s.r)).count());
             for (k, &[i, j]) in self.ij.iter().enumerate() {
                 let h = self.hist[k].get();
-                if !kept(h) {
+                if !kept(h, roll(k)) {
                     continue;
                 }
                 let mut code = self.shift[k];
@@ -563,12 +611,12 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
                     }
                     code = geometry::shift_code(sx, sy);
                 }
-                old.push((i, j, code, h));
+                old.push((i, j, code, h, roll(k)));
             }
             for (k, &(p, w)) in self.wp.iter().enumerate() {
-                let h = self.wslots[k].h.get();
-                if kept(h) {
-                    old_w.push((p, w, h));
+                let (h, r) = (self.wslots[k].h.get(), self.wslots[k].r);
+                if kept(h, r) {
+                    old_w.push((p, w, h, r));
                 }
             }
         }
@@ -580,6 +628,7 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
         self.ij = Vec::new();
         self.shift = Vec::new();
         self.hist = Vec::new();
+        self.roll = Vec::new();
         self.wp = Vec::new();
         self.wslots = Vec::new();
         let sort_now = core.neighbor.sort_interval > 0
@@ -598,9 +647,12 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
             for e in old.iter_mut() {
                 let (a, b) = (inv[e.0 as usize], inv[e.1 as usize]);
                 if a < b {
-                    *e = (a, b, e.2, e.3);
+                    *e = (a, b, e.2, e.3, e.4);
                 } else {
-                    *e = (b, a, geometry::negate_shift(e.2), [-e.3[0], -e.3[1]]);
+                    // Seen from the other disk both histories change sign.
+                    let mut r = e.4;
+                    r.set(-r.get());
+                    *e = (b, a, geometry::negate_shift(e.2), [-e.3[0], -e.3[1]], r);
                 }
             }
             for e in old_w.iter_mut() {
@@ -616,8 +668,9 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
         self.ij = pairs.iter().map(|&(i, j, _)| [i, j]).collect();
         self.shift = pairs.iter().map(|&(_, _, s)| s).collect();
         drop(pairs);
-        self.wslots = vec![WallSlot::default(); self.wp.len()];
+        self.wslots = vec![WallSlotOf::<S>::default(); self.wp.len()];
         self.hist = vec![S::H::default(); self.ij.len()];
+        self.roll = vec![RollOf::<S>::default(); self.ij.len()];
         if S::FRICTION {
             // Merge-join of two sorted key lists: histories survive the rebuild.
             let mut o = 0;
@@ -627,6 +680,7 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
                 }
                 if o < old.len() && (old[o].0, old[o].1, old[o].2) == (i, j, s) {
                     self.hist[k].set(old[o].3);
+                    self.roll[k] = old[o].4;
                 }
             }
             let mut o = 0;
@@ -636,6 +690,7 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
                 }
                 if o < old_w.len() && (old_w[o].0, old_w[o].1) == (p, w) {
                     self.wslots[k].h.set(old_w[o].2);
+                    self.wslots[k].r = old_w[o].3;
                 }
             }
         }
@@ -663,11 +718,21 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
             pair_torque: self.slots.iter().map(|s| s.q.get()).collect(),
             pair_history: self.hist.iter().map(|h| h.get()).collect(),
             pair_normal_force: self.slots.iter().map(|s| s.fn_mag).collect(),
+            pair_rolling: if S::R::ON {
+                self.roll.iter().map(|r| r.get()).collect()
+            } else {
+                Vec::new()
+            },
             wall_pairs: self.wp.iter().map(|&(p, w)| [p, w]).collect(),
             wall_force: self.wslots.iter().map(|s| s.f).collect(),
             wall_torque: self.wslots.iter().map(|s| s.t).collect(),
             wall_history: self.wslots.iter().map(|s| s.h.get()).collect(),
             wall_normal_force: self.wslots.iter().map(|s| s.fn_mag).collect(),
+            wall_rolling: if S::R::ON {
+                self.wslots.iter().map(|s| s.r.get()).collect()
+            } else {
+                Vec::new()
+            },
         }
     }
 
@@ -694,13 +759,24 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
                 x
             })
             .collect();
+        // Rolling displacements are read where the engine has them (the state's
+        // lengths are checked against the physics before).
+        let rolled = |v: &[f64], k: usize| {
+            let mut r = RollOf::<S>::default();
+            r.set(v.get(k).copied().unwrap_or(0.0));
+            r
+        };
+        self.roll = (0..l.pairs.len())
+            .map(|k| rolled(&l.pair_rolling, k))
+            .collect();
         self.wp = l.wall_pairs.iter().map(|&[p, w]| (p, w)).collect();
         self.wslots = (0..l.wall_pairs.len())
             .map(|k| {
-                let mut s = WallSlot::<S::H> {
+                let mut s = WallSlotOf::<S> {
                     f: l.wall_force[k],
                     t: l.wall_torque[k],
                     fn_mag: l.wall_normal_force[k],
+                    r: rolled(&l.wall_rolling, k),
                     ..Default::default()
                 };
                 s.h.set(l.wall_history[k]);
@@ -728,15 +804,17 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
             self.slots
                 .par_chunks_mut(CHUNK)
                 .zip(self.hist.par_chunks_mut(CHUNK))
+                .zip(self.roll.par_chunks_mut(CHUNK))
                 .zip(self.ij.par_chunks(CHUNK))
                 .zip(self.shift.par_chunks(CHUNK))
                 .enumerate()
-                .map(|(c, (((slots, hist), ij), sh))| {
+                .map(|(c, ((((slots, hist), roll), ij), sh))| {
                     let chunk = PairChunk {
                         core: core_ref,
                         limit,
                         slots,
                         hist,
+                        roll,
                         ij,
                         sh,
                         base: c * CHUNK,
@@ -817,9 +895,7 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
             wall.force[0] -= slot.f[0];
             wall.force[1] -= slot.f[1];
             wall.contacts += 1;
-            // 1.5 kn sqrt(r delta) with delta from F_n = kn sqrt(r) delta^1.5.
-            let kk = law.kn * r.sqrt();
-            wall.stiffness += 1.5 * kk.powf(2.0 / 3.0) * slot.fn_mag.max(0.0).cbrt();
+            wall.stiffness += S::N::stiffness_at_force(law.kn, r, slot.fn_mag);
             wall_work += (slot.f[0] * wall.velocity[0] + slot.f[1] * wall.velocity[1]) * dt;
         }
         // 4. Gather in a fixed order, damp, integrate (central difference).
@@ -1002,6 +1078,8 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
             e.kinetic_rotation = int_sum.ke_r;
             e.elastic_normal = pair_sum.elastic_n + wall_sum.elastic_n;
             e.elastic_tangential = pair_sum.elastic_t + wall_sum.elastic_t;
+            e.elastic_rolling = pair_sum.elastic_r + wall_sum.elastic_r;
+            e.dissipated_rolling += pair_sum.slip_r + wall_sum.slip_r;
             e.dissipated_friction += pair_sum.slip + wall_sum.slip;
             e.dissipated_viscous += pair_sum.viscous + wall_sum.viscous;
             e.dissipated_local_damping += int_sum.damping;
@@ -1022,28 +1100,15 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
     fn dt_scan(&self, core: &Core) -> DtScan {
         let kn = core.law.kn;
         let n = core.n();
-        // Normal stiffness of a contact: `k_pred` at the overlap its closing speed
-        // would reach (all of the pair's relative kinetic energy stored in the Hertz
-        // spring, `delta^2.5 + 1.25 m* v^2 / (kn sqrt(R*))` raised to 0.4), `k_act` at
-        // the current one. A pair's stiffness is computed in the pair's own
-        // orientation (the same bits seen from either disk) and summed per particle
-        // over the CSR entries in their fixed order.
+        // Normal stiffness of a contact, from the normal model: `k_pred` at the
+        // overlap its closing speed would reach (all of the pair's relative kinetic
+        // energy stored in the spring), `k_act` at the current one. A pair's stiffness
+        // is computed in the pair's own orientation (the same bits seen from either
+        // disk) and summed per particle over the CSR entries in their fixed order.
         let predict = matches!(core.time_step, TimeStep::Auto { .. });
         // `closing` is 0 when nothing is predicted: the first number is then the
         // current stiffness too, and unused.
-        #[inline(always)]
-        fn stiffness(kn: f64, delta: f64, closing: f64, rstar: f64, meff: f64) -> [f64; 2] {
-            let kk = kn * rstar.sqrt();
-            let dp = delta.max(0.0);
-            let sq = dp.sqrt();
-            // (delta_e)^0.5 with delta_e = X^0.4 is X^0.2.
-            let pred = if closing > 0.0 {
-                (dp * dp * sq + 1.25 * meff * closing * closing / kk).powf(0.2)
-            } else {
-                sq
-            };
-            [1.5 * kk * pred, 1.5 * kk * sq]
-        }
+        let stiffness = S::N::scan_stiffness;
         let len = core.len;
         let (ij, shift) = (&self.ij, &self.shift);
         let stiffness_of = |k: usize| -> [f64; 2] {
@@ -1157,6 +1222,22 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
         scan
     }
 
+    fn no_contact_period(&self, core: &Core, reference_pressure: Option<f64>) -> f64 {
+        let (kn, t) = (core.law.kn, core.thickness);
+        core.radius
+            .iter()
+            .zip(&core.inv_mass)
+            .map(|(&r, &im)| {
+                let rstar = 0.5 * r;
+                let delta = match reference_pressure {
+                    Some(p) => S::N::overlap_at_force(kn, rstar, p * 2.0 * r * t),
+                    None => 0.01 * r,
+                };
+                (1.0 / S::N::stiffness_per_mass(im, kn, delta, rstar)).sqrt()
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
     fn first_excessive_overlap(&self, core: &Core) -> Option<(usize, Partner, f64)> {
         let limit = core.limits.max_overlap_ratio;
         let mut worst: Option<(u32, Partner, f64)> = None;
@@ -1173,13 +1254,7 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
             }
         };
         for (k, &[i, j]) in self.ij.iter().enumerate() {
-            let s = geometry::shift_vector(self.shift[k], core.len);
-            let (a, b) = (
-                body(core, i as usize, [0.0, 0.0]),
-                body(core, j as usize, s),
-            );
-            let d = (b.x[0] - a.x[0]).hypot(b.x[1] - a.x[1]);
-            let ratio = (a.r + b.r - d) / a.r.min(b.r);
+            let ratio = self.pair_geometry(core, k).ratio;
             let (ii, jj) = if core.id[i as usize] < core.id[j as usize] {
                 (i as usize, j as usize)
             } else {
@@ -1189,11 +1264,9 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
         }
         for &(p, w) in &self.wp {
             let wall = &core.walls[w as usize];
-            let x = core.pos[p as usize];
-            let dist =
-                (x[0] - wall.point[0]) * wall.normal[0] + (x[1] - wall.point[1]) * wall.normal[1];
             let r = core.radius[p as usize];
-            consider(p as usize, Partner::Wall(w), (r - dist) / r);
+            let delta = cgeom::wall_overlap(core.pos[p as usize], r, wall.point, wall.normal);
+            consider(p as usize, Partner::Wall(w), delta / r);
         }
         worst.map(|(id, partner, ratio)| {
             let i = core.id.iter().position(|&x| x == id).unwrap_or(0);
@@ -1316,8 +1389,9 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
             + self.shift.capacity()
             + self.slots.capacity() * size_of::<PairForce<S::Q>>()
             + self.hist.capacity() * size_of::<S::H>()
+            + self.roll.capacity() * size_of::<RollOf<S>>()
             + self.wp.capacity() * size_of::<(u32, u32)>()
-            + self.wslots.capacity() * size_of::<WallSlot<S::H>>()
+            + self.wslots.capacity() * size_of::<WallSlotOf<S>>()
             + (self.offsets.capacity() + self.entries.capacity()) * 4
     }
 }

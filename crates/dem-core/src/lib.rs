@@ -29,8 +29,9 @@ pub mod validation;
 pub use engine::{Contact, ListState};
 pub use error::{DemError, Partner, Result};
 pub use scene::{
-    ContactConvention, Damping, Limits, Material, Neighbor, Periodic, Physics, Scene, TimeStep,
-    Wall, dense_periodic_packing, hexagonal_lattice, periodic_hex_packing, perturb,
+    ContactConvention, ContactModel, Damping, Limits, Material, Neighbor, Periodic, Physics,
+    RollingResistance, Scene, TimeStep, Wall, dense_periodic_packing, hexagonal_lattice,
+    periodic_hex_packing, perturb,
 };
 pub use sim::{PackingSummary, SimState, Simulation};
 pub use state::{EnergyBalance, StepStats, WallState};

@@ -1,10 +1,14 @@
 //! The public simulation object: builds the engine specialised to the scene, runs
 //! steps, chooses and checks the time step, and answers questions about the state.
 
-use crate::contact::{FrictionNoSpin, FrictionSpin, Frictionless, Lammps, LawParams};
+use crate::contact::normal::{Hertz, Linear, NormalModel};
+use crate::contact::rolling::Sds;
+use crate::contact::{FrictionNoSpin, FrictionSpin, Frictionless, Lammps, LawParams, Spec};
 use crate::engine::{Contact, ContactEngine, Engine, ListState};
 use crate::error::{DemError, Partner, Result};
-use crate::scene::{ContactConvention, Limits, Neighbor, Physics, Scene, TimeStep};
+use crate::scene::{
+    ContactConvention, ContactModel, Limits, Neighbor, Physics, RollingResistance, Scene, TimeStep,
+};
 use crate::state::{Core, EnergyBalance, StepStats, WallState};
 
 /// Time step used by an automatic scene with no particles, s (nothing depends on it).
@@ -56,25 +60,65 @@ impl std::fmt::Debug for Simulation {
     }
 }
 
-fn engine_for(physics: &Physics, convention: ContactConvention) -> Box<dyn ContactEngine> {
-    let lammps = convention == ContactConvention::Lammps;
-    match (
-        physics.friction,
-        physics.rotation,
-        physics.viscous_damping,
-        lammps,
-    ) {
-        // Frictionless contacts are the same under both conventions.
-        (false, _, false, _) => Box::new(Engine::<Frictionless, false>::new()),
-        (false, _, true, _) => Box::new(Engine::<Frictionless, true>::new()),
-        (true, false, false, false) => Box::new(Engine::<FrictionNoSpin, false>::new()),
-        (true, false, true, false) => Box::new(Engine::<FrictionNoSpin, true>::new()),
-        (true, true, false, false) => Box::new(Engine::<FrictionSpin, false>::new()),
-        (true, true, true, false) => Box::new(Engine::<FrictionSpin, true>::new()),
-        (true, false, false, true) => Box::new(Engine::<Lammps<FrictionNoSpin>, false>::new()),
-        (true, false, true, true) => Box::new(Engine::<Lammps<FrictionNoSpin>, true>::new()),
-        (true, true, false, true) => Box::new(Engine::<Lammps<FrictionSpin>, false>::new()),
-        (true, true, true, true) => Box::new(Engine::<Lammps<FrictionSpin>, true>::new()),
+/// The one place where a scene's choice of physics becomes a concrete law: the engine
+/// compiled for its normal model, its friction and rotation, its rolling resistance,
+/// its convention and its dashpots, so that a scene runs only the code it needs. A
+/// new sub-model is one arm here. The LAMMPS convention exists for Hertz without
+/// rolling (validation refuses the others), so only those engines are compiled with it.
+fn engine_for(
+    physics: &Physics,
+    convention: ContactConvention,
+    model: ContactModel,
+) -> Box<dyn ContactEngine> {
+    fn damped<S: Spec>(viscous: bool) -> Box<dyn ContactEngine> {
+        if viscous {
+            Box::new(Engine::<S, true>::new())
+        } else {
+            Box::new(Engine::<S, false>::new())
+        }
+    }
+    fn with_normal<N: NormalModel>(p: &Physics) -> Box<dyn ContactEngine> {
+        let v = p.viscous_damping;
+        match (p.friction, p.rotation, p.rolling) {
+            (false, _, _) => damped::<Frictionless<N>>(v),
+            (true, false, _) => damped::<FrictionNoSpin<N>>(v),
+            (true, true, false) => damped::<FrictionSpin<N>>(v),
+            (true, true, true) => damped::<FrictionSpin<N, Sds>>(v),
+        }
+    }
+    let v = physics.viscous_damping;
+    match (model, convention) {
+        (ContactModel::Hertz, ContactConvention::Lammps) => {
+            // Frictionless contacts are the same under both conventions.
+            match (physics.friction, physics.rotation) {
+                (false, _) => damped::<Frictionless>(v),
+                (true, false) => damped::<Lammps<FrictionNoSpin>>(v),
+                (true, true) => damped::<Lammps<FrictionSpin>>(v),
+            }
+        }
+        (ContactModel::Hertz, ContactConvention::Granhet) => with_normal::<Hertz>(physics),
+        (ContactModel::Linear, _) => with_normal::<Linear>(physics),
+    }
+}
+
+/// The coefficients the kernels read, from the scene's material and damping.
+fn law_params(m: &crate::scene::Material, damping: &crate::scene::Damping) -> LawParams {
+    let r = m.rolling.unwrap_or(RollingResistance {
+        stiffness: 0.0,
+        damping: 0.0,
+        friction: 0.0,
+    });
+    LawParams {
+        kn: m.kn,
+        ks: m.ks,
+        mu: m.friction,
+        mu_wall: m.wall_friction,
+        gamma_n: damping.viscous_normal,
+        beta_n: damping.normal_ratio,
+        beta_s: damping.shear_ratio,
+        kr: r.stiffness,
+        gamma_r: r.damping,
+        mu_r: r.friction,
     }
 }
 
@@ -135,13 +179,7 @@ impl Simulation {
             ref_pos,
             walls,
             damp_impulse: Vec::new(),
-            law: LawParams {
-                kn: m.kn,
-                ks: m.ks,
-                mu: m.friction,
-                mu_wall: m.wall_friction,
-                gamma_n: scene.damping.viscous_normal,
-            },
+            law: law_params(&m, &scene.damping),
             alpha: scene.damping.local,
             damping_flow: None,
             gravity: scene.gravity,
@@ -156,6 +194,7 @@ impl Simulation {
             neighbor: scene.neighbor,
             physics,
             convention: m.contact_convention,
+            model: m.model,
             thickness: m.thickness,
             dt: 0.0,
             dt_prev: 0.0,
@@ -168,7 +207,7 @@ impl Simulation {
             initial_energy: None,
         };
         let mut sim = Simulation {
-            engine: engine_for(&physics, m.contact_convention),
+            engine: engine_for(&physics, m.contact_convention, m.model),
             n_walls_moving_at_start: core.has_external_input(),
             core,
             failed: None,
@@ -219,20 +258,7 @@ impl Simulation {
                 if !dt.is_finite() {
                     // No contact yet: one contact with an equal disk at the expected
                     // overlap (SPEC section 2).
-                    let (kn, t) = (core.law.kn, core.thickness);
-                    dt = core
-                        .radius
-                        .iter()
-                        .zip(&core.inv_mass)
-                        .map(|(&r, &im)| {
-                            let kk = kn * (0.5 * r).sqrt();
-                            let delta = match reference_pressure {
-                                Some(p) => (p * 2.0 * r * t / kk).powf(2.0 / 3.0),
-                                None => 0.01 * r,
-                            };
-                            factor * (1.0 / (im * 1.5 * kk * delta.sqrt())).sqrt()
-                        })
-                        .fold(f64::INFINITY, f64::min);
+                    dt = factor * self.engine.no_contact_period(core, reference_pressure);
                 }
                 if scan.max_speed > 0.0 {
                     // No particle may cross more than half the skin in one step.
@@ -601,6 +627,12 @@ pub struct SimState {
     pub physics: Physics,
     /// Lever arms and history increment of frictional contacts.
     pub contact_convention: ContactConvention,
+    /// The normal contact model.
+    pub contact_model: ContactModel,
+    /// The linear model's critical damping ratios `[normal, shear]` (zero for Hertz).
+    pub damping_ratios: [f64; 2],
+    /// Rolling resistance, when the physics has it.
+    pub rolling: Option<RollingResistance>,
     /// Out-of-plane thickness, m.
     pub thickness: f64,
     /// Time step of the next step, s.
@@ -661,6 +693,13 @@ impl Simulation {
             neighbor: c.neighbor,
             physics: c.physics,
             contact_convention: c.convention,
+            contact_model: c.model,
+            damping_ratios: [c.law.beta_n, c.law.beta_s],
+            rolling: c.physics.rolling.then_some(RollingResistance {
+                stiffness: c.law.kr,
+                damping: c.law.gamma_r,
+                friction: c.law.mu_r,
+            }),
             thickness: c.thickness,
             dt: c.dt,
             dt_prev: c.dt_prev,
@@ -744,6 +783,16 @@ impl Simulation {
             ("lists.wall_torque", l.wall_torque.len(), nw),
             ("lists.wall_history", l.wall_history.len(), nw),
             ("lists.wall_normal_force", l.wall_normal_force.len(), nw),
+            (
+                "lists.pair_rolling",
+                l.pair_rolling.len(),
+                if s.physics.rolling { np } else { 0 },
+            ),
+            (
+                "lists.wall_rolling",
+                l.wall_rolling.len(),
+                if s.physics.rolling { nw } else { 0 },
+            ),
         ] {
             if got != expected {
                 return Err(DemError::LengthMismatch {
@@ -792,6 +841,11 @@ impl Simulation {
                 mu: s.law[2],
                 mu_wall: s.law[3],
                 gamma_n: s.law[4],
+                beta_n: s.damping_ratios[0],
+                beta_s: s.damping_ratios[1],
+                kr: s.rolling.map_or(0.0, |r| r.stiffness),
+                gamma_r: s.rolling.map_or(0.0, |r| r.damping),
+                mu_r: s.rolling.map_or(0.0, |r| r.friction),
             },
             alpha: s.local_damping,
             damping_flow: s.damping_flow,
@@ -807,6 +861,7 @@ impl Simulation {
             neighbor: s.neighbor,
             physics: s.physics,
             convention: s.contact_convention,
+            model: s.contact_model,
             thickness: s.thickness,
             dt: s.dt,
             dt_prev: s.dt_prev,
@@ -818,7 +873,7 @@ impl Simulation {
             energy: s.energy,
             initial_energy: s.initial_energy,
         };
-        let mut engine = engine_for(&s.physics, s.contact_convention);
+        let mut engine = engine_for(&s.physics, s.contact_convention, s.contact_model);
         engine.import_lists(&s.lists, n);
         let sim = Simulation {
             core,
@@ -1233,6 +1288,40 @@ fn check_state_values(s: &SimState) -> Result<()> {
             "state.law",
             format!("{:?}", s.law),
             "kn must be finite and > 0; ks, friction and damping finite and >= 0",
+        );
+    }
+    if !s.damping_ratios.iter().all(|&b| non_negative(b)) {
+        return bad(
+            "state.damping_ratios",
+            format!("{:?}", s.damping_ratios),
+            "must be finite and >= 0",
+        );
+    }
+    match (s.physics.rolling, s.rolling) {
+        (true, Some(r))
+            if r.stiffness.is_finite()
+                && r.stiffness > 0.0
+                && non_negative(r.damping)
+                && non_negative(r.friction)
+                && s.physics.friction
+                && s.physics.rotation => {}
+        (false, None) => {}
+        (_, r) => {
+            return bad(
+                "state.rolling",
+                format!("{r:?} with rolling physics {}", s.physics.rolling),
+                "rolling physics needs its parameters (stiffness > 0, damping and friction \
+                 >= 0), friction and rotation; no rolling physics, none",
+            );
+        }
+    }
+    if s.contact_convention == ContactConvention::Lammps
+        && (s.contact_model != ContactModel::Hertz || s.physics.rolling)
+    {
+        return bad(
+            "state.contact_convention",
+            "lammps".into(),
+            "the LAMMPS convention takes the Hertz model without rolling resistance",
         );
     }
     if !(s.local_damping.is_finite() && (0.0..1.0).contains(&s.local_damping)) {

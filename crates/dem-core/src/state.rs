@@ -2,7 +2,7 @@
 //! (particles are re-sorted along a Morton curve; `id` maps back to scene order).
 
 use crate::contact::LawParams;
-use crate::scene::{ContactConvention, Limits, Neighbor, Physics, TimeStep};
+use crate::scene::{ContactConvention, ContactModel, Limits, Neighbor, Physics, TimeStep};
 
 /// A wall's state.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -36,7 +36,8 @@ pub struct EnergyBalance {
     pub kinetic_translation: f64,
     /// Rotational kinetic energy, in the same form.
     pub kinetic_rotation: f64,
-    /// Elastic energy of the normal springs, `2/5 K delta^(5/2)` per contact.
+    /// Elastic energy of the normal springs: `2/5 K delta^(5/2)` per contact (Hertz),
+    /// `kn delta^2 / 2` (linear).
     pub elastic_normal: f64,
     /// Elastic energy of the tangential springs, `kt |DeltaS|^2 / 2` per contact.
     pub elastic_tangential: f64,
@@ -53,6 +54,11 @@ pub struct EnergyBalance {
     /// the history is projected onto the rotated tangent plane; neither is work of a
     /// force, so the law is not conservative by this amount (it can have either sign).
     pub tangential_coupling: f64,
+    /// Elastic energy of the rolling springs, `k_roll xi^2 / 2` per contact.
+    pub elastic_rolling: f64,
+    /// Energy dissipated by the rolling sliders, with what rolling springs held when
+    /// their contacts opened (the rolling dashpots count as viscous).
+    pub dissipated_rolling: f64,
 }
 
 impl EnergyBalance {
@@ -62,6 +68,7 @@ impl EnergyBalance {
             + self.kinetic_rotation
             + self.elastic_normal
             + self.elastic_tangential
+            + self.elastic_rolling
     }
 
     /// Mechanical energy plus everything dissipated, minus external work and the
@@ -71,6 +78,7 @@ impl EnergyBalance {
             + self.dissipated_friction
             + self.dissipated_local_damping
             + self.dissipated_viscous
+            + self.dissipated_rolling
             - self.external_work
             - self.tangential_coupling
     }
@@ -144,6 +152,8 @@ pub(crate) struct Core {
     pub physics: Physics,
     /// Lever arms and history increment of frictional contacts (it chose the engine).
     pub convention: ContactConvention,
+    /// The normal model (it chose the engine).
+    pub model: ContactModel,
     pub thickness: f64,
     pub dt: f64,
     pub dt_prev: f64,

@@ -215,6 +215,7 @@ fn declared_physics_may_not_drop_what_the_material_needs() {
         friction: false,
         rotation: true,
         viscous_damping: false,
+        rolling: false,
         track_energy: false,
     });
     assert_eq!(field_of(&err(s)), "physics.friction");
@@ -225,6 +226,7 @@ fn declared_physics_may_not_drop_what_the_material_needs() {
         friction: false,
         rotation: true,
         viscous_damping: false,
+        rolling: false,
         track_energy: false,
     });
     assert_eq!(field_of(&err(s)), "physics.viscous_damping");

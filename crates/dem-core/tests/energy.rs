@@ -46,6 +46,7 @@ fn frictional_damped_balance_closes() {
     scene.damping = Damping {
         local: 0.7,
         viscous_normal: 0.0,
+        ..Damping::default()
     };
     let mut physics = scene.physics();
     physics.track_energy = true;
@@ -76,6 +77,7 @@ fn viscous_balance_error(factor: f64, steps: u64) -> f64 {
     scene.damping = Damping {
         local: 0.0,
         viscous_normal: 2e3,
+        ..Damping::default()
     };
     scene.time_step = TimeStep::auto(factor);
     max_energy_error(scene, steps)

@@ -124,6 +124,7 @@ fn run(name: &str, convention: ContactConvention, track_energy: bool) -> Agreeme
         density: DENSITY,
         thickness: THICKNESS,
         contact_convention: convention,
+        ..Material::default()
     };
     // The same masses: LAMMPS's ball of the data file's density is the disk to rounding.
     for (m, &r) in column(start, "mass").iter().zip(&start.radii) {

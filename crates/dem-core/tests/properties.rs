@@ -172,6 +172,7 @@ fn build_scene(r: RawScene) -> Scene {
     scene.damping = Damping {
         local: r.damping[0],
         viscous_normal: r.damping[1],
+        ..Damping::default()
     };
     scene.time_step = if r.time_step.0 {
         TimeStep::Fixed(r.time_step.1)
@@ -199,6 +200,7 @@ fn build_scene(r: RawScene) -> Scene {
         friction: p[0],
         rotation: p[1],
         viscous_damping: p[2],
+        rolling: false,
         track_energy: p[3],
     });
     scene.limits = Limits {
@@ -801,6 +803,7 @@ fn small_scene() -> impl Strategy<Value = SmallScene> {
                 scene.damping = Damping {
                     local: alpha,
                     viscous_normal: gamma,
+                    ..Damping::default()
                 };
                 if gravity {
                     scene.gravity = [0.0, -9.81];

@@ -25,6 +25,7 @@ fn tangential_force_grows_with_the_spring_then_caps_at_coulomb() {
     scene.damping = Damping {
         local: 0.7,
         viscous_normal: 0.0,
+        ..Damping::default()
     };
     scene.gravity = [0.0, -g];
     let floor = Wall::new([-1.0, 0.0], [0.0, 1.0]);
@@ -35,6 +36,7 @@ fn tangential_force_grows_with_the_spring_then_caps_at_coulomb() {
         friction: true,
         rotation: false,
         viscous_damping: false,
+        rolling: false,
         track_energy: false,
     });
     let mut sim = Simulation::new(scene).unwrap();

@@ -2,7 +2,10 @@
 //! read-only float64 views and go out as new NumPy arrays that own Rust buffers (no
 //! second copy). Long runs release the GIL and check for Ctrl-C between batches.
 
-use dem_core::{ContactConvention, Damping, Material, Periodic, Physics, Scene, TimeStep, Wall};
+use dem_core::{
+    ContactConvention, ContactModel, Damping, Material, Periodic, Physics, RollingResistance,
+    Scene, TimeStep, Wall,
+};
 use ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
@@ -38,7 +41,8 @@ impl Simulation {
         wall_friction=0.0, density=2650.0, thickness=1.0, local_damping=0.7,
         viscous_damping=0.0, dt=None, dt_factor=0.2, gravity=(0.0, 0.0),
         periodic_x=None, periodic_y=None, walls=None, rotation=true,
-        track_energy=false, seed=1, contact_convention="granhet"
+        track_energy=false, seed=1, contact_convention="granhet", contact_model="hertz",
+        normal_damping_ratio=0.0, shear_damping_ratio=0.0, rolling=None
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -63,7 +67,20 @@ impl Simulation {
         track_energy: bool,
         seed: u64,
         contact_convention: &str,
+        contact_model: &str,
+        normal_damping_ratio: f64,
+        shear_damping_ratio: f64,
+        rolling: Option<(f64, f64, f64)>,
     ) -> PyResult<Self> {
+        let model = match contact_model {
+            "hertz" => ContactModel::Hertz,
+            "linear" => ContactModel::Linear,
+            other => {
+                return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                    "`contact_model` must be \"hertz\" or \"linear\", got {other:?}"
+                )));
+            }
+        };
         let contact_convention = match contact_convention {
             "granhet" => ContactConvention::Granhet,
             "lammps" => ContactConvention::Lammps,
@@ -85,10 +102,18 @@ impl Simulation {
             density,
             thickness,
             contact_convention,
+            model,
+            rolling: rolling.map(|(stiffness, damping, friction)| RollingResistance {
+                stiffness,
+                damping,
+                friction,
+            }),
         };
         scene.damping = Damping {
             local: local_damping,
             viscous_normal: viscous_damping,
+            normal_ratio: normal_damping_ratio,
+            shear_ratio: shear_damping_ratio,
         };
         scene.time_step = match dt {
             Some(dt) => TimeStep::Fixed(dt),
@@ -477,6 +502,8 @@ impl Simulation {
         d.set_item("dissipated_viscous", e.dissipated_viscous)?;
         d.set_item("external_work", e.external_work)?;
         d.set_item("tangential_coupling", e.tangential_coupling)?;
+        d.set_item("elastic_rolling", e.elastic_rolling)?;
+        d.set_item("dissipated_rolling", e.dissipated_rolling)?;
         d.set_item("total", e.total())?;
         Ok(Some(d))
     }
@@ -562,6 +589,8 @@ pub fn simulation_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     d.set_item("thickness", m.thickness)?;
     d.set_item("local_damping", dmp.local)?;
     d.set_item("viscous_damping", dmp.viscous_normal)?;
+    d.set_item("normal_damping_ratio", dmp.normal_ratio)?;
+    d.set_item("shear_damping_ratio", dmp.shear_ratio)?;
     // The engine's default step is automatic: its factor is `dt_factor`.
     if let TimeStep::Auto { factor, .. } = scene.time_step {
         d.set_item("dt_factor", factor)?;

@@ -1,16 +1,16 @@
-//! The disk–disk kernel of [`super::pair`] over [`LANES`] pairs at once, for the steps
-//! that do not track energy (all but diagnostic runs).
+//! The disk–disk [`super::kernel`] over [`LANES`] pairs at once, for the steps that
+//! do not track energy (all but diagnostic runs).
 //!
-//! The same operations in the same order as `pair`, without branches: every lane
-//! computes its pair as if the disks touched, and the lanes that are apart select
-//! zeros at the end. Each lane's result is therefore bit for bit that of `pair`: IEEE
-//! square root and division are exactly rounded in vector and scalar units alike, and
-//! Rust never fuses a multiply and an add. The tests below check it on random pairs of
-//! every kind (apart, sticking, sliding, coincident, viscous). Written as loops over
+//! Each lane runs the kernel itself, in its branch-free form: every lane computes its
+//! pair as if the disks touched, and the lanes that are apart select zeros at the end.
+//! Each lane's result is therefore bit for bit that of the scalar call: IEEE square
+//! root and division are exactly rounded in vector and scalar units alike, and Rust
+//! never fuses a multiply and an add. The tests below check it on random pairs of
+//! every kind (apart, sticking, sliding, coincident, viscous). Written as a loop over
 //! fixed-size lanes, the kernel compiles to vector instructions; the engine calls it
 //! from functions compiled for AVX2 or AVX-512 where the processor has them.
 
-use super::{LawParams, Spec};
+use super::{Body, LawParams, Slot, SlotOf, Spec, StepCtx, Store1, Store2};
 
 /// Pairs per kernel call: two AVX-512 registers of f64, four of AVX2, so that
 /// independent square roots and divisions overlap (16 ran 1.15x faster than 8 on the
@@ -18,7 +18,7 @@ use super::{LawParams, Spec};
 pub(crate) const LANES: usize = 16;
 
 /// The two bodies of each lane's pair (`b` already shifted to the periodic image that
-/// `a` meets) and the pair's tangential history.
+/// `a` meets) and the pair's tangential and rolling histories.
 #[derive(Clone, Copy, Default, Debug)]
 pub(crate) struct PairIn {
     pub ax: [f64; LANES],
@@ -37,9 +37,10 @@ pub(crate) struct PairIn {
     pub bim: [f64; LANES],
     pub hx: [f64; LANES],
     pub hy: [f64; LANES],
+    pub xi: [f64; LANES],
 }
 
-/// Each lane's slot contents and what `pair` reports besides the energies.
+/// Each lane's slot contents and what the kernel reports besides the energies.
 #[derive(Clone, Copy, Default)]
 pub(crate) struct PairOut {
     /// Force on `a`, N.
@@ -51,6 +52,8 @@ pub(crate) struct PairOut {
     /// New tangential history, m.
     pub hx: [f64; LANES],
     pub hy: [f64; LANES],
+    /// New rolling displacement, m.
+    pub xi: [f64; LANES],
     /// Normal force magnitude, N.
     pub fnm: [f64; LANES],
     /// Overlap over the smaller radius (0 when apart).
@@ -61,9 +64,9 @@ pub(crate) struct PairOut {
     pub bad: [bool; LANES],
 }
 
-/// `pair::<S, V>` without energy terms, over all lanes (see the module comment).
-/// `hdt` is the time the tangential velocity is integrated over,
-/// [`Spec::history_dt`] of the step.
+/// [`super::kernel`] without energy terms, over all lanes (see the module comment).
+/// `hdt` is the time the histories are integrated over, [`Spec::history_dt`] of the
+/// step.
 #[inline(always)]
 pub(crate) fn pair_lanes<S: Spec, const V: bool>(
     law: &LawParams,
@@ -72,89 +75,69 @@ pub(crate) fn pair_lanes<S: Spec, const V: bool>(
     p: &PairIn,
     o: &mut PairOut,
 ) {
+    // Without `TRACK` the kernel reads only `hdt` of the step.
+    let ctx = StepCtx {
+        dt: hdt,
+        dt_prev: hdt,
+        track: false,
+    };
     for l in 0..LANES {
-        let dx = [p.bx[l] - p.ax[l], p.by[l] - p.ay[l]];
-        let d2 = dx[0] * dx[0] + dx[1] * dx[1];
-        let (ar, br) = (p.ar[l], p.br[l]);
-        let rsum = ar + br;
-        let apart = d2 >= rsum * rsum;
-        let d = d2.sqrt();
-        let ratio = (rsum - d) / ar.min(br);
-        let inv_d = 1.0 / d;
-        let n = if d > 0.0 {
-            [dx[0] * inv_d, dx[1] * inv_d]
-        } else {
-            [1.0, 0.0]
+        let a = Body {
+            x: [p.ax[l], p.ay[l]],
+            v: [p.avx[l], p.avy[l]],
+            w: p.aw[l],
+            r: p.ar[l],
+            inv_m: p.aim[l],
         };
-        let delta = rsum - d;
-        let rstar = ar * br / rsum;
-        let sq = (delta * rstar).sqrt();
-        let mut fn_mag = law.kn * delta * sq;
-        let vr = [p.avx[l] - p.bvx[l], p.avy[l] - p.bvy[l]];
-        let vn = vr[0] * n[0] + vr[1] * n[1];
-        if V {
-            let meff = 1.0 / (p.aim[l] + p.bim[l]);
-            let c = sq * meff * law.gamma_n;
-            fn_mag += c * vn;
-        }
-        let mut f = [-fn_mag * n[0], -fn_mag * n[1]];
-        let (mut q, mut h, mut sliding) = ([0.0, 0.0], [0.0, 0.0], false);
-        if S::FRICTION {
-            let (li, lj) = S::lever_arms(ar, br, delta);
-            let t = [-n[1], n[0]];
-            let mut vt = [vr[0] - vn * n[0], vr[1] - vn * n[1]];
-            if S::ROTATION {
-                let ws = p.aw[l] * li + p.bw[l] * lj;
-                vt = [vt[0] + ws * t[0], vt[1] + ws * t[1]];
-            }
-            let kt = law.ks * sq;
-            let cap = law.mu * fn_mag.abs();
-            let s1 = [p.hx[l] + vt[0] * hdt, p.hy[l] + vt[1] * hdt];
-            let sn = s1[0] * n[0] + s1[1] * n[1];
-            let s = [s1[0] - sn * n[0], s1[1] - sn * n[1]];
-            let ft = [-kt * s[0], -kt * s[1]];
-            let fs2 = ft[0] * ft[0] + ft[1] * ft[1];
-            sliding = fs2 > cap * cap;
-            let fs = fs2.sqrt();
-            let scale = if fs > 0.0 { cap / fs } else { 0.0 };
-            let (s, ft) = if sliding {
-                ([s[0] * scale, s[1] * scale], [ft[0] * scale, ft[1] * scale])
-            } else {
-                (s, ft)
-            };
-            h = s;
-            f = [f[0] + ft[0], f[1] + ft[1]];
-            if S::ROTATION {
-                let c = n[0] * ft[1] - n[1] * ft[0];
-                q = [li * c, lj * c];
-            }
-        }
-        let keep = |v: f64| if apart { 0.0 } else { v };
-        o.fx[l] = keep(f[0]);
-        o.fy[l] = keep(f[1]);
-        o.qi[l] = keep(q[0]);
-        o.qj[l] = keep(q[1]);
-        o.hx[l] = keep(h[0]);
-        o.hy[l] = keep(h[1]);
-        o.fnm[l] = keep(fn_mag);
-        o.ratio[l] = keep(ratio);
-        o.sliding[l] = !apart && sliding;
+        let b = Body {
+            x: [p.bx[l], p.by[l]],
+            v: [p.bvx[l], p.bvy[l]],
+            w: p.bw[l],
+            r: p.br[l],
+            inv_m: p.bim[l],
+        };
+        let mut slot = SlotOf::<S>::default();
+        slot.h.set([p.hx[l], p.hy[l]]);
+        slot.r.set(p.xi[l]);
+        let out = super::kernel::<S, V, false>(law, &ctx, hdt, &a, &b, &mut slot);
+        let Slot { f, q, h, r, fn_mag } = slot;
+        let (q, h, r): ([f64; 2], [f64; 2], f64) = (q.get(), h.get(), r.get());
+        o.fx[l] = f[0];
+        o.fy[l] = f[1];
+        o.qi[l] = q[0];
+        o.qj[l] = q[1];
+        o.hx[l] = h[0];
+        o.hy[l] = h[1];
+        o.xi[l] = r;
+        o.fnm[l] = fn_mag;
+        o.ratio[l] = out.ratio;
+        o.sliding[l] = out.sliding;
         o.bad[l] = o.ratio[l] > limit || !(o.fx[l].is_finite() && o.fy[l].is_finite());
     }
 }
 
 #[cfg(test)]
 mod tests {
+    use super::super::normal::{Hertz, Linear};
+    use super::super::rolling::Sds;
     use super::super::{
-        Body, FrictionNoSpin, FrictionSpin, Frictionless, Lammps, Slot, StepCtx, Store2, pair,
+        Body, FrictionNoSpin, FrictionSpin, Frictionless, Lammps, SlotOf, StepCtx, Store1, Store2,
+        pair,
     };
     use super::*;
     use crate::rng::Rng;
 
-    /// The contact tests' law with viscous damping (used by the `V = true` kernels).
+    /// The contact tests' law with viscous damping (used by the `V = true` kernels),
+    /// the linear model's damping ratios and rolling resistance (read by the kernels
+    /// that have them).
     fn law() -> LawParams {
         LawParams {
             gamma_n: 0.4,
+            beta_n: 0.3,
+            beta_s: 0.2,
+            kr: 2e7,
+            gamma_r: 5.0,
+            mu_r: 0.05,
             ..super::super::tests::law()
         }
     }
@@ -191,6 +174,7 @@ mod tests {
             p.bim[l] = 10.0 + 100.0 * rng.uniform();
             p.hx[l] = 1e-5 * rng.uniform() - 5e-6;
             p.hy[l] = 1e-5 * rng.uniform() - 5e-6;
+            p.xi[l] = 1e-5 * rng.uniform() - 5e-6;
         }
         p
     }
@@ -237,8 +221,9 @@ mod tests {
                 r: p.br[l],
                 inv_m: p.bim[l],
             };
-            let mut slot = Slot::<S::H, S::Q>::default();
+            let mut slot = SlotOf::<S>::default();
             slot.h.set([p.hx[l], p.hy[l]]);
+            slot.r.set(p.xi[l]);
             let out = pair::<S, V>(&law, &ctx, &a, &b, &mut slot);
             // Bits, except that any NaN equals any NaN: neither IEEE nor Rust fixes
             // the sign or payload of a NaN a vector unit produces.
@@ -253,6 +238,11 @@ mod tests {
                 bits(slot.h.get()),
                 bits([o.hx[l], o.hy[l]]),
                 "history, lane {l}"
+            );
+            assert_eq!(
+                bits([slot.r.get(), 0.0]),
+                bits([o.xi[l], 0.0]),
+                "rolling displacement, lane {l}"
             );
             assert_eq!(
                 bits([slot.fn_mag, out.ratio]),
@@ -287,7 +277,7 @@ mod tests {
     fn compare_instruction_sets<S: Spec, const V: bool>(p: &PairIn, dt: f64) -> usize {
         let bits = |o: &PairOut| {
             let mut v = Vec::new();
-            for a in [o.fx, o.fy, o.qi, o.qj, o.hx, o.hy, o.fnm, o.ratio] {
+            for a in [o.fx, o.fy, o.qi, o.qj, o.hx, o.hy, o.xi, o.fnm, o.ratio] {
                 v.extend(a.iter().map(|x| x.to_bits()));
             }
             v.extend(o.sliding.iter().chain(&o.bad).map(|&b| b as u64));
@@ -325,6 +315,8 @@ mod tests {
                 checked += compare_instruction_sets::<FrictionSpin, true>(&p, dt);
                 checked += compare_instruction_sets::<Frictionless, false>(&p, dt);
                 checked += compare_instruction_sets::<Lammps<FrictionSpin>, false>(&p, dt);
+                checked += compare_instruction_sets::<FrictionSpin<Linear, Sds>, true>(&p, dt);
+                checked += compare_instruction_sets::<FrictionSpin<Hertz, Sds>, false>(&p, dt);
             }
         }
         // Zero only on a processor with neither extension (nothing to compare).
@@ -365,6 +357,9 @@ mod tests {
             compare_after::<Lammps<FrictionSpin>, false>(&p, dt, 0.0);
             compare_after::<Lammps<FrictionSpin>, true>(&p, dt, dt);
             compare_after::<Lammps<FrictionNoSpin>, false>(&p, dt, 0.5 * dt);
+            compare::<FrictionSpin<Linear>, true>(&p, dt);
+            compare::<FrictionSpin<Hertz, Sds>, true>(&p, dt);
+            compare::<FrictionSpin<Linear, Sds>, false>(&p, dt);
         }
     }
 
@@ -406,6 +401,13 @@ mod tests {
                 compare::<FrictionNoSpin, true>(&p, dt);
                 compare::<Frictionless, false>(&p, dt);
                 compare::<Frictionless, true>(&p, dt);
+                compare::<Frictionless<Linear>, true>(&p, dt);
+                compare::<FrictionNoSpin<Linear>, true>(&p, dt);
+                compare::<FrictionSpin<Linear>, false>(&p, dt);
+                compare::<FrictionSpin<Linear>, true>(&p, dt);
+                compare::<FrictionSpin<Hertz, Sds>, false>(&p, dt);
+                compare::<FrictionSpin<Hertz, Sds>, true>(&p, dt);
+                compare::<FrictionSpin<Linear, Sds>, true>(&p, dt);
                 totals[0] += t;
                 totals[1] += s;
                 totals[2] += LANES - t;

@@ -1,28 +1,51 @@
-//! The contact law of SPEC Eq. 2, composed of parts chosen by the scene.
+//! The contact law of SPEC Eq. 2 and its alternatives, composed of sub-models in the
+//! manner of LAMMPS GRANULAR's normal / damping / tangential / rolling models:
 //!
-//! - normal: Hertz in the `gran/hertz/history` form `F_n = sqrt(delta R*) kn delta`,
-//!   optionally with viscous damping `- sqrt(delta R*) m_eff gamma_n v_n`;
-//! - tangential: a spring on the displacement `DeltaS_t` accumulated since the contact
-//!   formed, `F_t = - sqrt(delta R*) ks DeltaS_t`, capped by Coulomb `mu |F_n|`;
+//! - [`geometry`]: overlap, normal and `R*`, computed once per evaluation;
+//! - [`normal`]: the normal model, Hertz in the `gran/hertz/history` form (the
+//!   default, [`normal::Hertz`]) or the linear spring–dashpot ([`normal::Linear`]),
+//!   each with its normal dashpot; it also gives the stiffness the time-step scan, the
+//!   servo and the estimate before contact read;
+//! - [`tangential`]: a history spring of stiffness `ks` times the normal model's scale,
+//!   capped by Coulomb `mu |F_n|`, with the linear model's shear dashpot;
+//! - [`rolling`]: none, or LAMMPS `rolling sds`;
 //! - torque: `F_t` acts at the contact point, `r_i - delta/2` from each centre (the
 //!   default convention; LAMMPS's takes the full radii, see [`Lammps`]).
 //!
 //! [`Spec`] selects at compile time what a scene keeps: a frictionless scene's slots
 //! hold no history and no torque ([`Nothing`] is zero-sized), and the tangential code
-//! is not compiled into its loop. [`Lammps`] wraps a frictional choice in the
-//! convention of LAMMPS `pair gran/hertz/history` (see
-//! [`crate::scene::ContactConvention`]): the full radii as the lever arms of the spin
-//! terms and of the torques, and a history increment over the step that brought the
-//! positions here (none at a run's first evaluation, as LAMMPS's setup).
+//! is not compiled into its loop; a scene without rolling resistance carries no rolling
+//! history. [`Lammps`] wraps a frictional choice in the convention of LAMMPS
+//! `pair gran/hertz/history` (see [`crate::scene::ContactConvention`]). The one place
+//! a scene's choice becomes a concrete law is `engine_for` in [`crate::sim`].
+//!
+//! One kernel, [`kernel`], serves the scalar path (energies tracked) and the 16-lane
+//! path of [`lanes`] (which calls it per lane), so the two cannot drift.
 
+pub(crate) mod geometry;
 pub(crate) mod lanes;
+pub(crate) mod normal;
 #[cfg(test)]
 mod properties;
+pub(crate) mod rolling;
+pub(crate) mod tangential;
+
+use std::marker::PhantomData;
+
+use geometry::PairGeometry;
+use normal::{Hertz, NormalModel};
+use rolling::{NoRolling, RollingModel};
 
 /// Storage of two numbers that may be absent: `[f64; 2]` or the zero-sized [`Nothing`].
 pub(crate) trait Store2: Copy + Default + Send + Sync + 'static {
     fn get(&self) -> [f64; 2];
     fn set(&mut self, v: [f64; 2]);
+}
+
+/// Storage of one number that may be absent: `f64` or [`Nothing`].
+pub(crate) trait Store1: Copy + Default + Send + Sync + 'static {
+    fn get(&self) -> f64;
+    fn set(&mut self, v: f64);
 }
 
 /// Zero-sized stand-in for data a scene does not need.
@@ -38,6 +61,15 @@ impl Store2 for Nothing {
     fn set(&mut self, _: [f64; 2]) {}
 }
 
+impl Store1 for Nothing {
+    #[inline(always)]
+    fn get(&self) -> f64 {
+        0.0
+    }
+    #[inline(always)]
+    fn set(&mut self, _: f64) {}
+}
+
 impl Store2 for [f64; 2] {
     #[inline(always)]
     fn get(&self) -> [f64; 2] {
@@ -45,6 +77,17 @@ impl Store2 for [f64; 2] {
     }
     #[inline(always)]
     fn set(&mut self, v: [f64; 2]) {
+        *self = v;
+    }
+}
+
+impl Store1 for f64 {
+    #[inline(always)]
+    fn get(&self) -> f64 {
+        *self
+    }
+    #[inline(always)]
+    fn set(&mut self, v: f64) {
         *self = v;
     }
 }
@@ -59,6 +102,10 @@ pub(crate) trait Spec: Send + Sync + 'static {
     type H: Store2;
     /// Torques of a pair on its two particles.
     type Q: Store2;
+    /// The normal model.
+    type N: NormalModel;
+    /// The rolling model.
+    type R: RollingModel;
     /// The LAMMPS convention ([`Lammps`]): full radii as lever arms, history
     /// increments over the previous step.
     const LAMMPS: bool = false;
@@ -85,59 +132,75 @@ pub(crate) trait Spec: Send + Sync + 'static {
     }
 }
 
+/// The rolling displacement storage of a [`Spec`].
+pub(crate) type RollOf<S> = <<S as Spec>::R as RollingModel>::S;
+
+/// The pair slot of a [`Spec`].
+pub(crate) type SlotOf<S> = Slot<<S as Spec>::H, <S as Spec>::Q, RollOf<S>>;
+
 /// No friction: no history, no torque.
-pub(crate) struct Frictionless;
-impl Spec for Frictionless {
+pub(crate) struct Frictionless<N = Hertz>(PhantomData<N>);
+impl<N: NormalModel> Spec for Frictionless<N> {
     const FRICTION: bool = false;
     const ROTATION: bool = false;
     type H = Nothing;
     type Q = Nothing;
+    type N = N;
+    type R = NoRolling;
 }
 
 /// Friction on particles that do not rotate.
-pub(crate) struct FrictionNoSpin;
-impl Spec for FrictionNoSpin {
+pub(crate) struct FrictionNoSpin<N = Hertz>(PhantomData<N>);
+impl<N: NormalModel> Spec for FrictionNoSpin<N> {
     const FRICTION: bool = true;
     const ROTATION: bool = false;
     type H = [f64; 2];
     type Q = Nothing;
+    type N = N;
+    type R = NoRolling;
 }
 
-/// Friction with rotation: the general kernel.
-pub(crate) struct FrictionSpin;
-impl Spec for FrictionSpin {
+/// Friction with rotation, and rolling resistance when `R` has it: the general kernel.
+pub(crate) struct FrictionSpin<N = Hertz, R = NoRolling>(PhantomData<(N, R)>);
+impl<N: NormalModel, R: RollingModel> Spec for FrictionSpin<N, R> {
     const FRICTION: bool = true;
     const ROTATION: bool = true;
     type H = [f64; 2];
     type Q = [f64; 2];
+    type N = N;
+    type R = R;
 }
 
 /// A frictional choice `S` under the LAMMPS convention (frictionless contacts have no
 /// convention to choose: their forces do not depend on it).
-pub(crate) struct Lammps<S>(std::marker::PhantomData<S>);
+pub(crate) struct Lammps<S>(PhantomData<S>);
 impl<S: Spec> Spec for Lammps<S> {
     const FRICTION: bool = S::FRICTION;
     const ROTATION: bool = S::ROTATION;
     type H = S::H;
     type Q = S::Q;
+    type N = S::N;
+    type R = S::R;
     const LAMMPS: bool = true;
 }
 
 /// Per-pair state and output: force on the first particle, torques on both, history.
 #[derive(Clone, Copy, Default, Debug)]
-pub(crate) struct Slot<H: Store2, Q: Store2> {
+pub(crate) struct Slot<H: Store2, Q: Store2, R: Store1 = Nothing> {
     /// Contact force on particle i (j gets the opposite), N.
     pub f: [f64; 2],
     /// Torques on i and j, N m.
     pub q: Q,
     /// Tangential displacement of i relative to j, m.
     pub h: H,
+    /// Rolling displacement of i relative to j along the tangent, m.
+    pub r: R,
     /// Normal force magnitude, N (0 when apart).
     pub fn_mag: f64,
 }
 
-/// What the engine keeps of a pair's [`Slot`] besides its history (which it keeps in
-/// an array of its own, so that a list rebuild can free these outputs first and a
+/// What the engine keeps of a pair's [`Slot`] besides its histories (which it keeps
+/// in arrays of their own, so that a list rebuild can free these outputs first and a
 /// gather reads only them).
 #[derive(Clone, Copy, Default, Debug)]
 pub(crate) struct PairForce<Q: Store2> {
@@ -152,7 +215,7 @@ pub(crate) struct PairForce<Q: Store2> {
 impl<Q: Store2> PairForce<Q> {
     /// The outputs of a slot the kernel wrote.
     #[inline(always)]
-    pub fn of<H: Store2>(slot: &Slot<H, Q>) -> Self {
+    pub fn of<H: Store2, R: Store1>(slot: &Slot<H, Q, R>) -> Self {
         PairForce {
             f: slot.f,
             q: slot.q,
@@ -163,25 +226,40 @@ impl<Q: Store2> PairForce<Q> {
 
 /// Per-wall-contact state and output.
 #[derive(Clone, Copy, Default, Debug)]
-pub(crate) struct WallSlot<H: Store2> {
+pub(crate) struct WallSlot<H: Store2, R: Store1 = Nothing> {
     /// Force on the particle, N (the wall gets the opposite).
     pub f: [f64; 2],
     /// Torque on the particle, N m.
     pub t: f64,
     /// Tangential displacement of the particle relative to the wall, m.
     pub h: H,
+    /// Rolling displacement of the particle relative to the wall, m.
+    pub r: R,
     /// Normal force magnitude, N.
     pub fn_mag: f64,
 }
 
+/// The wall slot of a [`Spec`].
+pub(crate) type WallSlotOf<S> = WallSlot<<S as Spec>::H, RollOf<S>>;
+
 /// Coefficients the kernels read.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct LawParams {
+    /// Normal coefficient: Pa for Hertz, N/m for the linear model.
     pub kn: f64,
+    /// Tangential coefficient, in the units of `kn`.
     pub ks: f64,
     pub mu: f64,
     pub mu_wall: f64,
+    /// Hertz's viscous normal damping, 1/(m s).
     pub gamma_n: f64,
+    /// The linear model's normal and shear critical damping ratios.
+    pub beta_n: f64,
+    pub beta_s: f64,
+    /// Rolling stiffness, N/m, damping, N s/m, and limit (rolling models only).
+    pub kr: f64,
+    pub gamma_r: f64,
+    pub mu_r: f64,
 }
 
 /// What a kernel needs to know about the step.
@@ -214,9 +292,15 @@ pub(crate) struct KernelOut {
     pub elastic_n: f64,
     /// Elastic energy of the tangential spring, J.
     pub elastic_t: f64,
+    /// Elastic energy of the rolling spring, J.
+    pub elastic_r: f64,
     /// Energy dissipated by Coulomb sliding in this evaluation, J.
     pub slip: f64,
-    /// Energy dissipated by viscous normal damping in this evaluation, J.
+    /// Energy dissipated by the rolling slider (and released by a rolling spring
+    /// whose contact opened) in this evaluation, J.
+    pub slip_r: f64,
+    /// Energy dissipated by the dashpots (normal, shear, rolling) in this
+    /// evaluation, J.
     pub viscous: f64,
     /// Energy the tangential spring gained without work in this evaluation, J: from its
     /// stiffness `ks sqrt(delta R*)` changing with the overlap (Eq. 2 has no potential
@@ -231,147 +315,79 @@ fn cross(a: [f64; 2], b: [f64; 2]) -> f64 {
     a[0] * b[1] - a[1] * b[0]
 }
 
-/// Tangential spring with Coulomb cap. `vt` is the tangential relative velocity of
-/// the first body at the contact, integrated over `hdt`, `n` the normal,
-/// `kt = ks sqrt(delta R*)` and `kt_old` the stiffness at the previous step (for the
-/// energy terms only). Returns the tangential force on the first body and updates `h`.
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn tangential(
-    h: &mut [f64; 2],
-    vt: [f64; 2],
-    hdt: f64,
-    n: [f64; 2],
-    ctx: &StepCtx,
-    kt: f64,
-    kt_old: f64,
-    cap: f64,
-    out: &mut KernelOut,
-) -> [f64; 2] {
-    // Accumulate, then remove the component along the current normal (SPEC, LAMMPS).
-    let s1 = [h[0] + vt[0] * hdt, h[1] + vt[1] * hdt];
-    let sn = s1[0] * n[0] + s1[1] * n[1];
-    let mut s = [s1[0] - sn * n[0], s1[1] - sn * n[1]];
-    let s2_sq = s[0] * s[0] + s[1] * s[1];
-    if ctx.track {
-        // Against the work v_in . (F_k dt + F_(k-1) dt) / 2 the scheme books, a spring
-        // whose stiffness goes from kt_old to kt gains (kt - kt_old) S_new . S_old / 2
-        // exactly; the projection removes kt_old |s1 - s2|^2 / 2 more.
-        let s1_sq = s1[0] * s1[0] + s1[1] * s1[1];
-        out.coupling =
-            0.5 * kt_old * (s2_sq - s1_sq) + 0.5 * (kt - kt_old) * (s[0] * h[0] + s[1] * h[1]);
-    }
-    let mut ft = [-kt * s[0], -kt * s[1]];
-    // Squares compared, so a sticking contact (most of them) takes no square root;
-    // sqrt of the sum of squares, not hypot: forces are far from overflow, and libm
-    // hypot was a quarter of the step time.
-    let fs2 = ft[0] * ft[0] + ft[1] * ft[1];
-    if fs2 > cap * cap {
-        // Sliding: scale the spring back onto the Coulomb circle.
-        let fs = fs2.sqrt();
-        let scale = if fs > 0.0 { cap / fs } else { 0.0 };
-        let s2 = s;
-        s = [s[0] * scale, s[1] * scale];
-        ft = [ft[0] * scale, ft[1] * scale];
-        if ctx.track {
-            // What the scheme's work identity leaves to the slider: with s3 = scale s2,
-            // kt (1 - scale) s2 . (s3 + s_old) / 2 (for steady sliding, cap times the
-            // slip length; zero when mu = 0, as no force did work).
-            out.slip = 0.5 * kt * (1.0 - scale) * (s2[0] * (s[0] + h[0]) + s2[1] * (s[1] + h[1]));
-        }
-        out.sliding = true;
-    }
-    out.elastic_t = 0.5 * kt * (s[0] * s[0] + s[1] * s[1]);
-    *h = s;
-    ft
-}
-
-/// Energy released without work when a contact opens, against the scheme's work
-/// identity: the spring held `kt_old |h|^2 / 2`, and its last force `-kt_old h` still
-/// acts over this step's tangential slip `vt dt`. `vr` is the relative velocity of the
-/// first body, `n` the normal, `ws` the spin term `w_i r_i + w_j r_j` (0 without
-/// rotation).
-#[inline]
-fn released_spring(kt_old: f64, h: [f64; 2], vr: [f64; 2], n: [f64; 2], ws: f64, dt: f64) -> f64 {
-    let vn = vr[0] * n[0] + vr[1] * n[1];
-    let vt = [vr[0] - vn * n[0] - ws * n[1], vr[1] - vn * n[1] + ws * n[0]];
-    -0.5 * kt_old * (h[0] * h[0] + h[1] * h[1] + (h[0] * vt[0] + h[1] * vt[1]) * dt)
-}
-
-/// Disk–disk contact. `b` is already shifted to the periodic image that `a` meets.
-/// Writes the slot (zeroed when apart, which also drops the history).
+/// Disk–disk contact, energies tracked or not as `ctx.track` says (the tests' entry;
+/// the engine calls [`kernel`] with the choice made at compile time). `b` is already
+/// shifted to the periodic image that `a` meets. Writes the slot (zeroed when apart,
+/// which also drops the histories).
+#[cfg(test)]
 #[inline(always)]
 pub(crate) fn pair<S: Spec, const V: bool>(
     law: &LawParams,
     ctx: &StepCtx,
     a: &Body,
     b: &Body,
-    slot: &mut Slot<S::H, S::Q>,
+    slot: &mut SlotOf<S>,
 ) -> KernelOut {
-    let dx = [b.x[0] - a.x[0], b.x[1] - a.x[1]];
-    let d2 = dx[0] * dx[0] + dx[1] * dx[1];
-    let rsum = a.r + b.r;
+    if ctx.track {
+        kernel::<S, V, true>(law, ctx, S::history_dt(ctx), a, b, slot)
+    } else {
+        kernel::<S, V, false>(law, ctx, S::history_dt(ctx), a, b, slot)
+    }
+}
+
+/// The disk–disk kernel: every sub-model of `S` on one pair, `hdt` the time the
+/// histories integrate over ([`Spec::history_dt`]). Without `TRACK` it has no branch
+/// on the data: a pair that is apart is computed as if it touched and its outputs are
+/// selected to zero at the end, so [`lanes`] can run it on 16 pairs in vector
+/// instructions. With `TRACK` (energy bookkeeping, read from `ctx`) a pair that is
+/// apart returns early with the energy its springs released; the forces are the same
+/// bits either way (the energy terms only read them).
+#[inline(always)]
+pub(crate) fn kernel<S: Spec, const V: bool, const TRACK: bool>(
+    law: &LawParams,
+    ctx: &StepCtx,
+    hdt: f64,
+    a: &Body,
+    b: &Body,
+    slot: &mut SlotOf<S>,
+) -> KernelOut {
+    let g = PairGeometry::new(a.x, a.r, b.x, b.r);
     let mut out = KernelOut::default();
-    if d2 >= rsum * rsum {
-        if S::FRICTION && ctx.track {
-            // The contact opened: the spring energy it still held is released
-            // without work (its stiffness dropped to zero at fixed DeltaS_t).
-            let h = slot.h.get();
-            if h != [0.0, 0.0] {
-                let t = ctx.dt_prev;
-                let ex = dx[0] - (b.v[0] - a.v[0]) * t;
-                let ey = dx[1] - (b.v[1] - a.v[1]) * t;
-                let delta_old = (rsum - ex.hypot(ey)).max(0.0);
-                // `R*` rounded as the touching branch rounds it: `a.r * b.r` first, so
-                // the result does not depend on which disk comes first.
-                let rstar = a.r * b.r / rsum;
-                let kt_old = law.ks * (delta_old * rstar).sqrt();
-                let d = d2.sqrt();
-                let n = [dx[0] / d, dx[1] / d];
-                let vr = [a.v[0] - b.v[0], a.v[1] - b.v[1]];
-                let ws = if S::ROTATION {
-                    a.w * a.r + b.w * b.r
-                } else {
-                    0.0
-                };
-                out.coupling = released_spring(kt_old, h, vr, n, ws, ctx.dt);
-            }
-        }
-        *slot = Slot::default();
+    if TRACK && g.apart {
+        released_pair::<S>(law, ctx, a, b, &g, slot, &mut out);
+        *slot = SlotOf::<S>::default();
         return out;
     }
-    let d = d2.sqrt();
-    out.ratio = (rsum - d) / a.r.min(b.r);
-    // Coincident centres have no direction; +x is used so the result stays finite.
-    let n = if d > 0.0 {
-        let inv_d = 1.0 / d;
-        [dx[0] * inv_d, dx[1] * inv_d]
-    } else {
-        [1.0, 0.0]
-    };
-    let delta = rsum - d;
-    let rstar = a.r * b.r / rsum;
-    let sq = (delta * rstar).sqrt();
+    let n = g.n;
+    let delta = g.delta;
+    let sq = S::N::scale(delta, g.rstar);
     let mut fn_mag = law.kn * delta * sq;
-    out.elastic_n = 0.4 * fn_mag * delta;
+    if TRACK {
+        out.elastic_n = S::N::energy(fn_mag, delta);
+    }
     let vr = [a.v[0] - b.v[0], a.v[1] - b.v[1]];
     let vn = vr[0] * n[0] + vr[1] * n[1];
+    // The effective mass (only dashpots read it).
+    let meff = if V { 1.0 / (a.inv_m + b.inv_m) } else { 0.0 };
     if V {
         // vn > 0 is closing (i moves towards j): damping adds repulsion.
-        let meff = 1.0 / (a.inv_m + b.inv_m);
-        let c = sq * meff * law.gamma_n;
+        let c = S::N::pair_damping(law, sq, meff);
         fn_mag += c * vn;
-        out.viscous = c * vn * vn * ctx.dt;
+        if TRACK {
+            out.viscous = c * vn * vn * ctx.dt;
+        }
     }
     let mut f = [-fn_mag * n[0], -fn_mag * n[1]];
+    let (mut q, mut h, mut sliding) = ([0.0, 0.0], [0.0, 0.0], false);
+    let mut xi = 0.0;
     if S::FRICTION {
-        let kt_old = if ctx.track {
+        let kt_old = if TRACK {
             // Positions one step back are exactly x - v dt_prev in this scheme.
             let t = ctx.dt_prev;
-            let ex = dx[0] - (b.v[0] - a.v[0]) * t;
-            let ey = dx[1] - (b.v[1] - a.v[1]) * t;
-            let delta_old = rsum - ex.hypot(ey);
-            law.ks * (delta_old.max(0.0) * rstar).sqrt()
+            let ex = g.dx[0] - (b.v[0] - a.v[0]) * t;
+            let ey = g.dx[1] - (b.v[1] - a.v[1]) * t;
+            let delta_old = g.rsum - ex.hypot(ey);
+            law.ks * S::N::scale(delta_old.max(0.0), g.rstar)
         } else {
             0.0
         };
@@ -382,32 +398,92 @@ pub(crate) fn pair<S: Spec, const V: bool>(
             let ws = a.w * li + b.w * lj;
             vt = [vt[0] + ws * t[0], vt[1] + ws * t[1]];
         }
-        let mut h = slot.h.get();
-        let ft = tangential(
-            &mut h,
+        let cap = law.mu * fn_mag.abs();
+        let (mut ft, hn, s) = tangential::spring::<TRACK>(
+            slot.h.get(),
             vt,
-            S::history_dt(ctx),
+            hdt,
             n,
-            ctx,
             law.ks * sq,
             kt_old,
-            law.mu * fn_mag.abs(),
+            cap,
             &mut out,
         );
-        slot.h.set(h);
+        if V && S::N::SHEAR_DASHPOT {
+            let c = S::N::shear_damping(law, sq, meff);
+            let fd = tangential::dashpot::<TRACK>(c, vt, ctx.dt, &mut out);
+            ft = [ft[0] + fd[0], ft[1] + fd[1]];
+        }
+        (h, sliding) = (hn, s);
         f = [f[0] + ft[0], f[1] + ft[1]];
         if S::ROTATION {
-            let s = cross(n, ft);
-            slot.q.set([li * s, lj * s]);
+            let c = cross(n, ft);
+            q = [li * c, lj * c];
+        }
+        if S::R::ON {
+            let vroll = g.rstar * (a.w - b.w);
+            let cap_r = law.mu_r * fn_mag.abs();
+            let (fr, x, _) =
+                rolling::sds::<TRACK>(law, slot.r.get(), vroll, hdt, ctx.dt, cap_r, &mut out);
+            xi = x;
+            let m = g.rstar * fr;
+            q = [q[0] + m, q[1] - m];
         }
     }
-    slot.f = f;
-    slot.fn_mag = fn_mag;
+    let apart = g.apart;
+    let keep = |v: f64| if apart { 0.0 } else { v };
+    slot.f = [keep(f[0]), keep(f[1])];
+    slot.q.set([keep(q[0]), keep(q[1])]);
+    slot.h.set([keep(h[0]), keep(h[1])]);
+    slot.r.set(keep(xi));
+    slot.fn_mag = keep(fn_mag);
+    out.ratio = keep(g.ratio);
+    out.sliding = !apart && sliding;
     out
 }
 
+/// The energy a pair's springs held when it opened, released without work (their
+/// stiffness dropped to zero at fixed displacement), into `out`.
+#[inline(always)]
+fn released_pair<S: Spec>(
+    law: &LawParams,
+    ctx: &StepCtx,
+    a: &Body,
+    b: &Body,
+    g: &PairGeometry,
+    slot: &SlotOf<S>,
+    out: &mut KernelOut,
+) {
+    if !S::FRICTION {
+        return;
+    }
+    let h = slot.h.get();
+    if h != [0.0, 0.0] {
+        let t = ctx.dt_prev;
+        let ex = g.dx[0] - (b.v[0] - a.v[0]) * t;
+        let ey = g.dx[1] - (b.v[1] - a.v[1]) * t;
+        let delta_old = (g.rsum - ex.hypot(ey)).max(0.0);
+        let kt_old = law.ks * S::N::scale(delta_old, g.rstar);
+        let n = [g.dx[0] / g.d, g.dx[1] / g.d];
+        let vr = [a.v[0] - b.v[0], a.v[1] - b.v[1]];
+        let ws = if S::ROTATION {
+            a.w * a.r + b.w * b.r
+        } else {
+            0.0
+        };
+        out.coupling = tangential::released(kt_old, h, vr, n, ws, ctx.dt);
+    }
+    if S::R::ON {
+        // The rolling spring's last force still acts over this step's rolling.
+        let xi = slot.r.get();
+        let vroll = g.rstar * (a.w - b.w);
+        out.slip_r = 0.5 * law.kr * (xi * xi + xi * vroll * ctx.dt);
+    }
+}
+
 /// Disk–wall contact. The wall is the line through `p` with inward unit normal `nw`,
-/// moving at `vw`; `R* = r`.
+/// moving at `vw`; `R* = r`. Walls are few: this kernel is scalar, with branches,
+/// and calls the same sub-models as [`kernel`].
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn wall<S: Spec, const V: bool>(
@@ -417,37 +493,44 @@ pub(crate) fn wall<S: Spec, const V: bool>(
     p: [f64; 2],
     nw: [f64; 2],
     vw: [f64; 2],
-    slot: &mut WallSlot<S::H>,
+    slot: &mut WallSlotOf<S>,
 ) -> KernelOut {
-    let dist = (a.x[0] - p[0]) * nw[0] + (a.x[1] - p[1]) * nw[1];
-    let delta = a.r - dist;
+    let delta = geometry::wall_overlap(a.x, a.r, p, nw);
     let mut out = KernelOut::default();
+    // Overlap one step back (for the energy terms of the tangential spring).
+    let delta_old = || {
+        let t = ctx.dt_prev;
+        let dist_old = (a.x[0] - a.v[0] * t - p[0] + vw[0] * t) * nw[0]
+            + (a.x[1] - a.v[1] * t - p[1] + vw[1] * t) * nw[1];
+        (a.r - dist_old).max(0.0)
+    };
     if delta <= 0.0 {
         if S::FRICTION && ctx.track {
             let h = slot.h.get();
             if h != [0.0, 0.0] {
-                let t = ctx.dt_prev;
-                let dist_old = (a.x[0] - a.v[0] * t - p[0] + vw[0] * t) * nw[0]
-                    + (a.x[1] - a.v[1] * t - p[1] + vw[1] * t) * nw[1];
-                let kt_old = law.ks * ((a.r - dist_old).max(0.0) * a.r).sqrt();
+                let kt_old = law.ks * S::N::scale(delta_old(), a.r);
                 let vr = [a.v[0] - vw[0], a.v[1] - vw[1]];
                 let ws = if S::ROTATION { a.w * a.r } else { 0.0 };
-                out.coupling = released_spring(kt_old, h, vr, [-nw[0], -nw[1]], ws, ctx.dt);
+                out.coupling = tangential::released(kt_old, h, vr, [-nw[0], -nw[1]], ws, ctx.dt);
+            }
+            if S::R::ON {
+                let xi = slot.r.get();
+                out.slip_r = 0.5 * law.kr * (xi * xi + xi * a.r * a.w * ctx.dt);
             }
         }
-        *slot = WallSlot::default();
+        *slot = WallSlotOf::<S>::default();
         return out;
     }
     out.ratio = delta / a.r;
     // Normal from the particle to the wall.
     let n = [-nw[0], -nw[1]];
-    let sq = (delta * a.r).sqrt();
+    let sq = S::N::scale(delta, a.r);
     let mut fn_mag = law.kn * delta * sq;
-    out.elastic_n = 0.4 * fn_mag * delta;
+    out.elastic_n = S::N::energy(fn_mag, delta);
     let vr = [a.v[0] - vw[0], a.v[1] - vw[1]];
     let vn = vr[0] * n[0] + vr[1] * n[1];
     if V {
-        let c = sq * law.gamma_n / a.inv_m;
+        let c = S::N::wall_damping(law, sq, a.inv_m);
         fn_mag += c * vn;
         out.viscous = c * vn * vn * ctx.dt;
     }
@@ -455,10 +538,7 @@ pub(crate) fn wall<S: Spec, const V: bool>(
     slot.t = 0.0;
     if S::FRICTION && law.mu_wall > 0.0 {
         let kt_old = if ctx.track {
-            let t = ctx.dt_prev;
-            let dist_old = (a.x[0] - a.v[0] * t - p[0] + vw[0] * t) * nw[0]
-                + (a.x[1] - a.v[1] * t - p[1] + vw[1] * t) * nw[1];
-            law.ks * ((a.r - dist_old).max(0.0) * a.r).sqrt()
+            law.ks * S::N::scale(delta_old(), a.r)
         } else {
             0.0
         };
@@ -469,22 +549,61 @@ pub(crate) fn wall<S: Spec, const V: bool>(
             let ws = a.w * l;
             vt = [vt[0] + ws * t[0], vt[1] + ws * t[1]];
         }
-        let mut h = slot.h.get();
-        let ft = tangential(
-            &mut h,
-            vt,
-            S::history_dt(ctx),
-            n,
-            ctx,
-            law.ks * sq,
-            kt_old,
-            law.mu_wall * fn_mag.abs(),
-            &mut out,
-        );
-        slot.h.set(h);
+        let cap = law.mu_wall * fn_mag.abs();
+        let h = slot.h.get();
+        let (mut ft, hn, sliding) = if ctx.track {
+            tangential::spring::<true>(
+                h,
+                vt,
+                S::history_dt(ctx),
+                n,
+                law.ks * sq,
+                kt_old,
+                cap,
+                &mut out,
+            )
+        } else {
+            tangential::spring::<false>(
+                h,
+                vt,
+                S::history_dt(ctx),
+                n,
+                law.ks * sq,
+                kt_old,
+                cap,
+                &mut out,
+            )
+        };
+        out.sliding = sliding;
+        if V && S::N::SHEAR_DASHPOT {
+            let c = S::N::shear_damping(law, sq, 1.0 / a.inv_m);
+            let fd = if ctx.track {
+                tangential::dashpot::<true>(c, vt, ctx.dt, &mut out)
+            } else {
+                tangential::dashpot::<false>(c, vt, ctx.dt, &mut out)
+            };
+            ft = [ft[0] + fd[0], ft[1] + fd[1]];
+        }
+        slot.h.set(hn);
         f = [f[0] + ft[0], f[1] + ft[1]];
         if S::ROTATION {
             slot.t = l * cross(n, ft);
+        }
+        if S::R::ON {
+            // Rolling resistance against a wall only where the wall has friction
+            // (smooth platens resist neither sliding nor rolling). The wall does not
+            // spin: the rolling velocity is the disk's, r w.
+            let vroll = a.r * a.w;
+            let cap_r = law.mu_r * fn_mag.abs();
+            let xi = slot.r.get();
+            let hdt = S::history_dt(ctx);
+            let (fr, x, _) = if ctx.track {
+                rolling::sds::<true>(law, xi, vroll, hdt, ctx.dt, cap_r, &mut out)
+            } else {
+                rolling::sds::<false>(law, xi, vroll, hdt, ctx.dt, cap_r, &mut out)
+            };
+            slot.r.set(x);
+            slot.t += a.r * fr;
         }
     }
     slot.f = f;
@@ -504,6 +623,7 @@ pub(crate) mod tests {
             mu: 0.3,
             mu_wall: 0.0,
             gamma_n: 0.0,
+            ..LawParams::default()
         }
     }
 

@@ -18,7 +18,7 @@ use proptest::test_runner::{Config, RngSeed, TestRunner};
 
 use super::lanes::{LANES, PairIn, PairOut, pair_lanes};
 use super::{
-    Body, FrictionNoSpin, FrictionSpin, Frictionless, KernelOut, Lammps, LawParams, Slot, Spec,
+    Body, FrictionNoSpin, FrictionSpin, Frictionless, KernelOut, Lammps, LawParams, SlotOf, Spec,
     StepCtx, Store2, pair,
 };
 
@@ -90,6 +90,7 @@ fn law() -> impl Strategy<Value = LawParams> {
             mu,
             mu_wall: mu,
             gamma_n,
+            ..LawParams::default()
         })
 }
 
@@ -176,18 +177,13 @@ fn ctx() -> impl Strategy<Value = StepCtx> {
 
 /// The kernel on `p` and on the swapped pair (history negated, as the second disk sees
 /// it), returning both slots and reports.
-type Both<S> = (
-    Slot<<S as Spec>::H, <S as Spec>::Q>,
-    KernelOut,
-    Slot<<S as Spec>::H, <S as Spec>::Q>,
-    KernelOut,
-);
+type Both<S> = (SlotOf<S>, KernelOut, SlotOf<S>, KernelOut);
 
 fn both_ways<S: Spec, const V: bool>(law: &LawParams, ctx: &StepCtx, p: &Pair) -> Both<S> {
-    let mut ab = Slot::<S::H, S::Q>::default();
+    let mut ab = SlotOf::<S>::default();
     ab.h.set(p.h);
     let out_ab = pair::<S, V>(law, ctx, &p.a, &p.b, &mut ab);
-    let mut ba = Slot::<S::H, S::Q>::default();
+    let mut ba = SlotOf::<S>::default();
     ba.h.set([-p.h[0], -p.h[1]]);
     let out_ba = pair::<S, V>(law, ctx, &p.b, &p.a, &mut ba);
     (ab, out_ab, ba, out_ba)
@@ -513,7 +509,7 @@ fn lanes_equal_scalar<S: Spec, const V: bool>(
             p.bw[l],
             p.bim[l],
         );
-        let mut slot = Slot::<S::H, S::Q>::default();
+        let mut slot = SlotOf::<S>::default();
         slot.h.set([p.hx[l], p.hy[l]]);
         let out = pair::<S, V>(law, &ctx, &a, &b, &mut slot);
         let (q, h) = (slot.q.get(), slot.h.get());

@@ -6,7 +6,9 @@
 use std::collections::BTreeMap;
 
 use crate::protocol::{Phase, ProtocolState, Reference};
-use crate::scene::{ContactConvention, Limits, Neighbor, Physics, TimeStep};
+use crate::scene::{
+    ContactConvention, ContactModel, Limits, Neighbor, Physics, RollingResistance, TimeStep,
+};
 use crate::state::{EnergyBalance, StepStats, WallState};
 use crate::{ListState, SimState};
 
@@ -186,16 +188,21 @@ pub fn sim_arrays(s: &SimState) -> Vec<NamedArray> {
                 s.neighbor.dt_check_interval as i64,
             ],
         ),
-        i(
-            "physics",
-            1,
-            vec![
-                s.physics.friction as i64,
-                s.physics.rotation as i64,
-                s.physics.viscous_damping as i64,
-                s.physics.track_energy as i64,
-            ],
-        ),
+        i("physics", 1, {
+            let p = &s.physics;
+            let mut v = vec![
+                p.friction as i64,
+                p.rotation as i64,
+                p.viscous_damping as i64,
+                p.track_energy as i64,
+            ];
+            // A fifth flag only where rolling is on: the files of every other run
+            // keep the four they always had.
+            if p.rolling {
+                v.push(1);
+            }
+            v
+        }),
         f("thickness", 1, vec![s.thickness]),
         f("clock", 1, vec![s.dt, s.dt_prev, s.time]),
         i(
@@ -272,6 +279,24 @@ pub fn sim_arrays(s: &SimState) -> Vec<NamedArray> {
     // other run keep their datasets (a missing one reads as the default).
     if s.contact_convention != ContactConvention::Granhet {
         arrays.push(i("contact_convention", 1, vec![1]));
+    }
+    if s.contact_model != ContactModel::Hertz {
+        arrays.push(i("contact_model", 1, vec![1]));
+    }
+    if s.damping_ratios != [0.0, 0.0] {
+        arrays.push(f("damping_ratios", 1, s.damping_ratios.to_vec()));
+    }
+    if let Some(r) = s.rolling {
+        arrays.extend([
+            f("rolling", 1, vec![r.stiffness, r.damping, r.friction]),
+            f(
+                "energy_rolling",
+                1,
+                vec![e.elastic_rolling, e.dissipated_rolling],
+            ),
+            f("pair_rolling", 1, l.pair_rolling.clone()),
+            f("wall_pair_rolling", 1, l.wall_rolling.clone()),
+        ]);
     }
     arrays
 }
@@ -353,6 +378,39 @@ impl Lookup {
             k => Err(IoError::Checkpoint(format!(
                 "dataset `{NAME}` holds {k}; 0 (granhet) or 1 (lammps) expected"
             ))),
+        }
+    }
+
+    /// The normal model: 0 or absent (Hertz), 1 (linear).
+    fn model(&self) -> Result<ContactModel, IoError> {
+        const NAME: &str = "contact_model";
+        if !self.map.contains_key(NAME) {
+            return Ok(ContactModel::Hertz);
+        }
+        match self.fixed_i::<1>(NAME)?[0] {
+            0 => Ok(ContactModel::Hertz),
+            1 => Ok(ContactModel::Linear),
+            k => Err(IoError::Checkpoint(format!(
+                "dataset `{NAME}` holds {k}; 0 (hertz) or 1 (linear) expected"
+            ))),
+        }
+    }
+
+    /// A dataset written only when it is not its default (`None` when absent).
+    fn present<const N: usize>(&self, name: &'static str) -> Result<Option<[f64; N]>, IoError> {
+        if self.map.contains_key(name) {
+            self.fixed::<N>(name).map(Some)
+        } else {
+            Ok(None)
+        }
+    }
+
+    /// An array written only with rolling physics (empty when absent).
+    fn or_empty(&self, name: &'static str) -> Result<Vec<f64>, IoError> {
+        if self.map.contains_key(name) {
+            self.f(name)
+        } else {
+            Ok(Vec::new())
         }
     }
 
@@ -459,7 +517,19 @@ fn sim_from(lk: &Lookup) -> Result<SimState, IoError> {
     };
     let limits = lk.fixed::<2>("limits")?;
     let intervals = lk.fixed_i::<2>("neighbor_intervals")?;
-    let phys = lk.fixed_i::<4>("physics")?;
+    let phys = lk.i("physics")?;
+    if !(phys.len() == 4 || phys.len() == 5) {
+        return Err(IoError::Checkpoint(
+            "dataset `physics` must hold 4 or 5 values".into(),
+        ));
+    }
+    let rolling_physics = phys.get(4).is_some_and(|&x| x != 0);
+    let rolling = lk.present::<3>("rolling")?.map(|r| RollingResistance {
+        stiffness: r[0],
+        damping: r[1],
+        friction: r[2],
+    });
+    let energy_rolling = lk.present::<2>("energy_rolling")?.unwrap_or([0.0, 0.0]);
     let clock = lk.fixed::<3>("clock")?;
     let counters = lk.fixed_i::<5>("counters")?;
     let sc = lk.fixed_i::<3>("stats_counts")?;
@@ -508,9 +578,13 @@ fn sim_from(lk: &Lookup) -> Result<SimState, IoError> {
             friction: phys[0] != 0,
             rotation: phys[1] != 0,
             viscous_damping: phys[2] != 0,
+            rolling: rolling_physics,
             track_energy: phys[3] != 0,
         },
         contact_convention: lk.convention()?,
+        contact_model: lk.model()?,
+        damping_ratios: lk.present::<2>("damping_ratios")?.unwrap_or([0.0, 0.0]),
+        rolling,
         thickness: lk.fixed::<1>("thickness")?[0],
         dt: clock[0],
         dt_prev: clock[1],
@@ -539,6 +613,8 @@ fn sim_from(lk: &Lookup) -> Result<SimState, IoError> {
             dissipated_viscous: en[6],
             external_work: en[7],
             tangential_coupling: en[8],
+            elastic_rolling: energy_rolling[0],
+            dissipated_rolling: energy_rolling[1],
         },
         initial_energy: lk.option("initial_energy")?,
         lists: ListState {
@@ -553,6 +629,8 @@ fn sim_from(lk: &Lookup) -> Result<SimState, IoError> {
             wall_torque: lk.f("wall_pair_torque")?,
             wall_history: pairs_f(lk.f("wall_pair_history")?),
             wall_normal_force: lk.f("wall_pair_normal_force")?,
+            pair_rolling: lk.or_empty("pair_rolling")?,
+            wall_rolling: lk.or_empty("wall_pair_rolling")?,
         },
     };
     Ok(sim)

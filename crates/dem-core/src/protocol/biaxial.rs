@@ -268,10 +268,12 @@ impl Biaxial {
                 density: m.density,
                 thickness: m.thickness,
                 contact_convention: m.contact_convention,
+                ..Material::default()
             },
             damping: Damping {
                 local: m.local_damping,
                 viscous_normal: m.viscous_damping,
+                ..Damping::default()
             },
             time_step: TimeStep::Auto {
                 factor: m.time_step_factor,
@@ -282,6 +284,7 @@ impl Biaxial {
                 friction: friction_physics,
                 rotation: true,
                 viscous_damping: m.viscous_damping > 0.0 || cfg.test.shear_viscous_damping > 0.0,
+                rolling: false,
                 track_energy: false,
             }),
             neighbor: Neighbor {

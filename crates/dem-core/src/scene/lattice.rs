@@ -112,6 +112,7 @@ pub fn dense_periodic_packing(nx: usize, ny: usize, speed: f64, frictional: bool
             friction: frictional,
             rotation: frictional,
             viscous_damping: false,
+            rolling: false,
             track_energy: false,
         }),
         ..periodic_hex_packing(nx, ny, 0.0099, 0.005, 2e-4, speed, 1)

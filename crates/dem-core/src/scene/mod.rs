@@ -11,13 +11,16 @@ pub use lattice::{
 
 /// Contact law coefficients and the solid's density (SPEC section 2, Eq. 2).
 ///
-/// Eq. 2 is `F = sqrt(delta) sqrt(R*) (kn delta n - ks DeltaS_t)`, the form of LAMMPS
-/// `pair_style gran/hertz/history`, so `kn` and `ks` carry pressure units (Pa).
+/// Under the default [`ContactModel::Hertz`], Eq. 2 is
+/// `F = sqrt(delta) sqrt(R*) (kn delta n - ks DeltaS_t)`, the form of LAMMPS
+/// `pair_style gran/hertz/history`, so `kn` and `ks` carry pressure units (Pa). Under
+/// [`ContactModel::Linear`] they are spring stiffnesses, N/m.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Material {
-    /// Normal coefficient of Eq. 2, Pa. Default 5e9, the paper's value.
+    /// Normal coefficient: of Eq. 2, Pa (Hertz), or the normal spring, N/m (linear).
+    /// Default 5e9 Pa, the paper's value.
     pub kn: f64,
-    /// Tangential coefficient of Eq. 2, Pa. Default 5e8, the paper's value.
+    /// Tangential coefficient, in the units of `kn`. Default 5e8, the paper's value.
     pub ks: f64,
     /// Particle–particle Coulomb friction coefficient. Default 0.3, the paper's value.
     pub friction: f64,
@@ -33,6 +36,46 @@ pub struct Material {
     /// [`ContactConvention::Granhet`]; [`ContactConvention::Lammps`] reproduces LAMMPS
     /// `pair_style gran/hertz/history` to rounding (the golden tests).
     pub contact_convention: ContactConvention,
+    /// The normal contact model. Default [`ContactModel::Hertz`], the paper's.
+    pub model: ContactModel,
+    /// Rolling resistance at every frictional contact. Default `None`: disks roll
+    /// freely, as in the paper.
+    pub rolling: Option<RollingResistance>,
+}
+
+/// The normal contact model, and with it the tangential spring's stiffness law.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ContactModel {
+    /// Hertz, in the form of LAMMPS `gran/hertz/history` (SPEC Eq. 2): normal force
+    /// `kn sqrt(R*) delta^1.5`, tangential stiffness `ks sqrt(delta R*)` (`kn`, `ks`
+    /// in Pa), viscous normal damping `damping.viscous_normal`.
+    #[default]
+    Hertz,
+    /// PFC's linear model (LAMMPS `gran/hooke/history`): normal force `kn delta`,
+    /// tangential stiffness `ks` (both N/m), normal and shear dashpots of critical
+    /// damping ratios `damping.normal_ratio` and `damping.shear_ratio`
+    /// (`c = 2 beta sqrt(m* k)`; the shear dashpot acts also while the spring slides,
+    /// PFC's default mode). The Coulomb limit is `friction |F_n|` with the normal
+    /// dashpot's force included, as for Hertz and in LAMMPS (PFC caps on the spring's
+    /// normal force alone).
+    Linear,
+}
+
+/// Rolling resistance, LAMMPS `rolling sds` in 2D: the relative rolling velocity
+/// `v_r = R* (w_i - w_j)` (against a wall `r w`) stretches a spring of `stiffness`
+/// beside a dashpot of `damping`; their force is capped at `friction |F_n|` and acts
+/// with lever arm `R*` as opposite torques on the two disks. It acts at disk–disk
+/// contacts and at contacts with walls that have friction.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RollingResistance {
+    /// Rolling spring stiffness `k_roll`, N/m (> 0).
+    pub stiffness: f64,
+    /// Rolling dashpot `gamma_roll`, N s/m (>= 0).
+    pub damping: f64,
+    /// Rolling friction coefficient `mu_roll` (>= 0): the rolling force is at most
+    /// `mu_roll |F_n|`, so the torque at most `mu_roll R* |F_n|`.
+    pub friction: f64,
 }
 
 /// How a frictional contact measures its lever arms and integrates its tangential
@@ -72,6 +115,8 @@ impl Default for Material {
             density: 2650.0,
             thickness: 1.0,
             contact_convention: ContactConvention::Granhet,
+            model: ContactModel::Hertz,
+            rolling: None,
         }
     }
 }
@@ -97,7 +142,14 @@ pub struct Damping {
     pub local: f64,
     /// Viscous normal damping gamma_n, 1/(m s) (LAMMPS `gran/hertz/history` form):
     /// the normal force gets `- sqrt(delta R*) m_eff gamma_n v_n`. Default 0 (off).
+    /// Hertz only.
     pub viscous_normal: f64,
+    /// Critical damping ratio of the linear model's normal dashpot, `beta_n >= 0`
+    /// (PFC's `dp_nratio`). Default 0 (off). Linear model only.
+    pub normal_ratio: f64,
+    /// Critical damping ratio of the linear model's shear dashpot, `beta_s >= 0`
+    /// (PFC's `dp_sratio`). Default 0 (off). Linear model only.
+    pub shear_ratio: f64,
 }
 
 impl Default for Damping {
@@ -105,6 +157,8 @@ impl Default for Damping {
         Damping {
             local: 0.7,
             viscous_normal: 0.0,
+            normal_ratio: 0.0,
+            shear_ratio: 0.0,
         }
     }
 }
@@ -114,7 +168,7 @@ impl Damping {
     pub fn none() -> Self {
         Damping {
             local: 0.0,
-            viscous_normal: 0.0,
+            ..Damping::default()
         }
     }
 }
@@ -217,8 +271,12 @@ pub struct Physics {
     pub friction: bool,
     /// Disk spins and torques.
     pub rotation: bool,
-    /// Viscous normal damping term in the contact law.
+    /// Dashpots in the contact law (Hertz's viscous normal damping, the linear
+    /// model's normal and shear dashpots; the rolling dashpot comes with rolling).
     pub viscous_damping: bool,
+    /// Rolling resistance at the contacts (needs `material.rolling`, friction and
+    /// rotation).
+    pub rolling: bool,
     /// Energy bookkeeping: kinetic, elastic, dissipated and external work, checked
     /// for growth in scenes without external work.
     pub track_energy: bool,
@@ -335,7 +393,10 @@ impl Physics {
         Physics {
             friction: m.ks > 0.0 && (m.friction > 0.0 || m.wall_friction > 0.0),
             rotation: true,
-            viscous_damping: scene.damping.viscous_normal > 0.0,
+            viscous_damping: scene.damping.viscous_normal > 0.0
+                || scene.damping.normal_ratio > 0.0
+                || scene.damping.shear_ratio > 0.0,
+            rolling: m.rolling.is_some(),
             track_energy: false,
         }
     }

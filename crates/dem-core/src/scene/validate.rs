@@ -1,7 +1,7 @@
 //! Validation of a scene before any work starts: each rule names the field and, where
 //! it applies, the particle or wall index.
 
-use super::{Scene, TimeStep};
+use super::{ContactConvention, ContactModel, Scene, TimeStep};
 use crate::error::{DemError, Result};
 
 fn param(field: &'static str, value: f64, ok: bool, reason: &'static str) -> Result<()> {
@@ -73,6 +73,19 @@ impl Scene {
             d.viscous_normal >= 0.0,
             "must be >= 0",
         )?;
+        param(
+            "damping.normal_ratio",
+            d.normal_ratio,
+            d.normal_ratio >= 0.0,
+            "must be >= 0",
+        )?;
+        param(
+            "damping.shear_ratio",
+            d.shear_ratio,
+            d.shear_ratio >= 0.0,
+            "must be >= 0",
+        )?;
+        self.validate_model()?;
         match self.time_step {
             TimeStep::Auto {
                 factor,
@@ -125,6 +138,80 @@ impl Scene {
         self.validate_boundaries()
     }
 
+    /// The parameters of the contact model and of rolling resistance, each read only
+    /// by its own model: a value set for another model is refused rather than ignored.
+    fn validate_model(&self) -> Result<()> {
+        let (m, d) = (&self.material, &self.damping);
+        let refuse = |field, value: f64, reason| {
+            Err(DemError::InvalidParameter {
+                field,
+                value: value.to_string(),
+                reason,
+            })
+        };
+        match m.model {
+            ContactModel::Hertz => {
+                if d.normal_ratio != 0.0 {
+                    return refuse(
+                        "damping.normal_ratio",
+                        d.normal_ratio,
+                        "the damping ratios belong to the linear model; Hertz takes \
+                         damping.viscous_normal",
+                    );
+                }
+                if d.shear_ratio != 0.0 {
+                    return refuse(
+                        "damping.shear_ratio",
+                        d.shear_ratio,
+                        "the damping ratios belong to the linear model; Hertz takes \
+                         damping.viscous_normal",
+                    );
+                }
+            }
+            ContactModel::Linear => {
+                if d.viscous_normal != 0.0 {
+                    return refuse(
+                        "damping.viscous_normal",
+                        d.viscous_normal,
+                        "viscous_normal is Hertz's damping; the linear model takes \
+                         damping.normal_ratio and damping.shear_ratio",
+                    );
+                }
+            }
+        }
+        if let Some(r) = m.rolling {
+            param(
+                "material.rolling.stiffness",
+                r.stiffness,
+                r.stiffness > 0.0,
+                "must be > 0",
+            )?;
+            param(
+                "material.rolling.damping",
+                r.damping,
+                r.damping >= 0.0,
+                "must be >= 0",
+            )?;
+            param(
+                "material.rolling.friction",
+                r.friction,
+                r.friction >= 0.0,
+                "must be >= 0",
+            )?;
+        }
+        if m.contact_convention == ContactConvention::Lammps
+            && (m.model != ContactModel::Hertz || m.rolling.is_some())
+        {
+            return Err(DemError::InvalidParameter {
+                field: "material.contact_convention",
+                value: "lammps".into(),
+                reason: "the LAMMPS convention reproduces gran/hertz/history: it takes the \
+                         Hertz model without rolling resistance",
+            });
+        }
+        Ok(())
+    }
+
     fn validate_physics(&self) -> Result<()> {
         let declared = self.physics();
         let needed = super::Physics::required_by(self);
@@ -139,7 +226,24 @@ impl Scene {
             return Err(DemError::InvalidParameter {
                 field: "physics.viscous_damping",
                 value: "false".into(),
-                reason: "damping.viscous_normal > 0 needs viscous_damping = true",
+                reason: "a dashpot (damping.viscous_normal, normal_ratio or shear_ratio \
+                         > 0) needs viscous_damping = true",
+            });
+        }
+        if needed.rolling != declared.rolling {
+            return Err(DemError::InvalidParameter {
+                field: "physics.rolling",
+                value: declared.rolling.to_string(),
+                reason: "rolling physics goes with material.rolling: declare rolling = true \
+                         exactly when the material sets rolling resistance",
+            });
+        }
+        if declared.rolling && !(declared.friction && declared.rotation) {
+            return Err(DemError::InvalidParameter {
+                field: "material.rolling",
+                value: "set".into(),
+                reason: "rolling resistance acts at frictional contacts of rotating disks: \
+                         it needs friction > 0, ks > 0 and rotation",
             });
         }
         Ok(())
