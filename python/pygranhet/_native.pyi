@@ -81,6 +81,10 @@ class Simulation:
         track_energy: bool = False,
         seed: int = 1,
         contact_convention: str = "granhet",
+        contact_model: str = "hertz",
+        normal_damping_ratio: float = 0.0,
+        shear_damping_ratio: float = 0.0,
+        rolling: tuple[float, float, float] | None = None,
     ) -> Simulation: ...
     def run(self, steps: int) -> None: ...
     def run_until(

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -25,6 +25,13 @@ _ARGUMENTS = {
     "material.thickness": "thickness",
     "damping.local": "local_damping",
     "damping.viscous_normal": "viscous_damping",
+    "damping.normal_ratio": "normal_damping_ratio",
+    "damping.shear_ratio": "shear_damping_ratio",
+    "material.rolling.stiffness": "rolling['stiffness']",
+    "material.rolling.damping": "rolling['damping']",
+    "material.rolling.friction": "rolling['friction']",
+    "material.rolling": "rolling",
+    "material.contact_convention": "contact_convention",
     "time_step.dt": "dt",
     "time_step.factor": "dt_factor",
 }
@@ -40,6 +47,32 @@ def _python_terms(message: str) -> str:
     for key, arg in _ARGUMENTS.items():
         message = message.replace(f"`{key}`", f"`{arg}`")
     return message
+
+
+_ROLLING_KEYS = ("stiffness", "friction", "damping")
+
+
+def _rolling(rolling: object) -> tuple[float, float, float] | None:
+    """``rolling`` as the engine's (stiffness, damping, friction), checked for keys."""
+    if rolling is None:
+        return None
+    if not isinstance(rolling, Mapping):
+        raise TypeError(
+            "`rolling` must be a mapping with `stiffness` (N/m), `friction` and optionally "
+            f"`damping` (N s/m), got {rolling!r}"
+        )
+    unknown = sorted(set(rolling) - set(_ROLLING_KEYS))
+    missing = [k for k in ("stiffness", "friction") if k not in rolling]
+    if unknown or missing:
+        raise ValueError(
+            f"`rolling` takes `stiffness`, `friction` and `damping`: unknown {unknown}, "
+            f"missing {missing}"
+        )
+    return (
+        float(rolling["stiffness"]),
+        float(rolling.get("damping", 0.0)),
+        float(rolling["friction"]),
+    )
 
 
 def _walls(walls: object) -> list[Wall] | None:
@@ -63,7 +96,8 @@ def _walls(walls: object) -> list[Wall] | None:
 
 class Simulation:
     """A 2D disk DEM simulation under SPEC Eq. 2 (Hertzian contacts with tangential
-    history, the LAMMPS ``gran/hertz/history`` form).
+    history, the LAMMPS ``gran/hertz/history`` form), or under the linear
+    spring–dashpot, with rolling resistance where asked.
 
     Parameters
     ----------
@@ -74,7 +108,8 @@ class Simulation:
     velocities : array_like, shape (N, 2), optional
         Velocities at t = 0, m/s.
     kn, ks : float
-        Coefficients of Eq. 2, Pa (defaults 5e9 and 5e8, the paper's).
+        Coefficients of Eq. 2, Pa (defaults 5e9 and 5e8, the paper's); under
+        ``contact_model="linear"`` the normal and tangential spring stiffnesses, N/m.
     friction, wall_friction : float
         Coulomb coefficients disk–disk (0.3) and disk–wall (0).
     density, thickness : float
@@ -82,7 +117,7 @@ class Simulation:
     local_damping : float
         Cundall local damping coefficient in [0, 1) (0.7).
     viscous_damping : float
-        Viscous normal damping gamma_n (0: off).
+        Hertz's viscous normal damping gamma_n, 1/(m s) (0: off).
     dt : float, optional
         A fixed time step, s; by default the step is ``dt_factor * min sqrt(m/k)``.
     dt_factor : float
@@ -104,7 +139,19 @@ class Simulation:
         the centre to the contact point, ``r - overlap / 2``. ``"lammps"``: the full
         radii, and no tangential increment at the first force evaluation, as LAMMPS's
         ``gran/hertz/history`` does; frictional runs then agree with LAMMPS to
-        round-off (crates/dem-core/tests/lammps_golden.rs).
+        round-off (crates/dem-core/tests/lammps_golden.rs). Hertz without rolling only.
+    contact_model : {"hertz", "linear"}
+        ``"hertz"`` (the default, Eq. 2) or ``"linear"``: PFC's linear model (LAMMPS
+        ``gran/hooke/history``), normal force ``kn * overlap``, tangential stiffness
+        ``ks``, both N/m.
+    normal_damping_ratio, shear_damping_ratio : float
+        The linear model's dashpots as critical damping ratios (PFC's ``dp_nratio``,
+        ``dp_sratio``): ``c = 2 beta sqrt(m* k)``; 0: off.
+    rolling : mapping, optional
+        Rolling resistance (LAMMPS ``rolling sds``): ``{"stiffness": N/m,
+        "friction": mu_r, "damping": N s/m}`` (damping optional, 0). The rolling
+        torque is at most ``mu_r R* |F_n|``; it acts at disk–disk contacts and at
+        walls with friction, and needs ``friction > 0``.
 
     Examples
     --------
@@ -141,6 +188,10 @@ class Simulation:
         track_energy: bool = False,
         seed: int = DEFAULTS["seed"],
         contact_convention: str = "granhet",
+        contact_model: str = "hertz",
+        normal_damping_ratio: float = DEFAULTS["normal_damping_ratio"],
+        shear_damping_ratio: float = DEFAULTS["shear_damping_ratio"],
+        rolling: Mapping[str, float] | None = None,
     ) -> None:
         pos = as_points("positions", positions)
         rad = np.ascontiguousarray(np.asarray(radii, dtype=np.float64))
@@ -157,6 +208,9 @@ class Simulation:
             raise ValueError(
                 f'`contact_convention` must be "granhet" or "lammps", got {contact_convention!r}'
             )
+        if contact_model not in ("hertz", "linear"):
+            raise ValueError(f'`contact_model` must be "hertz" or "linear", got {contact_model!r}')
+        roll = _rolling(rolling)
         self._params = {
             "kn": kn,
             "ks": ks,
@@ -191,6 +245,10 @@ class Simulation:
                 track_energy=bool(track_energy),
                 seed=seed,
                 contact_convention=contact_convention,
+                contact_model=contact_model,
+                normal_damping_ratio=float(normal_damping_ratio),
+                shear_damping_ratio=float(shear_damping_ratio),
+                rolling=roll,
             )
         except _native.SceneError as e:
             raise type(e)(_python_terms(str(e))) from None

@@ -140,3 +140,76 @@ def test_simulation_defaults_are_the_engines():
     # SPEC's material and the paper's damping, as the documentation says.
     d = simulation.DEFAULTS
     assert (d["kn"], d["ks"], d["friction"], d["local_damping"]) == (5e9, 5e8, 0.3, 0.7)
+
+
+def test_the_linear_model_bounces_as_its_damping_ratio_says():
+    """Two disks under the linear spring–dashpot meet head on: they leave at
+    exp(-pi beta / sqrt(1 - beta^2)) of their approach speed. The Rust tests hold it
+    to 1e-2 at a step factor of 0.02 (tests/contact_models.rs); the same here."""
+    beta = 0.3
+
+    def bounce(**kw):
+        sim = pygranhet.Simulation(
+            [[-R - 1e-4, 0.0], [R + 1e-4, 0.0]],
+            [R, R],
+            velocities=[[0.5, 0.0], [-0.5, 0.0]],
+            kn=1e6,
+            ks=0.0,
+            friction=0.0,
+            local_damping=0.0,
+            dt_factor=0.02,
+            contact_model="linear",
+            **kw,
+        )
+        sim.run(3000)
+        v = sim.velocities
+        return v[1, 0] - v[0, 0]
+
+    expected = np.exp(-np.pi * beta / np.sqrt(1 - beta**2))
+    assert bounce(normal_damping_ratio=beta) == pytest.approx(expected, rel=1e-2)
+    # Undamped, the scheme returns the approach speed to 4e-4 (the Rust bound).
+    assert bounce() == pytest.approx(1.0, rel=4e-4)
+    with pytest.raises(ValueError, match="contact_model"):
+        pygranhet.Simulation([[0.0, 0.0]], [R], contact_model="hooke")
+    # Hertz's damping does not apply to the linear model: refused by its argument name.
+    with pytest.raises(pygranhet.SceneError, match="`viscous_damping`"):
+        pygranhet.Simulation([[0.0, 0.0]], [R], contact_model="linear", viscous_damping=1.0)
+    with pytest.raises(pygranhet.SceneError, match="`normal_damping_ratio`"):
+        pygranhet.Simulation([[0.0, 0.0]], [R], normal_damping_ratio=0.2)
+
+
+def test_rolling_resistance_is_selectable_and_checked():
+    """A disk rolling on a frictional floor stops under rolling resistance and rolls on
+    without it; the rolling terms enter the energy balance; bad mappings and a
+    frictionless scene are refused by name."""
+
+    def roll(rolling):
+        g, v0 = 9.81, 0.1
+        sim = pygranhet.Simulation(
+            [[0.0, R - 3.2e-6]],
+            [R],
+            velocities=[[v0, 0.0]],
+            wall_friction=0.5,
+            local_damping=0.0,
+            gravity=(0.0, -g),
+            walls=[((0.0, 0.0), (0.0, 1.0))],
+            rolling=rolling,
+            track_energy=True,
+        )
+        # Started sliding without spin: friction sets it rolling within a few ms.
+        sim.run(4000)
+        return sim
+
+    resisted = roll({"stiffness": 1e5, "friction": 0.1, "damping": 50.0})
+    free = roll(None)
+    assert abs(resisted.velocities[0, 0]) < 1e-3 < free.velocities[0, 0]
+    e = resisted.energy()
+    assert e["dissipated_rolling"] > 0 and free.energy()["dissipated_rolling"] == 0
+    with pytest.raises(ValueError, match="unknown"):
+        pygranhet.Simulation([[0.0, 0.0]], [R], rolling={"stiffness": 1.0, "mu": 0.1})
+    with pytest.raises(TypeError, match="rolling"):
+        pygranhet.Simulation([[0.0, 0.0]], [R], rolling=(1.0, 0.0, 0.1))
+    with pytest.raises(pygranhet.SceneError, match="`rolling`"):
+        pygranhet.Simulation(
+            [[0.0, 0.0]], [R], friction=0.0, rolling={"stiffness": 1e5, "friction": 0.1}
+        )

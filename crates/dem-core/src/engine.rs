@@ -398,6 +398,8 @@ fn pair_chunk_avx2<S: Spec, const V: bool>(c: PairChunk<'_, S>, hdt: f64) -> Pas
     pair_chunk_generic::<S, V>(c, hdt)
 }
 
+// Each lane index reads and writes several lane arrays and slices at once.
+#[allow(clippy::needless_range_loop)]
 #[inline(always)]
 fn pair_chunk_generic<S: Spec, const V: bool>(c: PairChunk<'_, S>, hdt: f64) -> PassChunk {
     let PairChunk {
@@ -413,6 +415,8 @@ fn pair_chunk_generic<S: Spec, const V: bool>(c: PairChunk<'_, S>, hdt: f64) -> 
     let mut acc = PassChunk::default();
     let mut p = PairIn::default();
     let mut o = PairOut::default();
+    // Rolling displacements in and out (untouched without rolling resistance).
+    let mut rolled = [0.0f64; LANES];
     for start in (0..slots.len()).step_by(LANES) {
         // A short last block leaves the lanes past `m` with the previous block's
         // inputs: they are computed and ignored.
@@ -452,10 +456,10 @@ fn pair_chunk_generic<S: Spec, const V: bool>(c: PairChunk<'_, S>, hdt: f64) -> 
                 p.hy[l] = h[1];
             }
             if S::R::ON {
-                p.xi[l] = roll[k].get();
+                rolled[l] = roll[k].get();
             }
         }
-        contact::lanes::pair_lanes::<S, V>(&core.law, hdt, limit, &p, &mut o);
+        contact::lanes::pair_lanes::<S, V>(&core.law, hdt, limit, &p, &mut rolled, &mut o);
         // `PassChunk::absorb` without branches on the data and without the
         // energies: adding +0.0 leaves `sum_fn` (never -0.0) and `max_ratio` (never
         // below +0.0) as they are, so the bits are the same. The selects run over
@@ -475,7 +479,9 @@ fn pair_chunk_generic<S: Spec, const V: bool>(c: PairChunk<'_, S>, hdt: f64) -> 
             slot.q.set([o.qi[l], o.qj[l]]);
             slot.fn_mag = o.fnm[l];
             hist[start + l].set([o.hx[l], o.hy[l]]);
-            roll[start + l].set(o.xi[l]);
+            if S::R::ON {
+                roll[start + l].set(rolled[l]);
+            }
             acc.contacts += (o.ratio[l] > 0.0) as u64;
             acc.sum_fn += sel_fn[l];
             acc.max_ratio = acc.max_ratio.max(sel_ratio[l]);

@@ -45,7 +45,8 @@ pub struct EnergyBalance {
     pub dissipated_friction: f64,
     /// Energy dissipated by local damping.
     pub dissipated_local_damping: f64,
-    /// Energy dissipated by viscous normal damping.
+    /// Energy dissipated by the contact dashpots: Hertz's viscous normal damping, the
+    /// linear model's normal and shear dashpots.
     pub dissipated_viscous: f64,
     /// Work done on the particles by moving walls and gravity.
     pub external_work: f64,
@@ -56,8 +57,8 @@ pub struct EnergyBalance {
     pub tangential_coupling: f64,
     /// Elastic energy of the rolling springs, `k_roll xi^2 / 2` per contact.
     pub elastic_rolling: f64,
-    /// Energy dissipated by the rolling sliders, with what rolling springs held when
-    /// their contacts opened (the rolling dashpots count as viscous).
+    /// Energy dissipated by rolling resistance, its sliders and dashpots together,
+    /// with what rolling springs held when their contacts opened.
     pub dissipated_rolling: f64,
 }
 

@@ -285,3 +285,52 @@ fn a_given_packing_runs_as_the_same_generated_one_bit_for_bit() {
         }
     }
 }
+
+/// A scene file choosing the linear model with its dashpots and rolling resistance
+/// runs through the biaxial test: the keys reach the engine (its state says so), the
+/// servos consolidate to the confining stress and the test reaches its strain with
+/// rolling resistance holding torque at the contacts. Keys of the other model are
+/// refused by name.
+#[test]
+fn a_linear_rolling_scene_runs_through_the_test() {
+    let text = r#"
+        [specimen]
+        kind = "hexagonal"
+        width = 0.1
+        height = 0.15
+        perturbation = 0.1
+        [material]
+        model = "linear"
+        kn = 5e7
+        ks = 2e7
+        normal_damping_ratio = 0.05
+        [material.rolling]
+        stiffness = 2e6
+        friction = 0.1
+        [test]
+        final_strain = 0.01
+        max_phase_steps = 400000
+    "#;
+    let cfg = dem_core::io::parse_scene(text, "linear-rolling").unwrap();
+    let target = cfg.test.confining_stress;
+    let tolerance = cfg.test.stress_tolerance;
+    let mut b = Biaxial::new(cfg).unwrap();
+    let state = b.simulation().state();
+    assert_eq!(state.contact_model, dem_core::ContactModel::Linear);
+    assert_eq!(state.damping_ratios, [0.05, 0.0]);
+    assert_eq!(
+        state.rolling.map(|r| (r.stiffness, r.friction)),
+        Some((2e6, 0.1))
+    );
+    run_until(&mut b, |b| b.phase() == Phase::Shear);
+    for (k, v) in b.wall_stresses().iter().enumerate() {
+        assert!((v - target).abs() <= tolerance * target, "wall {k}: {v}");
+    }
+    run_until(&mut b, |_| false);
+    assert!(b.is_done());
+    let lists = b.simulation().state().lists;
+    assert!(lists.pair_rolling.iter().any(|&x| x != 0.0));
+    let bad = text.replace("normal_damping_ratio = 0.05", "viscous_damping = 1.0");
+    let err = Biaxial::new(dem_core::io::parse_scene(&bad, "bad").unwrap()).unwrap_err();
+    assert!(err.to_string().contains("viscous_normal"), "{err}");
+}

@@ -10,6 +10,7 @@
 //! fixed-size lanes, the kernel compiles to vector instructions; the engine calls it
 //! from functions compiled for AVX2 or AVX-512 where the processor has them.
 
+use super::rolling::RollingModel;
 use super::{Body, LawParams, Slot, SlotOf, Spec, StepCtx, Store1, Store2};
 
 /// Pairs per kernel call: two AVX-512 registers of f64, four of AVX2, so that
@@ -18,7 +19,8 @@ use super::{Body, LawParams, Slot, SlotOf, Spec, StepCtx, Store1, Store2};
 pub(crate) const LANES: usize = 16;
 
 /// The two bodies of each lane's pair (`b` already shifted to the periodic image that
-/// `a` meets) and the pair's tangential and rolling histories.
+/// `a` meets) and the pair's tangential history (the rolling displacements travel
+/// apart, so that engines without rolling do not carry them).
 #[derive(Clone, Copy, Default, Debug)]
 pub(crate) struct PairIn {
     pub ax: [f64; LANES],
@@ -37,7 +39,6 @@ pub(crate) struct PairIn {
     pub bim: [f64; LANES],
     pub hx: [f64; LANES],
     pub hy: [f64; LANES],
-    pub xi: [f64; LANES],
 }
 
 /// Each lane's slot contents and what the kernel reports besides the energies.
@@ -52,8 +53,6 @@ pub(crate) struct PairOut {
     /// New tangential history, m.
     pub hx: [f64; LANES],
     pub hy: [f64; LANES],
-    /// New rolling displacement, m.
-    pub xi: [f64; LANES],
     /// Normal force magnitude, N.
     pub fnm: [f64; LANES],
     /// Overlap over the smaller radius (0 when apart).
@@ -66,13 +65,17 @@ pub(crate) struct PairOut {
 
 /// [`super::kernel`] without energy terms, over all lanes (see the module comment).
 /// `hdt` is the time the histories are integrated over, [`Spec::history_dt`] of the
-/// step.
+/// step; `xi` holds the lanes' rolling displacements, replaced by the new ones (read
+/// and written only when `S` has rolling resistance).
+// Each lane index reads and writes a dozen lane arrays at once.
+#[allow(clippy::needless_range_loop)]
 #[inline(always)]
 pub(crate) fn pair_lanes<S: Spec, const V: bool>(
     law: &LawParams,
     hdt: f64,
     limit: f64,
     p: &PairIn,
+    xi: &mut [f64; LANES],
     o: &mut PairOut,
 ) {
     // Without `TRACK` the kernel reads only `hdt` of the step.
@@ -98,7 +101,9 @@ pub(crate) fn pair_lanes<S: Spec, const V: bool>(
         };
         let mut slot = SlotOf::<S>::default();
         slot.h.set([p.hx[l], p.hy[l]]);
-        slot.r.set(p.xi[l]);
+        if S::R::ON {
+            slot.r.set(xi[l]);
+        }
         let out = super::kernel::<S, V, false>(law, &ctx, hdt, &a, &b, &mut slot);
         let Slot { f, q, h, r, fn_mag } = slot;
         let (q, h, r): ([f64; 2], [f64; 2], f64) = (q.get(), h.get(), r.get());
@@ -108,7 +113,9 @@ pub(crate) fn pair_lanes<S: Spec, const V: bool>(
         o.qj[l] = q[1];
         o.hx[l] = h[0];
         o.hy[l] = h[1];
-        o.xi[l] = r;
+        if S::R::ON {
+            xi[l] = r;
+        }
         o.fnm[l] = fn_mag;
         o.ratio[l] = out.ratio;
         o.sliding[l] = out.sliding;
@@ -174,9 +181,14 @@ mod tests {
             p.bim[l] = 10.0 + 100.0 * rng.uniform();
             p.hx[l] = 1e-5 * rng.uniform() - 5e-6;
             p.hy[l] = 1e-5 * rng.uniform() - 5e-6;
-            p.xi[l] = 1e-5 * rng.uniform() - 5e-6;
         }
         p
+    }
+
+    /// Rolling displacements of the lanes of `p`, up to 5e-6 m of either sign (from
+    /// its histories, so every caller gives the same ones).
+    fn rolling_in(p: &PairIn) -> [f64; LANES] {
+        std::array::from_fn(|l| 0.7 * p.hx[l] - 0.3 * p.hy[l])
     }
 
     /// Compares every lane with `pair` bit for bit at a constant step; returns how
@@ -204,7 +216,9 @@ mod tests {
         }
         let p = &p;
         let mut o = PairOut::default();
-        pair_lanes::<S, V>(&law, S::history_dt(&ctx), 0.5, p, &mut o);
+        let xi_in = rolling_in(p);
+        let mut xi = xi_in;
+        pair_lanes::<S, V>(&law, S::history_dt(&ctx), 0.5, p, &mut xi, &mut o);
         let (mut touching, mut slid) = (0, 0);
         for l in 0..LANES {
             let a = Body {
@@ -223,7 +237,7 @@ mod tests {
             };
             let mut slot = SlotOf::<S>::default();
             slot.h.set([p.hx[l], p.hy[l]]);
-            slot.r.set(p.xi[l]);
+            slot.r.set(xi_in[l]);
             let out = pair::<S, V>(&law, &ctx, &a, &b, &mut slot);
             // Bits, except that any NaN equals any NaN: neither IEEE nor Rust fixes
             // the sign or payload of a NaN a vector unit produces.
@@ -241,7 +255,7 @@ mod tests {
             );
             assert_eq!(
                 bits([slot.r.get(), 0.0]),
-                bits([o.xi[l], 0.0]),
+                bits([if S::R::ON { xi[l] } else { 0.0 }, 0.0]),
                 "rolling displacement, lane {l}"
             );
             assert_eq!(
@@ -261,13 +275,13 @@ mod tests {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     fn lanes_avx2<S: Spec, const V: bool>(p: &PairIn, dt: f64, o: &mut PairOut) {
-        pair_lanes::<S, V>(&law(), dt, 0.5, p, o);
+        pair_lanes::<S, V>(&law(), dt, 0.5, p, &mut rolling_in(p), o);
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f")]
     fn lanes_avx512<S: Spec, const V: bool>(p: &PairIn, dt: f64, o: &mut PairOut) {
-        pair_lanes::<S, V>(&law(), dt, 0.5, p, o);
+        pair_lanes::<S, V>(&law(), dt, 0.5, p, &mut rolling_in(p), o);
     }
 
     /// The kernel compiled for AVX2 and for AVX-512 (where this processor has them)
@@ -277,14 +291,14 @@ mod tests {
     fn compare_instruction_sets<S: Spec, const V: bool>(p: &PairIn, dt: f64) -> usize {
         let bits = |o: &PairOut| {
             let mut v = Vec::new();
-            for a in [o.fx, o.fy, o.qi, o.qj, o.hx, o.hy, o.xi, o.fnm, o.ratio] {
+            for a in [o.fx, o.fy, o.qi, o.qj, o.hx, o.hy, o.fnm, o.ratio] {
                 v.extend(a.iter().map(|x| x.to_bits()));
             }
             v.extend(o.sliding.iter().chain(&o.bad).map(|&b| b as u64));
             v
         };
         let mut base = PairOut::default();
-        pair_lanes::<S, V>(&law(), dt, 0.5, p, &mut base);
+        pair_lanes::<S, V>(&law(), dt, 0.5, p, &mut rolling_in(p), &mut base);
         let mut checked = 0;
         if std::arch::is_x86_feature_detected!("avx2") {
             let mut o = PairOut::default();

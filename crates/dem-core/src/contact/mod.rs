@@ -296,11 +296,10 @@ pub(crate) struct KernelOut {
     pub elastic_r: f64,
     /// Energy dissipated by Coulomb sliding in this evaluation, J.
     pub slip: f64,
-    /// Energy dissipated by the rolling slider (and released by a rolling spring
-    /// whose contact opened) in this evaluation, J.
+    /// Energy dissipated by the rolling resistance, slider and dashpot (and released
+    /// by a rolling spring whose contact opened), in this evaluation, J.
     pub slip_r: f64,
-    /// Energy dissipated by the dashpots (normal, shear, rolling) in this
-    /// evaluation, J.
+    /// Energy dissipated by the normal and shear dashpots in this evaluation, J.
     pub viscous: f64,
     /// Energy the tangential spring gained without work in this evaluation, J: from its
     /// stiffness `ks sqrt(delta R*)` changing with the overlap (Eq. 2 has no potential

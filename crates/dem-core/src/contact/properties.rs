@@ -431,7 +431,7 @@ fn lanes_avx2<S: Spec, const V: bool>(
     p: &PairIn,
     o: &mut PairOut,
 ) {
-    pair_lanes::<S, V>(law, dt, limit, p, o);
+    pair_lanes::<S, V>(law, dt, limit, p, &mut [0.0; LANES], o);
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -443,7 +443,7 @@ fn lanes_avx512<S: Spec, const V: bool>(
     p: &PairIn,
     o: &mut PairOut,
 ) {
-    pair_lanes::<S, V>(law, dt, limit, p, o);
+    pair_lanes::<S, V>(law, dt, limit, p, &mut [0.0; LANES], o);
 }
 
 /// The lane kernel built for each instruction set this processor has, as the engine
@@ -457,7 +457,7 @@ fn lane_builds<S: Spec, const V: bool>(
 ) -> Vec<(&'static str, PairOut)> {
     let mut v = Vec::new();
     let mut o = PairOut::default();
-    pair_lanes::<S, V>(law, dt, limit, p, &mut o);
+    pair_lanes::<S, V>(law, dt, limit, p, &mut [0.0; LANES], &mut o);
     v.push(("baseline", o));
     #[cfg(target_arch = "x86_64")]
     {

@@ -4,7 +4,10 @@
 //! capped at `mu_r |F_n|` (the spring then set back so that spring and dashpot carry
 //! the cap, as LAMMPS does), and gives the torques `+R* f_r` on the first body and
 //! `-R* f_r` on the second. They do work `f_r v_r`: the spring stores `k_r xi^2 / 2`,
-//! the dashpot and the slider dissipate.
+//! the dashpot and the slider dissipate. The energy balance books the two together
+//! as the rolling resistance's dissipation: while the cap holds they act as one
+//! element, and the spring, set back each step, can hold a force against the
+//! dashpot's, so neither part alone is a dissipation.
 
 use super::{KernelOut, LawParams, Nothing, Store1};
 
@@ -55,11 +58,18 @@ pub(crate) fn sds<const TRACK: bool>(
     let xi2 = if sliding { -(fc - damp) / law.kr } else { xi1 };
     if TRACK {
         out.elastic_r = 0.5 * law.kr * xi2 * xi2;
-        // The scheme books the work -k_r (xi2 + xi) (xi1 - xi) / 2 on the spring; what
-        // the stored energy does not take, k_r (xi2 + xi) (xi1 - xi2) / 2, the
-        // slider dissipated (zero while it sticks).
-        out.slip_r = 0.5 * law.kr * (xi2 + xi) * (xi1 - xi2);
-        out.viscous += law.gamma_r * vr * vr * dt;
+        if sliding {
+            // The cap holds spring and dashpot together, so the slider's dissipation
+            // is the element's: the work the scheme books on the bodies over the
+            // rolling increment `vr hdt`, with the force of the previous evaluation
+            // taken as this one (the cap, as while the contact kept sliding), less
+            // what the spring stored. Exact for sliding at a constant cap; a step
+            // from sticking to sliding books one step's difference.
+            out.slip_r = -fc * (vr * hdt) - 0.5 * law.kr * (xi2 * xi2 - xi * xi);
+        } else {
+            // Sticking: the dashpot dissipates, the spring stores.
+            out.slip_r = law.gamma_r * vr * vr * dt;
+        }
     }
     (fc, xi2, sliding)
 }

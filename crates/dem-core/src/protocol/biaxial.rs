@@ -268,12 +268,14 @@ impl Biaxial {
                 density: m.density,
                 thickness: m.thickness,
                 contact_convention: m.contact_convention,
-                ..Material::default()
+                model: m.model,
+                rolling: m.rolling,
             },
             damping: Damping {
                 local: m.local_damping,
                 viscous_normal: m.viscous_damping,
-                ..Damping::default()
+                normal_ratio: m.normal_damping_ratio,
+                shear_ratio: m.shear_damping_ratio,
             },
             time_step: TimeStep::Auto {
                 factor: m.time_step_factor,
@@ -283,8 +285,11 @@ impl Biaxial {
             physics: Some(Physics {
                 friction: friction_physics,
                 rotation: true,
-                viscous_damping: m.viscous_damping > 0.0 || cfg.test.shear_viscous_damping > 0.0,
-                rolling: false,
+                viscous_damping: m.viscous_damping > 0.0
+                    || cfg.test.shear_viscous_damping > 0.0
+                    || m.normal_damping_ratio > 0.0
+                    || m.shear_damping_ratio > 0.0,
+                rolling: m.rolling.is_some(),
                 track_energy: false,
             }),
             neighbor: Neighbor {
@@ -544,29 +549,37 @@ impl Biaxial {
     /// servo moves the wall at `alpha A / (k dt)` per pascal of error, and the wall's
     /// viscous contacts answer with `sum c / A` pascals per m/s, so one step feeds
     /// back `alpha (c / k) / dt` of the error, where for Eq. 2's damping against a
-    /// wall `c / k = m gamma_n / (1.5 kn)` (the same for every overlap). Above 1 each
-    /// step overshoots, above 2 the oscillation grows (measured: a gain of 5.3, the
-    /// paper's specimen at gamma_n 5e6, left the lateral stress 365 % off and q
-    /// negative, with every force finite).
-    fn viscous_servo_gain(&self, gamma_n: f64) -> f64 {
-        let m = self.cfg.material.density
+    /// wall `c / k = m gamma_n / (1.5 kn)` (the same for every overlap), and for the
+    /// linear model's `c / k = 2 beta_n sqrt(m / kn)`. Above 1 each step overshoots,
+    /// above 2 the oscillation grows (measured: a gain of 5.3, the paper's specimen
+    /// at gamma_n 5e6, left the lateral stress 365 % off and q negative, with every
+    /// force finite). `damping` is gamma_n for Hertz, beta_n for the linear model.
+    fn viscous_servo_gain(&self, damping: f64) -> f64 {
+        let mat = &self.cfg.material;
+        let m = mat.density
             * std::f64::consts::PI
             * self.cfg.specimen.radius_max.powi(2)
-            * self.cfg.material.thickness;
-        self.cfg.test.servo_alpha * m * gamma_n / (1.5 * self.cfg.material.kn * self.sim.dt())
+            * mat.thickness;
+        let c_over_k = match mat.model {
+            crate::scene::ContactModel::Hertz => m * damping / (1.5 * mat.kn),
+            crate::scene::ContactModel::Linear => 2.0 * damping * (m / mat.kn).sqrt(),
+        };
+        self.cfg.test.servo_alpha * c_over_k / self.sim.dt()
     }
 
-    fn check_viscous_servo(&self, field: &'static str, gamma_n: f64) -> Result<(), ProtocolError> {
-        let g = self.viscous_servo_gain(gamma_n);
+    fn check_viscous_servo(&self, field: &'static str, damping: f64) -> Result<(), ProtocolError> {
+        let g = self.viscous_servo_gain(damping);
         if g >= VISCOUS_SERVO_GAIN_LIMIT {
             return Err(ProtocolError::InvalidParameter {
                 field,
                 value: format!(
-                    "{gamma_n} (servo loop gain {g:.2} at dt {:.3e} s)",
+                    "{damping} (servo loop gain {g:.2} at dt {:.3e} s)",
                     self.sim.dt()
                 ),
                 reason: "too large for the servo-controlled walls: the loop gain \
-                         servo_alpha * m * gamma_n / (1.5 kn dt) must be below 0.5",
+                         servo_alpha (c / k) / dt of the wall contacts' dashpots must be \
+                         below 0.5 (c / k = m gamma_n / (1.5 kn) for Hertz, \
+                         2 beta_n sqrt(m / kn) for the linear model)",
             });
         }
         Ok(())
@@ -738,10 +751,16 @@ impl Biaxial {
             }
             Phase::Consolidate | Phase::Equilibrate => {
                 if self.phase_steps == 0 && self.phase == Phase::Consolidate {
-                    self.check_viscous_servo(
-                        "material.viscous_damping",
-                        self.cfg.material.viscous_damping,
-                    )?;
+                    let m = &self.cfg.material;
+                    match m.model {
+                        crate::scene::ContactModel::Hertz => {
+                            self.check_viscous_servo("material.viscous_damping", m.viscous_damping)?
+                        }
+                        crate::scene::ContactModel::Linear => self.check_viscous_servo(
+                            "material.normal_damping_ratio",
+                            m.normal_damping_ratio,
+                        )?,
+                    }
                     // The specimen has its radii and contacts, so its time step is
                     // near the shearing's: a rate that cannot end (whose servo cap,
                     // derived from it, could not even consolidate) fails here.

@@ -104,9 +104,13 @@ impl Default for SpecimenConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct MaterialConfig {
-    /// Normal coefficient of Eq. 2, Pa. Default 5e9, the paper's.
+    /// The normal contact model, `hertz` (the default, the paper's Eq. 2) or `linear`
+    /// (PFC's linear spring–dashpot; see [`crate::scene::ContactModel`]).
+    pub model: crate::scene::ContactModel,
+    /// Normal coefficient: of Eq. 2, Pa (Hertz), or the normal spring, N/m (linear).
+    /// Default 5e9, the paper's.
     pub kn: f64,
-    /// Tangential coefficient of Eq. 2, Pa. Default 5e8, the paper's.
+    /// Tangential coefficient, in the units of `kn`. Default 5e8, the paper's.
     pub ks: f64,
     /// Particle friction during the test. Default 0.3, the paper's.
     pub friction: f64,
@@ -118,8 +122,16 @@ pub struct MaterialConfig {
     pub thickness: f64,
     /// Local damping coefficient. Default 0.7 (SPEC [choice], the PFC default).
     pub local_damping: f64,
-    /// Viscous normal damping, 1/(m s). Default 0.
+    /// Viscous normal damping, 1/(m s). Default 0. Hertz only.
     pub viscous_damping: f64,
+    /// The linear model's normal and shear critical damping ratios. Default 0.
+    pub normal_damping_ratio: f64,
+    /// See `normal_damping_ratio`.
+    pub shear_damping_ratio: f64,
+    /// Rolling resistance at every frictional contact (`[material.rolling]` with
+    /// `stiffness`, N/m, `friction` and optionally `damping`, N s/m; see
+    /// [`crate::scene::RollingResistance`]). Absent: none, as in the paper.
+    pub rolling: Option<crate::scene::RollingResistance>,
     /// Automatic time-step factor. Absent from a scene: the accuracy preset's
     /// ([`Accuracy::time_step_factor`]; 0.2 for `default`, SPEC [choice]).
     #[serde(default = "preset_pending", deserialize_with = "given")]
@@ -134,6 +146,7 @@ pub struct MaterialConfig {
 impl Default for MaterialConfig {
     fn default() -> Self {
         MaterialConfig {
+            model: crate::scene::ContactModel::Hertz,
             kn: 5e9,
             ks: 5e8,
             friction: 0.3,
@@ -142,6 +155,9 @@ impl Default for MaterialConfig {
             thickness: 1.0,
             local_damping: 0.7,
             viscous_damping: 0.0,
+            normal_damping_ratio: 0.0,
+            shear_damping_ratio: 0.0,
+            rolling: None,
             time_step_factor: 0.2,
             contact_convention: crate::scene::ContactConvention::Granhet,
         }
@@ -780,6 +796,16 @@ impl BiaxialConfig {
             ));
         }
         non_negative("material.viscous_damping", m.viscous_damping)?;
+        non_negative("material.normal_damping_ratio", m.normal_damping_ratio)?;
+        non_negative("material.shear_damping_ratio", m.shear_damping_ratio)?;
+        if m.model == crate::scene::ContactModel::Linear && self.test.shear_viscous_damping > 0.0 {
+            return Err(bad(
+                "test.shear_viscous_damping",
+                self.test.shear_viscous_damping,
+                "is Hertz's viscous damping; the linear model takes \
+                 material.normal_damping_ratio",
+            ));
+        }
         if !(m.time_step_factor.is_finite()
             && m.time_step_factor > 0.0
             && m.time_step_factor <= 1.0)

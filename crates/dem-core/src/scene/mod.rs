@@ -67,11 +67,13 @@ pub enum ContactModel {
 /// beside a dashpot of `damping`; their force is capped at `friction |F_n|` and acts
 /// with lever arm `R*` as opposite torques on the two disks. It acts at disk–disk
 /// contacts and at contacts with walls that have friction.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct RollingResistance {
     /// Rolling spring stiffness `k_roll`, N/m (> 0).
     pub stiffness: f64,
-    /// Rolling dashpot `gamma_roll`, N s/m (>= 0).
+    /// Rolling dashpot `gamma_roll`, N s/m (>= 0). Default 0 in scene files.
+    #[serde(default)]
     pub damping: f64,
     /// Rolling friction coefficient `mu_roll` (>= 0): the rolling force is at most
     /// `mu_roll |F_n|`, so the torque at most `mu_roll R* |F_n|`.
