@@ -1,0 +1,131 @@
+//! What users read of the lists: every touching contact in scene ids, and the net
+//! forces of the last pass (the bits that moved the particles).
+
+use super::integrate::net_force;
+use super::{Contact, Engine, body};
+use crate::contact::{Spec, Store2};
+use crate::error::Partner;
+use crate::geometry;
+use crate::state::Core;
+
+fn partner_rank(p: Partner) -> (u8, u32) {
+    match p {
+        Partner::Particle(j) => (0, j),
+        Partner::Wall(w) => (1, w),
+    }
+}
+
+pub(super) fn key_cmp(a: (u32, Partner), b: (u32, Partner)) -> std::cmp::Ordering {
+    (a.0, partner_rank(a.1)).cmp(&(b.0, partner_rank(b.1)))
+}
+
+pub(super) fn key_lt(a: (u32, Partner), b: (u32, Partner)) -> bool {
+    key_cmp(a, b) == std::cmp::Ordering::Less
+}
+
+impl<S: Spec, const V: bool> Engine<S, V> {
+    pub(super) fn report_contacts(&self, core: &Core) -> Vec<Contact> {
+        let mut out = Vec::new();
+        for (k, &[i, j]) in self.ij.iter().enumerate() {
+            let slot = &self.slots[k];
+            if slot.f == [0.0, 0.0] && slot.fn_mag == 0.0 {
+                continue;
+            }
+            let s = geometry::shift_vector(self.shift[k], core.len);
+            let (a, b) = (
+                body(core, i as usize, [0.0, 0.0]),
+                body(core, j as usize, s),
+            );
+            let dx = [b.x[0] - a.x[0], b.x[1] - a.x[1]];
+            let d = (dx[0] * dx[0] + dx[1] * dx[1]).sqrt();
+            let n = if d > 0.0 {
+                [dx[0] / d, dx[1] / d]
+            } else {
+                [1.0, 0.0]
+            };
+            let overlap = a.r + b.r - d;
+            let l = a.r - 0.5 * overlap;
+            let ft = [
+                slot.f[0] + slot.fn_mag * n[0],
+                slot.f[1] + slot.fn_mag * n[1],
+            ];
+            let (sx, sy) = geometry::shift_offsets(self.shift[k]);
+            let c = Contact {
+                i: core.id[i as usize],
+                j: Partner::Particle(core.id[j as usize]),
+                point: [a.x[0] + l * n[0], a.x[1] + l * n[1]],
+                normal: n,
+                overlap,
+                normal_force: slot.fn_mag,
+                tangential_force: ft,
+                force: slot.f,
+                history: self.hist[k].get(),
+                image: [sx, sy],
+            };
+            // Report each contact from its lower id, as scene users number them.
+            let jid = core.id[j as usize];
+            if c.i < jid {
+                out.push(c);
+            } else {
+                out.push(Contact {
+                    i: jid,
+                    j: Partner::Particle(c.i),
+                    normal: [-n[0], -n[1]],
+                    tangential_force: [-ft[0], -ft[1]],
+                    force: [-slot.f[0], -slot.f[1]],
+                    history: [-c.history[0], -c.history[1]],
+                    image: [-sx, -sy],
+                    point: [c.point[0] - s[0], c.point[1] - s[1]],
+                    ..c
+                });
+            }
+        }
+        for (k, &(p, w)) in self.wp.iter().enumerate() {
+            let slot = &self.wslots[k];
+            if slot.fn_mag == 0.0 && slot.f == [0.0, 0.0] {
+                continue;
+            }
+            let wall = &core.walls[w as usize];
+            let x = core.pos[p as usize];
+            let r = core.radius[p as usize];
+            let dist =
+                (x[0] - wall.point[0]) * wall.normal[0] + (x[1] - wall.point[1]) * wall.normal[1];
+            let overlap = r - dist;
+            let n = [-wall.normal[0], -wall.normal[1]];
+            let l = r - 0.5 * overlap;
+            out.push(Contact {
+                i: core.id[p as usize],
+                j: Partner::Wall(w),
+                point: [x[0] + l * n[0], x[1] + l * n[1]],
+                normal: n,
+                overlap,
+                normal_force: slot.fn_mag,
+                tangential_force: [
+                    slot.f[0] + slot.fn_mag * n[0],
+                    slot.f[1] + slot.fn_mag * n[1],
+                ],
+                force: slot.f,
+                history: slot.h.get(),
+                image: [0, 0],
+            });
+        }
+        out.sort_by(|a, b| key_cmp((a.i, a.j), (b.i, b.j)).then(a.image.cmp(&b.image)));
+        out
+    }
+
+    pub(super) fn gathered_forces(&self, core: &Core) -> (Vec<[f64; 2]>, Vec<f64>) {
+        (0..core.n())
+            .map(|i| {
+                net_force::<S>(
+                    i,
+                    &self.offsets,
+                    &self.entries,
+                    &self.slots,
+                    &self.wslots,
+                    &core.inv_mass,
+                    core.gravity,
+                )
+            })
+            .unzip()
+    }
+}
