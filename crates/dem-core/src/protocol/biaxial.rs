@@ -85,51 +85,105 @@ pub struct Reference {
     pub time: f64,
 }
 
-/// Names of the time-series columns, in [`Biaxial::row`] order. Stresses are
-/// compression positive, Pa; strains compression positive, relative to the reference
-/// state (NaN before it); the interior stress is the Love–Weber stress of the
-/// particles inside the specimen less the interior margin at each side
-/// ([`BiaxialConfig::interior_margins`]); `q_interior` is the interior deviator of
-/// SPEC's quasi-static check, from full-width and full-height slices
-/// ([`Biaxial::interior_deviator`]); `coordination` counts every contact (walls once),
-/// `mechanical_coordination` leaves rattlers out ([`PackingSummary`]); overlaps are
-/// over the pair's mean diameter; `porosity` is `1 - sum(pi r^2) / (W H)`.
-pub const COLUMNS: [&str; 31] = [
-    "step",
-    "time",
-    "phase",
-    "dt",
-    "width",
-    "height",
-    "axial_strain",
-    "lateral_strain",
-    "volumetric_strain",
-    "stress_bottom",
-    "stress_top",
-    "stress_left",
-    "stress_right",
-    "sigma_axial",
-    "sigma_lateral",
-    "q",
-    "p",
-    "interior_xx",
-    "interior_yy",
-    "interior_xy",
-    "interior_yx",
-    "coordination",
-    "unbalanced_ratio",
-    "kinetic_energy",
-    "sliding_fraction",
-    "inertial_number",
-    "q_interior",
-    "mechanical_coordination",
-    "overlap_mean",
-    "overlap_max",
-    "porosity",
-];
+/// Declares the time-series row once: the struct of named values [`RowValues`], the
+/// column names [`COLUMNS`] and the stored row [`Row`] all come from this list, so a
+/// value cannot land in another column's place.
+macro_rules! time_series {
+    ($($(#[doc = $doc:expr])* $name:ident,)*) => {
+        /// One time-series row by name (see [`COLUMNS`] for units and conventions).
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct RowValues {
+            $($(#[doc = $doc])* pub $name: f64,)*
+        }
 
-/// One time-series row, in [`COLUMNS`] order.
-pub type Row = [f64; 31];
+        /// Names of the time-series columns, in [`Row`] order: the fields of
+        /// [`RowValues`]. Stresses are compression positive, Pa; strains compression
+        /// positive, relative to the reference state (NaN before it); the interior
+        /// stress is the Love–Weber stress of the particles inside the specimen less
+        /// the interior margin at each side ([`BiaxialConfig::interior_margins`]);
+        /// `q_interior` is the interior deviator of SPEC's quasi-static check, from
+        /// full-width and full-height slices ([`Biaxial::interior_deviator`]);
+        /// `coordination` counts every contact (walls once), `mechanical_coordination`
+        /// leaves rattlers out ([`PackingSummary`]); overlaps are over the pair's mean
+        /// diameter; `porosity` is `1 - sum(pi r^2) / (W H)`.
+        pub const COLUMNS: [&str; [$(stringify!($name)),*].len()] = [$(stringify!($name)),*];
+
+        /// One time-series row as stored, in [`COLUMNS`] order.
+        pub type Row = [f64; COLUMNS.len()];
+
+        impl RowValues {
+            /// The row as stored, in [`COLUMNS`] order.
+            pub fn to_row(self) -> Row {
+                [$(self.$name),*]
+            }
+        }
+    };
+}
+
+time_series! {
+    /// Steps taken.
+    step,
+    /// Simulated time, s.
+    time,
+    /// [`Phase::code`] of the phase.
+    phase,
+    /// Time step, s.
+    dt,
+    /// Distance between the lateral walls, m.
+    width,
+    /// Distance between the platens, m.
+    height,
+    /// Axial strain, compression positive.
+    axial_strain,
+    /// Lateral strain, compression positive.
+    lateral_strain,
+    /// Volumetric strain `1 - W H / (W0 H0)`, compression positive.
+    volumetric_strain,
+    /// Wall stresses, Pa, compression positive: bottom, top, left, right.
+    stress_bottom,
+    /// See `stress_bottom`.
+    stress_top,
+    /// See `stress_bottom`.
+    stress_left,
+    /// See `stress_bottom`.
+    stress_right,
+    /// Mean of the platens' stresses, Pa.
+    sigma_axial,
+    /// Mean of the lateral walls' stresses, Pa.
+    sigma_lateral,
+    /// Deviator `sigma_axial - sigma_lateral`, Pa.
+    q,
+    /// Mean stress `(sigma_axial + sigma_lateral) / 2`, Pa.
+    p,
+    /// Interior Love–Weber stress, Pa, compression positive ([`Biaxial::interior_stress`]).
+    interior_xx,
+    /// See `interior_xx`.
+    interior_yy,
+    /// See `interior_xx`.
+    interior_xy,
+    /// See `interior_xx`.
+    interior_yx,
+    /// Contacts per particle, walls once.
+    coordination,
+    /// Mean unbalanced force over mean contact force.
+    unbalanced_ratio,
+    /// Kinetic energy, J.
+    kinetic_energy,
+    /// Fraction of contacts at the Coulomb limit.
+    sliding_fraction,
+    /// Inertial number of the shearing (NaN in other phases).
+    inertial_number,
+    /// Interior deviator from full-width and full-height slices, Pa.
+    q_interior,
+    /// Contacts per particle without rattlers.
+    mechanical_coordination,
+    /// Mean overlap over the pair's mean diameter.
+    overlap_mean,
+    /// Largest overlap over the pair's mean diameter.
+    overlap_max,
+    /// Porosity `1 - sum(pi r^2) / (W H)`.
+    porosity,
+}
 
 /// What a step did besides stepping.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -951,47 +1005,48 @@ impl Biaxial {
         } else {
             f64::NAN
         };
-        Ok([
-            sim.step_count() as f64,
-            sim.time(),
-            self.phase.code() as f64,
-            sim.dt(),
-            w,
-            h,
-            ea,
-            el,
-            ev,
-            s[0],
-            s[1],
-            s[2],
-            s[3],
-            sa,
-            sl,
-            sa - sl,
-            p_mean,
-            li[0][0],
-            li[1][1],
-            li[0][1],
-            li[1][0],
-            if n == 0 {
+        Ok(RowValues {
+            step: sim.step_count() as f64,
+            time: sim.time(),
+            phase: self.phase.code() as f64,
+            dt: sim.dt(),
+            width: w,
+            height: h,
+            axial_strain: ea,
+            lateral_strain: el,
+            volumetric_strain: ev,
+            stress_bottom: s[0],
+            stress_top: s[1],
+            stress_left: s[2],
+            stress_right: s[3],
+            sigma_axial: sa,
+            sigma_lateral: sl,
+            q: sa - sl,
+            p: p_mean,
+            interior_xx: li[0][0],
+            interior_yy: li[1][1],
+            interior_xy: li[0][1],
+            interior_yx: li[1][0],
+            coordination: if n == 0 {
                 0.0
             } else {
                 (2 * st.contacts + st.wall_contacts) as f64 / n as f64
             },
-            st.unbalanced_force_ratio(n),
-            st.kinetic_energy,
-            if nc == 0 {
+            unbalanced_ratio: st.unbalanced_force_ratio(n),
+            kinetic_energy: st.kinetic_energy,
+            sliding_fraction: if nc == 0 {
                 0.0
             } else {
                 st.sliding as f64 / nc as f64
             },
-            inertial,
-            qi,
-            pack.mechanical_coordination,
-            pack.mean_overlap,
-            pack.max_overlap,
-            1.0 - solid / (w * h),
-        ])
+            inertial_number: inertial,
+            q_interior: qi,
+            mechanical_coordination: pack.mechanical_coordination,
+            overlap_mean: pack.mean_overlap,
+            overlap_max: pack.max_overlap,
+            porosity: 1.0 - solid / (w * h),
+        }
+        .to_row())
     }
 
     /// A snapshot of the current state.

@@ -8,7 +8,7 @@ mod specimen;
 
 pub use biaxial::{
     BOTTOM, Biaxial, COLUMNS, LEFT, Phase, Progress, ProtocolState, RIGHT, Reference, Row,
-    Snapshot, TOP,
+    RowValues, Snapshot, TOP,
 };
 pub use config::{
     Accuracy, BYTES_PER_PARTICLE, BiaxialConfig, DampingFrame, HEXAGONAL_SOLID_FRACTION,
