@@ -1,15 +1,17 @@
 //! Laws of the disk–disk kernel that hold for every input, checked with proptest on
 //! generated pairs: the force is antisymmetric (swapping the two disks negates it and
-//! swaps the torques), zero when apart, continuous at touching, and the 16-lane kernel
-//! gives the scalar kernel's bits on arbitrary lanes, in every instruction set the
-//! engine may compile it for; each for every kernel the engine has (frictionless,
-//! frictional with and without spins, the LAMMPS convention, viscous or not).
+//! swaps the torques), zero when apart, bounded at touching (continuous where the
+//! model's dashpots vanish with the overlap), and the 16-lane kernel gives the scalar
+//! kernel's bits on arbitrary lanes, in every instruction set the engine may compile
+//! it for; each for every kernel the engine has: Hertz and the linear spring–dashpot,
+//! frictionless, frictional with and without spins, with and without rolling
+//! resistance, the LAMMPS convention, viscous or not (the twenty of `engine_for`).
 //!
 //! The pairs span radii from 0.1 mm to 10 cm, centres up to 100 m from the origin,
 //! overlaps from 1e-15 of the radii sum to half of it, separations from touching to
-//! ten radii sums, speeds up to 10 m/s, spins up to 1000 rad/s, histories up to 1 mm
-//! and steps from 1e-9 to 1e-3 s (which stick and slide); the lane comparison adds
-//! lanes of arbitrary `f64` bits (NaN, infinities, subnormals). Runs are deterministic:
+//! ten radii sums, speeds up to 10 m/s, spins up to 1000 rad/s, tangential and rolling
+//! histories up to 1 mm and steps from 1e-9 to 1e-3 s (which stick and slide); the
+//! lane comparison adds lanes of arbitrary `f64` bits (NaN, infinities, subnormals). Runs are deterministic:
 //! a fixed seed (`PROPTEST_RNG_SEED` overrides it, `PROPTEST_CASES` the case counts),
 //! and no failure files are written.
 
@@ -17,9 +19,11 @@ use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed, TestRunner};
 
 use super::lanes::{LANES, PairIn, PairOut, pair_lanes};
+use super::normal::{Hertz, Linear, NormalModel};
+use super::rolling::{RollingModel, Sds};
 use super::{
     Body, FrictionNoSpin, FrictionSpin, Frictionless, KernelOut, Lammps, LawParams, SlotOf, Spec,
-    StepCtx, Store2, pair,
+    StepCtx, Store1, Store2, pair,
 };
 
 /// Seed of every run unless `PROPTEST_RNG_SEED` is set [choice: "granhet" in ASCII].
@@ -75,23 +79,42 @@ fn signed(lo: f64, hi: f64) -> impl Strategy<Value = f64> {
     ]
 }
 
-/// A contact law: kn 1e6 to 1e11 Pa, ks up to kn, friction up to 1 and viscous damping
-/// up to 100, each zero at times.
+/// A contact law: kn 1e6 to 1e11 (Pa for Hertz, N/m for the linear model), ks up to
+/// kn, friction up to 1, Hertz's viscous damping up to 100, the linear model's damping
+/// ratios up to 1, rolling stiffness 1e2 to 1e9 N/m (positive, as a scene must give
+/// it), rolling damping up to 100 N s/m and rolling friction up to 0.5; each but the
+/// two stiffnesses zero at times. Every kernel reads only its own coefficients.
 fn law() -> impl Strategy<Value = LawParams> {
+    let ratio = || prop_oneof![Just(0.0), 0.0..1.0f64];
     (
-        decades(6.0, 11.0),
-        prop_oneof![Just(0.0), 0.0..1.0f64],
-        prop_oneof![Just(0.0), 0.0..1.0f64],
-        prop_oneof![Just(0.0), decades(-3.0, 2.0)],
+        (
+            decades(6.0, 11.0),
+            ratio(),
+            ratio(),
+            prop_oneof![Just(0.0), decades(-3.0, 2.0)],
+        ),
+        (
+            ratio(),
+            ratio(),
+            decades(2.0, 9.0),
+            prop_oneof![Just(0.0), decades(-3.0, 2.0)],
+            prop_oneof![Just(0.0), 0.0..0.5f64],
+        ),
     )
-        .prop_map(|(kn, ks_ratio, mu, gamma_n)| LawParams {
-            kn,
-            ks: ks_ratio * kn,
-            mu,
-            mu_wall: mu,
-            gamma_n,
-            ..LawParams::default()
-        })
+        .prop_map(
+            |((kn, ks_ratio, mu, gamma_n), (beta_n, beta_s, kr, gamma_r, mu_r))| LawParams {
+                kn,
+                ks: ks_ratio * kn,
+                mu,
+                mu_wall: mu,
+                gamma_n,
+                beta_n,
+                beta_s,
+                kr,
+                gamma_r,
+                mu_r,
+            },
+        )
 }
 
 /// How far apart a generated pair's centres are.
@@ -107,12 +130,14 @@ enum Gap {
     Coincident,
 }
 
-/// Two disks and the history of the first relative to the second.
+/// Two disks and the tangential and rolling histories of the first relative to the
+/// second.
 #[derive(Debug, Clone, Copy)]
 struct Pair {
     a: Body,
     b: Body,
     h: [f64; 2],
+    xi: f64,
 }
 
 fn gap() -> impl Strategy<Value = Gap> {
@@ -145,25 +170,29 @@ fn pairs(coincident: bool) -> impl Strategy<Value = Pair> {
         gap(),
         0.0..std::f64::consts::TAU,
         [signed(-12.0, -3.0), signed(-12.0, -3.0)],
+        signed(-12.0, -3.0),
     )
         .prop_filter("coincident centres", move |t| {
             coincident || !matches!(t.3, Gap::Coincident)
         })
-        .prop_map(|((ra, va, wa, ima), (rb, vb, wb, imb), xa, gap, phi, h)| {
-            let rsum = ra + rb;
-            let d = match gap {
-                Gap::Overlap(e) => rsum - rsum * 10f64.powf(e),
-                Gap::Apart(e) => rsum + rsum * 10f64.powf(e),
-                Gap::Near(u) => rsum * u,
-                Gap::Coincident => 0.0,
-            };
-            let xb = [xa[0] + d * phi.cos(), xa[1] + d * phi.sin()];
-            Pair {
-                a: body(xa, ra, va, wa, ima),
-                b: body(xb, rb, vb, wb, imb),
-                h,
-            }
-        })
+        .prop_map(
+            |((ra, va, wa, ima), (rb, vb, wb, imb), xa, gap, phi, h, xi)| {
+                let rsum = ra + rb;
+                let d = match gap {
+                    Gap::Overlap(e) => rsum - rsum * 10f64.powf(e),
+                    Gap::Apart(e) => rsum + rsum * 10f64.powf(e),
+                    Gap::Near(u) => rsum * u,
+                    Gap::Coincident => 0.0,
+                };
+                let xb = [xa[0] + d * phi.cos(), xa[1] + d * phi.sin()];
+                Pair {
+                    a: body(xa, ra, va, wa, ima),
+                    b: body(xb, rb, vb, wb, imb),
+                    h,
+                    xi,
+                }
+            },
+        )
 }
 
 /// Step contexts: dt from 1e-9 to 1e-3 s, energy tracking on or off.
@@ -175,25 +204,28 @@ fn ctx() -> impl Strategy<Value = StepCtx> {
     })
 }
 
-/// The kernel on `p` and on the swapped pair (history negated, as the second disk sees
-/// it), returning both slots and reports.
+/// The kernel on `p` and on the swapped pair (histories negated, as the second disk
+/// sees them), returning both slots and reports.
 type Both<S> = (SlotOf<S>, KernelOut, SlotOf<S>, KernelOut);
 
 fn both_ways<S: Spec, const V: bool>(law: &LawParams, ctx: &StepCtx, p: &Pair) -> Both<S> {
     let mut ab = SlotOf::<S>::default();
     ab.h.set(p.h);
+    ab.r.set(p.xi);
     let out_ab = pair::<S, V>(law, ctx, &p.a, &p.b, &mut ab);
     let mut ba = SlotOf::<S>::default();
     ba.h.set([-p.h[0], -p.h[1]]);
+    ba.r.set(-p.xi);
     let out_ba = pair::<S, V>(law, ctx, &p.b, &p.a, &mut ba);
     (ab, out_ab, ba, out_ba)
 }
 
-/// Swapping the disks negates the force and the new history, swaps the two torques and
-/// leaves the normal force, overlap ratio, sliding flag and every energy term as they
-/// were. Exact: each operation of the kernel is either symmetric in the two disks
-/// (`+`, `*`, `min` of their values) or odd in the branch vector (`x - y = -(y - x)` in
-/// IEEE arithmetic), so no rounding differs. Equality is `==` (a zero may change sign).
+/// Swapping the disks negates the force and the new histories (tangential and
+/// rolling), swaps the two torques and leaves the normal force, overlap ratio, sliding
+/// flag and every energy term as they were. Exact: each operation of the kernel is
+/// either symmetric in the two disks (`+`, `*`, `min` of their values) or odd in the
+/// branch vector or the spin difference (`x - y = -(y - x)` in IEEE arithmetic), so no
+/// rounding differs. Equality is `==` (a zero may change sign).
 fn antisymmetric<S: Spec, const V: bool>(
     law: &LawParams,
     ctx: &StepCtx,
@@ -214,6 +246,12 @@ fn antisymmetric<S: Spec, const V: bool>(
         hab,
         hba
     );
+    prop_assert!(
+        ab.r.get() == -ba.r.get(),
+        "rolling {} against {}",
+        ab.r.get(),
+        ba.r.get()
+    );
     let (qab, qba) = (ab.q.get(), ba.q.get());
     prop_assert!(
         qab[0] == qba[1] && qab[1] == qba[0],
@@ -230,28 +268,37 @@ fn antisymmetric<S: Spec, const V: bool>(
             o.viscous,
             o.coupling,
             o.sliding,
+            o.elastic_r,
+            o.slip_r,
         )
     };
     prop_assert_eq!(report(&out_ab), report(&out_ba));
     Ok(())
 }
 
+/// Runs `$f::<S, V>(args)?` for every kernel `engine_for` builds: ten contact kinds
+/// (Hertz and linear, frictionless, frictional without and with spins, with rolling
+/// resistance, and the LAMMPS convention of Hertz), each without and with dashpots.
 macro_rules! every_kernel {
     ($f:ident, $($arg:expr),*) => {{
-        $f::<FrictionSpin, false>($($arg),*)?;
-        $f::<FrictionSpin, true>($($arg),*)?;
-        $f::<FrictionNoSpin, false>($($arg),*)?;
-        $f::<FrictionNoSpin, true>($($arg),*)?;
-        $f::<Frictionless, false>($($arg),*)?;
-        $f::<Frictionless, true>($($arg),*)?;
-        $f::<Lammps<FrictionSpin>, false>($($arg),*)?;
-        $f::<Lammps<FrictionSpin>, true>($($arg),*)?;
-        $f::<Lammps<FrictionNoSpin>, false>($($arg),*)?;
-        $f::<Lammps<FrictionNoSpin>, true>($($arg),*)?;
+        every_kernel!(@both $f, FrictionSpin, $($arg),*);
+        every_kernel!(@both $f, FrictionNoSpin, $($arg),*);
+        every_kernel!(@both $f, Frictionless, $($arg),*);
+        every_kernel!(@both $f, FrictionSpin<Hertz, Sds>, $($arg),*);
+        every_kernel!(@both $f, Lammps<FrictionSpin>, $($arg),*);
+        every_kernel!(@both $f, Lammps<FrictionNoSpin>, $($arg),*);
+        every_kernel!(@both $f, FrictionSpin<Linear>, $($arg),*);
+        every_kernel!(@both $f, FrictionNoSpin<Linear>, $($arg),*);
+        every_kernel!(@both $f, Frictionless<Linear>, $($arg),*);
+        every_kernel!(@both $f, FrictionSpin<Linear, Sds>, $($arg),*);
+    }};
+    (@both $f:ident, $s:ty, $($arg:expr),*) => {{
+        $f::<$s, false>($($arg),*)?;
+        $f::<$s, true>($($arg),*)?;
     }};
 }
 
-/// 8,192 cases of ten kernels each, about 0.1 s.
+/// 8,192 cases of twenty kernels each, about 0.2 s.
 #[test]
 fn force_is_antisymmetric() {
     // Coincident centres are left out: their normal is +x by convention for both
@@ -282,7 +329,7 @@ fn coincident_centres_push_along_the_conventional_normal() {
 }
 
 /// Apart (`|d|^2 >= (r_a + r_b)^2`, evaluated as the kernel does): force, torques,
-/// normal force and history all zero, whatever the velocities, spins and history.
+/// normal force and histories all zero, whatever the velocities, spins and histories.
 fn zero_when_apart<S: Spec, const V: bool>(
     law: &LawParams,
     ctx: &StepCtx,
@@ -295,13 +342,14 @@ fn zero_when_apart<S: Spec, const V: bool>(
     }
     let (ab, out, _, _) = both_ways::<S, V>(law, ctx, p);
     prop_assert!(ab.f == [0.0; 2] && ab.fn_mag == 0.0, "force {:?}", ab.f);
-    prop_assert!(ab.q.get() == [0.0; 2] && ab.h.get() == [0.0; 2]);
+    prop_assert!(ab.q.get() == [0.0; 2] && ab.h.get() == [0.0; 2] && ab.r.get() == 0.0);
     prop_assert!(out.ratio == 0.0 && !out.sliding);
     prop_assert!(out.elastic_n == 0.0 && out.elastic_t == 0.0 && out.viscous == 0.0);
+    prop_assert!(out.elastic_r == 0.0);
     Ok(())
 }
 
-/// 8,192 cases of ten kernels each, about 0.1 s.
+/// 8,192 cases of twenty kernels each, about 0.2 s.
 #[test]
 fn force_is_zero_when_apart() {
     let apart = pairs(false).prop_filter("touching", |p| {
@@ -315,14 +363,21 @@ fn force_is_zero_when_apart() {
     });
 }
 
-/// Touching with overlap `delta` (the kernel's own `rsum - |d|`): the force is at most
-/// `sqrt(1 + mu^2) sqrt(delta R*) (kn delta + m_eff gamma_n |v_rel|)` and each torque at
-/// most its lever arm (`|r - delta / 2|`, or `r` under the LAMMPS convention) times `mu`
-/// times that normal-force bound. Both bounds tend to zero with `delta`, and
-/// an apart pair has zero force (above), so the force is continuous at touching, with
-/// modulus `O(sqrt(delta))`. The bounds hold to rounding of the few products that form
-/// the force: 1e-12 relative is some 5,000 ulps of margin.
-fn continuous_at_touching<S: Spec, const V: bool>(
+/// Touching with overlap `delta` (the kernel's own `rsum - |d|`), normal scale
+/// `s(delta)` of the model (`sqrt(delta R*)` for Hertz, 1 for the linear model), normal
+/// and shear dashpot coefficients `c_n`, `c_s` and relative speed `v` (`|v_t| <= v +
+/// |w_a l_a + w_b l_b|` with spins): the normal force is at most `F_n = kn delta s + c_n
+/// v`, the tangential at most `F_t = mu F_n + c_s |v_t|`, the force at most
+/// `sqrt(F_n^2 + F_t^2)`, and each torque at most its lever arm (`|r - delta / 2|`, or
+/// `r` under the LAMMPS convention) times `F_t`, plus `R* mu_r F_n` with rolling
+/// resistance. For Hertz every term tends to zero with `delta` (its dashpots scale
+/// with `s`), and an apart pair has zero force (above), so the force is continuous at
+/// touching, with modulus `O(sqrt(delta))`; so is the linear model's without
+/// dashpots. The linear dashpots do not vanish with the overlap: the force jumps at
+/// touching by at most `c_n v` and `c_s |v_t|`, as PFC's linear model does. The bounds
+/// hold to rounding of the few products that form the force: 1e-12 relative is some
+/// 5,000 ulps of margin.
+fn bounded_at_touching<S: Spec, const V: bool>(
     law: &LawParams,
     ctx: &StepCtx,
     p: &Pair,
@@ -335,35 +390,57 @@ fn continuous_at_touching<S: Spec, const V: bool>(
     }
     let delta = rsum - d2.sqrt();
     let rstar = p.a.r * p.b.r / rsum;
+    let meff = 1.0 / (p.a.inv_m + p.b.inv_m);
+    let sq = S::N::scale(delta, rstar);
     let vr = (p.a.v[0] - p.b.v[0]).hypot(p.a.v[1] - p.b.v[1]);
-    let viscous = if V {
-        law.gamma_n * vr / (p.a.inv_m + p.b.inv_m)
+    // Lever arms of the spin terms and torques, as the kernel's convention forms them.
+    let (li, lj) = S::lever_arms(p.a.r, p.b.r, delta);
+    let spin = if S::ROTATION {
+        (p.a.w * li + p.b.w * lj).abs()
     } else {
         0.0
     };
-    let mu = if S::FRICTION { law.mu } else { 0.0 };
-    let fn_bound = (delta * rstar).sqrt() * (law.kn * delta + viscous);
-    let bound = (1.0 + mu * mu).sqrt() * fn_bound * (1.0 + 1e-12);
+    let cn = if V {
+        S::N::pair_damping(law, sq, meff)
+    } else {
+        0.0
+    };
+    let cs = if V && S::N::SHEAR_DASHPOT {
+        S::N::shear_damping(law, sq, meff)
+    } else {
+        0.0
+    };
+    let (mu, mu_r) = match (S::FRICTION, S::R::ON) {
+        (false, _) => (0.0, 0.0),
+        (true, rolling) => (law.mu, if rolling { law.mu_r } else { 0.0 }),
+    };
+    let margin = 1.0 + 1e-12;
+    let fn_bound = law.kn * delta * sq + cn * vr;
+    let ft_bound = if S::FRICTION {
+        mu * fn_bound + cs * (vr + spin)
+    } else {
+        0.0
+    };
+    let bound = fn_bound.hypot(ft_bound) * margin;
     let (ab, _, _, _) = both_ways::<S, V>(law, ctx, p);
     let f = ab.f[0].hypot(ab.f[1]);
     prop_assert!(f <= bound, "|F| {f} above {bound} at overlap {delta}");
-    // Lever arms of the torques, as the kernel's convention forms them.
-    let (li, lj) = S::lever_arms(p.a.r, p.b.r, delta);
-    let (li, lj) = (li.abs(), lj.abs());
+    let roll = rstar * mu_r * fn_bound;
+    let (qi, qj) = (
+        (li.abs() * ft_bound + roll) * margin,
+        (lj.abs() * ft_bound + roll) * margin,
+    );
     let q = ab.q.get();
-    let qb = mu * fn_bound * (1.0 + 1e-12);
     prop_assert!(
-        q[0].abs() <= li * qb && q[1].abs() <= lj * qb,
-        "torques {q:?} above {} and {}",
-        li * qb,
-        lj * qb
+        q[0].abs() <= qi && q[1].abs() <= qj,
+        "torques {q:?} above {qi} and {qj}"
     );
     Ok(())
 }
 
-/// 8,192 cases of ten kernels each, about 0.1 s.
+/// 8,192 cases of twenty kernels each, about 0.2 s.
 #[test]
-fn force_is_continuous_at_touching() {
+fn force_is_bounded_and_continuous_at_touching() {
     // Overlaps down to 1e-15 of the radii sum: the last bits of a touching pair.
     let touching = (pairs(false), -15.0..-0.3f64).prop_map(|(mut p, e)| {
         let d = [p.b.x[0] - p.a.x[0], p.b.x[1] - p.a.x[1]];
@@ -374,25 +451,28 @@ fn force_is_continuous_at_touching() {
         p
     });
     check(8192, (law(), ctx(), touching), |(law, ctx, p)| {
-        every_kernel!(continuous_at_touching, &law, &ctx, &p);
+        every_kernel!(bounded_at_touching, &law, &ctx, &p);
         Ok(())
     });
 }
 
-/// Lanes of generated pairs, or, one lane in eight, of arbitrary `f64` bits.
-fn lanes() -> impl Strategy<Value = PairIn> {
+/// Lanes of generated pairs, or, one lane in eight, of arbitrary `f64` bits, with the
+/// lanes' rolling displacements.
+fn lanes() -> impl Strategy<Value = (PairIn, [f64; LANES])> {
     let lane = prop_oneof![
         7 => pairs(true).prop_map(|p| {
-            [
+            ([
                 p.a.x[0], p.a.x[1], p.a.v[0], p.a.v[1], p.a.w, p.a.r, p.a.inv_m, p.b.x[0],
                 p.b.x[1], p.b.v[0], p.b.v[1], p.b.w, p.b.r, p.b.inv_m, p.h[0], p.h[1],
-            ]
+            ], p.xi)
         }),
-        1 => proptest::array::uniform16(any::<f64>()),
+        1 => (proptest::array::uniform16(any::<f64>()), any::<f64>()),
     ];
     proptest::collection::vec(lane, LANES).prop_map(|ls| {
         let mut p = PairIn::default();
-        for (l, v) in ls.iter().enumerate() {
+        let mut xi = [0.0; LANES];
+        for (l, (v, x)) in ls.iter().enumerate() {
+            xi[l] = *x;
             // The engine gathers the first body's position as `x + 0.0` (which turns
             // -0.0 into +0.0) for both kernels; so do the inputs here.
             p.ax[l] = v[0] + 0.0;
@@ -412,7 +492,7 @@ fn lanes() -> impl Strategy<Value = PairIn> {
             p.hx[l] = v[14];
             p.hy[l] = v[15];
         }
-        p
+        (p, xi)
     })
 }
 
@@ -429,9 +509,10 @@ fn lanes_avx2<S: Spec, const V: bool>(
     dt: f64,
     limit: f64,
     p: &PairIn,
+    xi: &mut [f64; LANES],
     o: &mut PairOut,
 ) {
-    pair_lanes::<S, V>(law, dt, limit, p, &mut [0.0; LANES], o);
+    pair_lanes::<S, V>(law, dt, limit, p, xi, o);
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -441,50 +522,58 @@ fn lanes_avx512<S: Spec, const V: bool>(
     dt: f64,
     limit: f64,
     p: &PairIn,
+    xi: &mut [f64; LANES],
     o: &mut PairOut,
 ) {
-    pair_lanes::<S, V>(law, dt, limit, p, &mut [0.0; LANES], o);
+    pair_lanes::<S, V>(law, dt, limit, p, xi, o);
 }
 
+/// One build's outputs and new rolling displacements.
+type LaneRun = (&'static str, PairOut, [f64; LANES]);
+
 /// The lane kernel built for each instruction set this processor has, as the engine
-/// dispatches it: the baseline, AVX2 and AVX-512.
+/// dispatches it: the baseline, AVX2 and AVX-512, each from rolling displacements
+/// `xi`.
 #[allow(unsafe_code)]
 fn lane_builds<S: Spec, const V: bool>(
     law: &LawParams,
     dt: f64,
     limit: f64,
     p: &PairIn,
-) -> Vec<(&'static str, PairOut)> {
+    xi: &[f64; LANES],
+) -> Vec<LaneRun> {
     let mut v = Vec::new();
-    let mut o = PairOut::default();
-    pair_lanes::<S, V>(law, dt, limit, p, &mut [0.0; LANES], &mut o);
-    v.push(("baseline", o));
+    let (mut o, mut x) = (PairOut::default(), *xi);
+    pair_lanes::<S, V>(law, dt, limit, p, &mut x, &mut o);
+    v.push(("baseline", o, x));
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx2") {
-            let mut o = PairOut::default();
+            let (mut o, mut x) = (PairOut::default(), *xi);
             // SAFETY: the processor has AVX2, checked on the line above.
-            unsafe { lanes_avx2::<S, V>(law, dt, limit, p, &mut o) };
-            v.push(("AVX2", o));
+            unsafe { lanes_avx2::<S, V>(law, dt, limit, p, &mut x, &mut o) };
+            v.push(("AVX2", o, x));
         }
         if std::arch::is_x86_feature_detected!("avx512f") {
-            let mut o = PairOut::default();
+            let (mut o, mut x) = (PairOut::default(), *xi);
             // SAFETY: the processor has AVX-512F, checked on the line above.
-            unsafe { lanes_avx512::<S, V>(law, dt, limit, p, &mut o) };
-            v.push(("AVX-512", o));
+            unsafe { lanes_avx512::<S, V>(law, dt, limit, p, &mut x, &mut o) };
+            v.push(("AVX-512", o, x));
         }
     }
     v
 }
 
 /// Every lane of every build equals the scalar kernel without energy terms, bit for
-/// bit: force, torques, history, normal force, overlap ratio, sliding and the
-/// overlap-or-non-finite flag. Returns how many lanes touched and slid.
+/// bit: force, torques, histories (the rolling one where the kernel has it), normal
+/// force, overlap ratio, sliding and the overlap-or-non-finite flag. Returns how many
+/// lanes touched and slid.
 fn lanes_equal_scalar<S: Spec, const V: bool>(
     law: &LawParams,
     (dt, dt_prev): (f64, f64),
     limit: f64,
     p: &PairIn,
+    xi: &[f64; LANES],
 ) -> Result<[usize; 2], TestCaseError> {
     let ctx = StepCtx {
         dt,
@@ -493,6 +582,7 @@ fn lanes_equal_scalar<S: Spec, const V: bool>(
     };
     // The lanes get the history step the engine gives them.
     let hdt = S::history_dt(&ctx);
+    let builds = lane_builds::<S, V>(law, hdt, limit, p, xi);
     let mut seen = [0; 2];
     for l in 0..LANES {
         let a = body(
@@ -511,6 +601,7 @@ fn lanes_equal_scalar<S: Spec, const V: bool>(
         );
         let mut slot = SlotOf::<S>::default();
         slot.h.set([p.hx[l], p.hy[l]]);
+        slot.r.set(xi[l]);
         let out = pair::<S, V>(law, &ctx, &a, &b, &mut slot);
         let (q, h) = (slot.q.get(), slot.h.get());
         let scalar = [
@@ -525,7 +616,7 @@ fn lanes_equal_scalar<S: Spec, const V: bool>(
         ]
         .map(bits);
         let bad = out.ratio > limit || !slot.f.iter().all(|f| f.is_finite());
-        for (name, o) in lane_builds::<S, V>(law, hdt, limit, p) {
+        for (name, o, x) in &builds {
             let lane = [
                 o.fx[l], o.fy[l], o.qi[l], o.qj[l], o.hx[l], o.hy[l], o.fnm[l], o.ratio[l],
             ]
@@ -533,6 +624,10 @@ fn lanes_equal_scalar<S: Spec, const V: bool>(
             prop_assert_eq!(scalar, lane, "{} lane {}", name, l);
             prop_assert_eq!(out.sliding, o.sliding[l], "{} lane {} sliding", name, l);
             prop_assert_eq!(bad, o.bad[l], "{} lane {} flag", name, l);
+            if S::R::ON {
+                let (sr, lr) = (bits(slot.r.get()), bits(x[l]));
+                prop_assert_eq!(sr, lr, "{} lane {} rolling", name, l);
+            }
         }
         seen[0] += (out.ratio > 0.0) as usize;
         seen[1] += out.sliding as usize;
@@ -540,8 +635,8 @@ fn lanes_equal_scalar<S: Spec, const V: bool>(
     Ok(seen)
 }
 
-/// 2,048 cases of 16 lanes, eight kernels and up to three instruction sets, about
-/// 0.4 s.
+/// 2,048 cases of 16 lanes, twenty kernels and up to three instruction sets, about
+/// 1 s.
 #[test]
 fn lanes_equal_the_scalar_kernel_on_arbitrary_pairs() {
     let seen = std::cell::Cell::new([0usize; 2]);
@@ -549,15 +644,9 @@ fn lanes_equal_the_scalar_kernel_on_arbitrary_pairs() {
     let steps = (decades(-9.0, -3.0), prop_oneof![Just(0.0), 0.5..2.0f64])
         .prop_map(|(dt, prev)| (dt, dt * prev));
     let strategy = (law(), steps, 0.01..2.0f64, lanes());
-    let n = check(2048, strategy, |(law, steps, limit, p)| {
-        let s = lanes_equal_scalar::<FrictionSpin, false>(&law, steps, limit, &p)?;
-        lanes_equal_scalar::<FrictionSpin, true>(&law, steps, limit, &p)?;
-        lanes_equal_scalar::<FrictionNoSpin, false>(&law, steps, limit, &p)?;
-        lanes_equal_scalar::<FrictionNoSpin, true>(&law, steps, limit, &p)?;
-        lanes_equal_scalar::<Frictionless, false>(&law, steps, limit, &p)?;
-        lanes_equal_scalar::<Frictionless, true>(&law, steps, limit, &p)?;
-        lanes_equal_scalar::<Lammps<FrictionSpin>, false>(&law, steps, limit, &p)?;
-        lanes_equal_scalar::<Lammps<FrictionSpin>, true>(&law, steps, limit, &p)?;
+    let n = check(2048, strategy, |(law, steps, limit, (p, xi))| {
+        let s = lanes_equal_scalar::<FrictionSpin<Hertz, Sds>, true>(&law, steps, limit, &p, &xi)?;
+        every_kernel!(lanes_equal_scalar, &law, steps, limit, &p, &xi);
         let t = seen.get();
         seen.set([t[0] + s[0], t[1] + s[1]]);
         Ok(())
