@@ -33,5 +33,5 @@ pub use scene::{
     RollingResistance, Scene, TimeStep, Wall, dense_periodic_packing, hexagonal_lattice,
     periodic_hex_packing, perturb,
 };
-pub use sim::{PackingSummary, SimState, Simulation};
+pub use sim::{ContactLaw, PackingSummary, SimState, Simulation};
 pub use state::{EnergyBalance, StepStats, WallState};

@@ -9,7 +9,7 @@ use crate::error::{DemError, Partner, Result};
 use crate::scene::{
     ContactConvention, ContactModel, Limits, Neighbor, Physics, RollingResistance, Scene, TimeStep,
 };
-use crate::state::{Core, EnergyBalance, StepStats, WallState};
+use crate::state::{Clock, Core, EnergyBalance, Particles, Settings, StepStats, WallState};
 
 /// Time step used by an automatic scene with no particles, s (nothing depends on it).
 const EMPTY_SCENE_DT: f64 = 1e-3;
@@ -52,10 +52,10 @@ impl std::fmt::Debug for Simulation {
         f.debug_struct("Simulation")
             .field("particles", &self.core.n())
             .field("walls", &self.core.walls.len())
-            .field("step", &self.core.step)
-            .field("time", &self.core.time)
-            .field("dt", &self.core.dt)
-            .field("physics", &self.core.physics)
+            .field("step", &self.core.clock.step)
+            .field("time", &self.core.clock.time)
+            .field("dt", &self.core.clock.dt)
+            .field("physics", &self.core.settings.physics)
             .finish()
     }
 }
@@ -167,41 +167,47 @@ impl Simulation {
         let inv_mass = radius.iter().map(|&r| 1.0 / m.mass(r)).collect();
         let inv_inertia = radius.iter().map(|&r| 1.0 / m.inertia(r)).collect();
         let core = Core {
-            id: (0..n as u32).collect(),
-            pos,
-            vel,
-            spin,
-            angle: vec![0.0; n],
-            radius,
-            inv_mass,
-            inv_inertia,
-            image: vec![[0; 2]; n],
-            ref_pos,
+            particles: Particles {
+                id: (0..n as u32).collect(),
+                pos,
+                vel,
+                spin,
+                angle: vec![0.0; n],
+                radius,
+                inv_mass,
+                inv_inertia,
+                image: vec![[0; 2]; n],
+                ref_pos,
+                damp_impulse: Vec::new(),
+            },
+            settings: Settings {
+                law: law_params(&m, &scene.damping),
+                alpha: scene.damping.local,
+                damping_flow: None,
+                gravity: scene.gravity,
+                periodic,
+                len: [
+                    periodic[0].map_or(0.0, |[lo, hi]| hi - lo),
+                    periodic[1].map_or(0.0, |[lo, hi]| hi - lo),
+                ],
+                skin,
+                time_step: scene.time_step,
+                limits: scene.limits,
+                neighbor: scene.neighbor,
+                physics,
+                convention: m.contact_convention,
+                model: m.model,
+                thickness: m.thickness,
+            },
+            clock: Clock {
+                dt: 0.0,
+                dt_prev: 0.0,
+                time: 0.0,
+                step: 0,
+                rebuilds: 0,
+                needs_rebuild: true,
+            },
             walls,
-            damp_impulse: Vec::new(),
-            law: law_params(&m, &scene.damping),
-            alpha: scene.damping.local,
-            damping_flow: None,
-            gravity: scene.gravity,
-            periodic,
-            len: [
-                periodic[0].map_or(0.0, |[lo, hi]| hi - lo),
-                periodic[1].map_or(0.0, |[lo, hi]| hi - lo),
-            ],
-            skin,
-            time_step: scene.time_step,
-            limits: scene.limits,
-            neighbor: scene.neighbor,
-            physics,
-            convention: m.contact_convention,
-            model: m.model,
-            thickness: m.thickness,
-            dt: 0.0,
-            dt_prev: 0.0,
-            time: 0.0,
-            step: 0,
-            rebuilds: 0,
-            needs_rebuild: true,
             stats: StepStats::default(),
             energy: EnergyBalance::default(),
             initial_energy: None,
@@ -218,16 +224,16 @@ impl Simulation {
             return Err(DemError::ExcessiveOverlap {
                 step: 0,
                 time: 0.0,
-                particle: sim.core.id[i],
+                particle: sim.core.particles.id[i],
                 partner,
                 ratio,
-                limit: sim.core.limits.max_overlap_ratio,
+                limit: sim.core.settings.limits.max_overlap_ratio,
             });
         }
         sim.update_dt()?;
         // dt_prev = 0 makes the first kick a half kick, v_(1/2) = v_0 + a_0 dt / 2:
         // the scene's velocities are those at t = 0 (the velocity-Verlet start).
-        sim.core.dt_prev = 0.0;
+        sim.core.clock.dt_prev = 0.0;
         Ok(sim)
     }
 
@@ -235,18 +241,18 @@ impl Simulation {
     fn update_dt(&mut self) -> Result<()> {
         let core = &mut self.core;
         let scan = self.engine.dt_scan(core);
-        match core.time_step {
+        match core.settings.time_step {
             TimeStep::Fixed(dt) => {
                 if dt > scan.critical.0 {
                     return Err(DemError::TimeStepTooLarge {
-                        step: core.step,
-                        time: core.time,
+                        step: core.clock.step,
+                        time: core.clock.time,
                         dt,
                         critical: scan.critical.0,
-                        particle: core.id[scan.critical.1],
+                        particle: core.particles.id[scan.critical.1],
                     });
                 }
-                core.dt = dt;
+                core.clock.dt = dt;
             }
             TimeStep::Auto {
                 factor,
@@ -262,15 +268,18 @@ impl Simulation {
                 }
                 if scan.max_speed > 0.0 {
                     // No particle may cross more than half the skin in one step.
-                    dt = dt.min(0.5 * core.skin / scan.max_speed);
+                    dt = dt.min(0.5 * core.settings.skin / scan.max_speed);
                 }
                 let dt = if dt.is_finite() { dt } else { EMPTY_SCENE_DT };
                 // Change only when the estimate leaves [dt / DT_SLACK, DT_GROWTH dt]:
                 // every change of step perturbs the central-difference scheme (it is
                 // symplectic only at constant dt), so the step does not follow each
                 // fluctuation of the overlaps.
-                if core.dt == 0.0 || dt * DT_SLACK < core.dt || dt > DT_GROWTH * core.dt {
-                    core.dt = dt;
+                if core.clock.dt == 0.0
+                    || dt * DT_SLACK < core.clock.dt
+                    || dt > DT_GROWTH * core.clock.dt
+                {
+                    core.clock.dt = dt;
                 }
             }
         }
@@ -291,38 +300,39 @@ impl Simulation {
 
     fn step_inner(&mut self) -> Result<()> {
         let mut rebuilt = false;
-        if self.core.needs_rebuild {
+        if self.core.clock.needs_rebuild {
             self.engine.rebuild(&mut self.core);
             rebuilt = true;
         }
-        if self.core.step > 0
+        if self.core.clock.step > 0
             && (rebuilt
                 || self
                     .core
+                    .clock
                     .step
-                    .is_multiple_of(self.core.neighbor.dt_check_interval as u64))
+                    .is_multiple_of(self.core.settings.neighbor.dt_check_interval as u64))
         {
             self.update_dt()?;
         }
         self.engine.step(&mut self.core)?;
         let c = &mut self.core;
-        c.time += c.dt;
-        c.step += 1;
-        c.dt_prev = c.dt;
-        if c.physics.track_energy {
+        c.clock.time += c.clock.dt;
+        c.clock.step += 1;
+        c.clock.dt_prev = c.clock.dt;
+        if c.settings.physics.track_energy {
             let total = c.energy.total();
             let initial = *c.initial_energy.get_or_insert(total);
             if !self.n_walls_moving_at_start
                 && !c.has_external_input()
                 && initial > 0.0
-                && total > initial * (1.0 + c.limits.energy_growth)
+                && total > initial * (1.0 + c.settings.limits.energy_growth)
             {
                 return Err(DemError::EnergyGrowth {
-                    step: c.step - 1,
-                    time: c.time - c.dt,
+                    step: c.clock.step - 1,
+                    time: c.clock.time - c.clock.dt,
                     energy: total,
                     initial,
-                    tolerance: c.limits.energy_growth,
+                    tolerance: c.settings.limits.energy_growth,
                 });
             }
         }
@@ -364,22 +374,22 @@ impl Simulation {
 
     /// Steps taken.
     pub fn step_count(&self) -> u64 {
-        self.core.step
+        self.core.clock.step
     }
 
     /// Simulated time, s.
     pub fn time(&self) -> f64 {
-        self.core.time
+        self.core.clock.time
     }
 
     /// The time step of the next step, s.
     pub fn dt(&self) -> f64 {
-        self.core.dt
+        self.core.clock.dt
     }
 
     /// The physics in force.
     pub fn physics(&self) -> crate::scene::Physics {
-        self.core.physics
+        self.core.settings.physics
     }
 
     /// Figures of the last step.
@@ -389,12 +399,16 @@ impl Simulation {
 
     /// Energy bookkeeping, when the scene tracks it.
     pub fn energy(&self) -> Option<EnergyBalance> {
-        self.core.physics.track_energy.then_some(self.core.energy)
+        self.core
+            .settings
+            .physics
+            .track_energy
+            .then_some(self.core.energy)
     }
 
     /// Number of list rebuilds so far.
     pub fn rebuilds(&self) -> u64 {
-        self.core.rebuilds
+        self.core.clock.rebuilds
     }
 
     /// Number of pairs in the Verlet list.
@@ -410,7 +424,7 @@ impl Simulation {
             + 3 * size_of::<[f64; 2]>()
             + 5 * size_of::<f64>()
             + size_of::<[i32; 2]>();
-        per * c.pos.capacity() + self.engine.heap_bytes()
+        per * c.particles.pos.capacity() + self.engine.heap_bytes()
     }
 
     /// The error that stopped the run, if any.
@@ -420,7 +434,7 @@ impl Simulation {
 
     fn by_id<T: Copy + Default>(&self, v: &[T]) -> Vec<T> {
         let mut out = vec![T::default(); v.len()];
-        for (k, &id) in self.core.id.iter().enumerate() {
+        for (k, &id) in self.core.particles.id.iter().enumerate() {
             out[id as usize] = v[k];
         }
         out
@@ -429,20 +443,21 @@ impl Simulation {
     /// Positions by particle id (scene order), m. Periodic positions are wrapped into
     /// the box at list rebuilds; see [`Simulation::images`].
     pub fn positions(&self) -> Vec<[f64; 2]> {
-        self.by_id(&self.core.pos)
+        self.by_id(&self.core.particles.pos)
     }
 
     /// Positions with periodic images unwrapped, by id, m.
     pub fn unwrapped_positions(&self) -> Vec<[f64; 2]> {
         let c = &self.core;
         let u: Vec<[f64; 2]> = c
+            .particles
             .pos
             .iter()
-            .zip(&c.image)
+            .zip(&c.particles.image)
             .map(|(x, im)| {
                 [
-                    x[0] + im[0] as f64 * c.len[0],
-                    x[1] + im[1] as f64 * c.len[1],
+                    x[0] + im[0] as f64 * c.settings.len[0],
+                    x[1] + im[1] as f64 * c.settings.len[1],
                 ]
             })
             .collect();
@@ -451,7 +466,7 @@ impl Simulation {
 
     /// Periodic images crossed, by id.
     pub fn images(&self) -> Vec<[i32; 2]> {
-        self.by_id(&self.core.image)
+        self.by_id(&self.core.particles.image)
     }
 
     /// The periodic sides, as the scene gave them: the box the contact-based analyses
@@ -459,24 +474,24 @@ impl Simulation {
     /// the same two intervals).
     pub fn periodic(&self) -> crate::scene::Periodic {
         crate::scene::Periodic {
-            x: self.core.periodic[0],
-            y: self.core.periodic[1],
+            x: self.core.settings.periodic[0],
+            y: self.core.settings.periodic[1],
         }
     }
 
     /// Half-step velocities by id, m/s.
     pub fn velocities(&self) -> Vec<[f64; 2]> {
-        self.by_id(&self.core.vel)
+        self.by_id(&self.core.particles.vel)
     }
 
     /// Half-step spins by id, rad/s.
     pub fn spins(&self) -> Vec<f64> {
-        self.by_id(&self.core.spin)
+        self.by_id(&self.core.particles.spin)
     }
 
     /// Rotation angles by id, rad.
     pub fn angles(&self) -> Vec<f64> {
-        self.by_id(&self.core.angle)
+        self.by_id(&self.core.particles.angle)
     }
 
     /// Net forces (contacts and gravity, before damping) of the last force evaluation
@@ -498,7 +513,7 @@ impl Simulation {
     /// Net forces and torques in internal order.
     fn net_forces(&self) -> (Vec<[f64; 2]>, Vec<f64>) {
         let n = self.core.n();
-        if self.core.step == 0 {
+        if self.core.clock.step == 0 {
             // No evaluation yet: the list exists but its slots hold no forces.
             return (vec![[0.0; 2]; n], vec![0.0; n]);
         }
@@ -507,12 +522,18 @@ impl Simulation {
 
     /// Radii by id, m.
     pub fn radii(&self) -> Vec<f64> {
-        self.by_id(&self.core.radius)
+        self.by_id(&self.core.particles.radius)
     }
 
     /// Masses by id, kg.
     pub fn masses(&self) -> Vec<f64> {
-        let m: Vec<f64> = self.core.inv_mass.iter().map(|&im| 1.0 / im).collect();
+        let m: Vec<f64> = self
+            .core
+            .particles
+            .inv_mass
+            .iter()
+            .map(|&im| 1.0 / im)
+            .collect();
         self.by_id(&m)
     }
 
@@ -523,7 +544,7 @@ impl Simulation {
 
     /// The out-of-plane thickness, m (masses, stresses).
     pub fn thickness(&self) -> f64 {
-        self.core.thickness
+        self.core.settings.thickness
     }
 
     /// Sets the velocity of wall `index`, m/s.
@@ -604,8 +625,8 @@ pub struct SimState {
     pub wall_ref_points: Vec<[f64; 2]>,
     /// Local-damping impulses of the previous step (empty without energy tracking).
     pub damp_impulse: Vec<[f64; 3]>,
-    /// Contact coefficients in force: `[kn, ks, friction, wall_friction, gamma_n]`.
-    pub law: [f64; 5],
+    /// The contact law's coefficients.
+    pub law: ContactLaw,
     /// Local damping coefficient.
     pub local_damping: f64,
     /// The mean flow local damping acts against (see
@@ -629,10 +650,6 @@ pub struct SimState {
     pub contact_convention: ContactConvention,
     /// The normal contact model.
     pub contact_model: ContactModel,
-    /// The linear model's critical damping ratios `[normal, shear]` (zero for Hertz).
-    pub damping_ratios: [f64; 2],
-    /// Rolling resistance, when the physics has it.
-    pub rolling: Option<RollingResistance>,
     /// Out-of-plane thickness, m.
     pub thickness: f64,
     /// Time step of the next step, s.
@@ -661,52 +678,84 @@ pub struct SimState {
     pub lists: ListState,
 }
 
+/// The contact law's coefficients in a [`SimState`], by name: the scene's
+/// [`crate::scene::Material`] and [`crate::scene::Damping`] values the kernels read.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactLaw {
+    /// Normal coefficient: Pa for Hertz, N/m for the linear model.
+    pub kn: f64,
+    /// Tangential coefficient, in the units of `kn`.
+    pub ks: f64,
+    /// Particle–particle friction coefficient.
+    pub friction: f64,
+    /// Particle–wall friction coefficient.
+    pub wall_friction: f64,
+    /// Hertz's viscous normal damping, 1/(m s).
+    pub viscous_normal: f64,
+    /// The linear model's normal critical damping ratio (zero for Hertz).
+    pub normal_ratio: f64,
+    /// The linear model's shear critical damping ratio (zero for Hertz).
+    pub shear_ratio: f64,
+    /// Rolling resistance, when the physics has it.
+    pub rolling: Option<RollingResistance>,
+}
+
 impl Simulation {
     /// The complete state, for a checkpoint.
     pub fn state(&self) -> SimState {
         let c = &self.core;
         let (force, torque) = self.net_forces();
         SimState {
-            id: c.id.clone(),
-            pos: c.pos.clone(),
-            vel: c.vel.clone(),
-            spin: c.spin.clone(),
-            angle: c.angle.clone(),
+            id: c.particles.id.clone(),
+            pos: c.particles.pos.clone(),
+            vel: c.particles.vel.clone(),
+            spin: c.particles.spin.clone(),
+            angle: c.particles.angle.clone(),
             force,
             torque,
-            radius: c.radius.clone(),
-            inv_mass: c.inv_mass.clone(),
-            inv_inertia: c.inv_inertia.clone(),
-            image: c.image.clone(),
-            ref_pos: c.ref_pos.clone(),
+            radius: c.particles.radius.clone(),
+            inv_mass: c.particles.inv_mass.clone(),
+            inv_inertia: c.particles.inv_inertia.clone(),
+            image: c.particles.image.clone(),
+            ref_pos: c.particles.ref_pos.clone(),
             walls: c.walls.clone(),
             wall_ref_points: c.walls.iter().map(|w| w.ref_point).collect(),
-            damp_impulse: c.damp_impulse.clone(),
-            law: [c.law.kn, c.law.ks, c.law.mu, c.law.mu_wall, c.law.gamma_n],
-            local_damping: c.alpha,
-            damping_flow: c.damping_flow,
-            gravity: c.gravity,
-            periodic: c.periodic,
-            skin: c.skin,
-            time_step: c.time_step,
-            limits: c.limits,
-            neighbor: c.neighbor,
-            physics: c.physics,
-            contact_convention: c.convention,
-            contact_model: c.model,
-            damping_ratios: [c.law.beta_n, c.law.beta_s],
-            rolling: c.physics.rolling.then_some(RollingResistance {
-                stiffness: c.law.kr,
-                damping: c.law.gamma_r,
-                friction: c.law.mu_r,
-            }),
-            thickness: c.thickness,
-            dt: c.dt,
-            dt_prev: c.dt_prev,
-            time: c.time,
-            step: c.step,
-            rebuilds: c.rebuilds,
-            needs_rebuild: c.needs_rebuild,
+            damp_impulse: c.particles.damp_impulse.clone(),
+            law: {
+                let l = &c.settings.law;
+                ContactLaw {
+                    kn: l.kn,
+                    ks: l.ks,
+                    friction: l.mu,
+                    wall_friction: l.mu_wall,
+                    viscous_normal: l.gamma_n,
+                    normal_ratio: l.beta_n,
+                    shear_ratio: l.beta_s,
+                    rolling: c.settings.physics.rolling.then_some(RollingResistance {
+                        stiffness: l.kr,
+                        damping: l.gamma_r,
+                        friction: l.mu_r,
+                    }),
+                }
+            },
+            local_damping: c.settings.alpha,
+            damping_flow: c.settings.damping_flow,
+            gravity: c.settings.gravity,
+            periodic: c.settings.periodic,
+            skin: c.settings.skin,
+            time_step: c.settings.time_step,
+            limits: c.settings.limits,
+            neighbor: c.settings.neighbor,
+            physics: c.settings.physics,
+            contact_convention: c.settings.convention,
+            contact_model: c.settings.model,
+            thickness: c.settings.thickness,
+            dt: c.clock.dt,
+            dt_prev: c.clock.dt_prev,
+            time: c.clock.time,
+            step: c.clock.step,
+            rebuilds: c.clock.rebuilds,
+            needs_rebuild: c.clock.needs_rebuild,
             stats: c.stats,
             energy: c.energy,
             initial_energy: c.initial_energy,
@@ -823,52 +872,58 @@ impl Simulation {
         }
         let periodic = s.periodic;
         let core = Core {
-            id: s.id,
-            pos: s.pos,
-            vel: s.vel,
-            spin: s.spin,
-            angle: s.angle,
-            radius: s.radius,
-            inv_mass: s.inv_mass,
-            inv_inertia: s.inv_inertia,
-            image: s.image,
-            ref_pos: s.ref_pos,
-            walls,
-            damp_impulse: s.damp_impulse,
-            law: LawParams {
-                kn: s.law[0],
-                ks: s.law[1],
-                mu: s.law[2],
-                mu_wall: s.law[3],
-                gamma_n: s.law[4],
-                beta_n: s.damping_ratios[0],
-                beta_s: s.damping_ratios[1],
-                kr: s.rolling.map_or(0.0, |r| r.stiffness),
-                gamma_r: s.rolling.map_or(0.0, |r| r.damping),
-                mu_r: s.rolling.map_or(0.0, |r| r.friction),
+            particles: Particles {
+                id: s.id,
+                pos: s.pos,
+                vel: s.vel,
+                spin: s.spin,
+                angle: s.angle,
+                radius: s.radius,
+                inv_mass: s.inv_mass,
+                inv_inertia: s.inv_inertia,
+                image: s.image,
+                ref_pos: s.ref_pos,
+                damp_impulse: s.damp_impulse,
             },
-            alpha: s.local_damping,
-            damping_flow: s.damping_flow,
-            gravity: s.gravity,
-            periodic,
-            len: [
-                periodic[0].map_or(0.0, |[lo, hi]| hi - lo),
-                periodic[1].map_or(0.0, |[lo, hi]| hi - lo),
-            ],
-            skin: s.skin,
-            time_step: s.time_step,
-            limits: s.limits,
-            neighbor: s.neighbor,
-            physics: s.physics,
-            convention: s.contact_convention,
-            model: s.contact_model,
-            thickness: s.thickness,
-            dt: s.dt,
-            dt_prev: s.dt_prev,
-            time: s.time,
-            step: s.step,
-            rebuilds: s.rebuilds,
-            needs_rebuild: s.needs_rebuild,
+            settings: Settings {
+                law: LawParams {
+                    kn: s.law.kn,
+                    ks: s.law.ks,
+                    mu: s.law.friction,
+                    mu_wall: s.law.wall_friction,
+                    gamma_n: s.law.viscous_normal,
+                    beta_n: s.law.normal_ratio,
+                    beta_s: s.law.shear_ratio,
+                    kr: s.law.rolling.map_or(0.0, |r| r.stiffness),
+                    gamma_r: s.law.rolling.map_or(0.0, |r| r.damping),
+                    mu_r: s.law.rolling.map_or(0.0, |r| r.friction),
+                },
+                alpha: s.local_damping,
+                damping_flow: s.damping_flow,
+                gravity: s.gravity,
+                periodic,
+                len: [
+                    periodic[0].map_or(0.0, |[lo, hi]| hi - lo),
+                    periodic[1].map_or(0.0, |[lo, hi]| hi - lo),
+                ],
+                skin: s.skin,
+                time_step: s.time_step,
+                limits: s.limits,
+                neighbor: s.neighbor,
+                physics: s.physics,
+                convention: s.contact_convention,
+                model: s.contact_model,
+                thickness: s.thickness,
+            },
+            clock: Clock {
+                dt: s.dt,
+                dt_prev: s.dt_prev,
+                time: s.time,
+                step: s.step,
+                rebuilds: s.rebuilds,
+                needs_rebuild: s.needs_rebuild,
+            },
+            walls,
             stats: s.stats,
             energy: s.energy,
             initial_energy: s.initial_energy,
@@ -893,14 +948,14 @@ impl Simulation {
         {
             return Err(DemError::InvalidParameter {
                 field: "state.force",
-                value: format!("particle {}: {:?}", sim.core.id[k], s.force[k]),
+                value: format!("particle {}: {:?}", sim.core.particles.id[k], s.force[k]),
                 reason: "differs from the net force summed from the state's contact lists",
             });
         }
         if let Some(k) = (0..n).find(|&k| !same(torque[k], s.torque[k])) {
             return Err(DemError::InvalidParameter {
                 field: "state.torque",
-                value: format!("particle {}: {}", sim.core.id[k], s.torque[k]),
+                value: format!("particle {}: {}", sim.core.particles.id[k], s.torque[k]),
                 reason: "differs from the net torque summed from the state's contact lists \
                          (zero without rotation)",
             });
@@ -919,20 +974,20 @@ impl Simulation {
                 reason: "must be finite and >= 0",
             });
         }
-        if friction > 0.0 && !self.core.physics.friction {
+        if friction > 0.0 && !self.core.settings.physics.friction {
             return Err(DemError::InvalidParameter {
                 field: "material.friction",
                 value: friction.to_string(),
                 reason: "the scene was built without friction physics (declare physics.friction)",
             });
         }
-        self.core.law.mu = friction;
+        self.core.settings.law.mu = friction;
         Ok(())
     }
 
     /// The particle–particle friction coefficient in force.
     pub fn friction(&self) -> f64 {
-        self.core.law.mu
+        self.core.settings.law.mu
     }
 
     /// Sets the local (Cundall) damping coefficient from the next step on, in [0, 1).
@@ -944,13 +999,13 @@ impl Simulation {
                 reason: "must be in [0, 1)",
             });
         }
-        self.core.alpha = alpha;
+        self.core.settings.alpha = alpha;
         Ok(())
     }
 
     /// The local damping coefficient in force.
     pub fn local_damping(&self) -> f64 {
-        self.core.alpha
+        self.core.settings.alpha
     }
 
     /// Sets the mean flow that local damping is measured against, from the next step
@@ -972,13 +1027,13 @@ impl Simulation {
                 reason: "must be finite",
             });
         }
-        self.core.damping_flow = flow;
+        self.core.settings.damping_flow = flow;
         Ok(())
     }
 
     /// The mean flow local damping is measured against, if any.
     pub fn damping_flow(&self) -> Option<[f64; 6]> {
-        self.core.damping_flow
+        self.core.settings.damping_flow
     }
 
     /// Sets the viscous normal damping coefficient (`damping.viscous_normal`) from the
@@ -991,7 +1046,7 @@ impl Simulation {
                 reason: "must be finite and >= 0",
             });
         }
-        if gamma_n > 0.0 && !self.core.physics.viscous_damping {
+        if gamma_n > 0.0 && !self.core.settings.physics.viscous_damping {
             return Err(DemError::InvalidParameter {
                 field: "damping.viscous_normal",
                 value: gamma_n.to_string(),
@@ -999,7 +1054,7 @@ impl Simulation {
                          (declare physics.viscous_damping)",
             });
         }
-        self.core.law.gamma_n = gamma_n;
+        self.core.settings.law.gamma_n = gamma_n;
         Ok(())
     }
 
@@ -1026,9 +1081,9 @@ impl Simulation {
             });
         }
         for k in 0..c.n() {
-            let d = by_id[c.id[k] as usize];
-            c.pos[k][0] += d[0];
-            c.pos[k][1] += d[1];
+            let d = by_id[c.particles.id[k] as usize];
+            c.particles.pos[k][0] += d[0];
+            c.particles.pos[k][1] += d[1];
         }
         Ok(())
     }
@@ -1048,11 +1103,11 @@ impl Simulation {
         let c = &mut self.core;
         let (f2, f4) = (factor * factor, factor * factor * factor * factor);
         for k in 0..c.n() {
-            c.radius[k] *= factor;
-            c.inv_mass[k] /= f2;
-            c.inv_inertia[k] /= f4;
+            c.particles.radius[k] *= factor;
+            c.particles.inv_mass[k] /= f2;
+            c.particles.inv_inertia[k] /= f4;
         }
-        c.needs_rebuild = true;
+        c.clock.needs_rebuild = true;
         Ok(())
     }
 
@@ -1090,13 +1145,13 @@ impl Simulation {
         // Weight by internal index.
         let weight: Vec<f64> = (0..n)
             .map(|k| {
-                let [x, y] = c.pos[k];
-                let r = c.radius[k];
+                let [x, y] = c.particles.pos[k];
+                let r = c.particles.radius[k];
                 inside_fraction(x - x0, x1 - x, r) * inside_fraction(y - y0, y1 - y, r)
             })
             .collect();
         let mut by_id = vec![0usize; n];
-        for (k, &id) in c.id.iter().enumerate() {
+        for (k, &id) in c.particles.id.iter().enumerate() {
             by_id[id as usize] = k;
         }
         let mut s = [[0.0f64; 2]; 2];
@@ -1114,17 +1169,20 @@ impl Simulation {
         };
         for ct in contacts {
             let ki = by_id[ct.i as usize];
-            add(ki, c.pos[ki], ct.point, ct.force);
+            add(ki, c.particles.pos[ki], ct.point, ct.force);
             if let Partner::Particle(j) = ct.j {
                 let kj = by_id[j as usize];
-                let xj = c.pos[kj];
+                let xj = c.particles.pos[kj];
                 // The contact point seen from j's own (unshifted) frame.
-                let shift = [ct.image[0] as f64 * c.len[0], ct.image[1] as f64 * c.len[1]];
+                let shift = [
+                    ct.image[0] as f64 * c.settings.len[0],
+                    ct.image[1] as f64 * c.settings.len[1],
+                ];
                 let point = [ct.point[0] - shift[0], ct.point[1] - shift[1]];
                 add(kj, xj, point, [-ct.force[0], -ct.force[1]]);
             }
         }
-        let vol = (x1 - x0) * (y1 - y0) * c.thickness;
+        let vol = (x1 - x0) * (y1 - y0) * c.settings.thickness;
         Ok([
             [s[0][0] / vol, s[0][1] / vol],
             [s[1][0] / vol, s[1][1] / vol],
@@ -1275,29 +1333,32 @@ fn check_state_values(s: &SimState) -> Result<()> {
             );
         }
     }
-    let [kn, ks, mu, mu_wall, gamma] = s.law;
+    let l = &s.law;
     let non_negative = |x: f64| x.is_finite() && x >= 0.0;
-    let runnable = kn.is_finite()
-        && kn > 0.0
-        && non_negative(ks)
-        && non_negative(mu)
-        && non_negative(mu_wall)
-        && non_negative(gamma);
+    let runnable = l.kn.is_finite()
+        && l.kn > 0.0
+        && non_negative(l.ks)
+        && non_negative(l.friction)
+        && non_negative(l.wall_friction)
+        && non_negative(l.viscous_normal);
     if !runnable {
         return bad(
             "state.law",
-            format!("{:?}", s.law),
+            format!(
+                "kn {}, ks {}, friction {}, wall_friction {}, viscous_normal {}",
+                l.kn, l.ks, l.friction, l.wall_friction, l.viscous_normal
+            ),
             "kn must be finite and > 0; ks, friction and damping finite and >= 0",
         );
     }
-    if !s.damping_ratios.iter().all(|&b| non_negative(b)) {
+    if !(non_negative(l.normal_ratio) && non_negative(l.shear_ratio)) {
         return bad(
-            "state.damping_ratios",
-            format!("{:?}", s.damping_ratios),
+            "state.law.damping_ratios",
+            format!("[{}, {}]", l.normal_ratio, l.shear_ratio),
             "must be finite and >= 0",
         );
     }
-    match (s.physics.rolling, s.rolling) {
+    match (s.physics.rolling, l.rolling) {
         (true, Some(r))
             if r.stiffness.is_finite()
                 && r.stiffness > 0.0
@@ -1308,7 +1369,7 @@ fn check_state_values(s: &SimState) -> Result<()> {
         (false, None) => {}
         (_, r) => {
             return bad(
-                "state.rolling",
+                "state.law.rolling",
                 format!("{r:?} with rolling physics {}", s.physics.rolling),
                 "rolling physics needs its parameters (stiffness > 0, damping and friction \
                  >= 0), friction and rotation; no rolling physics, none",

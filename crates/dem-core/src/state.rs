@@ -118,9 +118,10 @@ impl StepStats {
     }
 }
 
-/// Everything but the contact lists.
+/// The particles' arrays, in the engine's order (re-sorted along a Morton curve at
+/// some list rebuilds; `id` maps back to the scene's order).
 #[derive(Debug, Clone)]
-pub(crate) struct Core {
+pub(crate) struct Particles {
     pub id: Vec<u32>,
     pub pos: Vec<[f64; 2]>,
     /// Velocities half a step before the next force evaluation (central difference).
@@ -134,45 +135,17 @@ pub(crate) struct Core {
     pub image: Vec<[i32; 2]>,
     /// Positions at the last list rebuild.
     pub ref_pos: Vec<[f64; 2]>,
-    pub walls: Vec<WallState>,
     /// Local-damping impulses `F_d dt` (x, y, moment) of the previous step, for the
     /// energy balance; empty unless the scene tracks energy.
     pub damp_impulse: Vec<[f64; 3]>,
-    pub law: LawParams,
-    pub alpha: f64,
-    /// The mean flow local damping is measured against, `[b_x, b_y, L_xx, L_xy,
-    /// L_yx, L_yy]` for `v_ref(x) = b + L x`; `None` damps the absolute velocity.
-    pub damping_flow: Option<[f64; 6]>,
-    pub gravity: [f64; 2],
-    pub periodic: [Option<[f64; 2]>; 2],
-    pub len: [f64; 2],
-    pub skin: f64,
-    pub time_step: TimeStep,
-    pub limits: Limits,
-    pub neighbor: Neighbor,
-    pub physics: Physics,
-    /// Lever arms and history increment of frictional contacts (it chose the engine).
-    pub convention: ContactConvention,
-    /// The normal model (it chose the engine).
-    pub model: ContactModel,
-    pub thickness: f64,
-    pub dt: f64,
-    pub dt_prev: f64,
-    pub time: f64,
-    pub step: u64,
-    pub rebuilds: u64,
-    pub needs_rebuild: bool,
-    pub stats: StepStats,
-    pub energy: EnergyBalance,
-    pub initial_energy: Option<f64>,
 }
 
-impl Core {
-    pub fn n(&self) -> usize {
+impl Particles {
+    pub fn count(&self) -> usize {
         self.pos.len()
     }
 
-    /// Reorders every per-particle array: `perm[new] = old`.
+    /// Reorders every array: `perm[new] = old`.
     pub fn permute(&mut self, perm: &[u32]) {
         fn apply<T: Copy>(v: &mut Vec<T>, perm: &[u32]) {
             let old = std::mem::take(v);
@@ -192,9 +165,67 @@ impl Core {
             apply(&mut self.damp_impulse, perm);
         }
     }
+}
+
+/// What the scene (and the protocol, through `Simulation`'s setters) fixes between
+/// steps: the contact law, damping, body forces, the domain, and the list and
+/// time-step settings.
+#[derive(Debug, Clone)]
+pub(crate) struct Settings {
+    pub law: LawParams,
+    /// Local damping coefficient.
+    pub alpha: f64,
+    /// The mean flow local damping is measured against, `[b_x, b_y, L_xx, L_xy,
+    /// L_yx, L_yy]` for `v_ref(x) = b + L x`; `None` damps the absolute velocity.
+    pub damping_flow: Option<[f64; 6]>,
+    pub gravity: [f64; 2],
+    pub periodic: [Option<[f64; 2]>; 2],
+    /// Lengths of the periodic intervals (0 on a bounded axis).
+    pub len: [f64; 2],
+    pub skin: f64,
+    pub time_step: TimeStep,
+    pub limits: Limits,
+    pub neighbor: Neighbor,
+    pub physics: Physics,
+    /// Lever arms and history increment of frictional contacts (it chose the engine).
+    pub convention: ContactConvention,
+    /// The normal model (it chose the engine).
+    pub model: ContactModel,
+    pub thickness: f64,
+}
+
+/// Where the run is: the step sizes, time and counters.
+#[derive(Debug, Clone)]
+pub(crate) struct Clock {
+    pub dt: f64,
+    pub dt_prev: f64,
+    pub time: f64,
+    pub step: u64,
+    pub rebuilds: u64,
+    /// Whether the next step rebuilds the contact lists first.
+    pub needs_rebuild: bool,
+}
+
+/// Everything but the contact lists, by purpose: the particles, the walls, the
+/// settings, the clock, and what the last step and the run measured.
+#[derive(Debug, Clone)]
+pub(crate) struct Core {
+    pub particles: Particles,
+    pub walls: Vec<WallState>,
+    pub settings: Settings,
+    pub clock: Clock,
+    pub stats: StepStats,
+    pub energy: EnergyBalance,
+    pub initial_energy: Option<f64>,
+}
+
+impl Core {
+    pub fn n(&self) -> usize {
+        self.particles.count()
+    }
 
     /// Whether anything feeds energy into the scene.
     pub fn has_external_input(&self) -> bool {
-        self.gravity != [0.0, 0.0] || self.walls.iter().any(|w| w.velocity != [0.0, 0.0])
+        self.settings.gravity != [0.0, 0.0] || self.walls.iter().any(|w| w.velocity != [0.0, 0.0])
     }
 }

@@ -317,9 +317,9 @@ fn a_linear_rolling_scene_runs_through_the_test() {
     let mut b = Biaxial::new(cfg).unwrap();
     let state = b.simulation().state();
     assert_eq!(state.contact_model, dem_core::ContactModel::Linear);
-    assert_eq!(state.damping_ratios, [0.05, 0.0]);
+    assert_eq!((state.law.normal_ratio, state.law.shear_ratio), (0.05, 0.0));
     assert_eq!(
-        state.rolling.map(|r| (r.stiffness, r.friction)),
+        state.law.rolling.map(|r| (r.stiffness, r.friction)),
         Some((2e6, 0.1))
     );
     run_until(&mut b, |b| b.phase() == Phase::Shear);

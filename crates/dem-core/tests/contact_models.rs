@@ -373,9 +373,11 @@ fn linear_rolling_simulation_file_round_trips() {
     std::fs::remove_dir_all(&dir).unwrap();
     let (a, b) = (sim.state(), loaded.state());
     assert_eq!(
-        (b.contact_model, b.damping_ratios, b.rolling),
-        (ContactModel::Linear, [0.2, 0.1], a.rolling)
+        (b.contact_model, b.law.normal_ratio, b.law.shear_ratio),
+        (ContactModel::Linear, 0.2, 0.1)
     );
+    assert!(b.law.rolling.is_some());
+    assert_eq!(a.law, b.law);
     assert_eq!(a.lists, b.lists);
     assert_eq!(a.energy, b.energy);
     assert!(a.energy.elastic_rolling > 0.0 && a.energy.dissipated_rolling > 0.0);

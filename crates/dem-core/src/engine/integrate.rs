@@ -9,7 +9,7 @@ use super::{CHUNK, Engine};
 use crate::contact::{PairForce, Spec, Store2, WallSlotOf};
 use crate::error::{DemError, Result};
 use crate::geometry::WALL_BIT;
-use crate::state::Core;
+use crate::state::{Core, Particles};
 
 /// Sums of one chunk of the integration pass.
 #[derive(Default, Clone, Copy)]
@@ -87,9 +87,9 @@ impl IntChunk {
     pub(super) fn check(&self, core: &Core) -> Result<()> {
         if let Some((i, quantity)) = self.first_bad {
             return Err(DemError::NonFinite {
-                step: core.step,
-                time: core.time,
-                particle: core.id[i],
+                step: core.clock.step,
+                time: core.clock.time,
+                particle: core.particles.id[i],
                 quantity,
             });
         }
@@ -100,18 +100,19 @@ impl IntChunk {
 impl<S: Spec, const V: bool> Engine<S, V> {
     /// Stage 4: gather, damp and integrate every particle; returns the chunks' sums.
     pub(super) fn integrate(&self, core: &mut Core) -> IntChunk {
-        let dt = core.dt;
-        let track = core.physics.track_energy;
-        let dt_avg = 0.5 * (core.dt_prev + dt);
-        if track && core.damp_impulse.len() != core.n() {
-            core.damp_impulse = vec![[0.0; 3]; core.n()];
+        let dt = core.clock.dt;
+        let track = core.settings.physics.track_energy;
+        let dt_avg = 0.5 * (core.clock.dt_prev + dt);
+        if track && core.particles.damp_impulse.len() != core.n() {
+            core.particles.damp_impulse = vec![[0.0; 3]; core.n()];
         }
-        let alpha = core.alpha;
-        let flow = core.damping_flow;
-        let g = core.gravity;
-        let rotation = core.physics.rotation;
+        let alpha = core.settings.alpha;
+        let flow = core.settings.damping_flow;
+        let g = core.settings.gravity;
+        let rotation = core.settings.physics.rotation;
         {
-            let Core {
+            let dt_prev = core.clock.dt_prev;
+            let Particles {
                 pos,
                 vel,
                 spin,
@@ -121,10 +122,8 @@ impl<S: Spec, const V: bool> Engine<S, V> {
                 inv_inertia,
                 ref_pos,
                 damp_impulse,
-                dt_prev,
                 ..
-            } = core;
-            let dt_prev = *dt_prev;
+            } = &mut core.particles;
             let n_chunks = pos.len().div_ceil(CHUNK);
             // Damping impulses of the previous step, for the energy identity below;
             // kept only when the scene tracks energy.

@@ -161,13 +161,13 @@ impl<S: Spec, const V: bool> Engine<S, V> {
 
 #[inline(always)]
 fn body(core: &Core, i: usize, shift: [f64; 2]) -> Body {
-    let x = core.pos[i];
+    let x = core.particles.pos[i];
     Body {
         x: [x[0] + shift[0], x[1] + shift[1]],
-        v: core.vel[i],
-        w: core.spin[i],
-        r: core.radius[i],
-        inv_m: core.inv_mass[i],
+        v: core.particles.vel[i],
+        w: core.particles.spin[i],
+        r: core.particles.radius[i],
+        inv_m: core.particles.inv_mass[i],
     }
 }
 
@@ -186,9 +186,9 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
 
     fn step(&mut self, core: &mut Core) -> Result<()> {
         let ctx = StepCtx {
-            dt: core.dt,
-            dt_prev: core.dt_prev,
-            track: core.physics.track_energy,
+            dt: core.clock.dt,
+            dt_prev: core.clock.dt_prev,
+            track: core.settings.physics.track_energy,
         };
         // 1. Contact forces at the current positions with the half-step velocities.
         let pair_sum = self.pair_pass(core, &ctx);
@@ -201,8 +201,8 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
         let int_sum = self.integrate(core);
         // 5. Walls move; the list goes stale when anything moved half the skin.
         let wall_disp2 = walls::move_walls(core);
-        let half = 0.5 * core.skin;
-        core.needs_rebuild = int_sum.max_disp2.max(wall_disp2) > half * half;
+        let half = 0.5 * core.settings.skin;
+        core.clock.needs_rebuild = int_sum.max_disp2.max(wall_disp2) > half * half;
         core.stats = StepStats {
             contacts: pair_sum.contacts,
             wall_contacts: wall_sum.contacts,

@@ -16,16 +16,16 @@ impl<S: Spec, const V: bool> Engine<S, V> {
     /// Wraps positions into the periodic box; returns the image change of each
     /// particle (`x_new = x_old - delta * L`), or `None` when nothing is periodic.
     fn wrap(core: &mut Core) -> Option<Vec<[i32; 2]>> {
-        if core.periodic[0].is_none() && core.periodic[1].is_none() {
+        if core.settings.periodic[0].is_none() && core.settings.periodic[1].is_none() {
             return None;
         }
         let mut delta = vec![[0i32; 2]; core.n()];
         for axis in 0..2 {
-            let Some([lo, hi]) = core.periodic[axis] else {
+            let Some([lo, hi]) = core.settings.periodic[axis] else {
                 continue;
             };
             let len = hi - lo;
-            for (k, x) in core.pos.iter_mut().enumerate() {
+            for (k, x) in core.particles.pos.iter_mut().enumerate() {
                 if x[axis] >= lo && x[axis] < hi {
                     continue;
                 }
@@ -37,8 +37,8 @@ impl<S: Spec, const V: bool> Engine<S, V> {
                 }
                 x[axis] = c;
                 delta[k][axis] = m as i32;
-                core.image[k][axis] += m as i32;
-                core.ref_pos[k][axis] -= m * len;
+                core.particles.image[k][axis] += m as i32;
+                core.particles.ref_pos[k][axis] -= m * len;
             }
         }
         Some(delta)
@@ -101,15 +101,16 @@ impl<S: Spec, const V: bool> Engine<S, V> {
         self.roll = Vec::new();
         self.wp = Vec::new();
         self.wslots = Vec::new();
-        let sort_now = core.neighbor.sort_interval > 0
+        let sort_now = core.settings.neighbor.sort_interval > 0
             && core
+                .clock
                 .rebuilds
-                .is_multiple_of(core.neighbor.sort_interval as u64)
+                .is_multiple_of(core.settings.neighbor.sort_interval as u64)
             && n > 1;
         if sort_now {
-            let mean_d = 2.0 * core.radius.iter().sum::<f64>() / n as f64;
-            let perm = geometry::morton_order(&core.pos, mean_d);
-            core.permute(&perm);
+            let mean_d = 2.0 * core.particles.radius.iter().sum::<f64>() / n as f64;
+            let perm = geometry::morton_order(&core.particles.pos, mean_d);
+            core.particles.permute(&perm);
             let mut inv = vec![0u32; n];
             for (new, &o) in perm.iter().enumerate() {
                 inv[o as usize] = new as u32;
@@ -131,10 +132,20 @@ impl<S: Spec, const V: bool> Engine<S, V> {
             old.sort_unstable_by_key(|x| (x.0, x.1, x.2));
             old_w.sort_unstable_by_key(|x| (x.0, x.1));
         }
-        let pairs = geometry::disk_pairs(&core.pos, &core.radius, core.skin, core.periodic);
+        let pairs = geometry::disk_pairs(
+            &core.particles.pos,
+            &core.particles.radius,
+            core.settings.skin,
+            core.settings.periodic,
+        );
         let walls: Vec<([f64; 2], [f64; 2])> =
             core.walls.iter().map(|w| (w.point, w.normal)).collect();
-        self.wp = geometry::wall_pairs(&core.pos, &core.radius, core.skin, &walls);
+        self.wp = geometry::wall_pairs(
+            &core.particles.pos,
+            &core.particles.radius,
+            core.settings.skin,
+            &walls,
+        );
         self.ij = pairs.iter().map(|&(i, j, _)| [i, j]).collect();
         self.shift = pairs.iter().map(|&(_, _, s)| s).collect();
         drop(pairs);
@@ -172,12 +183,12 @@ impl<S: Spec, const V: bool> Engine<S, V> {
         let (offsets, entries) = geometry::gather_index(n, &self.ij, &self.wp);
         self.offsets = offsets;
         self.entries = entries;
-        core.ref_pos.clone_from(&core.pos);
+        core.particles.ref_pos.clone_from(&core.particles.pos);
         for w in core.walls.iter_mut() {
             w.ref_point = w.point;
         }
-        core.rebuilds += 1;
-        core.needs_rebuild = false;
+        core.clock.rebuilds += 1;
+        core.clock.needs_rebuild = false;
     }
 
     pub(super) fn lists(&self) -> ListState {

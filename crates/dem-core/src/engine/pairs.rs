@@ -110,7 +110,7 @@ fn pair_chunk_scalar<S: Spec, const V: bool>(c: PairChunk<'_, S>, ctx: &StepCtx)
     let mut acc = PassChunk::default();
     for k in 0..slots.len() {
         let [i, j] = ij[k];
-        let s = geometry::shift_vector(sh[k], core.len);
+        let s = geometry::shift_vector(sh[k], core.settings.len);
         let a = body(core, i as usize, [0.0, 0.0]);
         let b = body(core, j as usize, s);
         // The kernel reads only the histories of its slot and writes all of it.
@@ -119,8 +119,14 @@ fn pair_chunk_scalar<S: Spec, const V: bool>(c: PairChunk<'_, S>, ctx: &StepCtx)
             r: roll[k],
             ..Default::default()
         };
-        let out =
-            contact::kernel::<S, V, true>(&core.law, ctx, S::history_dt(ctx), &a, &b, &mut slot);
+        let out = contact::kernel::<S, V, true>(
+            &core.settings.law,
+            ctx,
+            S::history_dt(ctx),
+            &a,
+            &b,
+            &mut slot,
+        );
         acc.absorb(&out, slot.fn_mag, slot.f, limit, base + k);
         slots[k] = PairForce::of(&slot);
         hist[k] = slot.h;
@@ -191,30 +197,30 @@ fn pair_chunk_generic<S: Spec, const V: bool>(c: PairChunk<'_, S>, hdt: f64) -> 
             let k = start + l;
             let [i, j] = ij[k];
             let (i, j) = (i as usize, j as usize);
-            let s = geometry::shift_vector(sh[k], core.len);
+            let s = geometry::shift_vector(sh[k], core.settings.len);
             // `+ 0.0` and `+ s` as in `body`, so the bits are the scalar kernel's.
-            let (xi, xj) = (core.pos[i], core.pos[j]);
+            let (xi, xj) = (core.particles.pos[i], core.particles.pos[j]);
             p.ax[l] = xi[0] + 0.0;
             p.ay[l] = xi[1] + 0.0;
             p.bx[l] = xj[0] + s[0];
             p.by[l] = xj[1] + s[1];
             if S::FRICTION || V {
                 // Only friction and viscous damping depend on the velocities.
-                let (vi, vj) = (core.vel[i], core.vel[j]);
+                let (vi, vj) = (core.particles.vel[i], core.particles.vel[j]);
                 p.avx[l] = vi[0];
                 p.avy[l] = vi[1];
                 p.bvx[l] = vj[0];
                 p.bvy[l] = vj[1];
             }
-            p.ar[l] = core.radius[i];
-            p.br[l] = core.radius[j];
+            p.ar[l] = core.particles.radius[i];
+            p.br[l] = core.particles.radius[j];
             if S::ROTATION {
-                p.aw[l] = core.spin[i];
-                p.bw[l] = core.spin[j];
+                p.aw[l] = core.particles.spin[i];
+                p.bw[l] = core.particles.spin[j];
             }
             if V {
-                p.aim[l] = core.inv_mass[i];
-                p.bim[l] = core.inv_mass[j];
+                p.aim[l] = core.particles.inv_mass[i];
+                p.bim[l] = core.particles.inv_mass[j];
             }
             if S::FRICTION {
                 let h = hist[k].get();
@@ -225,7 +231,7 @@ fn pair_chunk_generic<S: Spec, const V: bool>(c: PairChunk<'_, S>, hdt: f64) -> 
                 rolled[l] = roll[k].get();
             }
         }
-        contact::lanes::pair_lanes::<S, V>(&core.law, hdt, limit, &p, &mut rolled, &mut o);
+        contact::lanes::pair_lanes::<S, V>(&core.settings.law, hdt, limit, &p, &mut rolled, &mut o);
         // `PassChunk::absorb` without branches on the data and without the
         // energies: adding +0.0 leaves `sum_fn` (never -0.0) and `max_ratio` (never
         // below +0.0) as they are, so the bits are the same. The selects run over
@@ -266,7 +272,7 @@ impl<S: Spec, const V: bool> Engine<S, V> {
     /// Stage 1: the contact forces of every pair at the current positions with the
     /// half-step velocities, and the chunks' sums.
     pub(super) fn pair_pass(&mut self, core: &Core, ctx: &StepCtx) -> PassChunk {
-        let limit = core.limits.max_overlap_ratio;
+        let limit = core.settings.limits.max_overlap_ratio;
         let track = ctx.track;
         let core_ref: &Core = core;
         PassChunk::fold(
@@ -311,7 +317,7 @@ impl<S: Spec, const V: bool> Engine<S, V> {
             return Err(self.bad_contact(
                 core,
                 i as usize,
-                Partner::Particle(core.id[j as usize]),
+                Partner::Particle(core.particles.id[j as usize]),
                 self.slots[k].f,
                 k,
                 false,
@@ -333,7 +339,7 @@ impl<S: Spec, const V: bool> Engine<S, V> {
     /// The geometry of pair `k` at the current positions.
     pub(super) fn pair_geometry(&self, core: &Core, k: usize) -> PairGeometry {
         let [i, j] = self.ij[k];
-        let s = geometry::shift_vector(self.shift[k], core.len);
+        let s = geometry::shift_vector(self.shift[k], core.settings.len);
         let (a, b) = (
             body(core, i as usize, [0.0, 0.0]),
             body(core, j as usize, s),
@@ -354,27 +360,27 @@ impl<S: Spec, const V: bool> Engine<S, V> {
     ) -> DemError {
         if !(f[0].is_finite() && f[1].is_finite()) {
             return DemError::NonFinite {
-                step: core.step,
-                time: core.time,
-                particle: core.id[i],
+                step: core.clock.step,
+                time: core.clock.time,
+                particle: core.particles.id[i],
                 quantity: "contact force",
             };
         }
         let ratio = if is_wall {
             let (p, w) = self.wp[k];
             let wall = &core.walls[w as usize];
-            let r = core.radius[p as usize];
-            cgeom::wall_overlap(core.pos[p as usize], r, wall.point, wall.normal) / r
+            let r = core.particles.radius[p as usize];
+            cgeom::wall_overlap(core.particles.pos[p as usize], r, wall.point, wall.normal) / r
         } else {
             self.pair_geometry(core, k).ratio
         };
         DemError::ExcessiveOverlap {
-            step: core.step,
-            time: core.time,
-            particle: core.id[i],
+            step: core.clock.step,
+            time: core.clock.time,
+            particle: core.particles.id[i],
             partner,
             ratio,
-            limit: core.limits.max_overlap_ratio,
+            limit: core.settings.limits.max_overlap_ratio,
         }
     }
 }

@@ -31,7 +31,7 @@ impl<S: Spec, const V: bool> Engine<S, V> {
             if slot.f == [0.0, 0.0] && slot.fn_mag == 0.0 {
                 continue;
             }
-            let s = geometry::shift_vector(self.shift[k], core.len);
+            let s = geometry::shift_vector(self.shift[k], core.settings.len);
             let (a, b) = (
                 body(core, i as usize, [0.0, 0.0]),
                 body(core, j as usize, s),
@@ -51,8 +51,8 @@ impl<S: Spec, const V: bool> Engine<S, V> {
             ];
             let (sx, sy) = geometry::shift_offsets(self.shift[k]);
             let c = Contact {
-                i: core.id[i as usize],
-                j: Partner::Particle(core.id[j as usize]),
+                i: core.particles.id[i as usize],
+                j: Partner::Particle(core.particles.id[j as usize]),
                 point: [a.x[0] + l * n[0], a.x[1] + l * n[1]],
                 normal: n,
                 overlap,
@@ -63,7 +63,7 @@ impl<S: Spec, const V: bool> Engine<S, V> {
                 image: [sx, sy],
             };
             // Report each contact from its lower id, as scene users number them.
-            let jid = core.id[j as usize];
+            let jid = core.particles.id[j as usize];
             if c.i < jid {
                 out.push(c);
             } else {
@@ -86,15 +86,15 @@ impl<S: Spec, const V: bool> Engine<S, V> {
                 continue;
             }
             let wall = &core.walls[w as usize];
-            let x = core.pos[p as usize];
-            let r = core.radius[p as usize];
+            let x = core.particles.pos[p as usize];
+            let r = core.particles.radius[p as usize];
             let dist =
                 (x[0] - wall.point[0]) * wall.normal[0] + (x[1] - wall.point[1]) * wall.normal[1];
             let overlap = r - dist;
             let n = [-wall.normal[0], -wall.normal[1]];
             let l = r - 0.5 * overlap;
             out.push(Contact {
-                i: core.id[p as usize],
+                i: core.particles.id[p as usize],
                 j: Partner::Wall(w),
                 point: [x[0] + l * n[0], x[1] + l * n[1]],
                 normal: n,
@@ -122,8 +122,8 @@ impl<S: Spec, const V: bool> Engine<S, V> {
                     &self.entries,
                     &self.slots,
                     &self.wslots,
-                    &core.inv_mass,
-                    core.gravity,
+                    &core.particles.inv_mass,
+                    core.settings.gravity,
                 )
             })
             .unzip()

@@ -15,18 +15,18 @@ use crate::state::Core;
 
 impl<S: Spec, const V: bool> Engine<S, V> {
     pub(super) fn scan(&self, core: &Core) -> DtScan {
-        let kn = core.law.kn;
+        let kn = core.settings.law.kn;
         let n = core.n();
         // Normal stiffness of a contact, from the normal model: `k_pred` at the
         // overlap its closing speed would reach (all of the pair's relative kinetic
         // energy stored in the spring), `k_act` at the current one. A pair's stiffness
         // is computed in the pair's own orientation (the same bits seen from either
         // disk) and summed per particle over the CSR entries in their fixed order.
-        let predict = matches!(core.time_step, TimeStep::Auto { .. });
+        let predict = matches!(core.settings.time_step, TimeStep::Auto { .. });
         // `closing` is 0 when nothing is predicted: the first number is then the
         // current stiffness too, and unused.
         let stiffness = S::N::scan_stiffness;
-        let len = core.len;
+        let len = core.settings.len;
         let (ij, shift) = (&self.ij, &self.shift);
         let stiffness_of = |k: usize| -> [f64; 2] {
             let [i, j] = ij[k];
@@ -85,7 +85,7 @@ impl<S: Spec, const V: bool> Engine<S, V> {
             .map(|c| {
                 let mut best = (f64::INFINITY, 0usize, f64::INFINITY, 0usize, 0.0f64);
                 for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
-                    let m = 1.0 / core.inv_mass[i];
+                    let m = 1.0 / core.particles.inv_mass[i];
                     let (mut k_pred, mut k_act) = (0.0f64, 0.0f64);
                     for &e in &self.entries[self.offsets[i] as usize..self.offsets[i + 1] as usize]
                     {
@@ -109,7 +109,7 @@ impl<S: Spec, const V: bool> Engine<S, V> {
                         best.2 = tc;
                         best.3 = i;
                     }
-                    let v = core.vel[i];
+                    let v = core.particles.vel[i];
                     best.4 = best.4.max((v[0] * v[0] + v[1] * v[1]).sqrt());
                 }
                 best
@@ -144,10 +144,11 @@ impl<S: Spec, const V: bool> Engine<S, V> {
         core: &Core,
         reference_pressure: Option<f64>,
     ) -> f64 {
-        let (kn, t) = (core.law.kn, core.thickness);
-        core.radius
+        let (kn, t) = (core.settings.law.kn, core.settings.thickness);
+        core.particles
+            .radius
             .iter()
-            .zip(&core.inv_mass)
+            .zip(&core.particles.inv_mass)
             .map(|(&r, &im)| {
                 let rstar = 0.5 * r;
                 let delta = match reference_pressure {
@@ -160,37 +161,38 @@ impl<S: Spec, const V: bool> Engine<S, V> {
     }
 
     pub(super) fn worst_overlap(&self, core: &Core) -> Option<(usize, Partner, f64)> {
-        let limit = core.limits.max_overlap_ratio;
+        let limit = core.settings.limits.max_overlap_ratio;
         let mut worst: Option<(u32, Partner, f64)> = None;
         let mut consider = |i: usize, partner: Partner, ratio: f64| {
             if ratio > limit {
-                let key = (core.id[i], partner);
+                let key = (core.particles.id[i], partner);
                 let better = match worst {
                     None => true,
                     Some((wi, wp, _)) => key_lt(key, (wi, wp)),
                 };
                 if better {
-                    worst = Some((core.id[i], partner, ratio));
+                    worst = Some((core.particles.id[i], partner, ratio));
                 }
             }
         };
         for (k, &[i, j]) in self.ij.iter().enumerate() {
             let ratio = self.pair_geometry(core, k).ratio;
-            let (ii, jj) = if core.id[i as usize] < core.id[j as usize] {
+            let (ii, jj) = if core.particles.id[i as usize] < core.particles.id[j as usize] {
                 (i as usize, j as usize)
             } else {
                 (j as usize, i as usize)
             };
-            consider(ii, Partner::Particle(core.id[jj]), ratio);
+            consider(ii, Partner::Particle(core.particles.id[jj]), ratio);
         }
         for &(p, w) in &self.wp {
             let wall = &core.walls[w as usize];
-            let r = core.radius[p as usize];
-            let delta = cgeom::wall_overlap(core.pos[p as usize], r, wall.point, wall.normal);
+            let r = core.particles.radius[p as usize];
+            let delta =
+                cgeom::wall_overlap(core.particles.pos[p as usize], r, wall.point, wall.normal);
             consider(p as usize, Partner::Wall(w), delta / r);
         }
         worst.map(|(id, partner, ratio)| {
-            let i = core.id.iter().position(|&x| x == id).unwrap_or(0);
+            let i = core.particles.id.iter().position(|&x| x == id).unwrap_or(0);
             (i, partner, ratio)
         })
     }

@@ -13,8 +13,8 @@ use crate::state::Core;
 impl<S: Spec, const V: bool> Engine<S, V> {
     /// Stage 1, walls: every disk–wall contact's force, and the chunks' sums.
     pub(super) fn wall_pass(&mut self, core: &Core, ctx: &StepCtx) -> PassChunk {
-        let law = core.law;
-        let limit = core.limits.max_overlap_ratio;
+        let law = core.settings.law;
+        let limit = core.settings.limits.max_overlap_ratio;
         let core_ref: &Core = core;
         let walls = &core_ref.walls;
         PassChunk::fold(
@@ -50,7 +50,7 @@ impl<S: Spec, const V: bool> Engine<S, V> {
     /// stiffness from this pass; returns the work the moving walls did on the
     /// particles over the step, J.
     pub(super) fn load_walls(&self, core: &mut Core) -> f64 {
-        let (law, dt) = (core.law, core.dt);
+        let (law, dt) = (core.settings.law, core.clock.dt);
         for w in core.walls.iter_mut() {
             w.force = [0.0, 0.0];
             w.contacts = 0;
@@ -62,7 +62,7 @@ impl<S: Spec, const V: bool> Engine<S, V> {
             if slot.fn_mag == 0.0 && slot.f == [0.0, 0.0] {
                 continue;
             }
-            let r = core.radius[p as usize];
+            let r = core.particles.radius[p as usize];
             let wall = &mut core.walls[w as usize];
             wall.force[0] -= slot.f[0];
             wall.force[1] -= slot.f[1];
@@ -77,7 +77,7 @@ impl<S: Spec, const V: bool> Engine<S, V> {
 /// Stage 5: the walls move over the step; returns the largest squared displacement of
 /// a wall since the last list rebuild.
 pub(super) fn move_walls(core: &mut Core) -> f64 {
-    let dt = core.dt;
+    let dt = core.clock.dt;
     let mut wall_disp2 = 0.0f64;
     for w in core.walls.iter_mut() {
         w.point[0] += w.velocity[0] * dt;

@@ -10,7 +10,7 @@ use crate::scene::{
     ContactConvention, ContactModel, Limits, Neighbor, Physics, RollingResistance, TimeStep,
 };
 use crate::state::{EnergyBalance, StepStats, WallState};
-use crate::{ListState, SimState};
+use crate::{ContactLaw, ListState, SimState};
 
 use super::IoError;
 
@@ -152,7 +152,17 @@ pub fn sim_arrays(s: &SimState) -> Vec<NamedArray> {
             3,
             s.damp_impulse.iter().flatten().copied().collect(),
         ),
-        f("law", 1, s.law.to_vec()),
+        f(
+            "law",
+            1,
+            vec![
+                s.law.kn,
+                s.law.ks,
+                s.law.friction,
+                s.law.wall_friction,
+                s.law.viscous_normal,
+            ],
+        ),
         f("local_damping", 1, vec![s.local_damping]),
         f(
             "damping_flow",
@@ -283,10 +293,11 @@ pub fn sim_arrays(s: &SimState) -> Vec<NamedArray> {
     if s.contact_model != ContactModel::Hertz {
         arrays.push(i("contact_model", 1, vec![1]));
     }
-    if s.damping_ratios != [0.0, 0.0] {
-        arrays.push(f("damping_ratios", 1, s.damping_ratios.to_vec()));
+    let ratios = [s.law.normal_ratio, s.law.shear_ratio];
+    if ratios != [0.0, 0.0] {
+        arrays.push(f("damping_ratios", 1, ratios.to_vec()));
     }
-    if let Some(r) = s.rolling {
+    if let Some(r) = s.law.rolling {
         arrays.extend([
             f("rolling", 1, vec![r.stiffness, r.damping, r.friction]),
             f(
@@ -530,6 +541,8 @@ fn sim_from(lk: &Lookup) -> Result<SimState, IoError> {
         friction: r[2],
     });
     let energy_rolling = lk.present::<2>("energy_rolling")?.unwrap_or([0.0, 0.0]);
+    let law = lk.fixed::<5>("law")?;
+    let ratios = lk.present::<2>("damping_ratios")?.unwrap_or([0.0, 0.0]);
     let clock = lk.fixed::<3>("clock")?;
     let counters = lk.fixed_i::<5>("counters")?;
     let sc = lk.fixed_i::<3>("stats_counts")?;
@@ -558,7 +571,16 @@ fn sim_from(lk: &Lookup) -> Result<SimState, IoError> {
             .chunks_exact(3)
             .map(|c| [c[0], c[1], c[2]])
             .collect(),
-        law: lk.fixed::<5>("law")?,
+        law: ContactLaw {
+            kn: law[0],
+            ks: law[1],
+            friction: law[2],
+            wall_friction: law[3],
+            viscous_normal: law[4],
+            normal_ratio: ratios[0],
+            shear_ratio: ratios[1],
+            rolling,
+        },
         local_damping: lk.fixed::<1>("local_damping")?[0],
         damping_flow: lk.flow_option("damping_flow")?,
         gravity: lk.fixed::<2>("gravity")?,
@@ -583,8 +605,6 @@ fn sim_from(lk: &Lookup) -> Result<SimState, IoError> {
         },
         contact_convention: lk.convention()?,
         contact_model: lk.model()?,
-        damping_ratios: lk.present::<2>("damping_ratios")?.unwrap_or([0.0, 0.0]),
-        rolling,
         thickness: lk.fixed::<1>("thickness")?[0],
         dt: clock[0],
         dt_prev: clock[1],
