@@ -39,6 +39,7 @@ __all__ = [
     "packing_structure",
     "fabric",
     "analysis_defaults",
+    "validate_analysis_params",
     "simulation_defaults",
 ]
 
@@ -51,7 +52,7 @@ _Periodic = tuple[tuple[float, float] | None, tuple[float, float] | None]
 class GranhetError(Exception): ...
 class SceneError(GranhetError): ...
 class SimulationError(GranhetError): ...
-class AnalysisError(GranhetError): ...
+class AnalysisError(GranhetError, ValueError): ...  # a bad parameter is a ValueError too
 class FileError(GranhetError): ...
 
 @final
@@ -311,7 +312,7 @@ def shear_band(
     max_shear: NDArray[np.float64],
     *,
     k_std: float | None = None,
-    absolute: float | None = None,
+    threshold: float | None = None,
 ) -> dict[str, Any]: ...
 def band_evolution(
     positions: list[NDArray[np.float64]],
@@ -319,7 +320,7 @@ def band_evolution(
     max_shear: list[NDArray[np.float64]],
     *,
     k_std: float | None = None,
-    absolute: float | None = None,
+    threshold: float | None = None,
 ) -> list[dict[str, Any]]: ...
 def consistency(
     positions: NDArray[np.float64],
@@ -333,4 +334,5 @@ def consistency(
 ) -> dict[str, Any]: ...
 def _panic_for_tests(message: str) -> None: ...
 def analysis_defaults() -> dict[str, dict[str, Any]]: ...
+def validate_analysis_params(analysis: str, **params: Any) -> None: ...
 def simulation_defaults() -> dict[str, Any]: ...

@@ -212,11 +212,13 @@ def test_first_peak_bad_parameters_and_input():
         ({"min_prominence": -1.0}, "min_prominence"),
         ({"min_prominence": float("inf")}, "min_prominence"),
         ({"min_rows_before": -1}, "min_rows_before"),
-        ({"min_rows_before": 2.5}, "min_rows_before"),
         ({"marker_window": 4}, "marker_window"),
     ]:
-        with pytest.raises(ValueError, match=f"`{name}`"):
+        # A scalar's error may index it (`min_prominence[0]`), as hetero-analysis does.
+        with pytest.raises(pygranhet.AnalysisError, match=f"^`{name}"):
             FirstPeak(**kwargs)
+    with pytest.raises(TypeError, match="`min_rows_before` must be an int"):
+        FirstPeak(min_rows_before=2.5)
     with pytest.raises(ValueError, match="`volumetric`"):
         FirstPeak().compute(E, Q, volumetric=EV[:-1])
     with pytest.raises(pygranhet.AnalysisError, match="`strain`"):
@@ -633,18 +635,20 @@ def test_region_stress_by_area_is_the_runs_interior_stress(tmp_path):
     assert abs(centre.tensor[1, 1] / area.tensor[1, 1] - 1) > 1e-3
     with pytest.raises(ValueError, match="needs the particles' `radii`"):
         RegionStress(weighting="area").compute(snap.positions, contacts, rect=rect)
-    with pytest.raises(ValueError, match='`weighting` must be "centre" or "area"'):
+    with pytest.raises(pygranhet.AnalysisError, match='`weighting` is invalid: must be "centre"'):
         RegionStress(weighting="areas")
 
 
 def test_force_chain_parameters_take_the_engines_range():
     """Python accepts what hetero-analysis accepts, no more: `max_angle_deg` in
-    (0, 90) (90 passed in Python and failed in Rust once)."""
+    (0, 90) (90 passed in Python and failed in Rust once); the check is Rust's."""
     from pygranhet.analysis import ForceChains
 
     sim, _ = compressed_box(seed=3)
     for bad in (0.0, 90.0, 120.0):
-        with pytest.raises(ValueError, match=r"`max_angle_deg` must be in \(0, 90\)"):
+        with pytest.raises(
+            pygranhet.AnalysisError, match=r"`max_angle_deg` is invalid: .* \(0, 90\)"
+        ):
             ForceChains(max_angle_deg=bad)
     fc = ForceChains(max_angle_deg=89.9).compute(sim.positions, sim.radii, sim.contacts())
     assert len(fc.chains) >= 1
@@ -665,6 +669,9 @@ def test_analysis_defaults_are_declared_once_in_rust():
         "force_chains": (analysis.ForceChains, _native.force_chains),
         "first_peak": (analysis.FirstPeak, _native.find_peaks),
         "couple_stress": (analysis.CoupleStressSize, _native.couple_stress_size_study),
+        "shear_band": (analysis.ShearBand, _native.shear_band),
+        "consistency": (analysis.Consistency, _native.consistency),
+        "stress": (analysis.RegionStress, _native.love_weber_stress),
     }
     assert set(classes) == set(analysis.DEFAULTS)
     for name, (cls, binding) in classes.items():
@@ -673,7 +680,9 @@ def test_analysis_defaults_are_declared_once_in_rust():
         for param, value in analysis.DEFAULTS[name].items():
             assert py[param].default == value, (name, param, "Python")
             assert rs[param].default == value, (name, param, "binding")
-    assert (
-        inspect.signature(analysis.BandTrack).parameters["n_neighbors"].default
-        == (analysis.DEFAULTS["strain"]["n_neighbors"])
-    )
+    band_track = inspect.signature(analysis.BandTrack).parameters
+    track = inspect.signature(analysis.ShearBand.track).parameters
+    assert band_track["n_neighbors"].default == analysis.DEFAULTS["strain"]["n_neighbors"]
+    assert track["n_neighbors"].default == analysis.DEFAULTS["strain"]["n_neighbors"]
+    for param, value in analysis.DEFAULTS["shear_band"].items():
+        assert band_track[param].default == value, ("BandTrack", param)

@@ -11,7 +11,7 @@ use crate::geometry::Boundary;
 use crate::neighbors::grid::Grid;
 use crate::periodic::{Padded, PeriodicBox};
 use crate::rng::SplitMix64;
-use crate::stress::{Region, check_thickness, love_weber_stress};
+use crate::stress::{DEFAULT_THICKNESS, Region, check_thickness, love_weber_stress};
 use crate::validate;
 
 /// `[sum_c r_cx M_c, sum_c r_cy M_c]` of each particle [N m^2], `M_c = (r_c x f_c)_z`.
@@ -236,11 +236,91 @@ impl Default for SizeStudyParams {
             centre_fraction: 0.5,
             seed: 0,
             threshold: 0.05,
-            thickness: 1.0,
+            thickness: DEFAULT_THICKNESS,
             diameter: None,
             mean_stress: None,
             negligible_j: 1e-20,
         }
+    }
+}
+
+impl SizeStudyParams {
+    /// Checks every field that needs no particle ([`couple_stress_size_study`] calls
+    /// it): `thickness` finite and `> 0`; `n_radii` 2 to [`MAX_RADII`]; without
+    /// `centres`, `n_centres` 1 to [`MAX_CENTRES`] and `centre_fraction` in (0, 1); with
+    /// them, at least one, all finite; at most [`MAX_CIRCLES`] circles; `threshold` in
+    /// (0, 1); `diameter` and `mean_stress` finite and `> 0` when given; `negligible_j`
+    /// finite and `>= 0`. The error names the field at fault.
+    pub fn validate(&self) -> Result<()> {
+        check_thickness(self.thickness)?;
+        if !(2..=MAX_RADII).contains(&self.n_radii) {
+            return Err(AnalysisError::InvalidParameter {
+                argument: "n_radii",
+                reason: format!("{} must be 2 to {MAX_RADII}", self.n_radii),
+            });
+        }
+        match &self.centres {
+            Some(c) => {
+                if c.is_empty() {
+                    return Err(AnalysisError::EmptyRegion {
+                        argument: "centres",
+                        what: "centre",
+                    });
+                }
+                validate::finite_points("centres", c)?;
+            }
+            None => {
+                if self.n_centres == 0 {
+                    return Err(AnalysisError::InvalidParameter {
+                        argument: "n_centres",
+                        reason: "must be >= 1".into(),
+                    });
+                }
+                if self.n_centres > MAX_CENTRES {
+                    return Err(AnalysisError::InvalidParameter {
+                        argument: "n_centres",
+                        reason: format!("{} must be at most {MAX_CENTRES}", self.n_centres),
+                    });
+                }
+                let f = self.centre_fraction;
+                if !(f > 0.0 && f < 1.0) {
+                    return Err(AnalysisError::InvalidParameter {
+                        argument: "centre_fraction",
+                        reason: format!("{f} must lie in (0, 1)"),
+                    });
+                }
+            }
+        }
+        let circles = self
+            .n_radii
+            .saturating_mul(self.centres.as_ref().map_or(self.n_centres, |c| c.len()));
+        if circles > MAX_CIRCLES {
+            return Err(AnalysisError::InvalidParameter {
+                argument: "n_radii",
+                reason: format!(
+                    "n_radii x centres = {circles} circles, more than {MAX_CIRCLES}: fewer radii or centres"
+                ),
+            });
+        }
+        if !(self.threshold > 0.0 && self.threshold < 1.0) {
+            return Err(AnalysisError::InvalidParameter {
+                argument: "threshold",
+                reason: format!("{} must lie in (0, 1)", self.threshold),
+            });
+        }
+        if let Some(d) = self.diameter {
+            validate::positive_scalar("diameter", d)?;
+        }
+        if let Some(p) = self.mean_stress {
+            validate::positive_scalar("mean_stress", p)?;
+        }
+        if !(self.negligible_j >= 0.0 && self.negligible_j.is_finite()) {
+            return Err(AnalysisError::InvalidParameter {
+                argument: "negligible_j",
+                reason: format!("{} must be finite and >= 0", self.negligible_j),
+            });
+        }
+        Ok(())
     }
 }
 
@@ -355,52 +435,15 @@ pub fn couple_stress_size_study(
             what: "particle",
         });
     }
-    if !(2..=MAX_RADII).contains(&params.n_radii) {
-        return Err(AnalysisError::InvalidParameter {
-            argument: "n_radii",
-            reason: format!("{} must be 2 to {MAX_RADII}", params.n_radii),
-        });
-    }
-    if params.centres.is_none() && params.n_centres > MAX_CENTRES {
-        return Err(AnalysisError::InvalidParameter {
-            argument: "n_centres",
-            reason: format!("{} must be at most {MAX_CENTRES}", params.n_centres),
-        });
-    }
-    let circles = params.n_radii.saturating_mul(
-        params
-            .centres
-            .as_ref()
-            .map_or(params.n_centres, |c| c.len()),
-    );
-    if circles > MAX_CIRCLES {
-        return Err(AnalysisError::InvalidParameter {
-            argument: "n_radii",
-            reason: format!(
-                "n_radii x centres = {circles} circles, more than {MAX_CIRCLES}: fewer radii or centres"
-            ),
-        });
-    }
-    if !(params.threshold > 0.0 && params.threshold < 1.0) {
-        return Err(AnalysisError::InvalidParameter {
-            argument: "threshold",
-            reason: format!("{} must lie in (0, 1)", params.threshold),
-        });
-    }
+    params.validate()?;
     let d = match params.diameter {
-        Some(d) => {
-            validate::positive_scalar("diameter", d)?;
-            d
-        }
+        Some(d) => d,
         None => 2.0 * radii.iter().sum::<f64>() / n as f64,
     };
     let periodic = contacts.periodic;
     let (lo, hi) = domain_box(positions, radii, boundary, &periodic);
     let p = match params.mean_stress {
-        Some(p) => {
-            validate::positive_scalar("mean_stress", p)?;
-            p
-        }
+        Some(p) => p,
         None => {
             let area = (hi[0] - lo[0]) * (hi[1] - lo[1]);
             let s =
@@ -418,30 +461,9 @@ pub fn couple_stress_size_study(
         }
     };
     let centres = match &params.centres {
-        Some(c) => {
-            if c.is_empty() {
-                return Err(AnalysisError::EmptyRegion {
-                    argument: "centres",
-                    what: "centre",
-                });
-            }
-            validate::finite_points("centres", c)?;
-            c.clone()
-        }
+        Some(c) => c.clone(),
         None => {
-            if params.n_centres == 0 {
-                return Err(AnalysisError::InvalidParameter {
-                    argument: "n_centres",
-                    reason: "must be >= 1".into(),
-                });
-            }
             let f = params.centre_fraction;
-            if !(f > 0.0 && f < 1.0) {
-                return Err(AnalysisError::InvalidParameter {
-                    argument: "centre_fraction",
-                    reason: format!("{f} must lie in (0, 1)"),
-                });
-            }
             let mut rng = SplitMix64::new(params.seed);
             let c = [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])];
             let h = [0.5 * f * (hi[0] - lo[0]), 0.5 * f * (hi[1] - lo[1])];
@@ -577,12 +599,6 @@ pub fn couple_stress_size_study(
         j_of_mean[k] /= nc * norm;
         mean_of_j[k] /= nc * norm;
     }
-    if !(params.negligible_j >= 0.0 && params.negligible_j.is_finite()) {
-        return Err(AnalysisError::InvalidParameter {
-            argument: "negligible_j",
-            reason: format!("{} must be finite and >= 0", params.negligible_j),
-        });
-    }
     let (ratio, characterization_size) = if j_of_mean[0] > params.negligible_j {
         let ratio: Vec<f64> = j_of_mean.iter().map(|j| j / j_of_mean[0]).collect();
         let mut first = None;
@@ -608,4 +624,69 @@ pub fn couple_stress_size_study(
         diameter: d,
         mean_stress: p,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn argument(p: &SizeStudyParams) -> &'static str {
+        match p.validate() {
+            Err(
+                AnalysisError::InvalidParameter { argument, .. }
+                | AnalysisError::NonPositive { argument, .. }
+                | AnalysisError::NonFinite { argument, .. }
+                | AnalysisError::EmptyRegion { argument, .. },
+            ) => argument,
+            other => panic!("{p:?} gave {other:?}"),
+        }
+    }
+
+    #[test]
+    fn params_validate_names_each_bad_field() {
+        let d = SizeStudyParams::default();
+        assert_eq!(d.validate(), Ok(()));
+        let with = |f: &dyn Fn(&mut SizeStudyParams)| {
+            let mut p = SizeStudyParams::default();
+            f(&mut p);
+            p
+        };
+        let cases: Vec<(SizeStudyParams, &str)> = vec![
+            (with(&|p| p.thickness = 0.0), "thickness"),
+            (with(&|p| p.thickness = f64::NAN), "thickness"),
+            (with(&|p| p.n_radii = 1), "n_radii"),
+            (with(&|p| p.n_radii = MAX_RADII + 1), "n_radii"),
+            (with(&|p| p.n_centres = 0), "n_centres"),
+            (with(&|p| p.n_centres = MAX_CENTRES + 1), "n_centres"),
+            (with(&|p| p.centre_fraction = 1.0), "centre_fraction"),
+            (with(&|p| p.centres = Some(Vec::new())), "centres"),
+            (
+                with(&|p| p.centres = Some(vec![[0.0, f64::NAN]])),
+                "centres",
+            ),
+            (
+                with(&|p| {
+                    p.n_radii = MAX_RADII;
+                    p.n_centres = MAX_CENTRES;
+                }),
+                "n_radii",
+            ),
+            (with(&|p| p.threshold = 0.0), "threshold"),
+            (with(&|p| p.threshold = 1.0), "threshold"),
+            (with(&|p| p.threshold = f64::NAN), "threshold"),
+            (with(&|p| p.diameter = Some(-1.0)), "diameter"),
+            (with(&|p| p.mean_stress = Some(0.0)), "mean_stress"),
+            (with(&|p| p.negligible_j = -1.0), "negligible_j"),
+        ];
+        for (p, name) in &cases {
+            assert_eq!(argument(p), *name, "{p:?}");
+        }
+        // Explicit centres make `n_centres` and `centre_fraction` unused.
+        let explicit = with(&|p| {
+            p.centres = Some(vec![[0.0, 0.0]]);
+            p.n_centres = 0;
+            p.centre_fraction = 2.0;
+        });
+        assert_eq!(explicit.validate(), Ok(()));
+    }
 }

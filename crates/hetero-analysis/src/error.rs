@@ -96,5 +96,90 @@ pub enum AnalysisError {
     },
 }
 
+impl AnalysisError {
+    /// The same error naming `argument` instead: for a caller whose own name for the
+    /// argument differs from the crate's (the Python binding's `k_std` for the number of
+    /// a [`crate::BandThreshold`], which the crate calls `threshold`).
+    pub fn with_argument(self, argument: &'static str) -> Self {
+        use AnalysisError::*;
+        match self {
+            LengthMismatch {
+                found,
+                expected,
+                reference,
+                ..
+            } => LengthMismatch {
+                argument,
+                found,
+                expected,
+                reference,
+            },
+            NonFinite { index, .. } => NonFinite { argument, index },
+            NonPositive { index, value, .. } => NonPositive {
+                argument,
+                index,
+                value,
+            },
+            DuplicatePoint { first, second, .. } => DuplicatePoint {
+                argument,
+                first,
+                second,
+            },
+            TooFewPoints { k, n, .. } => TooFewPoints { argument, k, n },
+            IndexOutOfRange {
+                index, value, len, ..
+            } => IndexOutOfRange {
+                argument,
+                index,
+                value,
+                len,
+            },
+            EmptyRegion { what, .. } => EmptyRegion { argument, what },
+            InvalidParameter { reason, .. } => InvalidParameter { argument, reason },
+            ZeroVariance { count, .. } => ZeroVariance { argument, count },
+        }
+    }
+
+    /// The argument the error names.
+    pub fn argument(&self) -> &'static str {
+        use AnalysisError::*;
+        match self {
+            LengthMismatch { argument, .. }
+            | NonFinite { argument, .. }
+            | NonPositive { argument, .. }
+            | DuplicatePoint { argument, .. }
+            | TooFewPoints { argument, .. }
+            | IndexOutOfRange { argument, .. }
+            | EmptyRegion { argument, .. }
+            | InvalidParameter { argument, .. }
+            | ZeroVariance { argument, .. } => argument,
+        }
+    }
+}
+
 /// The crate's result type.
 pub type Result<T> = std::result::Result<T, AnalysisError>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn with_argument_renames_only_the_argument() {
+        let e = AnalysisError::InvalidParameter {
+            argument: "threshold",
+            reason: "r".into(),
+        };
+        let r = e.with_argument("k_std");
+        assert_eq!(r.argument(), "k_std");
+        assert_eq!(r.to_string(), "`k_std` is invalid: r");
+        let e = AnalysisError::NonFinite {
+            argument: "threshold",
+            index: 0,
+        };
+        assert_eq!(
+            e.with_argument("k_std").to_string(),
+            "`k_std[0]` is not finite"
+        );
+    }
+}

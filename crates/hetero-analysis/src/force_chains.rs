@@ -3,7 +3,7 @@
 use crate::contacts::{Contacts, Incidences};
 use crate::error::{AnalysisError, Result};
 use crate::geometry::{principal_stress, scale};
-use crate::stress::{check_thickness, moment_sums};
+use crate::stress::{DEFAULT_THICKNESS, check_thickness, moment_sums};
 use crate::validate;
 
 /// Normal forces and the strong network of the particle–particle contacts.
@@ -77,8 +77,30 @@ impl Default for ForceChainParams {
         Self {
             max_angle_deg: 45.0,
             min_particles: 3,
-            thickness: 1.0,
+            thickness: DEFAULT_THICKNESS,
         }
+    }
+}
+
+impl ForceChainParams {
+    /// Checks every field ([`force_chains`] calls it): `thickness` finite and `> 0`,
+    /// `max_angle_deg` in (0, 90) (at 90 every contact would qualify and the criterion
+    /// says nothing), `min_particles >= 2`; the error names the field at fault.
+    pub fn validate(&self) -> Result<()> {
+        check_thickness(self.thickness)?;
+        if !(self.max_angle_deg > 0.0 && self.max_angle_deg < 90.0) {
+            return Err(AnalysisError::InvalidParameter {
+                argument: "max_angle_deg",
+                reason: format!("{} must lie in (0, 90)", self.max_angle_deg),
+            });
+        }
+        if self.min_particles < 2 {
+            return Err(AnalysisError::InvalidParameter {
+                argument: "min_particles",
+                reason: format!("{} must be >= 2", self.min_particles),
+            });
+        }
+        Ok(())
     }
 }
 
@@ -141,19 +163,7 @@ pub fn force_chains(
     validate::same_len("radii", radii.len(), "positions", n)?;
     validate::positive_values("radii", radii)?;
     contacts.validate(n)?;
-    check_thickness(params.thickness)?;
-    if !(params.max_angle_deg > 0.0 && params.max_angle_deg < 90.0) {
-        return Err(AnalysisError::InvalidParameter {
-            argument: "max_angle_deg",
-            reason: format!("{} must lie in (0, 90)", params.max_angle_deg),
-        });
-    }
-    if params.min_particles < 2 {
-        return Err(AnalysisError::InvalidParameter {
-            argument: "min_particles",
-            reason: format!("{} must be >= 2", params.min_particles),
-        });
-    }
+    params.validate()?;
     if n == 0 {
         return Err(AnalysisError::EmptyRegion {
             argument: "positions",
@@ -297,4 +307,40 @@ pub fn force_chains(
         candidate,
         fraction_in_chains: in_chains as f64 / n as f64,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn params_validate_names_each_bad_field() {
+        let d = ForceChainParams::default();
+        assert_eq!(d.validate(), Ok(()));
+        let argument = |p: ForceChainParams| match p.validate() {
+            Err(
+                AnalysisError::InvalidParameter { argument, .. }
+                | AnalysisError::NonPositive { argument, .. }
+                | AnalysisError::NonFinite { argument, .. },
+            ) => argument,
+            other => panic!("{p:?} gave {other:?}"),
+        };
+        for max_angle_deg in [0.0, 90.0, 120.0, -10.0, f64::NAN] {
+            let p = ForceChainParams { max_angle_deg, ..d };
+            assert_eq!(argument(p), "max_angle_deg");
+        }
+        for min_particles in [0, 1] {
+            let p = ForceChainParams { min_particles, ..d };
+            assert_eq!(argument(p), "min_particles");
+        }
+        for thickness in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            assert_eq!(argument(ForceChainParams { thickness, ..d }), "thickness");
+        }
+        let edge = ForceChainParams {
+            max_angle_deg: 89.9,
+            min_particles: 2,
+            thickness: 1e-3,
+        };
+        assert_eq!(edge.validate(), Ok(()));
+    }
 }

@@ -31,6 +31,37 @@ impl Default for HeterogeneityParams {
     }
 }
 
+impl HeterogeneityParams {
+    /// Checks every field ([`heterogeneity`] calls it first): `n_neighbors >= 3`,
+    /// `margin_diameters` finite and `>= 0`; the error names the field at fault.
+    pub fn validate(&self) -> Result<()> {
+        check_shell(self.n_neighbors)?;
+        check_margin(self.margin_diameters)
+    }
+}
+
+/// A shell of `n_neighbors >= 3` (two neighbours give one angle gap, no spread).
+pub(crate) fn check_shell(n_neighbors: usize) -> Result<()> {
+    if n_neighbors < 3 {
+        return Err(AnalysisError::InvalidParameter {
+            argument: "n_neighbors",
+            reason: format!("{n_neighbors} given; a shell needs at least 3"),
+        });
+    }
+    Ok(())
+}
+
+/// A wall margin [mean diameters] finite and `>= 0`.
+pub(crate) fn check_margin(margin_diameters: f64) -> Result<()> {
+    if !(margin_diameters >= 0.0 && margin_diameters.is_finite()) {
+        return Err(AnalysisError::InvalidParameter {
+            argument: "margin_diameters",
+            reason: format!("{margin_diameters} must be finite and >= 0"),
+        });
+    }
+    Ok(())
+}
+
 /// Per-particle heterogeneous degrees and the specimen degrees.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Heterogeneity {
@@ -130,16 +161,10 @@ thread_local! {
         const { std::cell::RefCell::new((Vec::new(), Vec::new())) };
 }
 
-fn check_common(radii: &[f64], n: usize, boundary: &Boundary, margin_diameters: f64) -> Result<()> {
+fn check_common(radii: &[f64], n: usize, boundary: &Boundary) -> Result<()> {
     validate::same_len("radii", radii.len(), "positions", n)?;
     validate::positive_values("radii", radii)?;
     boundary.validate()?;
-    if !(margin_diameters >= 0.0 && margin_diameters.is_finite()) {
-        return Err(AnalysisError::InvalidParameter {
-            argument: "margin_diameters",
-            reason: format!("{margin_diameters} must be finite and >= 0"),
-        });
-    }
     if n == 0 {
         return Err(AnalysisError::EmptyRegion {
             argument: "positions",
@@ -161,13 +186,8 @@ pub fn heterogeneity(
     boundary: &Boundary,
     params: &HeterogeneityParams,
 ) -> Result<Heterogeneity> {
-    if params.n_neighbors < 3 {
-        return Err(AnalysisError::InvalidParameter {
-            argument: "n_neighbors",
-            reason: format!("{} given; a shell needs at least 3", params.n_neighbors),
-        });
-    }
-    check_common(radii, positions.len(), boundary, params.margin_diameters)?;
+    params.validate()?;
+    check_common(radii, positions.len(), boundary)?;
     let (_, shells) = knn_map(positions, params.n_neighbors, "n_neighbors", |best| {
         SCRATCH.with_borrow_mut(|(r, a)| shell_from_offsets(best.iter().map(|c| c.2), r, a))
     })?;
@@ -198,13 +218,8 @@ pub fn heterogeneity_periodic(
     if !periodic.is_periodic() {
         return heterogeneity(positions, radii, boundary, params);
     }
-    if params.n_neighbors < 3 {
-        return Err(AnalysisError::InvalidParameter {
-            argument: "n_neighbors",
-            reason: format!("{} given; a shell needs at least 3", params.n_neighbors),
-        });
-    }
-    check_common(radii, positions.len(), boundary, params.margin_diameters)?;
+    params.validate()?;
+    check_common(radii, positions.len(), boundary)?;
     let nb = knn_periodic(positions, params.n_neighbors, "n_neighbors", periodic)?;
     let per = shells(positions, &nb, periodic);
     assemble(positions, radii, boundary, params.margin_diameters, per)
@@ -280,7 +295,8 @@ pub fn heterogeneity_with_neighbors_periodic(
     let n = positions.len();
     validate::finite_points("positions", positions)?;
     periodic.validate()?;
-    check_common(radii, n, boundary, margin_diameters)?;
+    check_common(radii, n, boundary)?;
+    check_margin(margin_diameters)?;
     validate::same_len("neighbors", neighbors.len(), "positions", n)?;
     validate::indices_below("neighbors", neighbors.indices(), n)?;
     if periodic.is_periodic() {
@@ -436,6 +452,32 @@ pub fn histogram(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn params_validate_names_each_bad_field() {
+        assert_eq!(HeterogeneityParams::default().validate(), Ok(()));
+        let bad = |p: HeterogeneityParams| match p.validate() {
+            Err(AnalysisError::InvalidParameter { argument, .. }) => argument,
+            other => panic!("{p:?} gave {other:?}"),
+        };
+        let d = HeterogeneityParams::default();
+        for n_neighbors in [0, 2] {
+            let p = HeterogeneityParams { n_neighbors, ..d };
+            assert_eq!(bad(p), "n_neighbors");
+        }
+        for margin_diameters in [-0.5, f64::NAN, f64::INFINITY] {
+            let p = HeterogeneityParams {
+                margin_diameters,
+                ..d
+            };
+            assert_eq!(bad(p), "margin_diameters");
+        }
+        let edge = HeterogeneityParams {
+            n_neighbors: 3,
+            margin_diameters: 0.0,
+        };
+        assert_eq!(edge.validate(), Ok(()));
+    }
 
     #[test]
     fn degree_is_a_sum_not_a_mean() {

@@ -103,6 +103,7 @@ pub use strain::{
     incremental_strain_periodic, particle_strain, particle_strain_periodic,
 };
 pub use stress::{
-    Region, RegionStress, Weighting, love_weber_contact_sum, love_weber_stress,
-    love_weber_stress_weighted, particle_moment_sums, particle_stress, strip_fraction, wall_stress,
+    DEFAULT_THICKNESS, Region, RegionStress, Weighting, check_thickness, love_weber_contact_sum,
+    love_weber_stress, love_weber_stress_weighted, particle_moment_sums, particle_stress,
+    strip_fraction, wall_stress,
 };

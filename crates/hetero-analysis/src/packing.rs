@@ -8,6 +8,7 @@ use rayon::prelude::*;
 use crate::contacts::Contacts;
 use crate::error::{AnalysisError, Result};
 use crate::geometry::Boundary;
+use crate::heterogeneity::{check_margin, check_shell};
 use crate::neighbors::knn_periodic;
 use crate::periodic::PeriodicBox;
 use crate::validate;
@@ -29,6 +30,15 @@ impl Default for PackingParams {
             n_neighbors: 6,
             margin_diameters: 2.0,
         }
+    }
+}
+
+impl PackingParams {
+    /// Checks every field ([`packing_structure`] calls it): `n_neighbors >= 3`,
+    /// `margin_diameters` finite and `>= 0`; the error names the field at fault.
+    pub fn validate(&self) -> Result<()> {
+        check_shell(self.n_neighbors)?;
+        check_margin(self.margin_diameters)
     }
 }
 
@@ -103,18 +113,7 @@ pub fn packing_structure(
     validate::positive_values("radii", radii)?;
     boundary.validate()?;
     contacts.validate(n)?;
-    if params.n_neighbors < 3 {
-        return Err(AnalysisError::InvalidParameter {
-            argument: "n_neighbors",
-            reason: format!("{} given; a shell needs at least 3", params.n_neighbors),
-        });
-    }
-    if !(params.margin_diameters >= 0.0 && params.margin_diameters.is_finite()) {
-        return Err(AnalysisError::InvalidParameter {
-            argument: "margin_diameters",
-            reason: format!("{} must be finite and >= 0", params.margin_diameters),
-        });
-    }
+    params.validate()?;
     let periodic: &PeriodicBox = &contacts.periodic;
     let nb = knn_periodic(positions, params.n_neighbors, "n_neighbors", periodic)?;
     // Each shell's psi6, or the neighbour on its centre (no polar angle).
@@ -266,6 +265,26 @@ fn wall_gap(boundary: &Boundary, point: [f64; 2], centre: [f64; 2]) -> Option<f6
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn params_validate_names_each_bad_field() {
+        let d = PackingParams::default();
+        assert_eq!(d.validate(), Ok(()));
+        let bad = |p: PackingParams| match p.validate() {
+            Err(AnalysisError::InvalidParameter { argument, .. }) => argument,
+            other => panic!("{p:?} gave {other:?}"),
+        };
+        for n_neighbors in [0, 2] {
+            assert_eq!(bad(PackingParams { n_neighbors, ..d }), "n_neighbors");
+        }
+        for margin_diameters in [-1.0, f64::NAN, f64::INFINITY] {
+            let p = PackingParams {
+                margin_diameters,
+                ..d
+            };
+            assert_eq!(bad(p), "margin_diameters");
+        }
+    }
 
     fn lattice(nx: usize, ny: usize, d: f64, angle: f64) -> Vec<[f64; 2]> {
         let (c, s) = (angle.cos(), angle.sin());

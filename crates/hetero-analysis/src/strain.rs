@@ -27,6 +27,36 @@ impl Default for StrainParams {
     }
 }
 
+impl StrainParams {
+    /// Checks every field ([`particle_strain`] calls it): `degeneracy_tolerance` in
+    /// `[0, 0.25)` (`det/tr^2` never exceeds 1/4, so a larger tolerance flags every
+    /// shell); the error names the field.
+    pub fn validate(&self) -> Result<()> {
+        let tol = self.degeneracy_tolerance;
+        if !(0.0..0.25).contains(&tol) {
+            return Err(AnalysisError::InvalidParameter {
+                argument: "degeneracy_tolerance",
+                reason: format!("{tol} must lie in [0, 0.25)"),
+            });
+        }
+        Ok(())
+    }
+
+    /// Checks the neighbour count of a fit's shell, `n_neighbors >= 2` (one neighbour
+    /// gives one branch vector, never a 2D fit), as [`incremental_strain`] and the
+    /// callers choosing the rows of [`particle_strain`] take it; the error names
+    /// `n_neighbors`.
+    pub fn validate_n_neighbors(n_neighbors: usize) -> Result<()> {
+        if n_neighbors < 2 {
+            return Err(AnalysisError::InvalidParameter {
+                argument: "n_neighbors",
+                reason: format!("{n_neighbors} given; a 2D fit needs at least 2"),
+            });
+        }
+        Ok(())
+    }
+}
+
 /// Per-particle strain measures; every entry of a degenerate particle is NaN.
 /// Strains are tension-positive (extension > 0).
 #[derive(Debug, Clone, PartialEq)]
@@ -217,13 +247,8 @@ pub fn particle_strain_periodic(
     validate::finite_points("reference", reference)?;
     validate::finite_points("current", current)?;
     validate::indices_below("neighbors", neighbors.indices(), n)?;
+    params.validate()?;
     let tol = params.degeneracy_tolerance;
-    if !(0.0..0.25).contains(&tol) {
-        return Err(AnalysisError::InvalidParameter {
-            argument: "degeneracy_tolerance",
-            reason: format!("{tol} must lie in [0, 0.25)"),
-        });
-    }
     let per: Vec<Measures> = (0..n)
         .into_par_iter()
         .with_min_len(1024)
@@ -302,6 +327,8 @@ pub fn incremental_strain_periodic(
     n_neighbors: usize,
     params: &StrainParams,
 ) -> Result<Vec<ParticleStrain>> {
+    params.validate()?;
+    StrainParams::validate_n_neighbors(n_neighbors)?;
     validate::same_len("boxes", boxes.len(), "snapshots", snapshots.len())?;
     if snapshots.len() < 2 {
         return Err(AnalysisError::InvalidParameter {
@@ -333,6 +360,37 @@ pub fn incremental_strain_periodic(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn params_validate_names_each_bad_field() {
+        assert_eq!(StrainParams::default().validate(), Ok(()));
+        for degeneracy_tolerance in [-1e-12, 0.25, 1.0, f64::NAN, f64::INFINITY] {
+            let p = StrainParams {
+                degeneracy_tolerance,
+            };
+            assert!(
+                matches!(
+                    p.validate(),
+                    Err(AnalysisError::InvalidParameter {
+                        argument: "degeneracy_tolerance",
+                        ..
+                    })
+                ),
+                "{p:?}"
+            );
+        }
+        assert_eq!(StrainParams::validate_n_neighbors(2), Ok(()));
+        assert_eq!(StrainParams::validate_n_neighbors(6), Ok(()));
+        for n in [0, 1] {
+            assert!(matches!(
+                StrainParams::validate_n_neighbors(n),
+                Err(AnalysisError::InvalidParameter {
+                    argument: "n_neighbors",
+                    ..
+                })
+            ));
+        }
+    }
 
     #[test]
     fn exact_on_a_hand_map() {

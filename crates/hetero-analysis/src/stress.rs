@@ -160,7 +160,14 @@ impl RegionStress {
     }
 }
 
-pub(crate) fn check_thickness(thickness: f64) -> Result<()> {
+/// The out-of-plane thickness [m] of the 2D stresses by default: 1 m (SPEC §0), so a
+/// stress is a force per unit length divided by 1 m. The default of every analysis
+/// with a `thickness`.
+pub const DEFAULT_THICKNESS: f64 = 1.0;
+
+/// Checks an out-of-plane `thickness` [m]: finite and `> 0` (every stress divides by
+/// it). Each analysis with a thickness calls it; the error names `thickness`.
+pub fn check_thickness(thickness: f64) -> Result<()> {
     validate::positive_scalar("thickness", thickness)
 }
 

@@ -5,12 +5,12 @@
 use hetero_analysis::{Boundary, Contacts, HeterogeneityParams, PeriodicBox};
 use ndarray::Array2;
 use numpy::{IntoPyArray, PyReadonlyArray1, PyReadonlyArray2};
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use crate::convert::{PyPeriodic, rows2};
-use crate::errors::{AnalysisError, analysis_to_py};
+use crate::errors::{analysis_error, analysis_to_py};
 
 /// The box of `periodic` (no periodic axis for None), checked; errors name `argument`.
 fn periodic_box(argument: &str, periodic: Option<PyPeriodic>) -> PyResult<PeriodicBox> {
@@ -23,7 +23,7 @@ fn periodic_box(argument: &str, periodic: Option<PyPeriodic>) -> PyResult<Period
     };
     b.validate().map_err(|e| match e {
         hetero_analysis::AnalysisError::InvalidParameter { reason, .. } => {
-            AnalysisError::new_err(format!("`{argument}` is invalid: {reason}"))
+            analysis_error(format!("`{argument}` is invalid: {reason}"))
         }
         other => analysis_to_py(other),
     })?;
@@ -118,6 +118,7 @@ pub fn particle_strain<'py>(
     };
     let s = py
         .detach(|| {
+            hetero_analysis::StrainParams::validate_n_neighbors(n_neighbors)?;
             let nb = hetero_analysis::k_nearest_periodic(&x0, n_neighbors, &ref_box)?;
             hetero_analysis::particle_strain_periodic(&x0, &x1, &nb, &params, &ref_box, &cur_box)
         })
@@ -341,6 +342,36 @@ impl ContactArrays {
     }
 }
 
+/// The particle weightings of a region stress by their names.
+const WEIGHTINGS: [(&str, hetero_analysis::Weighting); 2] = [
+    ("centre", hetero_analysis::Weighting::Centre),
+    ("area", hetero_analysis::Weighting::Area),
+];
+
+/// The particle weighting of a region stress by its name; another name is an
+/// `AnalysisError` naming `weighting`.
+fn weighting_of(weighting: &str) -> PyResult<hetero_analysis::Weighting> {
+    WEIGHTINGS
+        .iter()
+        .find(|(name, _)| *name == weighting)
+        .map(|&(_, w)| w)
+        .ok_or_else(|| {
+            analysis_to_py(hetero_analysis::AnalysisError::InvalidParameter {
+                argument: "weighting",
+                reason: format!("must be \"centre\" or \"area\", got {weighting:?}"),
+            })
+        })
+}
+
+/// The name of a weighting, as [`weighting_of`] reads it.
+fn weighting_name(weighting: hetero_analysis::Weighting) -> &'static str {
+    WEIGHTINGS
+        .iter()
+        .find(|(_, w)| *w == weighting)
+        .map(|&(name, _)| name)
+        .expect("every weighting has a name")
+}
+
 /// Love–Weber stress of the particles of a region (wall contacts included), reported
 /// compression positive. `rect` is `((xmin, ymin), (xmax, ymax))`; without it every
 /// particle counts, over `area` (m^2). `weighting` `"centre"` counts the particles
@@ -368,15 +399,7 @@ pub fn love_weber_stress<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let periodic = periodic_box("periodic", periodic)?;
     let pos = rows2("positions", &positions)?;
-    let weighting = match weighting {
-        "centre" => hetero_analysis::Weighting::Centre,
-        "area" => hetero_analysis::Weighting::Area,
-        other => {
-            return Err(PyValueError::new_err(format!(
-                "`weighting` must be \"centre\" or \"area\", got {other:?}"
-            )));
-        }
-    };
+    let weighting = weighting_of(weighting)?;
     let radii = match (radii, weighting) {
         (Some(r), _) => r.as_array().to_vec(),
         (None, hetero_analysis::Weighting::Centre) => Vec::new(),
@@ -579,14 +602,30 @@ pub fn couple_stress_size_study<'py>(
     Ok(d)
 }
 
-/// `absolute`, else `mean + k_std std`, else (neither given) Otsu's split of the
-/// distribution.
-fn band_threshold(k_std: Option<f64>, absolute: Option<f64>) -> hetero_analysis::BandThreshold {
-    match (absolute, k_std) {
-        (Some(a), _) => hetero_analysis::BandThreshold::Absolute(a),
-        (None, Some(k)) => hetero_analysis::BandThreshold::MeanPlusStd(k),
-        (None, None) => hetero_analysis::BandThreshold::Otsu,
-    }
+/// The band threshold of at most one of `k_std` (`mean + k_std std`) and `threshold`
+/// (a fixed strain), Otsu's split of the distribution when neither is given; checked
+/// by `BandThreshold::validate`, its error naming the argument given (the crate calls
+/// both numbers `threshold`).
+fn band_threshold(
+    k_std: Option<f64>,
+    threshold: Option<f64>,
+) -> PyResult<hetero_analysis::BandThreshold> {
+    let (rule, name) = match (threshold, k_std) {
+        (Some(_), Some(_)) => {
+            return Err(analysis_to_py(
+                hetero_analysis::AnalysisError::InvalidParameter {
+                    argument: "k_std",
+                    reason: "give at most one of `k_std` and `threshold`".into(),
+                },
+            ));
+        }
+        (Some(t), None) => (hetero_analysis::BandThreshold::Absolute(t), "threshold"),
+        (None, Some(k)) => (hetero_analysis::BandThreshold::MeanPlusStd(k), "k_std"),
+        (None, None) => (hetero_analysis::BandThreshold::Otsu, "threshold"),
+    };
+    rule.validate()
+        .map_err(|e| analysis_to_py(e.with_argument(name)))?;
+    Ok(rule)
 }
 
 fn band_dict<'py>(
@@ -628,24 +667,24 @@ fn band_dict<'py>(
 
 /// The shear band of a strain field (SPEC section 3): the mask of particles whose
 /// maximum shear exceeds the threshold (Otsu's split of its distribution, or `mean +
-/// k_std std`, or `absolute`), the deformation mode of the snapshot, and the band
+/// k_std std`, or the strain `threshold`), the deformation mode of the snapshot, and the band
 /// along its strongest orientation (`band`, with its inclination, thickness and
 /// centroid; None when diffuse); `mask_inclination` and `mask_thickness` are the
 /// principal axis of the whole mask.
 #[pyfunction]
-#[pyo3(signature = (positions, radii, max_shear, *, k_std=None, absolute=None))]
+#[pyo3(signature = (positions, radii, max_shear, *, k_std=None, threshold=None))]
 pub fn shear_band<'py>(
     py: Python<'py>,
     positions: PyReadonlyArray2<'py, f64>,
     radii: PyReadonlyArray1<'py, f64>,
     max_shear: PyReadonlyArray1<'py, f64>,
     k_std: Option<f64>,
-    absolute: Option<f64>,
+    threshold: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let pos = rows2("positions", &positions)?;
     let rad = radii.as_array().to_vec();
     let shear = max_shear.as_array().to_vec();
-    let threshold = band_threshold(k_std, absolute);
+    let threshold = band_threshold(k_std, threshold)?;
     let band = py
         .detach(|| {
             let band = hetero_analysis::shear_band(&pos, &shear, None, threshold)?;
@@ -666,14 +705,14 @@ pub fn shear_band<'py>(
 /// each snapshot `k` the band of `max_shear[k]` over `positions[k]` and `radii[k]`,
 /// as [`shear_band`] reports it, through `hetero_analysis::band_evolution`.
 #[pyfunction]
-#[pyo3(signature = (positions, radii, max_shear, *, k_std=None, absolute=None))]
+#[pyo3(signature = (positions, radii, max_shear, *, k_std=None, threshold=None))]
 pub fn band_evolution<'py>(
     py: Python<'py>,
     positions: Vec<PyReadonlyArray2<'py, f64>>,
     radii: Vec<PyReadonlyArray1<'py, f64>>,
     max_shear: Vec<PyReadonlyArray1<'py, f64>>,
     k_std: Option<f64>,
-    absolute: Option<f64>,
+    threshold: Option<f64>,
 ) -> PyResult<Bound<'py, PyList>> {
     let n = positions.len();
     if radii.len() != n || max_shear.len() != n {
@@ -690,7 +729,7 @@ pub fn band_evolution<'py>(
         .collect::<PyResult<Vec<_>>>()?;
     let rad: Vec<Vec<f64>> = radii.iter().map(|r| r.as_array().to_vec()).collect();
     let shear: Vec<Vec<f64>> = max_shear.iter().map(|s| s.as_array().to_vec()).collect();
-    let threshold = band_threshold(k_std, absolute);
+    let threshold = band_threshold(k_std, threshold)?;
     let bands = py
         .detach(|| {
             let snaps: Vec<hetero_analysis::BandSnapshot<'_>> = (0..n)
@@ -881,10 +920,12 @@ pub fn fabric<'py>(
     Ok(d)
 }
 
-/// The analyses' default parameters, from hetero-analysis's own `Default`s (the one
-/// place they are declared): `{analysis: {parameter: value}}` for `heterogeneity`,
-/// `packing`, `strain`, `force_chains`, `first_peak` and `couple_stress`. The Python
-/// classes take their defaults from here.
+/// The analyses' default parameters, from hetero-analysis's own `Default`s and
+/// constants (the one place they are declared): `{analysis: {parameter: value}}` for
+/// `heterogeneity`, `packing`, `strain`, `force_chains`, `first_peak`,
+/// `couple_stress`, `shear_band` (the default threshold rule as `k_std` and
+/// `threshold`), `consistency` (`CellGrid`'s counts) and `stress` (thickness and
+/// weighting). The Python classes take their defaults from here.
 #[pyfunction]
 pub fn analysis_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     // `{analysis: {field: value}}`, each field read from the struct of that name.
@@ -934,5 +975,300 @@ pub fn analysis_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
         couple,
         [n_radii, n_centres, threshold, seed, thickness]
     );
+    // The rule of the band threshold as Python's two optional numbers.
+    let band = PyDict::new(py);
+    let (k_std, threshold) = match hetero_analysis::BandThreshold::default() {
+        hetero_analysis::BandThreshold::MeanPlusStd(k) => (Some(k), None),
+        hetero_analysis::BandThreshold::Absolute(t) => (None, Some(t)),
+        hetero_analysis::BandThreshold::Otsu => (None, None),
+    };
+    band.set_item("k_std", k_std)?;
+    band.set_item("threshold", threshold)?;
+    d.set_item("shear_band", band)?;
+    let grid = PyDict::new(py);
+    grid.set_item("nx", hetero_analysis::CellGrid::DEFAULT_NX)?;
+    grid.set_item("ny", hetero_analysis::CellGrid::DEFAULT_NY)?;
+    grid.set_item("min_count", hetero_analysis::CellGrid::DEFAULT_MIN_COUNT)?;
+    d.set_item("consistency", grid)?;
+    let stress = PyDict::new(py);
+    stress.set_item("thickness", hetero_analysis::DEFAULT_THICKNESS)?;
+    let weighting = weighting_name(hetero_analysis::Weighting::default());
+    stress.set_item("weighting", weighting)?;
+    d.set_item("stress", stress)?;
     Ok(d)
+}
+
+/// The keyword arguments of [`validate_analysis_params`], taken one by one: each
+/// taker removes its keyword, so what is left at the end is unknown.
+struct Keywords<'py> {
+    analysis: String,
+    left: Bound<'py, PyDict>,
+}
+
+/// The type and repr of `v`, for an error message.
+fn described(v: &Bound<'_, PyAny>) -> String {
+    let ty = v
+        .get_type()
+        .name()
+        .map_or_else(|_| "?".to_string(), |n| n.to_string());
+    let repr = v.repr().map_or_else(|_| "?".to_string(), |r| r.to_string());
+    format!("{ty} {repr}")
+}
+
+impl<'py> Keywords<'py> {
+    fn new(analysis: &str, params: Option<&Bound<'py, PyDict>>, py: Python<'py>) -> PyResult<Self> {
+        let left = match params {
+            Some(p) => p.copy()?,
+            None => PyDict::new(py),
+        };
+        Ok(Keywords {
+            analysis: analysis.to_string(),
+            left,
+        })
+    }
+
+    fn take(&self, name: &str) -> PyResult<Option<Bound<'py, PyAny>>> {
+        let v = self.left.get_item(name)?;
+        if v.is_some() {
+            self.left.del_item(name)?;
+        }
+        Ok(v)
+    }
+
+    /// A Python int (not a bool) of at most `max`: another type is a `TypeError`, a
+    /// value out of `0..=max` an `AnalysisError`, both naming `name`.
+    fn integer(&self, name: &'static str, max: u128) -> PyResult<Option<u128>> {
+        let Some(v) = self.take(name)? else {
+            return Ok(None);
+        };
+        let int = if v.is_instance_of::<pyo3::types::PyBool>() {
+            None
+        } else {
+            v.extract::<i128>().ok()
+        };
+        let Some(int) = int else {
+            return Err(PyTypeError::new_err(format!(
+                "`{name}` must be an int, got {}",
+                described(&v)
+            )));
+        };
+        let reason = match u128::try_from(int) {
+            Ok(u) if u <= max => return Ok(Some(u)),
+            Ok(_) => format!("{int} must be at most {max}"),
+            Err(_) => format!("{int} must be >= 0"),
+        };
+        Err(analysis_to_py(
+            hetero_analysis::AnalysisError::InvalidParameter {
+                argument: name,
+                reason,
+            },
+        ))
+    }
+
+    fn usize(&self, name: &'static str, into: &mut usize) -> PyResult<()> {
+        if let Some(u) = self.integer(name, usize::MAX as u128)? {
+            *into = u as usize;
+        }
+        Ok(())
+    }
+
+    fn u64(&self, name: &'static str, into: &mut u64) -> PyResult<()> {
+        if let Some(u) = self.integer(name, u128::from(u64::MAX))? {
+            *into = u as u64;
+        }
+        Ok(())
+    }
+
+    /// A number (anything `float()` takes but a string); another type is a `TypeError`
+    /// naming `name`. The range is `validate`'s.
+    fn number(&self, v: &Bound<'py, PyAny>, name: &str) -> PyResult<f64> {
+        v.extract::<f64>().map_err(|_| {
+            PyTypeError::new_err(format!("`{name}` must be a number, got {}", described(v)))
+        })
+    }
+
+    fn f64(&self, name: &'static str, into: &mut f64) -> PyResult<()> {
+        if let Some(v) = self.take(name)? {
+            *into = self.number(&v, name)?;
+        }
+        Ok(())
+    }
+
+    /// None or a number.
+    fn opt_f64(&self, name: &'static str, into: &mut Option<f64>) -> PyResult<()> {
+        if let Some(v) = self.take(name)? {
+            *into = if v.is_none() {
+                None
+            } else {
+                Some(self.number(&v, name)?)
+            };
+        }
+        Ok(())
+    }
+
+    /// Every keyword taken, else a `TypeError` naming the first one left.
+    fn finish(self) -> PyResult<()> {
+        match self.left.keys().iter().next() {
+            None => Ok(()),
+            Some(k) => Err(PyTypeError::new_err(format!(
+                "{:?} has no parameter `{k}`",
+                self.analysis
+            ))),
+        }
+    }
+}
+
+/// The analyses [`validate_analysis_params`] knows, as its error lists them.
+const ANALYSES: &str = "heterogeneity, packing, strain, force_chains, first_peak, \
+                        couple_stress, shear_band, modes, consistency, stress";
+
+/// Checks the parameters of one analysis as hetero-analysis does, before any data:
+/// builds the analysis's parameter struct from its `Default` and the keywords given
+/// (named as `analysis_defaults` and the struct's fields name them) and calls its
+/// `validate`. A bad value raises `AnalysisError` naming the parameter, the very
+/// error the analysis itself raises on it; a value of the wrong type or an unknown
+/// keyword a `TypeError` naming it; an unknown analysis a `ValueError`. `analysis` is
+/// one of `heterogeneity`, `packing`, `strain` (with the fit's `n_neighbors`),
+/// `force_chains`, `first_peak`, `couple_stress` (every field of `SizeStudyParams`),
+/// `shear_band` (`k_std`, `threshold`), `modes` (`ModeParams`), `consistency` (`nx`,
+/// `ny`, `min_count`) and `stress` (`thickness`, `weighting`).
+#[pyfunction]
+#[pyo3(signature = (analysis, **params))]
+pub fn validate_analysis_params(
+    py: Python<'_>,
+    analysis: &str,
+    params: Option<&Bound<'_, PyDict>>,
+) -> PyResult<()> {
+    use hetero_analysis as ha;
+    let kw = Keywords::new(analysis, params, py)?;
+    let checked: ha::Result<()> = match analysis {
+        "heterogeneity" => {
+            let mut p = ha::HeterogeneityParams::default();
+            kw.usize("n_neighbors", &mut p.n_neighbors)?;
+            kw.f64("margin_diameters", &mut p.margin_diameters)?;
+            kw.finish()?;
+            p.validate()
+        }
+        "packing" => {
+            let mut p = ha::PackingParams::default();
+            kw.usize("n_neighbors", &mut p.n_neighbors)?;
+            kw.f64("margin_diameters", &mut p.margin_diameters)?;
+            kw.finish()?;
+            p.validate()
+        }
+        "strain" => {
+            let mut p = ha::StrainParams::default();
+            // The fit's shell, as `particle_strain` takes it (not a field of the struct).
+            let mut n_neighbors = ha::HeterogeneityParams::default().n_neighbors;
+            kw.usize("n_neighbors", &mut n_neighbors)?;
+            kw.f64("degeneracy_tolerance", &mut p.degeneracy_tolerance)?;
+            kw.finish()?;
+            ha::StrainParams::validate_n_neighbors(n_neighbors).and_then(|()| p.validate())
+        }
+        "force_chains" => {
+            let mut p = ha::ForceChainParams::default();
+            kw.f64("max_angle_deg", &mut p.max_angle_deg)?;
+            kw.usize("min_particles", &mut p.min_particles)?;
+            kw.f64("thickness", &mut p.thickness)?;
+            kw.finish()?;
+            p.validate()
+        }
+        "first_peak" => {
+            let mut p = ha::PeakParams::default();
+            kw.usize("smoothing_window", &mut p.smoothing_window)?;
+            kw.f64("prominence_fraction", &mut p.prominence_fraction)?;
+            kw.opt_f64("min_prominence", &mut p.min_prominence)?;
+            kw.usize("min_rows_before", &mut p.min_rows_before)?;
+            kw.usize("marker_window", &mut p.marker_window)?;
+            kw.finish()?;
+            p.validate()
+        }
+        "couple_stress" => {
+            let mut p = ha::SizeStudyParams::default();
+            kw.usize("n_radii", &mut p.n_radii)?;
+            kw.usize("n_centres", &mut p.n_centres)?;
+            if let Some(c) = kw.take("centres")? {
+                p.centres = if c.is_none() {
+                    None
+                } else {
+                    let a = c.extract::<PyReadonlyArray2<'_, f64>>().map_err(|_| {
+                        PyTypeError::new_err(format!(
+                            "`centres` must be None or a float64 array of shape (M, 2), got {}",
+                            described(&c)
+                        ))
+                    })?;
+                    Some(rows2("centres", &a)?)
+                };
+            }
+            kw.f64("centre_fraction", &mut p.centre_fraction)?;
+            kw.u64("seed", &mut p.seed)?;
+            kw.f64("threshold", &mut p.threshold)?;
+            kw.f64("thickness", &mut p.thickness)?;
+            kw.opt_f64("diameter", &mut p.diameter)?;
+            kw.opt_f64("mean_stress", &mut p.mean_stress)?;
+            kw.f64("negligible_j", &mut p.negligible_j)?;
+            kw.finish()?;
+            p.validate()
+        }
+        "shear_band" => {
+            let (mut k_std, mut threshold) = (None, None);
+            kw.opt_f64("k_std", &mut k_std)?;
+            kw.opt_f64("threshold", &mut threshold)?;
+            kw.finish()?;
+            band_threshold(k_std, threshold)?;
+            Ok(())
+        }
+        "modes" => {
+            let mut p = ha::ModeParams::default();
+            kw.f64("link_distance", &mut p.link_distance)?;
+            kw.usize("min_part_particles", &mut p.min_part_particles)?;
+            kw.f64("min_part_fraction", &mut p.min_part_fraction)?;
+            kw.f64("min_connected_fraction", &mut p.min_connected_fraction)?;
+            kw.f64("local_radius", &mut p.local_radius)?;
+            kw.f64("min_anisotropy", &mut p.min_anisotropy)?;
+            kw.f64("min_oriented_fraction", &mut p.min_oriented_fraction)?;
+            kw.f64("min_orientation_fraction", &mut p.min_orientation_fraction)?;
+            kw.f64("min_separation_deg", &mut p.min_separation_deg)?;
+            kw.f64("axis_exclusion_deg", &mut p.axis_exclusion_deg)?;
+            kw.finish()?;
+            p.validate()
+        }
+        "consistency" => {
+            // The grid's box comes with the data; a unit box stands in for it, so only
+            // the counts are checked here.
+            let mut g = ha::CellGrid {
+                min: [0.0, 0.0],
+                max: [1.0, 1.0],
+                nx: ha::CellGrid::DEFAULT_NX,
+                ny: ha::CellGrid::DEFAULT_NY,
+                min_count: ha::CellGrid::DEFAULT_MIN_COUNT,
+            };
+            kw.usize("nx", &mut g.nx)?;
+            kw.usize("ny", &mut g.ny)?;
+            kw.usize("min_count", &mut g.min_count)?;
+            kw.finish()?;
+            g.validate()
+        }
+        "stress" => {
+            let mut thickness = ha::DEFAULT_THICKNESS;
+            kw.f64("thickness", &mut thickness)?;
+            if let Some(w) = kw.take("weighting")? {
+                let name = w.extract::<String>().map_err(|_| {
+                    PyTypeError::new_err(format!(
+                        "`weighting` must be a str, got {}",
+                        described(&w)
+                    ))
+                })?;
+                weighting_of(&name)?;
+            }
+            kw.finish()?;
+            ha::check_thickness(thickness)
+        }
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "no analysis {other:?}: one of {ANALYSES}"
+            )));
+        }
+    };
+    checked.map_err(analysis_to_py)
 }

@@ -2,8 +2,10 @@
 //! The same tree is declared in `python/pygranhet/_native.pyi`.
 
 use dem_core::DemError;
-use pyo3::exceptions::PyException;
+use pyo3::exceptions::{PyException, PyValueError};
 use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyDict, PyTuple, PyType};
 
 pyo3::create_exception!(
     _native,
@@ -24,12 +26,38 @@ pyo3::create_exception!(
     "A running simulation blew up (overlap beyond the limit, non-finite value, time step above critical, energy growth); the message says where and when."
 );
 
-pyo3::create_exception!(
-    _native,
-    AnalysisError,
-    GranhetError,
-    "An analysis input is invalid (mismatched lengths, non-finite or duplicate points, k too large, empty region); the message names the argument."
-);
+/// The docstring of `AnalysisError`.
+const ANALYSIS_ERROR_DOC: &str = "An analysis input or parameter is invalid (mismatched lengths, non-finite or duplicate points, k too large, empty region, a parameter out of range); the message names the argument. A `ValueError` too, so a bad parameter raises the same exception whether the analysis's constructor or its computation finds it.";
+
+/// `AnalysisError(GranhetError, ValueError)`, made once per interpreter: two bases,
+/// which `create_exception!` cannot declare.
+static ANALYSIS_ERROR: PyOnceLock<Py<PyType>> = PyOnceLock::new();
+
+fn analysis_error_type(py: Python<'_>) -> PyResult<&Bound<'_, PyType>> {
+    let ty = ANALYSIS_ERROR.get_or_try_init(py, || {
+        let bases = PyTuple::new(
+            py,
+            [py.get_type::<GranhetError>(), py.get_type::<PyValueError>()],
+        )?;
+        let namespace = PyDict::new(py);
+        namespace.set_item("__doc__", ANALYSIS_ERROR_DOC)?;
+        namespace.set_item("__module__", "pygranhet._native")?;
+        let ty = py
+            .get_type::<PyType>()
+            .call1(("AnalysisError", bases, namespace))?
+            .cast_into::<PyType>()?;
+        Ok::<_, PyErr>(ty.unbind())
+    })?;
+    Ok(ty.bind(py))
+}
+
+/// An `AnalysisError` with `message`.
+pub fn analysis_error(message: String) -> PyErr {
+    Python::attach(|py| match analysis_error_type(py) {
+        Ok(ty) => PyErr::from_type(ty.clone(), message),
+        Err(e) => e,
+    })
+}
 
 pyo3::create_exception!(
     _native,
@@ -44,7 +72,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("GranhetError", py.get_type::<GranhetError>())?;
     m.add("SceneError", py.get_type::<SceneError>())?;
     m.add("SimulationError", py.get_type::<SimulationError>())?;
-    m.add("AnalysisError", py.get_type::<AnalysisError>())?;
+    m.add("AnalysisError", analysis_error_type(py)?)?;
     m.add("FileError", py.get_type::<FileError>())?;
     Ok(())
 }
@@ -71,7 +99,7 @@ pub fn to_py(e: DemError) -> PyErr {
 /// Maps an analysis error to `AnalysisError`, keeping its message (which names the
 /// argument).
 pub fn analysis_to_py(e: hetero_analysis::AnalysisError) -> PyErr {
-    AnalysisError::new_err(e.to_string())
+    analysis_error(e.to_string())
 }
 
 /// Runs `f`, turning a Rust panic (a bug of granhet, never an expected outcome) into

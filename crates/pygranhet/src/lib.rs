@@ -45,6 +45,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(analysis::packing_structure, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::fabric, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::analysis_defaults, m)?)?;
+    m.add_function(wrap_pyfunction!(analysis::validate_analysis_params, m)?)?;
     m.add_function(wrap_pyfunction!(sim::simulation_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(errors::_panic_for_tests, m)?)?;
     Ok(())

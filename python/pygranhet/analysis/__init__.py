@@ -1,7 +1,10 @@
 """Analyses as compute objects, in the manner of freud: parameters in the constructor,
 ``compute(...)`` returns ``self``, results are properties (reading one before
 ``compute`` raises), ``plot(ax=None)`` returns the Axes. The computation is in Rust
-(``hetero-analysis``); this module validates, converts once and plots.
+(``hetero-analysis``), and so are the checks of the parameters: each constructor
+hands its parameters to hetero-analysis's ``validate`` and a bad one raises
+:class:`pygranhet.AnalysisError` (also a ``ValueError``) naming it, the error the
+computation would raise. This module converts once and plots.
 
 One module per analysis, mirroring hetero-analysis's modules: ``heterogeneity``,
 ``strain``, ``peak``, ``stress``, ``force_chains``, ``couple_stress``, ``packing``,

@@ -17,10 +17,12 @@ if TYPE_CHECKING:
 
 
 #: The analyses' default parameters, ``{analysis: {parameter: value}}``, from
-#: hetero-analysis's own ``Default``s. The analyses with a parameter struct in Rust
-#: (heterogeneity, packing, strain, force chains, first peak, couple stress) take
-#: their signature's defaults from here; the binding's signatures repeat them, held
-#: equal by tests/python/test_analysis.py.
+#: hetero-analysis's own ``Default``s and constants. Every analysis class with
+#: parameters takes its signature's defaults from here; the binding's signatures
+#: repeat them, held equal by tests/python/test_analysis.py. The same names check
+#: parameters: ``_native.validate_analysis_params(analysis, **params)``, which each
+#: constructor calls, raises the :class:`pygranhet.AnalysisError` that the analysis
+#: itself raises on a bad value.
 DEFAULTS: dict[str, dict[str, Any]] = _native.analysis_defaults()
 
 

@@ -9,7 +9,7 @@ from numpy.typing import ArrayLike
 
 from pygranhet import _native
 from pygranhet._convert import as_box, as_points
-from pygranhet.analysis._base import _Compute, _series
+from pygranhet.analysis._base import DEFAULTS, _Compute, _series
 
 if TYPE_CHECKING:
     pass
@@ -21,11 +21,14 @@ class Consistency(_Compute):
     and on a grid of ``nx`` x ``ny`` cells (cells with fewer than ``min_count``
     particles left out)."""
 
-    def __init__(self, nx: int = 10, ny: int = 15, min_count: int = 3) -> None:
-        for name, v in (("nx", nx), ("ny", ny), ("min_count", min_count)):
-            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
-                raise ValueError(f"`{name}` must be a positive int, got {v!r}")
-        self.nx, self.ny, self.min_count = nx, ny, min_count
+    def __init__(
+        self,
+        nx: int = DEFAULTS["consistency"]["nx"],
+        ny: int = DEFAULTS["consistency"]["ny"],
+        min_count: int = DEFAULTS["consistency"]["min_count"],
+    ) -> None:
+        _native.validate_analysis_params("consistency", nx=nx, ny=ny, min_count=min_count)
+        self.nx, self.ny, self.min_count = int(nx), int(ny), int(min_count)
 
     def compute(
         self,

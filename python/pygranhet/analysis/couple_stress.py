@@ -33,8 +33,9 @@ class CoupleStressSize(_Compute):
     Parameters
     ----------
     n_radii, n_centres : int
-        Circle radii from d to the largest that fits (50), and centres drawn in the
-        central half of the domain with ``seed`` (100).
+        Circle radii from d to the largest that fits (>= 2; default 50), and centres
+        drawn in the central half of the domain with ``seed`` (>= 1; default 100);
+        hetero-analysis bounds each and their product.
     threshold : float
         On ``J(mu_R)/J(mu at R = d)``, in (0, 1). Default 0.05 [choice].
     seed : int
@@ -55,16 +56,19 @@ class CoupleStressSize(_Compute):
         thickness: float = DEFAULTS["couple_stress"]["thickness"],
         centres: ArrayLike | None = None,
     ) -> None:
-        for name, v in (("n_radii", n_radii), ("n_centres", n_centres)):
-            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
-                raise ValueError(f"`{name}` must be a positive int, got {v!r}")
-        if not (0.0 < float(threshold) < 1.0):
-            raise ValueError(f"`threshold` must be in (0, 1), got {threshold!r}")
-        self.n_radii, self.n_centres, self.threshold = n_radii, n_centres, float(threshold)
-        self.seed, self.thickness = int(seed), float(thickness)
-        self.centres = None if centres is None else as_points("centres", centres)
-        if self.centres is not None and self.centres.shape[0] == 0:
-            raise ValueError("`centres` must hold at least one centre")
+        points = None if centres is None else as_points("centres", centres)
+        _native.validate_analysis_params(
+            "couple_stress",
+            n_radii=n_radii,
+            n_centres=n_centres,
+            threshold=threshold,
+            seed=seed,
+            thickness=thickness,
+            centres=points,
+        )
+        self.n_radii, self.n_centres = int(n_radii), int(n_centres)
+        self.threshold, self.seed, self.thickness = float(threshold), int(seed), float(thickness)
+        self.centres = points
 
     def compute(
         self,

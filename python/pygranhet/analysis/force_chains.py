@@ -60,7 +60,18 @@ class ForceChains(_Compute):
     4): candidates are particles whose most compressive principal stress exceeds the
     mean; chains link candidates through contacts within ``max_angle_deg`` of the
     major direction at both ends, and have at least ``min_particles`` particles. With
-    the ``periodic`` box, chains run on across the periodic sides."""
+    the ``periodic`` box, chains run on across the periodic sides.
+
+    Parameters
+    ----------
+    max_angle_deg : float
+        Largest angle between a contact's branch vector and the major direction, in
+        (0, 90) degrees. Default 45 (Peters et al.).
+    min_particles : int
+        Shortest chain kept (>= 2). Default 3.
+    thickness : float
+        Out-of-plane thickness, m (> 0). Default 1.
+    """
 
     def __init__(
         self,
@@ -68,18 +79,14 @@ class ForceChains(_Compute):
         min_particles: int = DEFAULTS["force_chains"]["min_particles"],
         thickness: float = DEFAULTS["force_chains"]["thickness"],
     ) -> None:
-        a = float(max_angle_deg)
-        # The engine's range (hetero_analysis::force_chains): at 90 degrees every
-        # contact would qualify, and the chain criterion says nothing.
-        if not (0.0 < a < 90.0):
-            raise ValueError(f"`max_angle_deg` must be in (0, 90), got {max_angle_deg!r}")
-        if (
-            isinstance(min_particles, bool)
-            or not isinstance(min_particles, int)
-            or (min_particles < 2)
-        ):
-            raise ValueError(f"`min_particles` must be an int >= 2, got {min_particles!r}")
-        self.max_angle_deg, self.min_particles, self.thickness = a, min_particles, thickness
+        _native.validate_analysis_params(
+            "force_chains",
+            max_angle_deg=max_angle_deg,
+            min_particles=min_particles,
+            thickness=thickness,
+        )
+        self.max_angle_deg, self.min_particles = float(max_angle_deg), int(min_particles)
+        self.thickness = float(thickness)
         self._positions: NDArray[np.float64] | None = None
         self._periodic: Periodic | None = None
 
@@ -102,7 +109,7 @@ class ForceChains(_Compute):
             *arrays,
             max_angle_deg=self.max_angle_deg,
             min_particles=self.min_particles,
-            thickness=float(self.thickness),
+            thickness=self.thickness,
             periodic=per,
         )
         self._periodic = per

@@ -116,15 +116,11 @@ class Heterogeneity(_Compute):
         n_neighbors: int = DEFAULTS["heterogeneity"]["n_neighbors"],
         margin_diameters: float = DEFAULTS["heterogeneity"]["margin_diameters"],
     ) -> None:
-        if isinstance(n_neighbors, bool) or not isinstance(n_neighbors, int) or n_neighbors < 3:
-            raise ValueError(f"`n_neighbors` must be an int >= 3, got {n_neighbors!r}")
-        margin = float(margin_diameters)
-        if not np.isfinite(margin) or margin < 0:
-            raise ValueError(
-                f"`margin_diameters` must be finite and >= 0, got {margin_diameters!r}"
-            )
-        self.n_neighbors = n_neighbors
-        self.margin_diameters = margin
+        _native.validate_analysis_params(
+            "heterogeneity", n_neighbors=n_neighbors, margin_diameters=margin_diameters
+        )
+        self.n_neighbors = int(n_neighbors)
+        self.margin_diameters = float(margin_diameters)
         self._result: dict[str, Any] | None = None
         self._positions: NDArray[np.float64] | None = None
         self._radii: NDArray[np.float64] | None = None

@@ -27,7 +27,8 @@ class PackingStructure(_Compute):
     (``r_i + r_j - |x_j - x_i|``; a wall contact ``r - distance to the nearest wall``
     over ``2 r``); the porosity ``1 - sum(pi r^2) / area`` of the box.
 
-    The parameters are checked by the engine's analysis, which names the bad one.
+    The parameters are checked by hetero-analysis when the object is made, and the
+    error (:class:`pygranhet.AnalysisError`) names the bad one.
     """
 
     def __init__(
@@ -35,7 +36,10 @@ class PackingStructure(_Compute):
         n_neighbors: int = DEFAULTS["packing"]["n_neighbors"],
         margin_diameters: float = DEFAULTS["packing"]["margin_diameters"],
     ) -> None:
-        self.n_neighbors, self.margin_diameters = n_neighbors, margin_diameters
+        _native.validate_analysis_params(
+            "packing", n_neighbors=n_neighbors, margin_diameters=margin_diameters
+        )
+        self.n_neighbors, self.margin_diameters = int(n_neighbors), float(margin_diameters)
 
     def compute(
         self,

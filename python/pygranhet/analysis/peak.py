@@ -15,12 +15,6 @@ if TYPE_CHECKING:
     pass
 
 
-def _odd_window(name: str, value: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or value < 1 or value % 2 == 0:
-        raise ValueError(f"`{name}` must be an odd int >= 1, got {value!r}")
-    return value
-
-
 class FirstPeak(_Compute):
     """The first peak of a quasi-static stress–strain curve (SPEC section 5), the
     global peak and the physical markers beside them.
@@ -79,31 +73,24 @@ class FirstPeak(_Compute):
         marker_window: int = DEFAULTS["first_peak"]["marker_window"],
         strain_step: float | None = None,
     ) -> None:
-        self.smoothing_window = _odd_window("smoothing_window", smoothing_window)
+        _native.validate_analysis_params(
+            "first_peak",
+            smoothing_window=smoothing_window,
+            prominence_fraction=prominence_fraction,
+            min_prominence=min_prominence,
+            min_rows_before=min_rows_before,
+            marker_window=marker_window,
+        )
+        # The resampling is Python's own (no hetero-analysis parameter): checked here.
         step = None if strain_step is None else float(strain_step)
         if step is not None and not (np.isfinite(step) and step > 0):
             raise ValueError(f"`strain_step` must be None or finite and > 0, got {strain_step!r}")
         self.strain_step = step
-        frac = float(prominence_fraction)
-        if not (0.0 <= frac < 1.0):
-            raise ValueError(
-                f"`prominence_fraction` must be in [0, 1), got {prominence_fraction!r}"
-            )
-        absolute = None if min_prominence is None else float(min_prominence)
-        if absolute is not None and not (np.isfinite(absolute) and absolute > 0):
-            raise ValueError(
-                f"`min_prominence` must be None or finite and > 0 (Pa), got {min_prominence!r}"
-            )
-        if (
-            isinstance(min_rows_before, bool)
-            or not isinstance(min_rows_before, int)
-            or min_rows_before < 0
-        ):
-            raise ValueError(f"`min_rows_before` must be an int >= 0, got {min_rows_before!r}")
-        self.prominence_fraction = frac
-        self.min_prominence = absolute
-        self.min_rows_before = min_rows_before
-        self.marker_window = _odd_window("marker_window", marker_window)
+        self.smoothing_window = int(smoothing_window)
+        self.prominence_fraction = float(prominence_fraction)
+        self.min_prominence = None if min_prominence is None else float(min_prominence)
+        self.min_rows_before = int(min_rows_before)
+        self.marker_window = int(marker_window)
         self._curve: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
 
     def compute(

@@ -42,17 +42,13 @@ class ShearBand(_Compute):
     ``"rising"`` or ``"falling"``.
     """
 
-    def __init__(self, k_std: float | None = None, threshold: float | None = None) -> None:
-        if k_std is not None and threshold is not None:
-            raise ValueError("give at most one of `k_std` and `threshold`")
-        if k_std is not None:
-            k = float(k_std)
-            if not np.isfinite(k) or k < 0:
-                raise ValueError(f"`k_std` must be finite and >= 0, got {k_std!r}")
-            k_std = k
-        if threshold is not None and not np.isfinite(float(threshold)):
-            raise ValueError(f"`threshold` must be finite, got {threshold!r}")
-        self.k_std = k_std
+    def __init__(
+        self,
+        k_std: float | None = DEFAULTS["shear_band"]["k_std"],
+        threshold: float | None = DEFAULTS["shear_band"]["threshold"],
+    ) -> None:
+        _native.validate_analysis_params("shear_band", k_std=k_std, threshold=threshold)
+        self.k_std = None if k_std is None else float(k_std)
         self.threshold = None if threshold is None else float(threshold)
         self._positions: NDArray[np.float64] | None = None
 
@@ -65,7 +61,7 @@ class ShearBand(_Compute):
         if shear.shape != (pos.shape[0],):
             raise ValueError(f"`max_shear` must have shape ({pos.shape[0]},), got {shear.shape}")
         self._result = _native.shear_band(
-            pos, rad, shear, k_std=self.k_std, absolute=self.threshold
+            pos, rad, shear, k_std=self.k_std, threshold=self.threshold
         )
         self._positions, self._radii = pos, rad
         return self
@@ -183,7 +179,12 @@ class ShearBand(_Compute):
         ax.set_ylim(lo[1] - self._radii.max(), hi[1] + self._radii.max())
         return ax
 
-    def track(self, run: RunFile, reference: str | None = None, n_neighbors: int = 6) -> BandTrack:
+    def track(
+        self,
+        run: RunFile,
+        reference: str | None = None,
+        n_neighbors: int = DEFAULTS["strain"]["n_neighbors"],
+    ) -> BandTrack:
         """The band of each snapshot of ``run`` with this object's threshold: a
         computed :class:`BandTrack`."""
         return BandTrack(self.k_std, self.threshold, n_neighbors).compute(run, reference)
@@ -210,13 +211,14 @@ class BandTrack(_Compute):
 
     def __init__(
         self,
-        k_std: float | None = None,
-        threshold: float | None = None,
+        k_std: float | None = DEFAULTS["shear_band"]["k_std"],
+        threshold: float | None = DEFAULTS["shear_band"]["threshold"],
         n_neighbors: int = DEFAULTS["strain"]["n_neighbors"],
     ) -> None:
         self._band = ShearBand(k_std, threshold)
         self._strain = ParticleStrain(n_neighbors)
-        self.k_std, self.threshold, self.n_neighbors = self._band.k_std, threshold, n_neighbors
+        self.k_std, self.threshold = self._band.k_std, self._band.threshold
+        self.n_neighbors = self._strain.n_neighbors
 
     def compute(self, run: RunFile, reference: str | None = None) -> BandTrack:
         """Track the band over the snapshots of ``run`` (a :class:`pygranhet.RunFile`)
@@ -246,7 +248,7 @@ class BandTrack(_Compute):
                 [np.ascontiguousarray(s.radii) for s in later],
                 shears,
                 k_std=self.k_std,
-                absolute=self.threshold,
+                threshold=self.threshold,
             ),
             "axial_strain": np.array([s.axial_strain - ref.axial_strain for s in later]),
             "labels": [s.label for s in later],

@@ -29,9 +29,10 @@ class ParticleStrain(_Compute):
     Parameters
     ----------
     n_neighbors : int
-        Neighbours per particle, fixed in the reference. Default 6.
+        Neighbours per particle, fixed in the reference (>= 2). Default 6.
     degeneracy_tolerance : float
-        A neighbourhood is degenerate when ``det(A) <= tol tr(A)^2``. Default 1e-10.
+        A neighbourhood is degenerate when ``det(A) <= tol tr(A)^2``, in [0, 0.25)
+        (``det(A) / tr(A)^2`` never exceeds 1/4). Default 1e-10.
 
     Examples
     --------
@@ -49,15 +50,11 @@ class ParticleStrain(_Compute):
         n_neighbors: int = DEFAULTS["strain"]["n_neighbors"],
         degeneracy_tolerance: float = DEFAULTS["strain"]["degeneracy_tolerance"],
     ) -> None:
-        if isinstance(n_neighbors, bool) or not isinstance(n_neighbors, int) or n_neighbors < 2:
-            raise ValueError(f"`n_neighbors` must be an int >= 2, got {n_neighbors!r}")
-        tol = float(degeneracy_tolerance)
-        if not np.isfinite(tol) or tol < 0:
-            raise ValueError(
-                f"`degeneracy_tolerance` must be finite and >= 0, got {degeneracy_tolerance!r}"
-            )
-        self.n_neighbors = n_neighbors
-        self.degeneracy_tolerance = tol
+        _native.validate_analysis_params(
+            "strain", n_neighbors=n_neighbors, degeneracy_tolerance=degeneracy_tolerance
+        )
+        self.n_neighbors = int(n_neighbors)
+        self.degeneracy_tolerance = float(degeneracy_tolerance)
         self._current: NDArray[np.float64] | None = None
 
     def compute(

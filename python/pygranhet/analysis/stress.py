@@ -4,12 +4,11 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
 from numpy.typing import ArrayLike
 
 from pygranhet import _native
 from pygranhet._convert import Periodic, as_points
-from pygranhet.analysis._base import _Compute, _contact_arrays, _contacts_box, _radii
+from pygranhet.analysis._base import DEFAULTS, _Compute, _contact_arrays, _contacts_box, _radii
 
 if TYPE_CHECKING:
     pass
@@ -49,13 +48,13 @@ class RegionStress(_Compute):
     7136
     """
 
-    def __init__(self, thickness: float = 1.0, weighting: str = "centre") -> None:
-        t = float(thickness)
-        if not np.isfinite(t) or t <= 0:
-            raise ValueError(f"`thickness` must be finite and > 0, got {thickness!r}")
-        if weighting not in ("centre", "area"):
-            raise ValueError(f'`weighting` must be "centre" or "area", got {weighting!r}')
-        self.thickness, self.weighting = t, weighting
+    def __init__(
+        self,
+        thickness: float = DEFAULTS["stress"]["thickness"],
+        weighting: str = DEFAULTS["stress"]["weighting"],
+    ) -> None:
+        _native.validate_analysis_params("stress", thickness=thickness, weighting=weighting)
+        self.thickness, self.weighting = float(thickness), weighting
 
     def compute(
         self,

@@ -30,6 +30,25 @@ pub enum BandThreshold {
     Otsu,
 }
 
+impl BandThreshold {
+    /// Checks the rule's number ([`band_mask`] calls it): an `Absolute` strain finite, a
+    /// `MeanPlusStd` factor `k` finite and `>= 0` (below the mean the "band" would be
+    /// most of the specimen). The error names `threshold`, the argument of
+    /// [`band_mask`] and [`shear_band`].
+    pub fn validate(&self) -> Result<()> {
+        match *self {
+            BandThreshold::Absolute(t) => validate::finite_scalar("threshold", t),
+            BandThreshold::MeanPlusStd(k) if !(k.is_finite() && k >= 0.0) => {
+                Err(AnalysisError::InvalidParameter {
+                    argument: "threshold",
+                    reason: format!("the factor k = {k} of mean + k std must be finite and >= 0"),
+                })
+            }
+            BandThreshold::MeanPlusStd(_) | BandThreshold::Otsu => Ok(()),
+        }
+    }
+}
+
 /// Otsu's threshold of the finite `values`: the midpoint of the two sorted values
 /// either side of the split with the largest between-class variance `w0 w1 (m0 -
 /// m1)^2` (so the mask `v > t` is exactly the upper class). `None` with fewer than
@@ -86,17 +105,14 @@ pub fn band_mask(
         }
         Ok(vals)
     };
+    threshold.validate()?;
     let t = match threshold {
-        BandThreshold::Absolute(t) => {
-            validate::finite_scalar("threshold", t)?;
-            t
-        }
+        BandThreshold::Absolute(t) => t,
         BandThreshold::Otsu => {
             // No split (one value, or all equal): nothing stands out, no band.
             otsu_threshold(&selected()?).unwrap_or(f64::INFINITY)
         }
         BandThreshold::MeanPlusStd(k) => {
-            validate::finite_scalar("threshold", k)?;
             let vals = selected()?;
             let n = vals.len() as f64;
             let mean = vals.iter().sum::<f64>() / n;
@@ -400,6 +416,36 @@ pub fn band_evolution(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn threshold_validate_rejects_each_bad_number() {
+        assert_eq!(BandThreshold::default().validate(), Ok(()));
+        assert_eq!(BandThreshold::MeanPlusStd(2.0).validate(), Ok(()));
+        assert_eq!(BandThreshold::MeanPlusStd(0.0).validate(), Ok(()));
+        assert_eq!(BandThreshold::Absolute(-0.1).validate(), Ok(()));
+        for bad in [
+            BandThreshold::MeanPlusStd(-1.0),
+            BandThreshold::MeanPlusStd(f64::NAN),
+            BandThreshold::MeanPlusStd(f64::INFINITY),
+        ] {
+            assert!(matches!(
+                bad.validate(),
+                Err(AnalysisError::InvalidParameter {
+                    argument: "threshold",
+                    ..
+                })
+            ));
+        }
+        assert!(matches!(
+            BandThreshold::Absolute(f64::NAN).validate(),
+            Err(AnalysisError::NonFinite {
+                argument: "threshold",
+                ..
+            })
+        ));
+        // `band_mask` refuses it before looking at the values.
+        assert!(band_mask(&[1.0, 2.0], None, BandThreshold::MeanPlusStd(-1.0)).is_err());
+    }
 
     #[test]
     fn mask_threshold_mean_plus_two_std() {

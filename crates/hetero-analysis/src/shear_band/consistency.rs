@@ -103,9 +103,18 @@ pub struct CellGrid {
 }
 
 impl CellGrid {
-    /// Cells of side close to `cell` [m] covering the box, with `min_count` 3. A `cell`
-    /// that is not finite and positive gives `nx = ny = 0`, which every analysis taking the
-    /// grid rejects with [`AnalysisError::InvalidParameter`] on `grid`.
+    /// Cells along x by default (Python's `Consistency(nx=...)`) [choice].
+    pub const DEFAULT_NX: usize = 10;
+    /// Cells along y by default [choice].
+    pub const DEFAULT_NY: usize = 15;
+    /// Fewest particles of a counted cell by default: a mean over one or two particles
+    /// is as noisy as the values it should smooth.
+    pub const DEFAULT_MIN_COUNT: usize = 3;
+
+    /// Cells of side close to `cell` [m] covering the box, with `min_count`
+    /// [`DEFAULT_MIN_COUNT`](Self::DEFAULT_MIN_COUNT). A `cell` that is not finite and
+    /// positive gives `nx = ny = 0`, which every analysis taking the grid rejects with
+    /// [`AnalysisError::InvalidParameter`] on `nx`.
     pub fn with_cell_size(min: [f64; 2], max: [f64; 2], cell: f64) -> Self {
         let count = |extent: f64| {
             if cell.is_finite() && cell > 0.0 {
@@ -120,26 +129,42 @@ impl CellGrid {
             max,
             nx,
             ny,
-            min_count: 3,
+            min_count: Self::DEFAULT_MIN_COUNT,
         }
     }
 
-    /// Checks the box and counts, and that the grid has no more cells than there are
+    /// Checks every field that needs no particle (the analyses taking the grid call
+    /// it): the box finite with `max > min` (errors on `grid`), `nx`, `ny` and
+    /// `min_count` at least 1 (errors naming the field).
+    pub fn validate(&self) -> Result<()> {
+        validate::finite_points("grid", &[self.min, self.max])?;
+        if !(self.max[0] > self.min[0] && self.max[1] > self.min[1]) {
+            return Err(AnalysisError::InvalidParameter {
+                argument: "grid",
+                reason: format!("{self:?}: need max > min"),
+            });
+        }
+        for (argument, v) in [
+            ("nx", self.nx),
+            ("ny", self.ny),
+            ("min_count", self.min_count),
+        ] {
+            if v == 0 {
+                return Err(AnalysisError::InvalidParameter {
+                    argument,
+                    reason: "0 given; need at least 1".into(),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// [`validate`](Self::validate), and that the grid has no more cells than there are
     /// `n_particles`: a cell needs at least `min_count >= 1` particles to hold a mean, so
     /// such a grid is mostly empty — and an absurd cell count (a cell size of 1e-300 m)
     /// would otherwise overflow `nx * ny` or exhaust memory instead of returning an error.
-    fn validate(&self, n_particles: usize) -> Result<()> {
-        validate::finite_points("grid", &[self.min, self.max])?;
-        if !(self.max[0] > self.min[0] && self.max[1] > self.min[1])
-            || self.nx == 0
-            || self.ny == 0
-            || self.min_count == 0
-        {
-            return Err(AnalysisError::InvalidParameter {
-                argument: "grid",
-                reason: format!("{self:?}: need max > min, nx, ny, min_count >= 1"),
-            });
-        }
+    fn validate_for(&self, n_particles: usize) -> Result<()> {
+        self.validate()?;
         match self.nx.checked_mul(self.ny) {
             Some(cells) if cells <= n_particles => Ok(()),
             _ => Err(AnalysisError::InvalidParameter {
@@ -184,7 +209,7 @@ pub fn coarse_grain(
     if let Some(m) = include {
         validate::same_len("include", m.len(), "positions", positions.len())?;
     }
-    grid.validate(positions.len())?;
+    grid.validate_for(positions.len())?;
     let nc = grid.nx * grid.ny;
     let mut sum = vec![0.0; nc];
     let mut count = vec![0usize; nc];
@@ -237,6 +262,7 @@ pub fn heterogeneity_strain_consistency(
         positions.len(),
     )?;
     validate::same_len("strain", strain.len(), "positions", positions.len())?;
+    grid.validate()?;
     let per_particle = correlation(heterogeneity, strain, include)
         .map_err(|e| rename(e, "heterogeneity", "strain"))?;
     // Both fields averaged over the same particles.
@@ -296,7 +322,8 @@ mod tests {
         ));
     }
 
-    /// A zero, negative, NaN or vanishing cell size is a typed error on `grid`. Before,
+    /// A zero, negative, NaN or vanishing cell size is a typed error: on `nx` (no cell),
+    /// or on `grid` (more cells than particles). Before,
     /// `with_cell_size(.., 0.0)` made `nx = ny = usize::MAX`, and `nx * ny` overflowed (a
     /// panic with overflow checks, else a wrong cell count and an out-of-range index); a
     /// NaN or negative size silently gave one cell.
@@ -312,7 +339,7 @@ mod tests {
                 matches!(
                     coarse_grain(&pos, &v, None, &g),
                     Err(AnalysisError::InvalidParameter {
-                        argument: "grid",
+                        argument: "nx" | "grid",
                         ..
                     })
                 ),
@@ -334,5 +361,43 @@ mod tests {
         assert!(c.count.iter().all(|&k| k == 2));
         assert_eq!(c.mean[0], 0.5);
         assert_eq!(c.mean[6], 12.5);
+    }
+
+    #[test]
+    fn grid_validate_names_each_bad_field() {
+        let g = CellGrid {
+            min: [0.0, 0.0],
+            max: [1.0, 2.0],
+            nx: CellGrid::DEFAULT_NX,
+            ny: CellGrid::DEFAULT_NY,
+            min_count: CellGrid::DEFAULT_MIN_COUNT,
+        };
+        assert_eq!(g.validate(), Ok(()));
+        let cases = [
+            (CellGrid { nx: 0, ..g }, "nx"),
+            (CellGrid { ny: 0, ..g }, "ny"),
+            (CellGrid { min_count: 0, ..g }, "min_count"),
+            (
+                CellGrid {
+                    max: [0.0, 2.0],
+                    ..g
+                },
+                "grid",
+            ),
+            (
+                CellGrid {
+                    min: [f64::NAN, 0.0],
+                    ..g
+                },
+                "grid",
+            ),
+        ];
+        for (bad, name) in cases {
+            assert_eq!(
+                bad.validate().map_err(|e| e.argument()),
+                Err(name),
+                "{bad:?}"
+            );
+        }
     }
 }

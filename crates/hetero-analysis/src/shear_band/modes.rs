@@ -82,6 +82,46 @@ impl Default for ModeParams {
     }
 }
 
+impl ModeParams {
+    /// Checks every field ([`classify_deformation`] calls it): `link_distance`,
+    /// `local_radius`, `min_anisotropy` and `min_separation_deg` finite and `> 0`; the
+    /// four fractions (`min_part_fraction`, `min_connected_fraction`,
+    /// `min_oriented_fraction`, `min_orientation_fraction`) in `[0, 1]`;
+    /// `axis_exclusion_deg` in `[0, 45)`. Any `min_part_particles` is valid (a part
+    /// holds at least one particle, so 0 and 1 both keep every part). The error names
+    /// the field at fault.
+    pub fn validate(&self) -> Result<()> {
+        for (name, v) in [
+            ("link_distance", self.link_distance),
+            ("local_radius", self.local_radius),
+            ("min_anisotropy", self.min_anisotropy),
+            ("min_separation_deg", self.min_separation_deg),
+        ] {
+            validate::positive_scalar(name, v)?;
+        }
+        for (argument, f) in [
+            ("min_part_fraction", self.min_part_fraction),
+            ("min_connected_fraction", self.min_connected_fraction),
+            ("min_oriented_fraction", self.min_oriented_fraction),
+            ("min_orientation_fraction", self.min_orientation_fraction),
+        ] {
+            if !(0.0..=1.0).contains(&f) {
+                return Err(AnalysisError::InvalidParameter {
+                    argument,
+                    reason: format!("{f} must lie in [0, 1]"),
+                });
+            }
+        }
+        if !(self.axis_exclusion_deg >= 0.0 && self.axis_exclusion_deg < 45.0) {
+            return Err(AnalysisError::InvalidParameter {
+                argument: "axis_exclusion_deg",
+                reason: format!("{} must lie in [0, 45)", self.axis_exclusion_deg),
+            });
+        }
+        Ok(())
+    }
+}
+
 /// A connected part of the band mask.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BandPart {
@@ -147,20 +187,7 @@ pub fn classify_deformation(
     validate::same_len("radii", radii.len(), "positions", n)?;
     validate::positive_values("radii", radii)?;
     validate::same_len("mask", mask.len(), "positions", n)?;
-    for (name, v) in [
-        ("link_distance", params.link_distance),
-        ("local_radius", params.local_radius),
-        ("min_anisotropy", params.min_anisotropy),
-        ("min_separation_deg", params.min_separation_deg),
-    ] {
-        validate::positive_scalar(name, v)?;
-    }
-    if !(params.axis_exclusion_deg >= 0.0 && params.axis_exclusion_deg < 45.0) {
-        return Err(AnalysisError::InvalidParameter {
-            argument: "axis_exclusion_deg",
-            reason: format!("{} must lie in [0, 45)", params.axis_exclusion_deg),
-        });
-    }
+    params.validate()?;
     if n == 0 {
         return Err(AnalysisError::EmptyRegion {
             argument: "positions",
@@ -329,4 +356,105 @@ pub fn classify_deformation(
         orientations,
         local_orientation,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn params_validate_names_each_bad_field() {
+        let d = ModeParams::default();
+        assert_eq!(d.validate(), Ok(()));
+        let argument = |p: ModeParams| match p.validate() {
+            Err(
+                AnalysisError::InvalidParameter { argument, .. }
+                | AnalysisError::NonPositive { argument, .. }
+                | AnalysisError::NonFinite { argument, .. },
+            ) => argument,
+            other => panic!("{p:?} gave {other:?}"),
+        };
+        for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            let cases = [
+                (
+                    ModeParams {
+                        link_distance: bad,
+                        ..d
+                    },
+                    "link_distance",
+                ),
+                (
+                    ModeParams {
+                        local_radius: bad,
+                        ..d
+                    },
+                    "local_radius",
+                ),
+                (
+                    ModeParams {
+                        min_anisotropy: bad,
+                        ..d
+                    },
+                    "min_anisotropy",
+                ),
+                (
+                    ModeParams {
+                        min_separation_deg: bad,
+                        ..d
+                    },
+                    "min_separation_deg",
+                ),
+            ];
+            for (p, name) in cases {
+                assert_eq!(argument(p), name);
+            }
+        }
+        for bad in [-0.1, 1.5, f64::NAN] {
+            let cases = [
+                (
+                    ModeParams {
+                        min_part_fraction: bad,
+                        ..d
+                    },
+                    "min_part_fraction",
+                ),
+                (
+                    ModeParams {
+                        min_connected_fraction: bad,
+                        ..d
+                    },
+                    "min_connected_fraction",
+                ),
+                (
+                    ModeParams {
+                        min_oriented_fraction: bad,
+                        ..d
+                    },
+                    "min_oriented_fraction",
+                ),
+                (
+                    ModeParams {
+                        min_orientation_fraction: bad,
+                        ..d
+                    },
+                    "min_orientation_fraction",
+                ),
+            ];
+            for (p, name) in cases {
+                assert_eq!(argument(p), name);
+            }
+        }
+        for axis_exclusion_deg in [-1.0, 45.0, f64::NAN] {
+            let p = ModeParams {
+                axis_exclusion_deg,
+                ..d
+            };
+            assert_eq!(argument(p), "axis_exclusion_deg");
+        }
+        let keep_all = ModeParams {
+            axis_exclusion_deg: 0.0,
+            ..d
+        };
+        assert_eq!(keep_all.validate(), Ok(()));
+    }
 }
