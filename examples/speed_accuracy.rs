@@ -284,8 +284,8 @@ fn make_specimen(name: &'static str, size: (f64, f64)) -> Specimen {
     let r = cfg.mean_radius();
     let delta = row[column("overlap_mean")] * 2.0 * r;
     let rs = 0.5 * r;
-    let meff = 0.5 * cfg.material.density * std::f64::consts::PI * r * r;
-    let k = 1.5 * cfg.material.kn * (rs * delta).sqrt();
+    let meff = 0.5 * cfg.material.solid.density * std::f64::consts::PI * r * r;
+    let k = 1.5 * cfg.material.solid.kn * (rs * delta).sqrt();
     let viscous_ratio = (delta * rs).sqrt() * meff * VISCOUS / (2.0 * (k * meff).sqrt());
     emit(
         "specimen",

@@ -29,8 +29,8 @@ pub mod validation;
 pub use engine::{Contact, ListState};
 pub use error::{DemError, Partner, Result};
 pub use scene::{
-    ContactConvention, ContactModel, Damping, Limits, Material, Neighbor, Periodic, Physics,
-    RollingResistance, Scene, TimeStep, Wall, dense_periodic_packing, hexagonal_lattice,
+    ContactConvention, ContactModel, Damping, DampingKeys, Limits, Material, Neighbor, Periodic,
+    Physics, RollingResistance, Scene, TimeStep, Wall, dense_periodic_packing, hexagonal_lattice,
     periodic_hex_packing, perturb,
 };
 pub use sim::{ContactLaw, PackingSummary, SimState, Simulation};

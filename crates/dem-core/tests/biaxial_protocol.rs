@@ -331,6 +331,18 @@ fn a_linear_rolling_scene_runs_through_the_test() {
     let lists = b.simulation().state().lists;
     assert!(lists.pair_rolling.iter().any(|&x| x != 0.0));
     let bad = text.replace("normal_damping_ratio = 0.05", "viscous_damping = 1.0");
-    let err = Biaxial::new(dem_core::io::parse_scene(&bad, "bad").unwrap()).unwrap_err();
-    assert!(err.to_string().contains("viscous_normal"), "{err}");
+    // Hertz's viscous damping under the linear model: refused when the scene is
+    // read, by its key and line.
+    match dem_core::io::parse_scene(&bad, "bad") {
+        Err(dem_core::io::IoError::Scene { key, line, .. }) => {
+            assert_eq!(key.as_deref(), Some("material.viscous_damping"));
+            assert_eq!(
+                line,
+                bad.lines()
+                    .position(|l| l.trim_start().starts_with("viscous_damping"))
+                    .map(|i| i + 1)
+            );
+        }
+        other => panic!("{other:?}"),
+    }
 }

@@ -98,7 +98,7 @@ fn experiment_resumed_from_file_equals_uninterrupted() {
     )
     .unwrap();
     assert_eq!(
-        cfg.material.contact_convention,
+        cfg.material.solid.contact_convention,
         dem_core::ContactConvention::Lammps
     );
     cfg.seed = small().seed;

@@ -107,7 +107,7 @@ fn examples_parse_and_scenes_round_trip() {
     // The rigid limit is the paper preset at thickness d.
     let rigid = io::load_scene(&dir.join("rigid_limit.toml")).unwrap();
     let mut paper = BiaxialConfig::default();
-    paper.material.thickness = 0.01;
+    paper.material.solid.thickness = 0.01;
     assert_eq!(rigid, paper);
     // The default's TOML text, strain-rate option absent, parses to the default.
     let d = BiaxialConfig::default();
@@ -198,4 +198,40 @@ fn an_existing_sidecar_is_not_overwritten_without_force() {
     let w = RunWriter::create(&path, "seed = 1\n", 1, true).unwrap();
     assert!(w.partial().exists());
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// `[material]` reads the scene's `Material` and `Damping` side by side (serde
+/// `flatten`, whose errors carry the table's span): its errors still name the key
+/// and its line, and list the keys it takes.
+#[test]
+fn material_errors_name_key_and_line() {
+    let (line, key, msg) = scene_err("seed = 3\n\n[material]\nkn = 5e9\nfrcition = 0.3\n");
+    assert_eq!((line, key.as_deref()), (Some(5), Some("material.frcition")));
+    for expected in [
+        "`friction`",
+        "`local_damping`",
+        "`rolling`",
+        "`time_step_factor`",
+    ] {
+        assert!(msg.contains(expected), "{msg}");
+    }
+    let (line, key, msg) = scene_err("[material]\nkn = 5e9\nlocal_damping = \"x\"\n");
+    assert_eq!(
+        (line, key.as_deref()),
+        (Some(3), Some("material.local_damping"))
+    );
+    assert!(msg.contains("expected f64"), "{msg}");
+    let (line, key, _) = scene_err("[material]\nkn = 5e9\n[material.rolling]\nstiffnes = 1e6\n");
+    assert_eq!((line, key.as_deref()), (Some(3), Some("material.rolling")));
+    let (line, key, _) = scene_err("[material]\ntime_step_factor = nan\n");
+    assert_eq!(
+        (line, key.as_deref()),
+        (Some(2), Some("material.time_step_factor"))
+    );
+    // A damping ratio under Hertz is refused by its key, not by the scene's field.
+    let (line, key, _) = scene_err("[material]\n\nnormal_damping_ratio = 0.1\n");
+    assert_eq!(
+        (line, key.as_deref()),
+        (Some(3), Some("material.normal_damping_ratio"))
+    );
 }

@@ -150,6 +150,25 @@ fn key_span(table: &toml::de::DeTable<'_>, key: &str) -> Option<usize> {
     None
 }
 
+/// The first key of the top-level table `table` that fails to read by itself, and its
+/// error. An error inside a table whose keys serde reads through `flatten` (as
+/// `[material]`'s, the scene's [`crate::scene::Material`] and
+/// [`crate::scene::Damping`] side by side) carries the span of the table, not of the
+/// key; this finds the key. None when `table` is not a table or no key fails alone.
+fn failing_key(text: &str, table: &str) -> Option<(String, String)> {
+    let scene: toml::Table = toml::from_str(text).ok()?;
+    for (k, v) in scene.get(table)?.as_table()? {
+        let one = toml::Table::from_iter([(
+            table.to_string(),
+            toml::Value::Table(toml::Table::from_iter([(k.clone(), v.clone())])),
+        )]);
+        if let Err(e) = one.try_into::<BiaxialConfig>() {
+            return Some((format!("{table}.{k}"), e.message().to_string()));
+        }
+    }
+    None
+}
+
 /// Parses and validates a scene. `source_name` names it in errors. An unknown key, a
 /// wrong type or an out-of-range value is an error naming the key and its line.
 pub fn parse_scene(text: &str, source_name: &str) -> Result<BiaxialConfig, IoError> {
@@ -171,6 +190,10 @@ pub fn parse_scene(text: &str, source_name: &str) -> Result<BiaxialConfig, IoErr
             ),
             None => (None, None),
         };
+        if let Some((k, message)) = key.as_deref().and_then(|t| failing_key(text, t)) {
+            let line = key_span(doc.get_ref(), &k).map(|o| line_of(text, o));
+            return scene_err(line, Some(k), message);
+        }
         scene_err(line, key, e.message().to_string())
     })?;
     cfg.validate().map_err(|e| {

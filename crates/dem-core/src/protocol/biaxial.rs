@@ -5,7 +5,7 @@
 
 use crate::control::{WallServo, wall_stress};
 use crate::rng::Rng;
-use crate::scene::{Damping, Material, Neighbor, Physics, Scene, TimeStep, Wall};
+use crate::scene::{Material, Neighbor, Physics, Scene, TimeStep, Wall};
 use crate::sim::PackingSummary;
 use crate::{Contact, SimState, Simulation, WallState};
 
@@ -308,29 +308,20 @@ impl Biaxial {
     fn build(cfg: BiaxialConfig, placed: Placement, rng: Rng) -> Result<Self, ProtocolError> {
         let s = &cfg.specimen;
         let m = &cfg.material;
+        let (sol, dmp) = (&m.solid, &m.damping);
         let mean_r = cfg.mean_radius();
         let friction_physics =
-            m.ks > 0.0 && (s.friction > 0.0 || m.friction > 0.0 || m.wall_friction > 0.0);
+            sol.ks > 0.0 && (s.friction > 0.0 || sol.friction > 0.0 || sol.wall_friction > 0.0);
         let scene = Scene {
             positions: placed.positions,
             radii: placed.radii,
+            // Generation and consolidation run at the specimen's friction; the
+            // test's is set when the shearing's equilibration starts.
             material: Material {
-                kn: m.kn,
-                ks: m.ks,
                 friction: s.friction,
-                wall_friction: m.wall_friction,
-                density: m.density,
-                thickness: m.thickness,
-                contact_convention: m.contact_convention,
-                model: m.model,
-                rolling: m.rolling,
+                ..*sol
             },
-            damping: Damping {
-                local: m.local_damping,
-                viscous_normal: m.viscous_damping,
-                normal_ratio: m.normal_damping_ratio,
-                shear_ratio: m.shear_damping_ratio,
-            },
+            damping: *dmp,
             time_step: TimeStep::Auto {
                 factor: m.time_step_factor,
                 reference_pressure: Some(cfg.test.confining_stress),
@@ -339,11 +330,11 @@ impl Biaxial {
             physics: Some(Physics {
                 friction: friction_physics,
                 rotation: true,
-                viscous_damping: m.viscous_damping > 0.0
+                viscous_damping: dmp.viscous_normal > 0.0
                     || cfg.test.shear_viscous_damping > 0.0
-                    || m.normal_damping_ratio > 0.0
-                    || m.shear_damping_ratio > 0.0,
-                rolling: m.rolling.is_some(),
+                    || dmp.normal_ratio > 0.0
+                    || dmp.shear_ratio > 0.0,
+                rolling: sol.rolling.is_some(),
                 track_energy: false,
             }),
             neighbor: Neighbor {
@@ -526,7 +517,7 @@ impl Biaxial {
     /// Wall stresses (bottom, top, left, right), compression positive, Pa.
     pub fn wall_stresses(&self) -> [f64; 4] {
         let (wd, ht) = self.size();
-        let t = self.cfg.material.thickness;
+        let t = self.cfg.material.solid.thickness;
         let w = self.sim.walls();
         [
             wall_stress(&w[BOTTOM], wd * t),
@@ -609,7 +600,7 @@ impl Biaxial {
     /// at gamma_n 5e6, left the lateral stress 365 % off and q negative, with every
     /// force finite). `damping` is gamma_n for Hertz, beta_n for the linear model.
     fn viscous_servo_gain(&self, damping: f64) -> f64 {
-        let mat = &self.cfg.material;
+        let mat = &self.cfg.material.solid;
         let m = mat.density
             * std::f64::consts::PI
             * self.cfg.specimen.radius_max.powi(2)
@@ -693,7 +684,7 @@ impl Biaxial {
             }
         };
         let (wd, ht) = self.size();
-        let t = self.cfg.material.thickness;
+        let t = self.cfg.material.solid.thickness;
         let dt = self.sim.dt();
         for &k in which {
             let area = if k == BOTTOM || k == TOP { wd } else { ht } * t;
@@ -805,15 +796,15 @@ impl Biaxial {
             }
             Phase::Consolidate | Phase::Equilibrate => {
                 if self.phase_steps == 0 && self.phase == Phase::Consolidate {
-                    let m = &self.cfg.material;
-                    match m.model {
+                    let (model, d) = (self.cfg.material.solid.model, self.cfg.material.damping);
+                    let keys = crate::scene::DampingKeys::CONFIG;
+                    match model {
                         crate::scene::ContactModel::Hertz => {
-                            self.check_viscous_servo("material.viscous_damping", m.viscous_damping)?
+                            self.check_viscous_servo(keys.viscous_normal, d.viscous_normal)?
                         }
-                        crate::scene::ContactModel::Linear => self.check_viscous_servo(
-                            "material.normal_damping_ratio",
-                            m.normal_damping_ratio,
-                        )?,
+                        crate::scene::ContactModel::Linear => {
+                            self.check_viscous_servo(keys.normal_ratio, d.normal_ratio)?
+                        }
                     }
                     // The specimen has its radii and contacts, so its time step is
                     // near the shearing's: a rate that cannot end (whose servo cap,
@@ -827,7 +818,7 @@ impl Biaxial {
                     p.phase_changed = true;
                     self.phase_steps = 0;
                     if self.phase == Phase::Consolidate {
-                        self.sim.set_friction(self.cfg.material.friction)?;
+                        self.sim.set_friction(self.cfg.material.solid.friction)?;
                         self.phase = Phase::Equilibrate;
                     } else {
                         self.start_shear()?;
@@ -1001,7 +992,7 @@ impl Biaxial {
             self.cfg.strain_rate()
                 * 2.0
                 * self.cfg.mean_radius()
-                * (self.cfg.material.density / p_mean).sqrt()
+                * (self.cfg.material.solid.density / p_mean).sqrt()
         } else {
             f64::NAN
         };

@@ -6,6 +6,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::ProtocolError;
+use crate::scene::{Damping, DampingKeys, Material};
 
 /// How the specimen is made.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -100,66 +101,97 @@ impl Default for SpecimenConfig {
     }
 }
 
-/// Material, damping and time step of the test.
+/// Material, damping and time step of the test: the scene's [`Material`] and
+/// [`Damping`], their keys side by side in `[material]`, and the time-step factor.
+/// Their fields, defaults and checks are declared there, once; `friction` is the
+/// friction of the test (generation and consolidation take `specimen.friction`).
+/// The linear model's damping ratios and Hertz's `viscous_damping` each belong to
+/// their model: a value set for the other model is refused.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[serde(try_from = "MaterialTable")]
 pub struct MaterialConfig {
-    /// The normal contact model, `hertz` (the default, the paper's Eq. 2) or `linear`
-    /// (PFC's linear spring–dashpot; see [`crate::scene::ContactModel`]).
-    pub model: crate::scene::ContactModel,
-    /// Normal coefficient: of Eq. 2, Pa (Hertz), or the normal spring, N/m (linear).
-    /// Default 5e9, the paper's.
-    pub kn: f64,
-    /// Tangential coefficient, in the units of `kn`. Default 5e8, the paper's.
-    pub ks: f64,
-    /// Particle friction during the test. Default 0.3, the paper's.
-    pub friction: f64,
-    /// Particle–wall friction. Default 0: smooth platens (SPEC [choice]).
-    pub wall_friction: f64,
-    /// Density, kg/m^3. Default 2650 (SPEC [choice]).
-    pub density: f64,
-    /// Out-of-plane thickness, m. Default 1 (SPEC convention).
-    pub thickness: f64,
-    /// Local damping coefficient. Default 0.7 (SPEC [choice], the PFC default).
-    pub local_damping: f64,
-    /// Viscous normal damping, 1/(m s). Default 0. Hertz only.
-    pub viscous_damping: f64,
-    /// The linear model's normal and shear critical damping ratios. Default 0.
-    pub normal_damping_ratio: f64,
-    /// See `normal_damping_ratio`.
-    pub shear_damping_ratio: f64,
-    /// Rolling resistance at every frictional contact (`[material.rolling]` with
-    /// `stiffness`, N/m, `friction` and optionally `damping`, N s/m; see
-    /// [`crate::scene::RollingResistance`]). Absent: none, as in the paper.
-    pub rolling: Option<crate::scene::RollingResistance>,
+    /// The solid and its contact law: `model`, `kn`, `ks`, `friction`,
+    /// `wall_friction`, `density`, `thickness`, `contact_convention` and the
+    /// `[material.rolling]` table. Files written before `model`, `contact_convention`
+    /// or `rolling` existed ran with their defaults.
+    #[serde(flatten)]
+    pub solid: Material,
+    /// Damping: `local_damping` (default 0.7, SPEC [choice], the PFC default),
+    /// `viscous_damping` (Hertz), `normal_damping_ratio` and `shear_damping_ratio`
+    /// (linear).
+    #[serde(flatten)]
+    pub damping: Damping,
     /// Automatic time-step factor. Absent from a scene: the accuracy preset's
     /// ([`Accuracy::time_step_factor`]; 0.2 for `default`, SPEC [choice]).
-    #[serde(default = "preset_pending", deserialize_with = "given")]
     pub time_step_factor: f64,
-    /// Lever arms and history increment of frictional contacts: `granhet` (the
-    /// default: the contact point, SPEC section 2) or `lammps` (the full radii, as
-    /// LAMMPS `gran/hertz/history`; see [`crate::scene::ContactConvention`]). Files
-    /// written before this key existed ran with `granhet`.
-    pub contact_convention: crate::scene::ContactConvention,
+}
+
+/// `[material]` as written: the keys of [`Material`] and [`Damping`] with
+/// `time_step_factor` (still marked absent where the scene leaves it out), and any
+/// other key, refused. (serde's `deny_unknown_fields` does not combine with
+/// `flatten`, so the unknown keys are collected and refused here.)
+#[derive(Deserialize)]
+struct MaterialTable {
+    #[serde(flatten)]
+    solid: Material,
+    #[serde(flatten)]
+    damping: Damping,
+    #[serde(default = "preset_pending", deserialize_with = "given")]
+    time_step_factor: f64,
+    #[serde(flatten)]
+    unknown: std::collections::BTreeMap<String, serde::de::IgnoredAny>,
+}
+
+impl TryFrom<MaterialTable> for MaterialConfig {
+    type Error = String;
+
+    fn try_from(t: MaterialTable) -> Result<Self, String> {
+        if let Some(key) = t.unknown.keys().next() {
+            return Err(format!(
+                "unknown field `{key}`, expected one of {}",
+                MaterialConfig::keys()
+                    .iter()
+                    .map(|k| format!("`{k}`"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ));
+        }
+        Ok(MaterialConfig {
+            solid: t.solid,
+            damping: t.damping,
+            time_step_factor: t.time_step_factor,
+        })
+    }
+}
+
+impl MaterialConfig {
+    /// The keys of `[material]`, sorted (for the message that refuses another).
+    pub fn keys() -> Vec<String> {
+        let every = MaterialConfig {
+            solid: Material {
+                rolling: Some(crate::scene::RollingResistance {
+                    stiffness: 1.0,
+                    damping: 0.0,
+                    friction: 0.0,
+                }),
+                ..Material::default()
+            },
+            ..MaterialConfig::default()
+        };
+        // A table of plain values always serializes; an empty list would only
+        // shorten the message that uses it.
+        toml::Table::try_from(&every)
+            .map(|table| table.keys().cloned().collect())
+            .unwrap_or_default()
+    }
 }
 
 impl Default for MaterialConfig {
     fn default() -> Self {
         MaterialConfig {
-            model: crate::scene::ContactModel::Hertz,
-            kn: 5e9,
-            ks: 5e8,
-            friction: 0.3,
-            wall_friction: 0.0,
-            density: 2650.0,
-            thickness: 1.0,
-            local_damping: 0.7,
-            viscous_damping: 0.0,
-            normal_damping_ratio: 0.0,
-            shear_damping_ratio: 0.0,
-            rolling: None,
+            solid: Material::default(),
+            damping: Damping::default(),
             time_step_factor: 0.2,
-            contact_convention: crate::scene::ContactConvention::Granhet,
         }
     }
 }
@@ -607,6 +639,22 @@ fn bad(field: &'static str, value: impl ToString, reason: &'static str) -> Proto
     }
 }
 
+/// A scene-level check's error under the key it names.
+fn scene_check(r: crate::error::Result<()>) -> Result<(), ProtocolError> {
+    r.map_err(|e| match e {
+        crate::DemError::InvalidParameter {
+            field,
+            value,
+            reason,
+        } => ProtocolError::InvalidParameter {
+            field,
+            value,
+            reason,
+        },
+        other => ProtocolError::Dem(other),
+    })
+}
+
 fn positive(field: &'static str, v: f64) -> Result<(), ProtocolError> {
     if v.is_finite() && v > 0.0 {
         Ok(())
@@ -782,23 +830,16 @@ impl BiaxialConfig {
             });
         }
         let m = &self.material;
-        positive("material.kn", m.kn)?;
-        non_negative("material.ks", m.ks)?;
-        non_negative("material.friction", m.friction)?;
-        non_negative("material.wall_friction", m.wall_friction)?;
-        positive("material.density", m.density)?;
-        positive("material.thickness", m.thickness)?;
-        if !(m.local_damping.is_finite() && (0.0..1.0).contains(&m.local_damping)) {
-            return Err(bad(
-                "material.local_damping",
-                m.local_damping,
-                "must be in [0, 1)",
-            ));
-        }
-        non_negative("material.viscous_damping", m.viscous_damping)?;
-        non_negative("material.normal_damping_ratio", m.normal_damping_ratio)?;
-        non_negative("material.shear_damping_ratio", m.shear_damping_ratio)?;
-        if m.model == crate::scene::ContactModel::Linear && self.test.shear_viscous_damping > 0.0 {
+        scene_check(m.solid.validate())?;
+        scene_check(m.damping.validate(&DampingKeys::CONFIG))?;
+        scene_check(crate::scene::validate_model(
+            &m.solid,
+            &m.damping,
+            &DampingKeys::CONFIG,
+        ))?;
+        if m.solid.model == crate::scene::ContactModel::Linear
+            && self.test.shear_viscous_damping > 0.0
+        {
             return Err(bad(
                 "test.shear_viscous_damping",
                 self.test.shear_viscous_damping,
@@ -938,9 +979,9 @@ impl BiaxialConfig {
     /// once, no rows by strain. A run resumed from such a file continues as it
     /// started.
     pub fn legacy_shearing(&mut self) {
-        self.test.shear_damping = self.material.local_damping;
+        self.test.shear_damping = self.material.damping.local;
         self.test.shear_damping_frame = DampingFrame::Absolute;
-        self.test.shear_viscous_damping = self.material.viscous_damping;
+        self.test.shear_viscous_damping = self.material.damping.viscous_normal;
         self.test.ramp_strain = 0.0;
         self.test.shear_servo_cap = 1.0;
         self.output.strain_interval = 0.0;
@@ -989,7 +1030,7 @@ impl BiaxialConfig {
     /// stress is `inertial`, 1/s (`d` the mean diameter).
     fn rate_of(&self, inertial: f64) -> f64 {
         let d = 2.0 * self.mean_radius();
-        inertial / (d * (self.material.density / self.test.confining_stress).sqrt())
+        inertial / (d * (self.material.solid.density / self.test.confining_stress).sqrt())
     }
 
     /// The axial strain rate in force, 1/s: the given one, or the one whose inertial
@@ -1103,10 +1144,10 @@ mod tests {
                 a.inertial_number(),
                 "{a}"
             );
-            assert_eq!(cfg.material.kn, 4e9);
+            assert_eq!(cfg.material.solid.kn, 4e9);
             assert_eq!(BiaxialConfig::with_accuracy(a), {
                 let mut c = cfg.clone();
-                c.material.kn = 5e9;
+                c.material.solid.kn = 5e9;
                 c
             });
         }

@@ -5,6 +5,8 @@
 mod lattice;
 mod validate;
 
+pub(crate) use validate::validate_model;
+
 pub use lattice::{
     HexLattice, dense_periodic_packing, hexagonal_lattice, periodic_hex_packing, perturb,
 };
@@ -15,7 +17,12 @@ pub use lattice::{
 /// `F = sqrt(delta) sqrt(R*) (kn delta n - ks DeltaS_t)`, the form of LAMMPS
 /// `pair_style gran/hertz/history`, so `kn` and `ks` carry pressure units (Pa). Under
 /// [`ContactModel::Linear`] they are spring stiffnesses, N/m.
-#[derive(Debug, Clone, Copy, PartialEq)]
+///
+/// A biaxial scene's `[material]` table holds these keys by their field names, beside
+/// the [`Damping`] keys and `time_step_factor` (see
+/// [`crate::protocol::MaterialConfig`]); a key left out takes the default here.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
 pub struct Material {
     /// Normal coefficient: of Eq. 2, Pa (Hertz), or the normal spring, N/m (linear).
     /// Default 5e9 Pa, the paper's value.
@@ -40,6 +47,7 @@ pub struct Material {
     pub model: ContactModel,
     /// Rolling resistance at every frictional contact. Default `None`: disks roll
     /// freely, as in the paper.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub rolling: Option<RollingResistance>,
 }
 
@@ -136,22 +144,63 @@ impl Material {
 }
 
 /// Damping (the paper is silent; SPEC section 2).
-#[derive(Debug, Clone, Copy, PartialEq)]
+///
+/// In a biaxial scene's `[material]` table the fields are the keys `local_damping`,
+/// `viscous_damping`, `normal_damping_ratio` and `shear_damping_ratio` (the serde
+/// names), beside the [`Material`] keys.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
 pub struct Damping {
     /// Local non-viscous (Cundall) damping coefficient alpha in [0, 1):
     /// `F_i <- F_i - alpha |F_i| sign(v_i)` per component, and the same on the moment.
     /// Default 0.7, the PFC default for quasi-static problems.
+    #[serde(rename = "local_damping")]
     pub local: f64,
     /// Viscous normal damping gamma_n, 1/(m s) (LAMMPS `gran/hertz/history` form):
     /// the normal force gets `- sqrt(delta R*) m_eff gamma_n v_n`. Default 0 (off).
     /// Hertz only.
+    #[serde(rename = "viscous_damping")]
     pub viscous_normal: f64,
     /// Critical damping ratio of the linear model's normal dashpot, `beta_n >= 0`
     /// (PFC's `dp_nratio`). Default 0 (off). Linear model only.
+    #[serde(rename = "normal_damping_ratio")]
     pub normal_ratio: f64,
     /// Critical damping ratio of the linear model's shear dashpot, `beta_s >= 0`
     /// (PFC's `dp_sratio`). Default 0 (off). Linear model only.
+    #[serde(rename = "shear_damping_ratio")]
     pub shear_ratio: f64,
+}
+
+/// The names the damping parameters go by in error messages: a scene's fields
+/// ([`DampingKeys::SCENE`], `damping.local`) or a biaxial scene's keys
+/// ([`DampingKeys::CONFIG`], `material.local_damping`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct DampingKeys {
+    /// Name of [`Damping::local`].
+    pub local: &'static str,
+    /// Name of [`Damping::viscous_normal`].
+    pub viscous_normal: &'static str,
+    /// Name of [`Damping::normal_ratio`].
+    pub normal_ratio: &'static str,
+    /// Name of [`Damping::shear_ratio`].
+    pub shear_ratio: &'static str,
+}
+
+impl DampingKeys {
+    /// A [`Scene`]'s field names.
+    pub const SCENE: DampingKeys = DampingKeys {
+        local: "damping.local",
+        viscous_normal: "damping.viscous_normal",
+        normal_ratio: "damping.normal_ratio",
+        shear_ratio: "damping.shear_ratio",
+    };
+    /// A biaxial scene's keys (`[material]`).
+    pub const CONFIG: DampingKeys = DampingKeys {
+        local: "material.local_damping",
+        viscous_normal: "material.viscous_damping",
+        normal_ratio: "material.normal_damping_ratio",
+        shear_ratio: "material.shear_damping_ratio",
+    };
 }
 
 impl Default for Damping {

@@ -1,7 +1,7 @@
 //! Validation of a scene before any work starts: each rule names the field and, where
 //! it applies, the particle or wall index.
 
-use super::{ContactConvention, ContactModel, Scene, TimeStep};
+use super::{ContactConvention, ContactModel, Damping, DampingKeys, Material, Scene, TimeStep};
 use crate::error::{DemError, Result};
 
 fn param(field: &'static str, value: f64, ok: bool, reason: &'static str) -> Result<()> {
@@ -33,59 +33,9 @@ fn fmt2(v: [f64; 2]) -> String {
 impl Scene {
     /// Checks every parameter; the first violation is returned as a typed error.
     pub fn validate(&self) -> Result<()> {
-        let m = &self.material;
-        param("material.kn", m.kn, m.kn > 0.0, "must be > 0")?;
-        param("material.ks", m.ks, m.ks >= 0.0, "must be >= 0")?;
-        param(
-            "material.friction",
-            m.friction,
-            m.friction >= 0.0,
-            "must be >= 0",
-        )?;
-        param(
-            "material.wall_friction",
-            m.wall_friction,
-            m.wall_friction >= 0.0,
-            "must be >= 0",
-        )?;
-        param(
-            "material.density",
-            m.density,
-            m.density > 0.0,
-            "must be > 0",
-        )?;
-        param(
-            "material.thickness",
-            m.thickness,
-            m.thickness > 0.0,
-            "must be > 0",
-        )?;
-        let d = &self.damping;
-        param(
-            "damping.local",
-            d.local,
-            (0.0..1.0).contains(&d.local),
-            "must be in [0, 1)",
-        )?;
-        param(
-            "damping.viscous_normal",
-            d.viscous_normal,
-            d.viscous_normal >= 0.0,
-            "must be >= 0",
-        )?;
-        param(
-            "damping.normal_ratio",
-            d.normal_ratio,
-            d.normal_ratio >= 0.0,
-            "must be >= 0",
-        )?;
-        param(
-            "damping.shear_ratio",
-            d.shear_ratio,
-            d.shear_ratio >= 0.0,
-            "must be >= 0",
-        )?;
-        self.validate_model()?;
+        self.material.validate()?;
+        self.damping.validate(&DampingKeys::SCENE)?;
+        validate_model(&self.material, &self.damping, &DampingKeys::SCENE)?;
         match self.time_step {
             TimeStep::Auto {
                 factor,
@@ -136,80 +86,6 @@ impl Scene {
         self.validate_physics()?;
         self.validate_particles()?;
         self.validate_boundaries()
-    }
-
-    /// The parameters of the contact model and of rolling resistance, each read only
-    /// by its own model: a value set for another model is refused rather than ignored.
-    fn validate_model(&self) -> Result<()> {
-        let (m, d) = (&self.material, &self.damping);
-        let refuse = |field, value: f64, reason| {
-            Err(DemError::InvalidParameter {
-                field,
-                value: value.to_string(),
-                reason,
-            })
-        };
-        match m.model {
-            ContactModel::Hertz => {
-                if d.normal_ratio != 0.0 {
-                    return refuse(
-                        "damping.normal_ratio",
-                        d.normal_ratio,
-                        "the damping ratios belong to the linear model; Hertz takes \
-                         damping.viscous_normal",
-                    );
-                }
-                if d.shear_ratio != 0.0 {
-                    return refuse(
-                        "damping.shear_ratio",
-                        d.shear_ratio,
-                        "the damping ratios belong to the linear model; Hertz takes \
-                         damping.viscous_normal",
-                    );
-                }
-            }
-            ContactModel::Linear => {
-                if d.viscous_normal != 0.0 {
-                    return refuse(
-                        "damping.viscous_normal",
-                        d.viscous_normal,
-                        "viscous_normal is Hertz's damping; the linear model takes \
-                         damping.normal_ratio and damping.shear_ratio",
-                    );
-                }
-            }
-        }
-        if let Some(r) = m.rolling {
-            param(
-                "material.rolling.stiffness",
-                r.stiffness,
-                r.stiffness > 0.0,
-                "must be > 0",
-            )?;
-            param(
-                "material.rolling.damping",
-                r.damping,
-                r.damping >= 0.0,
-                "must be >= 0",
-            )?;
-            param(
-                "material.rolling.friction",
-                r.friction,
-                r.friction >= 0.0,
-                "must be >= 0",
-            )?;
-        }
-        if m.contact_convention == ContactConvention::Lammps
-            && (m.model != ContactModel::Hertz || m.rolling.is_some())
-        {
-            return Err(DemError::InvalidParameter {
-                field: "material.contact_convention",
-                value: "lammps".into(),
-                reason: "the LAMMPS convention reproduces gran/hertz/history: it takes the \
-                         Hertz model without rolling resistance",
-            });
-        }
-        Ok(())
     }
 
     fn validate_physics(&self) -> Result<()> {
@@ -397,5 +273,144 @@ impl Scene {
             }
         }
         Ok(())
+    }
+}
+
+/// The damping parameters of the contact model, each read only by its own model: a
+/// value set for another model is refused rather than ignored. `keys` names them.
+pub(crate) fn validate_model(m: &Material, d: &Damping, keys: &DampingKeys) -> Result<()> {
+    let refuse = |field, value: f64, reason| {
+        Err(DemError::InvalidParameter {
+            field,
+            value: value.to_string(),
+            reason,
+        })
+    };
+    match m.model {
+        ContactModel::Hertz => {
+            if d.normal_ratio != 0.0 {
+                return refuse(
+                    keys.normal_ratio,
+                    d.normal_ratio,
+                    "the damping ratios belong to the linear model; Hertz takes the \
+                     viscous normal damping",
+                );
+            }
+            if d.shear_ratio != 0.0 {
+                return refuse(
+                    keys.shear_ratio,
+                    d.shear_ratio,
+                    "the damping ratios belong to the linear model; Hertz takes the \
+                     viscous normal damping",
+                );
+            }
+        }
+        ContactModel::Linear => {
+            if d.viscous_normal != 0.0 {
+                return refuse(
+                    keys.viscous_normal,
+                    d.viscous_normal,
+                    "the viscous normal damping is Hertz's; the linear model takes the \
+                     normal and shear damping ratios",
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+impl Material {
+    /// Checks every field and the rolling resistance; the convention `lammps` goes
+    /// only with Hertz and no rolling. Errors name the `material.*` key.
+    pub fn validate(&self) -> Result<()> {
+        let m = self;
+        param("material.kn", m.kn, m.kn > 0.0, "must be > 0")?;
+        param("material.ks", m.ks, m.ks >= 0.0, "must be >= 0")?;
+        param(
+            "material.friction",
+            m.friction,
+            m.friction >= 0.0,
+            "must be >= 0",
+        )?;
+        param(
+            "material.wall_friction",
+            m.wall_friction,
+            m.wall_friction >= 0.0,
+            "must be >= 0",
+        )?;
+        param(
+            "material.density",
+            m.density,
+            m.density > 0.0,
+            "must be > 0",
+        )?;
+        param(
+            "material.thickness",
+            m.thickness,
+            m.thickness > 0.0,
+            "must be > 0",
+        )?;
+        if let Some(r) = m.rolling {
+            param(
+                "material.rolling.stiffness",
+                r.stiffness,
+                r.stiffness > 0.0,
+                "must be > 0",
+            )?;
+            param(
+                "material.rolling.damping",
+                r.damping,
+                r.damping >= 0.0,
+                "must be >= 0",
+            )?;
+            param(
+                "material.rolling.friction",
+                r.friction,
+                r.friction >= 0.0,
+                "must be >= 0",
+            )?;
+        }
+        if m.contact_convention == ContactConvention::Lammps
+            && (m.model != ContactModel::Hertz || m.rolling.is_some())
+        {
+            return Err(DemError::InvalidParameter {
+                field: "material.contact_convention",
+                value: "lammps".into(),
+                reason: "the LAMMPS convention reproduces gran/hertz/history: it takes the \
+                         Hertz model without rolling resistance",
+            });
+        }
+        Ok(())
+    }
+}
+
+impl Damping {
+    /// Checks the range of every coefficient; `keys` names them in the error.
+    pub fn validate(&self, keys: &DampingKeys) -> Result<()> {
+        let d = self;
+        param(
+            keys.local,
+            d.local,
+            (0.0..1.0).contains(&d.local),
+            "must be in [0, 1)",
+        )?;
+        param(
+            keys.viscous_normal,
+            d.viscous_normal,
+            d.viscous_normal >= 0.0,
+            "must be >= 0",
+        )?;
+        param(
+            keys.normal_ratio,
+            d.normal_ratio,
+            d.normal_ratio >= 0.0,
+            "must be >= 0",
+        )?;
+        param(
+            keys.shear_ratio,
+            d.shear_ratio,
+            d.shear_ratio >= 0.0,
+            "must be >= 0",
+        )
     }
 }
