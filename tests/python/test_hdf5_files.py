@@ -103,7 +103,7 @@ def test_killed_file_opens_with_its_newest_checkpoints_apart(run):
 def test_complete_file_layout(run):
     with h5py.File(run["out"], "r") as f:
         assert f.attrs["format"] == "granhet-biaxial"
-        assert f.attrs["format_version"] == 3
+        assert f.attrs["format_version"] == 4
         # A complete file keeps its final state only, not every checkpoint.
         assert len(f["checkpoints"]) == 1
         assert f.attrs["status"] == "complete"

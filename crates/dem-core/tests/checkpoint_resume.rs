@@ -324,7 +324,7 @@ fn a_crafted_checkpoint_is_refused_naming_what_is_wrong() {
         ("pos", set_f("pos", 5, f64::NAN)),
         ("walls", set_f("wall_normal", 0, 0.5)),
         ("skin", set_f("skin", 0, f64::NAN)),
-        ("law", set_f("law", 0, -1.0)),
+        ("law", set_f("law.kn", 0, -1.0)),
         (
             "periodic",
             Box::new(|m| {
@@ -334,9 +334,10 @@ fn a_crafted_checkpoint_is_refused_naming_what_is_wrong() {
         ("id", set_i("id", 0, -1)),
         ("image", set_i("image", 0, i64::from(i32::MAX) + 1)),
         ("pair_shift", set_i("pair_shift", 0, 300)),
-        ("phase_steps", set_i("protocol", 1, i64::MAX)),
-        ("stage", set_i("protocol", 2, 1000)),
-        ("next_snapshot", set_i("protocol", 3, 1000)),
+        ("phase_steps", set_i("phase_steps", 0, i64::MAX)),
+        ("stage", set_i("stage", 0, 1000)),
+        ("next_snapshot", set_i("next_snapshot", 0, 1000)),
+        ("step", set_i("step", 0, -1)),
     ];
     for (what, edit) in cases {
         let mut m = by_name(&good);
@@ -352,4 +353,44 @@ fn a_crafted_checkpoint_is_refused_naming_what_is_wrong() {
     }
     // The untouched arrays still resume.
     Biaxial::resume(cfg, from_arrays(by_name(&good)).unwrap()).unwrap();
+}
+
+/// Run files of format versions 1 to 3 (and checkpoints of version 1) stored the
+/// scalars of the state as positional vectors (`law`, `clock`, `counters`, `energy`,
+/// ...). Two run files of format version 3, written by granhet 0.1.0 before the
+/// scalars were named, from the scenes beside them: the Hertz default, and the
+/// linear model with rolling resistance, whose datasets that version wrote only when
+/// set (`contact_model`, `damping_ratios`, `rolling`, `energy_rolling`, a fifth
+/// physics flag). Their final states read back bit for bit as the state a fresh run
+/// of the same scene ends in, and resume.
+#[test]
+fn format_version_3_files_read_into_the_same_state() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/positional-state");
+    for name in ["hertz", "linear_rolling"] {
+        let text = std::fs::read_to_string(dir.join(format!("{name}.toml"))).unwrap();
+        let cfg = dem_core::io::parse_scene(&text, name).unwrap();
+        let path = dir.join(format!("{name}.h5"));
+        {
+            // The fixture is what it says: a version-3 file with positional vectors.
+            let f = hdf5::File::open(&path).unwrap();
+            let version: i64 = f.attr("format_version").unwrap().read_scalar().unwrap();
+            assert_eq!(version, 3, "{name}");
+            let cps = f.group("checkpoints").unwrap();
+            let last = cps.member_names().unwrap().pop().unwrap();
+            let state = cps.group(&last).unwrap().member_names().unwrap();
+            for vector in ["law", "clock", "counters", "energy", "physics", "protocol"] {
+                assert!(state.iter().any(|n| n == vector), "{name}: {state:?}");
+            }
+        }
+        let old = RunFile::last_state(&path).unwrap();
+        let mut b = Biaxial::new(cfg.clone()).unwrap();
+        while !b.is_done() {
+            b.advance().unwrap();
+        }
+        let fresh = b.state();
+        assert!(fresh.sim.step > 1000, "{name}: {}", fresh.sim.step);
+        assert_eq!(bits(&old), bits(&fresh), "{name}");
+        assert_eq!(old.sim.law.rolling.is_some(), name == "linear_rolling");
+        Biaxial::resume(cfg, old).unwrap();
+    }
 }

@@ -126,3 +126,67 @@ fn bad_servos_are_refused_by_name() {
     };
     assert!(err(with(no_length)).contains("servo.length"));
 }
+
+/// A simulation file of format version 1, whose state stored its scalars as
+/// positional vectors (`law`, `clock`, `counters`, `energy`, `stats_*`), written by
+/// granhet 0.1.0 (`tests/data/positional-state/make_simulation.py`): it loads with the
+/// step, time, time step, energies and statistics granhet reported when it saved it,
+/// and 200 steps later its disks are where that version put them, bit for bit.
+#[test]
+fn a_version_1_simulation_file_loads_and_continues_as_written() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/positional-state");
+    let (mut sim, servos) = dem_core::io::load_simulation(&dir.join("simulation.h5")).unwrap();
+    assert!(servos.is_empty());
+    let text = std::fs::read_to_string(dir.join("simulation-values.toml")).unwrap();
+    let want: toml::Table = toml::from_str(&text).unwrap();
+    let num = |k: &str| match &want[k] {
+        toml::Value::Float(x) => *x,
+        toml::Value::Integer(i) => *i as f64,
+        other => panic!("{k}: {other:?}"),
+    };
+    let e = sim.energy().unwrap();
+    let s = sim.stats();
+    let got = [
+        ("step", sim.step_count() as f64),
+        ("time", sim.time()),
+        ("dt", sim.dt()),
+        ("energy.kinetic_translation", e.kinetic_translation),
+        ("energy.kinetic_rotation", e.kinetic_rotation),
+        ("energy.elastic_normal", e.elastic_normal),
+        ("energy.elastic_tangential", e.elastic_tangential),
+        ("energy.dissipated_friction", e.dissipated_friction),
+        (
+            "energy.dissipated_local_damping",
+            e.dissipated_local_damping,
+        ),
+        ("energy.dissipated_viscous", e.dissipated_viscous),
+        ("energy.external_work", e.external_work),
+        ("energy.tangential_coupling", e.tangential_coupling),
+        ("energy.elastic_rolling", e.elastic_rolling),
+        ("energy.dissipated_rolling", e.dissipated_rolling),
+        ("stats.contacts", s.contacts as f64),
+        ("stats.wall_contacts", s.wall_contacts as f64),
+        ("stats.sliding", s.sliding as f64),
+        ("stats.sum_normal_force", s.sum_normal_force),
+        ("stats.max_overlap_ratio", s.max_overlap_ratio),
+        ("stats.kinetic_energy", s.kinetic_energy),
+    ];
+    for (k, v) in got {
+        assert_eq!(v.to_bits(), num(k).to_bits(), "{k}: {v} against {}", num(k));
+    }
+    sim.run(200).unwrap();
+    let after: Vec<u64> = sim
+        .positions()
+        .iter()
+        .flatten()
+        .map(|x| x.to_bits())
+        .collect();
+    let toml::Value::Array(want_after) = &want["positions_after_200"] else {
+        panic!("positions_after_200");
+    };
+    let want_after: Vec<u64> = want_after
+        .iter()
+        .map(|v| v.as_float().unwrap().to_bits())
+        .collect();
+    assert_eq!(after, want_after);
+}

@@ -1,6 +1,6 @@
 //! The HDF5 file of a run, written crash-safe.
 //!
-//! Layout (format `granhet-biaxial`, version 3):
+//! Layout (format `granhet-biaxial`, version 4):
 //! - root attributes: `format`, `format_version`, `software_version`, `scene` (the
 //!   experiment as TOML), `seed`, `status` (`running` or `complete`), `checkpoints`
 //!   (how many the run wrote);
@@ -14,8 +14,10 @@
 //!   `history` m x 2, `normal_force`, `overlap` m, `image` m x 2);
 //! - `/checkpoints/NNNNNN/`: in a complete file, the final state (attributes `step`,
 //!   `timeseries_rows`, `snapshots`; one dataset per array of
-//!   [`super::state::to_arrays`]). Files of versions 1 and 2 hold every checkpoint
-//!   of the run here.
+//!   [`super::state::to_arrays`]: arrays, and each scalar of the state a dataset
+//!   named after its field). Files of versions 1 and 2 hold every checkpoint of the
+//!   run here; files of versions 1 to 3 store the scalars as positional vectors
+//!   (read by [`super::state::from_version_1`]).
 //!
 //! Crash safety: the file is written as `<name>.part` and renamed when the run is
 //! complete. While it runs, its checkpoints and snapshots are also written apart, in
@@ -48,8 +50,10 @@ pub const FORMAT: &str = "granhet-biaxial";
 /// `test.ramp_strain`, `test.shear_servo_cap`, `output.strain_interval`) and five time-series columns
 /// (`q_interior` to `porosity`); a version 1 file resumes with its shearing as it
 /// began ([`crate::protocol::BiaxialConfig::legacy_shearing`]) and reads its missing
-/// columns as NaN.
-pub const FORMAT_VERSION: i64 = 3;
+/// columns as NaN. Version 4 stores each scalar of a checkpoint's state as a dataset
+/// named after its field (`law.kn`, `energy.kinetic_translation`, `step`) where
+/// versions 1 to 3 had positional vectors (`law`, `energy`, `counters`); both read.
+pub const FORMAT_VERSION: i64 = 4;
 
 /// The path a run writes to until it completes: `<path>.part`.
 pub fn partial_path(path: &Path) -> PathBuf {
@@ -195,8 +199,9 @@ fn flat2(v: impl IntoIterator<Item = [f64; 2]>) -> Vec<f64> {
 
 /// The format name of a checkpoint file (see [`super::apart`]).
 const CHECKPOINT_FORMAT: &str = "granhet-checkpoint";
-/// The version of the checkpoint file's layout.
-const CHECKPOINT_VERSION: i64 = 1;
+/// The version of the checkpoint file's layout: 2 names each scalar of the state
+/// (version 1 had positional vectors; both read).
+const CHECKPOINT_VERSION: i64 = 2;
 
 /// A time-series dataset of the run file: 1-D, resizable, chunked, deflated.
 fn new_column(ts: &hdf5::Group, name: &str) -> hdf5::Result<hdf5::Dataset> {

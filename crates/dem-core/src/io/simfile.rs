@@ -1,11 +1,12 @@
 //! A [`Simulation`]'s full state in a file of its own, to stop and carry on later
 //! bit for bit (PFC's `save` / `restore`).
 //!
-//! Layout (format `granhet-simulation`, version 1): root attributes `format`,
+//! Layout (format `granhet-simulation`, version 2): root attributes `format`,
 //! `format_version`, `software_version`, `particles`, `step`, `complete`; the group
 //! `state` with the datasets of a run's checkpoint that hold a simulation
 //! ([`super::state::sim_arrays`]: particles, walls, contact lists with their
-//! tangential history, clocks, counters, energy); the dataset `servos`, one row of
+//! tangential history, each scalar named after its field: `dt`, `step`,
+//! `energy.kinetic_translation`, ...); the dataset `servos`, one row of
 //! [`SERVO_COLUMNS`] per servo-controlled wall. The file is written under a
 //! temporary name, synced and renamed, so a kill leaves the old file or the new one.
 
@@ -23,8 +24,9 @@ use super::{FORMAT, IoError, RunFile, apart};
 
 /// The format name in the root attribute `format`.
 pub const SIMULATION_FORMAT: &str = "granhet-simulation";
-/// The format version in the root attribute `format_version`.
-pub const SIMULATION_VERSION: i64 = 1;
+/// The format version in the root attribute `format_version`: 2 names each scalar
+/// of the state; version 1 (positional vectors) still loads.
+pub const SIMULATION_VERSION: i64 = 2;
 /// The columns of the `servos` dataset: the wall; the load's kind (0 a force, 1 a
 /// stress over a fixed length, 2 a stress over the span between two walls); the
 /// target (N or Pa); the length (m) or the first wall of the span; the span's second

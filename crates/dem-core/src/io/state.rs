@@ -1,7 +1,16 @@
 //! A [`ProtocolState`] as a list of named arrays (the datasets of a checkpoint) and
 //! back, exactly: every float is stored as the same `f64`, every integer as `i64`
-//! (unsigned 64-bit values by their bit pattern). An `Option` is an array of length
-//! 0 or 1 (or of its width).
+//! (the seed, an unsigned 64-bit value, by its bit pattern). An `Option` is an array
+//! of length 0 or 1 (or of its width).
+//!
+//! The scalars of the state are datasets of their own, named after their fields: a
+//! struct's as `prefix.field` (`energy.kinetic_translation`, `law.kn`,
+//! `stats.contacts`; declared once per struct by `named_fields!`), the simulation's
+//! and the protocol's by their field names (`dt`, `step`, `phase_steps`). Format
+//! version 1 (checkpoints of version 1, run files of versions 1 to 3, simulation
+//! files of version 1) stored them as positional vectors (`law`, `clock`,
+//! `counters`, `energy`, ...); [`from_version_1`] names their elements when such a
+//! file is read.
 
 use std::collections::BTreeMap;
 
@@ -58,20 +67,169 @@ fn opt(v: Option<f64>) -> Vec<f64> {
     v.into_iter().collect()
 }
 
+/// A value stored as a dataset of its own.
+trait Scalar: Sized {
+    /// The dataset's values.
+    fn values(self) -> Values;
+    /// The value of dataset `name`, checked.
+    fn read(lk: &Lookup, name: &'static str) -> Result<Self, IoError>;
+}
+
+impl Scalar for f64 {
+    fn values(self) -> Values {
+        Values::F64(vec![self])
+    }
+    fn read(lk: &Lookup, name: &'static str) -> Result<Self, IoError> {
+        Ok(lk.fixed::<1>(name)?[0])
+    }
+}
+
+impl Scalar for Option<f64> {
+    fn values(self) -> Values {
+        Values::F64(opt(self))
+    }
+    fn read(lk: &Lookup, name: &'static str) -> Result<Self, IoError> {
+        lk.option(name)
+    }
+}
+
+impl Scalar for bool {
+    fn values(self) -> Values {
+        Values::I64(vec![i64::from(self)])
+    }
+    fn read(lk: &Lookup, name: &'static str) -> Result<Self, IoError> {
+        Ok(lk.fixed_i::<1>(name)?[0] != 0)
+    }
+}
+
+/// Counts: stored as `i64`, read back checked (a negative count is an error naming
+/// the dataset).
+macro_rules! scalar_count {
+    ($($t:ty),+) => {$(
+        impl Scalar for $t {
+            fn values(self) -> Values {
+                Values::I64(vec![self as i64])
+            }
+            fn read(lk: &Lookup, name: &'static str) -> Result<Self, IoError> {
+                one(name, lk.fixed_i::<1>(name)?[0])
+            }
+        }
+    )+};
+}
+scalar_count!(u32, u64, usize);
+
+/// Rolling resistance: `[stiffness, damping, friction]`, empty when there is none.
+impl Scalar for Option<RollingResistance> {
+    fn values(self) -> Values {
+        Values::F64(self.map_or(vec![], |r| vec![r.stiffness, r.damping, r.friction]))
+    }
+    fn read(lk: &Lookup, name: &'static str) -> Result<Self, IoError> {
+        match lk.f(name)?.as_slice() {
+            [] => Ok(None),
+            &[stiffness, damping, friction] => Ok(Some(RollingResistance {
+                stiffness,
+                damping,
+                friction,
+            })),
+            _ => Err(IoError::Checkpoint(format!(
+                "dataset `{name}` must hold 0 or 3 values"
+            ))),
+        }
+    }
+}
+
+fn scalar(name: &'static str, v: impl Scalar) -> NamedArray {
+    NamedArray {
+        name,
+        cols: 1,
+        values: v.values(),
+    }
+}
+
+/// A struct of scalars stored field by field.
+trait NamedFields: Sized {
+    /// One dataset per field, `prefix.field`.
+    fn arrays(&self, out: &mut Vec<NamedArray>);
+    /// The struct from its datasets.
+    fn read(lk: &Lookup) -> Result<Self, IoError>;
+}
+
+/// Declares the datasets of a struct of scalars: `named_fields!(Type, "prefix",
+/// field, ...)` writes dataset `prefix.field` for each field and reads them back into
+/// a struct literal, so a field left out of the list does not compile.
+macro_rules! named_fields {
+    ($ty:ty, $prefix:literal, $($field:ident),+ $(,)?) => {
+        impl NamedFields for $ty {
+            fn arrays(&self, out: &mut Vec<NamedArray>) {
+                $(out.push(scalar(concat!($prefix, ".", stringify!($field)), self.$field));)+
+            }
+            fn read(lk: &Lookup) -> Result<Self, IoError> {
+                Ok(Self {
+                    $($field: Scalar::read(lk, concat!($prefix, ".", stringify!($field)))?,)+
+                })
+            }
+        }
+    };
+}
+
+named_fields!(
+    ContactLaw,
+    "law",
+    kn,
+    ks,
+    friction,
+    wall_friction,
+    viscous_normal,
+    normal_ratio,
+    shear_ratio,
+    rolling,
+);
+named_fields!(Limits, "limits", max_overlap_ratio, energy_growth);
+named_fields!(Neighbor, "neighbor", skin, sort_interval, dt_check_interval);
+named_fields!(
+    Physics,
+    "physics",
+    friction,
+    rotation,
+    viscous_damping,
+    rolling,
+    track_energy,
+);
+named_fields!(
+    StepStats,
+    "stats",
+    contacts,
+    wall_contacts,
+    sliding,
+    sum_normal_force,
+    sum_unbalanced_force,
+    max_overlap_ratio,
+    kinetic_energy,
+);
+named_fields!(
+    EnergyBalance,
+    "energy",
+    kinetic_translation,
+    kinetic_rotation,
+    elastic_normal,
+    elastic_tangential,
+    dissipated_friction,
+    dissipated_local_damping,
+    dissipated_viscous,
+    external_work,
+    tangential_coupling,
+    elastic_rolling,
+    dissipated_rolling,
+);
+
 /// The arrays of a checkpoint.
 pub fn to_arrays(p: &ProtocolState) -> Vec<NamedArray> {
     let mut arrays = sim_arrays(&p.sim);
     arrays.extend([
-        i(
-            "protocol",
-            1,
-            vec![
-                p.phase.code(),
-                p.phase_steps as i64,
-                p.stage as i64,
-                p.next_snapshot as i64,
-            ],
-        ),
+        i("phase", 1, vec![p.phase.code()]),
+        scalar("phase_steps", p.phase_steps),
+        scalar("stage", p.stage),
+        scalar("next_snapshot", p.next_snapshot),
         f("stage_factor", 1, vec![p.stage_factor]),
         f(
             "reference",
@@ -81,7 +239,7 @@ pub fn to_arrays(p: &ProtocolState) -> Vec<NamedArray> {
         ),
         i("rng", 1, p.rng.iter().map(|&x| x as i64).collect()),
         f("servo_integral", 1, p.servo_integral.to_vec()),
-        i("strain_rows", 1, vec![p.strain_rows as i64]),
+        scalar("strain_rows", p.strain_rows),
     ]);
     arrays
 }
@@ -97,8 +255,6 @@ pub fn sim_arrays(s: &SimState) -> Vec<NamedArray> {
         } => (0, factor, reference_pressure),
         TimeStep::Fixed(dt) => (1, dt, None),
     };
-    let st = &s.stats;
-    let e = &s.energy;
     let mut arrays = vec![
         i("id", 1, s.id.iter().map(|&x| x as i64).collect()),
         f("pos", 2, flat2(&s.pos)),
@@ -152,17 +308,6 @@ pub fn sim_arrays(s: &SimState) -> Vec<NamedArray> {
             3,
             s.damp_impulse.iter().flatten().copied().collect(),
         ),
-        f(
-            "law",
-            1,
-            vec![
-                s.law.kn,
-                s.law.ks,
-                s.law.friction,
-                s.law.wall_friction,
-                s.law.viscous_normal,
-            ],
-        ),
         f("local_damping", 1, vec![s.local_damping]),
         f(
             "damping_flow",
@@ -184,82 +329,16 @@ pub fn sim_arrays(s: &SimState) -> Vec<NamedArray> {
         i("time_step_kind", 1, vec![ts_kind]),
         f("time_step_value", 1, vec![ts_a]),
         f("time_step_reference_pressure", 1, opt(ts_ref)),
-        f(
-            "limits",
-            1,
-            vec![s.limits.max_overlap_ratio, s.limits.energy_growth],
-        ),
-        f("neighbor_skin", 1, opt(s.neighbor.skin)),
-        i(
-            "neighbor_intervals",
-            1,
-            vec![
-                s.neighbor.sort_interval as i64,
-                s.neighbor.dt_check_interval as i64,
-            ],
-        ),
-        i("physics", 1, {
-            let p = &s.physics;
-            let mut v = vec![
-                p.friction as i64,
-                p.rotation as i64,
-                p.viscous_damping as i64,
-                p.track_energy as i64,
-            ];
-            // A fifth flag only where rolling is on: the files of every other run
-            // keep the four they always had.
-            if p.rolling {
-                v.push(1);
-            }
-            v
-        }),
         f("thickness", 1, vec![s.thickness]),
-        f("clock", 1, vec![s.dt, s.dt_prev, s.time]),
-        i(
-            "counters",
-            1,
-            vec![
-                s.step as i64,
-                s.rebuilds as i64,
-                s.needs_rebuild as i64,
-                s.seed as i64,
-                s.external_input_at_start as i64,
-            ],
-        ),
-        i(
-            "stats_counts",
-            1,
-            vec![
-                st.contacts as i64,
-                st.wall_contacts as i64,
-                st.sliding as i64,
-            ],
-        ),
-        f(
-            "stats_values",
-            1,
-            vec![
-                st.sum_normal_force,
-                st.sum_unbalanced_force,
-                st.max_overlap_ratio,
-                st.kinetic_energy,
-            ],
-        ),
-        f(
-            "energy",
-            1,
-            vec![
-                e.kinetic_translation,
-                e.kinetic_rotation,
-                e.elastic_normal,
-                e.elastic_tangential,
-                e.dissipated_friction,
-                e.dissipated_local_damping,
-                e.dissipated_viscous,
-                e.external_work,
-                e.tangential_coupling,
-            ],
-        ),
+        scalar("dt", s.dt),
+        scalar("dt_prev", s.dt_prev),
+        scalar("time", s.time),
+        scalar("step", s.step),
+        scalar("rebuilds", s.rebuilds),
+        scalar("needs_rebuild", s.needs_rebuild),
+        // The seed by its bit pattern: every u64 is a seed.
+        i("seed", 1, vec![s.seed as i64]),
+        scalar("external_input_at_start", s.external_input_at_start),
         f("initial_energy", 1, opt(s.initial_energy)),
         i(
             "pairs",
@@ -285,30 +364,26 @@ pub fn sim_arrays(s: &SimState) -> Vec<NamedArray> {
         f("wall_pair_history", 2, flat2(&l.wall_history)),
         f("wall_pair_normal_force", 1, l.wall_normal_force.clone()),
     ];
-    // Written only when it is not the default, so that the checkpoints of every
-    // other run keep their datasets (a missing one reads as the default).
+    // The enums are written only when they are not the default, and the rolling
+    // histories only with rolling resistance; a missing one reads as the default.
     if s.contact_convention != ContactConvention::Granhet {
         arrays.push(i("contact_convention", 1, vec![1]));
     }
     if s.contact_model != ContactModel::Hertz {
         arrays.push(i("contact_model", 1, vec![1]));
     }
-    let ratios = [s.law.normal_ratio, s.law.shear_ratio];
-    if ratios != [0.0, 0.0] {
-        arrays.push(f("damping_ratios", 1, ratios.to_vec()));
-    }
-    if let Some(r) = s.law.rolling {
+    if s.law.rolling.is_some() {
         arrays.extend([
-            f("rolling", 1, vec![r.stiffness, r.damping, r.friction]),
-            f(
-                "energy_rolling",
-                1,
-                vec![e.elastic_rolling, e.dissipated_rolling],
-            ),
             f("pair_rolling", 1, l.pair_rolling.clone()),
             f("wall_pair_rolling", 1, l.wall_rolling.clone()),
         ]);
     }
+    s.law.arrays(&mut arrays);
+    s.limits.arrays(&mut arrays);
+    s.neighbor.arrays(&mut arrays);
+    s.physics.arrays(&mut arrays);
+    s.stats.arrays(&mut arrays);
+    s.energy.arrays(&mut arrays);
     arrays
 }
 
@@ -407,15 +482,6 @@ impl Lookup {
         }
     }
 
-    /// A dataset written only when it is not its default (`None` when absent).
-    fn present<const N: usize>(&self, name: &'static str) -> Result<Option<[f64; N]>, IoError> {
-        if self.map.contains_key(name) {
-            self.fixed::<N>(name).map(Some)
-        } else {
-            Ok(None)
-        }
-    }
-
     /// An array written only with rolling physics (empty when absent).
     fn or_empty(&self, name: &'static str) -> Result<Vec<f64>, IoError> {
         if self.map.contains_key(name) {
@@ -467,16 +533,176 @@ fn pairs_u32(name: &'static str, v: Vec<i64>) -> Result<Vec<[u32; 2]>, IoError> 
 }
 
 /// Rebuilds the state from the arrays of [`to_arrays`], by name (widths are implied
-/// by the names; flattened values are accepted).
-pub fn from_arrays(map: BTreeMap<String, Values>) -> Result<ProtocolState, IoError> {
+/// by the names; flattened values are accepted). The arrays of format version 1 are
+/// named first ([`from_version_1`]).
+pub fn from_arrays(mut map: BTreeMap<String, Values>) -> Result<ProtocolState, IoError> {
+    from_version_1(&mut map)?;
     let lk = Lookup { map };
     let sim = sim_from(&lk)?;
     protocol_from(&lk, sim)
 }
 
-/// A simulation's state from the arrays of [`sim_arrays`] (others are ignored).
-pub fn sim_from_arrays(map: BTreeMap<String, Values>) -> Result<SimState, IoError> {
+/// A simulation's state from the arrays of [`sim_arrays`] (others are ignored), or of
+/// format version 1.
+pub fn sim_from_arrays(mut map: BTreeMap<String, Values>) -> Result<SimState, IoError> {
+    from_version_1(&mut map)?;
     sim_from(&Lookup { map })
+}
+
+/// The positional vectors of format version 1, each with the names of its elements
+/// in order and how many of them it must hold (a vector may end early where later
+/// versions of that format appended an element: `physics` gained `rolling`).
+const VERSION_1_VECTORS: &[(&str, usize, &[&str])] = &[
+    (
+        "law",
+        5,
+        &[
+            "law.kn",
+            "law.ks",
+            "law.friction",
+            "law.wall_friction",
+            "law.viscous_normal",
+        ],
+    ),
+    (
+        "damping_ratios",
+        2,
+        &["law.normal_ratio", "law.shear_ratio"],
+    ),
+    (
+        "limits",
+        2,
+        &["limits.max_overlap_ratio", "limits.energy_growth"],
+    ),
+    (
+        "neighbor_intervals",
+        2,
+        &["neighbor.sort_interval", "neighbor.dt_check_interval"],
+    ),
+    (
+        "physics",
+        4,
+        &[
+            "physics.friction",
+            "physics.rotation",
+            "physics.viscous_damping",
+            "physics.track_energy",
+            "physics.rolling",
+        ],
+    ),
+    ("clock", 3, &["dt", "dt_prev", "time"]),
+    (
+        "counters",
+        5,
+        &[
+            "step",
+            "rebuilds",
+            "needs_rebuild",
+            "seed",
+            "external_input_at_start",
+        ],
+    ),
+    (
+        "stats_counts",
+        3,
+        &["stats.contacts", "stats.wall_contacts", "stats.sliding"],
+    ),
+    (
+        "stats_values",
+        4,
+        &[
+            "stats.sum_normal_force",
+            "stats.sum_unbalanced_force",
+            "stats.max_overlap_ratio",
+            "stats.kinetic_energy",
+        ],
+    ),
+    (
+        "energy",
+        9,
+        &[
+            "energy.kinetic_translation",
+            "energy.kinetic_rotation",
+            "energy.elastic_normal",
+            "energy.elastic_tangential",
+            "energy.dissipated_friction",
+            "energy.dissipated_local_damping",
+            "energy.dissipated_viscous",
+            "energy.external_work",
+            "energy.tangential_coupling",
+        ],
+    ),
+    (
+        "energy_rolling",
+        2,
+        &["energy.elastic_rolling", "energy.dissipated_rolling"],
+    ),
+    (
+        "protocol",
+        4,
+        &["phase", "phase_steps", "stage", "next_snapshot"],
+    ),
+];
+
+/// Datasets of format version 1 that later versions call otherwise.
+const VERSION_1_RENAMED: &[(&str, &str)] = &[
+    ("neighbor_skin", "neighbor.skin"),
+    ("rolling", "law.rolling"),
+];
+
+/// Names the arrays of a format-version-1 state (it has `clock`, later versions
+/// never do): each element of a positional vector becomes the dataset of its field,
+/// renamed datasets take their names, and the values that version wrote only when
+/// they were not the default (the damping ratios, rolling resistance and its
+/// energies, the fifth physics flag) take the default where absent. The values
+/// themselves are moved, not converted, so the state is the same bits.
+pub fn from_version_1(map: &mut BTreeMap<String, Values>) -> Result<(), IoError> {
+    if !map.contains_key("clock") {
+        return Ok(());
+    }
+    for &(old, new) in VERSION_1_RENAMED {
+        if let Some(v) = map.remove(old) {
+            map.insert(new.to_string(), v);
+        }
+    }
+    for &(vector, least, names) in VERSION_1_VECTORS {
+        let Some(values) = map.remove(vector) else {
+            continue;
+        };
+        let len = match &values {
+            Values::F64(v) => v.len(),
+            Values::I64(v) => v.len(),
+        };
+        if len < least || len > names.len() {
+            return Err(IoError::Checkpoint(format!(
+                "dataset `{vector}` (format version 1) must hold {}",
+                if least == names.len() {
+                    format!("{least} values")
+                } else {
+                    format!("{least} to {} values", names.len())
+                }
+            )));
+        }
+        for (k, name) in names.iter().enumerate().take(len) {
+            let one = match &values {
+                Values::F64(v) => Values::F64(vec![v[k]]),
+                Values::I64(v) => Values::I64(vec![v[k]]),
+            };
+            map.insert(name.to_string(), one);
+        }
+    }
+    let defaults = [
+        ("law.normal_ratio", Values::F64(vec![0.0])),
+        ("law.shear_ratio", Values::F64(vec![0.0])),
+        ("law.rolling", Values::F64(vec![])),
+        ("energy.elastic_rolling", Values::F64(vec![0.0])),
+        ("energy.dissipated_rolling", Values::F64(vec![0.0])),
+        ("physics.rolling", Values::I64(vec![0])),
+    ];
+    for (name, v) in defaults {
+        map.entry(name.to_string()).or_insert(v);
+    }
+    Ok(())
 }
 
 fn sim_from(lk: &Lookup) -> Result<SimState, IoError> {
@@ -526,28 +752,6 @@ fn sim_from(lk: &Lookup) -> Result<SimState, IoError> {
             return Err(IoError::Checkpoint(format!("unknown time-step kind {k}")));
         }
     };
-    let limits = lk.fixed::<2>("limits")?;
-    let intervals = lk.fixed_i::<2>("neighbor_intervals")?;
-    let phys = lk.i("physics")?;
-    if !(phys.len() == 4 || phys.len() == 5) {
-        return Err(IoError::Checkpoint(
-            "dataset `physics` must hold 4 or 5 values".into(),
-        ));
-    }
-    let rolling_physics = phys.get(4).is_some_and(|&x| x != 0);
-    let rolling = lk.present::<3>("rolling")?.map(|r| RollingResistance {
-        stiffness: r[0],
-        damping: r[1],
-        friction: r[2],
-    });
-    let energy_rolling = lk.present::<2>("energy_rolling")?.unwrap_or([0.0, 0.0]);
-    let law = lk.fixed::<5>("law")?;
-    let ratios = lk.present::<2>("damping_ratios")?.unwrap_or([0.0, 0.0]);
-    let clock = lk.fixed::<3>("clock")?;
-    let counters = lk.fixed_i::<5>("counters")?;
-    let sc = lk.fixed_i::<3>("stats_counts")?;
-    let sv = lk.fixed::<4>("stats_values")?;
-    let en = lk.fixed::<9>("energy")?;
     let sim = SimState {
         id: conv::<u32>("id", lk.i("id")?)?,
         pos: pairs_f(lk.f("pos")?),
@@ -571,71 +775,29 @@ fn sim_from(lk: &Lookup) -> Result<SimState, IoError> {
             .chunks_exact(3)
             .map(|c| [c[0], c[1], c[2]])
             .collect(),
-        law: ContactLaw {
-            kn: law[0],
-            ks: law[1],
-            friction: law[2],
-            wall_friction: law[3],
-            viscous_normal: law[4],
-            normal_ratio: ratios[0],
-            shear_ratio: ratios[1],
-            rolling,
-        },
+        law: ContactLaw::read(lk)?,
         local_damping: lk.fixed::<1>("local_damping")?[0],
         damping_flow: lk.flow_option("damping_flow")?,
         gravity: lk.fixed::<2>("gravity")?,
         periodic: [lk.pair_option("periodic_x")?, lk.pair_option("periodic_y")?],
         skin: lk.fixed::<1>("skin")?[0],
         time_step,
-        limits: Limits {
-            max_overlap_ratio: limits[0],
-            energy_growth: limits[1],
-        },
-        neighbor: Neighbor {
-            skin: lk.option("neighbor_skin")?,
-            sort_interval: one("neighbor_intervals", intervals[0])?,
-            dt_check_interval: one("neighbor_intervals", intervals[1])?,
-        },
-        physics: Physics {
-            friction: phys[0] != 0,
-            rotation: phys[1] != 0,
-            viscous_damping: phys[2] != 0,
-            rolling: rolling_physics,
-            track_energy: phys[3] != 0,
-        },
+        limits: Limits::read(lk)?,
+        neighbor: Neighbor::read(lk)?,
+        physics: Physics::read(lk)?,
         contact_convention: lk.convention()?,
         contact_model: lk.model()?,
         thickness: lk.fixed::<1>("thickness")?[0],
-        dt: clock[0],
-        dt_prev: clock[1],
-        time: clock[2],
-        step: one("counters", counters[0])?,
-        rebuilds: one("counters", counters[1])?,
-        needs_rebuild: counters[2] != 0,
-        seed: counters[3] as u64,
-        external_input_at_start: counters[4] != 0,
-        stats: StepStats {
-            contacts: one("stats_counts", sc[0])?,
-            wall_contacts: one("stats_counts", sc[1])?,
-            sliding: one("stats_counts", sc[2])?,
-            sum_normal_force: sv[0],
-            sum_unbalanced_force: sv[1],
-            max_overlap_ratio: sv[2],
-            kinetic_energy: sv[3],
-        },
-        energy: EnergyBalance {
-            kinetic_translation: en[0],
-            kinetic_rotation: en[1],
-            elastic_normal: en[2],
-            elastic_tangential: en[3],
-            dissipated_friction: en[4],
-            dissipated_local_damping: en[5],
-            dissipated_viscous: en[6],
-            external_work: en[7],
-            tangential_coupling: en[8],
-            elastic_rolling: energy_rolling[0],
-            dissipated_rolling: energy_rolling[1],
-        },
+        dt: Scalar::read(lk, "dt")?,
+        dt_prev: Scalar::read(lk, "dt_prev")?,
+        time: Scalar::read(lk, "time")?,
+        step: Scalar::read(lk, "step")?,
+        rebuilds: Scalar::read(lk, "rebuilds")?,
+        needs_rebuild: Scalar::read(lk, "needs_rebuild")?,
+        seed: lk.fixed_i::<1>("seed")?[0] as u64,
+        external_input_at_start: Scalar::read(lk, "external_input_at_start")?,
+        stats: StepStats::read(lk)?,
+        energy: EnergyBalance::read(lk)?,
         initial_energy: lk.option("initial_energy")?,
         lists: ListState {
             pairs: pairs_u32("pairs", lk.i("pairs")?)?,
@@ -657,7 +819,7 @@ fn sim_from(lk: &Lookup) -> Result<SimState, IoError> {
 }
 
 fn protocol_from(lk: &Lookup, sim: SimState) -> Result<ProtocolState, IoError> {
-    let proto = lk.fixed_i::<4>("protocol")?;
+    let phase = lk.fixed_i::<1>("phase")?[0];
     let reference = match lk.f("reference")?.as_slice() {
         [] => None,
         [h, w, step, time] => {
@@ -682,13 +844,13 @@ fn protocol_from(lk: &Lookup, sim: SimState) -> Result<ProtocolState, IoError> {
     let rng = lk.fixed_i::<4>("rng")?;
     Ok(ProtocolState {
         sim,
-        phase: Phase::from_code(proto[0])
-            .ok_or_else(|| IoError::Checkpoint(format!("unknown phase code {}", proto[0])))?,
-        phase_steps: one("protocol", proto[1])?,
-        stage: one("protocol", proto[2])?,
+        phase: Phase::from_code(phase)
+            .ok_or_else(|| IoError::Checkpoint(format!("unknown phase code {phase}")))?,
+        phase_steps: Scalar::read(lk, "phase_steps")?,
+        stage: Scalar::read(lk, "stage")?,
         stage_factor: lk.fixed::<1>("stage_factor")?[0],
         reference,
-        next_snapshot: one("protocol", proto[3])?,
+        next_snapshot: Scalar::read(lk, "next_snapshot")?,
         rng: rng.map(|x| x as u64),
         // Absent from checkpoints written before rows by strain existed (they record
         // none: the legacy shearing turns them off).
