@@ -200,9 +200,10 @@ fn an_existing_sidecar_is_not_overwritten_without_force() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// `[material]` reads the scene's `Material` and `Damping` side by side (serde
-/// `flatten`, whose errors carry the table's span): its errors still name the key
-/// and its line, and list the keys it takes.
+/// `[material]` reads the scene's `Material` and `Damping` side by side and
+/// `[test]` its `TestConfig`, each beside its preset-controlled keys (serde
+/// `flatten`, whose errors carry the table's span): their errors still name the key
+/// and its line, and list the keys the table takes.
 #[test]
 fn material_errors_name_key_and_line() {
     let (line, key, msg) = scene_err("seed = 3\n\n[material]\nkn = 5e9\nfrcition = 0.3\n");
@@ -227,6 +228,22 @@ fn material_errors_name_key_and_line() {
     assert_eq!(
         (line, key.as_deref()),
         (Some(2), Some("material.time_step_factor"))
+    );
+    // `[test]` reads its struct flattened too, beside the preset-controlled keys.
+    let (line, key, msg) = scene_err("[test]\nfinal_strain = 0.1\nfinal_strian = 0.1\n");
+    assert_eq!((line, key.as_deref()), (Some(3), Some("test.final_strian")));
+    for expected in ["`final_strain`", "`inertial_number`", "`strain_rate`"] {
+        assert!(msg.contains(expected), "{msg}");
+    }
+    let (line, key, _) = scene_err("[test]\n\ninertial_number = nan\n");
+    assert_eq!(
+        (line, key.as_deref()),
+        (Some(3), Some("test.inertial_number"))
+    );
+    let (line, key, _) = scene_err("[test]\nconsolidation_inertial_number = \"slow\"\n");
+    assert_eq!(
+        (line, key.as_deref()),
+        (Some(2), Some("test.consolidation_inertial_number"))
     );
     // A damping ratio under Hertz is refused by its key, not by the scene's field.
     let (line, key, _) = scene_err("[material]\n\nnormal_damping_ratio = 0.1\n");

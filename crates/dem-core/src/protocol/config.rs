@@ -107,8 +107,7 @@ impl Default for SpecimenConfig {
 /// friction of the test (generation and consolidation take `specimen.friction`).
 /// The linear model's damping ratios and Hertz's `viscous_damping` each belong to
 /// their model: a value set for the other model is refused.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "MaterialTable")]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct MaterialConfig {
     /// The solid and its contact law: `model`, `kn`, `ks`, `friction`,
     /// `wall_friction`, `density`, `thickness`, `contact_convention` and the
@@ -122,68 +121,9 @@ pub struct MaterialConfig {
     #[serde(flatten)]
     pub damping: Damping,
     /// Automatic time-step factor. Absent from a scene: the accuracy preset's
-    /// ([`Accuracy::time_step_factor`]; 0.2 for `default`, SPEC [choice]).
+    /// ([`Accuracy::time_step_factor`]; 0.2 for `default`, SPEC [choice]). Read from a
+    /// scene as a preset-controlled key (see [`BiaxialConfig`]).
     pub time_step_factor: f64,
-}
-
-/// `[material]` as written: the keys of [`Material`] and [`Damping`] with
-/// `time_step_factor` (still marked absent where the scene leaves it out), and any
-/// other key, refused. (serde's `deny_unknown_fields` does not combine with
-/// `flatten`, so the unknown keys are collected and refused here.)
-#[derive(Deserialize)]
-struct MaterialTable {
-    #[serde(flatten)]
-    solid: Material,
-    #[serde(flatten)]
-    damping: Damping,
-    #[serde(default = "preset_pending", deserialize_with = "given")]
-    time_step_factor: f64,
-    #[serde(flatten)]
-    unknown: std::collections::BTreeMap<String, serde::de::IgnoredAny>,
-}
-
-impl TryFrom<MaterialTable> for MaterialConfig {
-    type Error = String;
-
-    fn try_from(t: MaterialTable) -> Result<Self, String> {
-        if let Some(key) = t.unknown.keys().next() {
-            return Err(format!(
-                "unknown field `{key}`, expected one of {}",
-                MaterialConfig::keys()
-                    .iter()
-                    .map(|k| format!("`{k}`"))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ));
-        }
-        Ok(MaterialConfig {
-            solid: t.solid,
-            damping: t.damping,
-            time_step_factor: t.time_step_factor,
-        })
-    }
-}
-
-impl MaterialConfig {
-    /// The keys of `[material]`, sorted (for the message that refuses another).
-    pub fn keys() -> Vec<String> {
-        let every = MaterialConfig {
-            solid: Material {
-                rolling: Some(crate::scene::RollingResistance {
-                    stiffness: 1.0,
-                    damping: 0.0,
-                    friction: 0.0,
-                }),
-                ..Material::default()
-            },
-            ..MaterialConfig::default()
-        };
-        // A table of plain values always serializes; an empty list would only
-        // shorten the message that uses it.
-        toml::Table::try_from(&every)
-            .map(|table| table.keys().cloned().collect())
-            .unwrap_or_default()
-    }
 }
 
 impl Default for MaterialConfig {
@@ -198,7 +138,7 @@ impl Default for MaterialConfig {
 
 /// The biaxial test (SPEC section 2).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[serde(default)]
 pub struct TestConfig {
     /// Confining stress, Pa (compression positive). Default 300e3, the paper's.
     pub confining_stress: f64,
@@ -208,8 +148,9 @@ pub struct TestConfig {
     /// Inertial number `I = rate d sqrt(rho / p)` that sets the default rate. Absent
     /// from a scene: the accuracy preset's ([`Accuracy::inertial_number`]; 1e-4 for
     /// `default` [choice, measured: the slowest of the SPEC section 2 criteria for the
-    /// paper-size specimen, docs/validation.md]).
-    #[serde(default = "preset_pending", deserialize_with = "given")]
+    /// paper-size specimen, docs/validation.md]). Read from a scene as a
+    /// preset-controlled key (see [`BiaxialConfig`]).
+    #[serde(skip_deserializing)]
     pub inertial_number: f64,
     /// Final axial strain. Default 0.15 (SPEC [choice]).
     pub final_strain: f64,
@@ -232,8 +173,8 @@ pub struct TestConfig {
     /// specimen under a ten times slower cap, to a porosity of 0.0577 against 0.0579,
     /// and that specimen alone moved q at 5 % strain by 7 kPa, docs/validation.md].
     /// Files written before this key existed took the cap from the shearing's rate and
-    /// resume so.
-    #[serde(default = "preset_pending", deserialize_with = "given")]
+    /// resume so. Read from a scene as a preset-controlled key.
+    #[serde(skip_deserializing)]
     pub consolidation_inertial_number: f64,
     /// Largest servo wall speed of the consolidation, m/s. Absent: `rate_c * H0`,
     /// where `rate_c` is the strain rate of `consolidation_inertial_number` (twice the
@@ -524,77 +465,184 @@ impl std::str::FromStr for Accuracy {
     }
 }
 
-/// Marks a preset-controlled key the scene left out; replaced by the preset's value
-/// when the scene is resolved, so it never reaches a configuration.
-fn preset_pending() -> f64 {
-    f64::NAN
+/// The names serde reads for `T`, a struct without flattened fields (its derived
+/// `Deserialize` hands them to `deserialize_struct`, which this deserializer records
+/// before it declines to go on).
+fn fields_of<T: serde::de::DeserializeOwned>() -> &'static [&'static str] {
+    struct Grab<'a>(&'a mut &'static [&'static str]);
+    impl<'de> serde::Deserializer<'de> for Grab<'_> {
+        type Error = serde::de::value::Error;
+        fn deserialize_any<V: serde::de::Visitor<'de>>(
+            self,
+            _: V,
+        ) -> Result<V::Value, Self::Error> {
+            Err(serde::de::Error::custom("not a struct"))
+        }
+        fn deserialize_struct<V: serde::de::Visitor<'de>>(
+            self,
+            _name: &'static str,
+            fields: &'static [&'static str],
+            _visitor: V,
+        ) -> Result<V::Value, Self::Error> {
+            *self.0 = fields;
+            Err(serde::de::Error::custom("fields recorded"))
+        }
+        serde::forward_to_deserialize_any! {
+            bool i8 i16 i32 i64 i128 u8 u16 u32 u64 u128 f32 f64 char str string bytes
+            byte_buf option unit unit_struct newtype_struct seq tuple tuple_struct map enum
+            identifier ignored_any
+        }
+    }
+    let mut fields: &'static [&'static str] = &[];
+    // The error is the point: the derived impl stops at the recorded names.
+    let _ = T::deserialize(Grab(&mut fields));
+    fields
 }
 
-/// A preset-controlled key given in a scene: any number but NaN (NaN is the mark of
-/// an absent key, and never a valid factor or inertial number).
-fn given<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
-    let v = f64::deserialize(d)?;
-    if v.is_nan() {
-        return Err(serde::de::Error::custom("must be a number, not nan"));
+/// `[material]`'s key left to the accuracy preset: `None` where the scene leaves it
+/// out.
+#[derive(Debug, Default, Deserialize)]
+struct MaterialPreset {
+    time_step_factor: Option<f64>,
+}
+
+/// `[test]`'s keys left to the accuracy preset: `None` where the scene leaves them
+/// out.
+#[derive(Debug, Default, Deserialize)]
+struct TestPreset {
+    inertial_number: Option<f64>,
+    consolidation_inertial_number: Option<f64>,
+}
+
+/// Refuses the first of a table's `unknown` keys, listing the `expected` ones. The
+/// scene's tables read their structs flattened (each field declared once, in its
+/// struct), and serde's `deny_unknown_fields` does not combine with `flatten`, so
+/// the tables collect the keys no struct took and refuse them here. The error (like
+/// any of a flattened field) carries the table's span, which
+/// [`crate::io::parse_scene`] narrows to the key.
+fn refuse_unknown<E: serde::de::Error>(
+    unknown: &std::collections::BTreeMap<String, serde::de::IgnoredAny>,
+    expected: &[&[&str]],
+) -> Result<(), E> {
+    let Some(key) = unknown.keys().next() else {
+        return Ok(());
+    };
+    let mut expected = expected.concat();
+    expected.sort_unstable();
+    Err(E::custom(format!(
+        "unknown field `{key}`, expected one of {}",
+        expected
+            .iter()
+            .map(|k| format!("`{k}`"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    )))
+}
+
+/// `[material]` as written: the scene's [`Material`] and [`Damping`] side by side
+/// and the preset-controlled `time_step_factor`.
+#[derive(Debug, Default)]
+struct MaterialTable {
+    preset: MaterialPreset,
+    solid: Material,
+    damping: Damping,
+}
+
+impl<'de> Deserialize<'de> for MaterialTable {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        struct Raw {
+            #[serde(flatten)]
+            preset: MaterialPreset,
+            #[serde(flatten)]
+            solid: Material,
+            #[serde(flatten)]
+            damping: Damping,
+            #[serde(flatten)]
+            unknown: std::collections::BTreeMap<String, serde::de::IgnoredAny>,
+        }
+        let raw = Raw::deserialize(d)?;
+        refuse_unknown(
+            &raw.unknown,
+            &[
+                fields_of::<MaterialPreset>(),
+                fields_of::<Material>(),
+                fields_of::<Damping>(),
+            ],
+        )?;
+        Ok(MaterialTable {
+            preset: raw.preset,
+            solid: raw.solid,
+            damping: raw.damping,
+        })
     }
-    Ok(v)
+}
+
+/// `[test]` as written: [`TestConfig`]'s keys and the preset-controlled ones.
+#[derive(Debug, Default)]
+struct TestTable {
+    preset: TestPreset,
+    test: TestConfig,
+}
+
+impl<'de> Deserialize<'de> for TestTable {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        struct Raw {
+            #[serde(flatten)]
+            preset: TestPreset,
+            #[serde(flatten)]
+            test: TestConfig,
+            #[serde(flatten)]
+            unknown: std::collections::BTreeMap<String, serde::de::IgnoredAny>,
+        }
+        let raw = Raw::deserialize(d)?;
+        refuse_unknown(
+            &raw.unknown,
+            &[fields_of::<TestPreset>(), fields_of::<TestConfig>()],
+        )?;
+        Ok(TestTable {
+            preset: raw.preset,
+            test: raw.test,
+        })
+    }
 }
 
 /// The scene as written: the keys of [`BiaxialConfig`], with the preset-controlled
-/// ones still marked absent where the scene leaves them out.
-#[derive(Deserialize)]
+/// ones `None` where the scene leaves them out.
+#[derive(Deserialize, Default)]
 #[serde(deny_unknown_fields, default)]
 struct SceneFile {
-    seed: u64,
+    seed: Option<u64>,
     accuracy: Option<Accuracy>,
     specimen: SpecimenConfig,
-    material: MaterialConfig,
-    test: TestConfig,
+    material: MaterialTable,
+    test: TestTable,
     output: OutputConfig,
-}
-
-impl Default for SceneFile {
-    fn default() -> Self {
-        let d = BiaxialConfig::default();
-        SceneFile {
-            seed: d.seed,
-            accuracy: None,
-            specimen: d.specimen,
-            material: MaterialConfig {
-                time_step_factor: preset_pending(),
-                ..d.material
-            },
-            test: TestConfig {
-                inertial_number: preset_pending(),
-                consolidation_inertial_number: preset_pending(),
-                ..d.test
-            },
-            output: d.output,
-        }
-    }
 }
 
 impl From<SceneFile> for BiaxialConfig {
     fn from(f: SceneFile) -> Self {
         let preset = f.accuracy.unwrap_or_default();
-        let mut cfg = BiaxialConfig {
-            seed: f.seed,
+        let (m, t) = (f.material.preset, f.test.preset);
+        BiaxialConfig {
+            seed: f.seed.unwrap_or(BiaxialConfig::default().seed),
             accuracy: f.accuracy,
             specimen: f.specimen,
-            material: f.material,
-            test: f.test,
+            material: MaterialConfig {
+                solid: f.material.solid,
+                damping: f.material.damping,
+                time_step_factor: m.time_step_factor.unwrap_or(preset.time_step_factor()),
+            },
+            test: TestConfig {
+                inertial_number: t.inertial_number.unwrap_or(preset.inertial_number()),
+                consolidation_inertial_number: t
+                    .consolidation_inertial_number
+                    .unwrap_or(preset.inertial_number()),
+                ..f.test.test
+            },
             output: f.output,
-        };
-        if cfg.material.time_step_factor.is_nan() {
-            cfg.material.time_step_factor = preset.time_step_factor();
         }
-        if cfg.test.inertial_number.is_nan() {
-            cfg.test.inertial_number = preset.inertial_number();
-        }
-        if cfg.test.consolidation_inertial_number.is_nan() {
-            cfg.test.consolidation_inertial_number = preset.inertial_number();
-        }
-        cfg
     }
 }
 
