@@ -480,7 +480,7 @@ mod tests {
         ));
         assert!(matches!(
             love_weber_stress(&pos, &c, &Region::All { area }, -1.0),
-            Err(AnalysisError::NonPositive {
+            Err(AnalysisError::InvalidParameter {
                 argument: "thickness",
                 ..
             })

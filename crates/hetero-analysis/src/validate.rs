@@ -53,19 +53,18 @@ pub(crate) fn positive_values(argument: &'static str, values: &[f64]) -> Result<
     }
 }
 
-/// A finite, strictly positive scalar.
+/// A finite, strictly positive scalar. A scalar's error is an invalid parameter
+/// named without an index (the arrays' errors carry the index of the entry).
 pub(crate) fn positive_scalar(argument: &'static str, value: f64) -> Result<()> {
-    if !value.is_finite() {
-        return Err(AnalysisError::NonFinite { argument, index: 0 });
-    }
-    if value <= 0.0 {
-        return Err(AnalysisError::NonPositive {
+    finite_scalar(argument, value)?;
+    if value > 0.0 {
+        Ok(())
+    } else {
+        Err(AnalysisError::InvalidParameter {
             argument,
-            index: 0,
-            value,
-        });
+            reason: format!("{value} must be > 0"),
+        })
     }
-    Ok(())
 }
 
 /// A finite scalar.
@@ -73,7 +72,10 @@ pub(crate) fn finite_scalar(argument: &'static str, value: f64) -> Result<()> {
     if value.is_finite() {
         Ok(())
     } else {
-        Err(AnalysisError::NonFinite { argument, index: 0 })
+        Err(AnalysisError::InvalidParameter {
+            argument,
+            reason: format!("{value} is not finite"),
+        })
     }
 }
 
@@ -118,5 +120,25 @@ pub(crate) fn distinct_points(argument: &'static str, points: &[[f64; 2]]) -> Re
             first,
             second,
         }),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A scalar's error names it without an index, an array's names the entry.
+    #[test]
+    fn scalars_are_named_without_an_index() {
+        let e = positive_scalar("thickness", 0.0).unwrap_err();
+        assert_eq!(e.to_string(), "`thickness` is invalid: 0 must be > 0");
+        let e = positive_scalar("thickness", f64::NAN).unwrap_err();
+        assert_eq!(e.to_string(), "`thickness` is invalid: NaN is not finite");
+        let e = finite_scalar("threshold", f64::INFINITY).unwrap_err();
+        assert_eq!(e.to_string(), "`threshold` is invalid: inf is not finite");
+        assert_eq!(positive_scalar("thickness", 1e-3), Ok(()));
+        assert_eq!(finite_scalar("threshold", -2.0), Ok(()));
+        let e = positive_values("radii", &[0.1, -0.2]).unwrap_err();
+        assert_eq!(e.to_string(), "`radii[1]` = -0.2 must be > 0");
     }
 }

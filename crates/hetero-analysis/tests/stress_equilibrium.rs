@@ -178,7 +178,7 @@ fn stress_bad_input() {
     ));
     assert!(matches!(
         love_weber_contact_sum(&pos, &c, -2.0, 1.0).unwrap_err(),
-        AnalysisError::NonPositive {
+        AnalysisError::InvalidParameter {
             argument: "area",
             ..
         }

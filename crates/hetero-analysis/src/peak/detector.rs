@@ -454,7 +454,7 @@ mod tests {
                 min_prominence: Some(-1.0),
                 ..d
             }),
-            Err(AnalysisError::NonPositive {
+            Err(AnalysisError::InvalidParameter {
                 argument: "min_prominence",
                 ..
             })
@@ -464,7 +464,7 @@ mod tests {
                 min_prominence: Some(f64::INFINITY),
                 ..d
             }),
-            Err(AnalysisError::NonFinite {
+            Err(AnalysisError::InvalidParameter {
                 argument: "min_prominence",
                 ..
             })

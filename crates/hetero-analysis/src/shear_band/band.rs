@@ -438,7 +438,7 @@ mod tests {
         }
         assert!(matches!(
             BandThreshold::Absolute(f64::NAN).validate(),
-            Err(AnalysisError::NonFinite {
+            Err(AnalysisError::InvalidParameter {
                 argument: "threshold",
                 ..
             })
