@@ -1351,12 +1351,13 @@ fn check_state_values(s: &SimState) -> Result<()> {
             "kn must be finite and > 0; ks, friction and damping finite and >= 0",
         );
     }
-    if !(non_negative(l.normal_ratio) && non_negative(l.shear_ratio)) {
-        return bad(
-            "state.law.damping_ratios",
-            format!("[{}, {}]", l.normal_ratio, l.shear_ratio),
-            "must be finite and >= 0",
-        );
+    for (field, ratio) in [
+        ("state.law.normal_ratio", l.normal_ratio),
+        ("state.law.shear_ratio", l.shear_ratio),
+    ] {
+        if !non_negative(ratio) {
+            return bad(field, ratio.to_string(), "must be finite and >= 0");
+        }
     }
     match (s.physics.rolling, l.rolling) {
         (true, Some(r))

@@ -245,6 +245,14 @@ fn material_errors_name_key_and_line() {
         (line, key.as_deref()),
         (Some(2), Some("test.consolidation_inertial_number"))
     );
+    // With two bad keys the first in the file is named, with its own message.
+    let (line, key, msg) = scene_err("[test]\nzz = 1\naa = 2\n");
+    assert_eq!((line, key.as_deref()), (Some(2), Some("test.zz")));
+    assert!(msg.contains("`zz`"), "{msg}");
+    // A misspelled table is the error itself, not its first key.
+    let (line, key, msg) = scene_err("seed = 1\n[materail]\nkn = 5e9\n");
+    assert_eq!((line, key.as_deref()), (Some(2), Some("materail")));
+    assert!(msg.contains("`materail`"), "{msg}");
     // A damping ratio under Hertz is refused by its key, not by the scene's field.
     let (line, key, _) = scene_err("[material]\n\nnormal_damping_ratio = 0.1\n");
     assert_eq!(

@@ -16,8 +16,10 @@
 //!   `timeseries_rows`, `snapshots`; one dataset per array of
 //!   [`super::state::to_arrays`]: arrays, and each scalar of the state a dataset
 //!   named after its field). Files of versions 1 and 2 hold every checkpoint of the
-//!   run here; files of versions 1 to 3 store the scalars as positional vectors
-//!   (read by [`super::state::from_version_1`]).
+//!   run here; the versions of granhet that wrote versions 1 to 3 stored the scalars
+//!   as positional vectors (read by [`super::state::from_version_1`]; a run of those
+//!   formats resumed by this version keeps its format number and writes its new
+//!   states named).
 //!
 //! Crash safety: the file is written as `<name>.part` and renamed when the run is
 //! complete. While it runs, its checkpoints and snapshots are also written apart, in
@@ -51,8 +53,11 @@ pub const FORMAT: &str = "granhet-biaxial";
 /// (`q_interior` to `porosity`); a version 1 file resumes with its shearing as it
 /// began ([`crate::protocol::BiaxialConfig::legacy_shearing`]) and reads its missing
 /// columns as NaN. Version 4 stores each scalar of a checkpoint's state as a dataset
-/// named after its field (`law.kn`, `energy.kinetic_translation`, `step`) where
-/// versions 1 to 3 had positional vectors (`law`, `energy`, `counters`); both read.
+/// named after its field (`law.kn`, `energy.kinetic_translation`, `step`) where the
+/// writers of versions 1 to 3 had positional vectors (`law`, `energy`, `counters`);
+/// both read, told apart by the state's datasets, since a run of an older format
+/// resumed by this version keeps its number (it says how the scene reads) and writes
+/// named states.
 pub const FORMAT_VERSION: i64 = 4;
 
 /// The path a run writes to until it completes: `<path>.part`.

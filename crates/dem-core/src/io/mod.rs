@@ -150,23 +150,28 @@ fn key_span(table: &toml::de::DeTable<'_>, key: &str) -> Option<usize> {
     None
 }
 
-/// The first key of the top-level table `table` that fails to read by itself, and its
-/// error. An error inside a table whose keys serde reads through `flatten` (as
-/// `[material]`'s, the scene's [`crate::scene::Material`] and
-/// [`crate::scene::Damping`] side by side) carries the span of the table, not of the
-/// key; this finds the key. None when `table` is not a table or no key fails alone.
-fn failing_key(text: &str, table: &str) -> Option<(String, String)> {
+/// The first key (in the file's order) of the top-level table `table` that fails to
+/// read by itself, and its error. An error inside a table whose keys serde reads
+/// through `flatten` (`[material]`, the scene's [`crate::scene::Material`] and
+/// [`crate::scene::Damping`] side by side; `[test]`) carries the span of the table,
+/// not of the key; this finds the key. None when `table` is not a table, when the
+/// table fails even empty (it is itself the error, e.g. a misspelled table name), or
+/// when no key fails alone. A nested table (`[material.rolling]`) is the key found.
+fn failing_key(text: &str, doc: &toml::de::DeTable<'_>, table: &str) -> Option<(String, String)> {
     let scene: toml::Table = toml::from_str(text).ok()?;
-    for (k, v) in scene.get(table)?.as_table()? {
-        let one = toml::Table::from_iter([(
-            table.to_string(),
-            toml::Value::Table(toml::Table::from_iter([(k.clone(), v.clone())])),
-        )]);
-        if let Err(e) = one.try_into::<BiaxialConfig>() {
-            return Some((format!("{table}.{k}"), e.message().to_string()));
-        }
-    }
-    None
+    let keys = scene.get(table)?.as_table()?;
+    let with = |entries: toml::Table| {
+        toml::Table::from_iter([(table.to_string(), toml::Value::Table(entries))])
+            .try_into::<BiaxialConfig>()
+    };
+    with(toml::Table::new()).ok()?;
+    let mut in_order: Vec<(&String, &toml::Value)> = keys.iter().collect();
+    in_order.sort_by_key(|(k, _)| key_span(doc, &format!("{table}.{k}")).unwrap_or(usize::MAX));
+    in_order.into_iter().find_map(|(k, v)| {
+        with(toml::Table::from_iter([(k.clone(), v.clone())]))
+            .err()
+            .map(|e| (format!("{table}.{k}"), e.message().to_string()))
+    })
 }
 
 /// Parses and validates a scene. `source_name` names it in errors. An unknown key, a
@@ -190,7 +195,10 @@ pub fn parse_scene(text: &str, source_name: &str) -> Result<BiaxialConfig, IoErr
             ),
             None => (None, None),
         };
-        if let Some((k, message)) = key.as_deref().and_then(|t| failing_key(text, t)) {
+        if let Some((k, message)) = key
+            .as_deref()
+            .and_then(|t| failing_key(text, doc.get_ref(), t))
+        {
             let line = key_span(doc.get_ref(), &k).map(|o| line_of(text, o));
             return scene_err(line, Some(k), message);
         }

@@ -1,16 +1,19 @@
 //! A [`ProtocolState`] as a list of named arrays (the datasets of a checkpoint) and
 //! back, exactly: every float is stored as the same `f64`, every integer as `i64`
-//! (the seed, an unsigned 64-bit value, by its bit pattern). An `Option` is an array
-//! of length 0 or 1 (or of its width).
+//! (the seed and the generator's state words, unsigned 64-bit values, by their bit
+//! pattern; counts checked on the way back). An `Option` is an array of length 0 or 1
+//! (or of its width).
 //!
 //! The scalars of the state are datasets of their own, named after their fields: a
 //! struct's as `prefix.field` (`energy.kinetic_translation`, `law.kn`,
 //! `stats.contacts`; declared once per struct by `named_fields!`), the simulation's
-//! and the protocol's by their field names (`dt`, `step`, `phase_steps`). Format
-//! version 1 (checkpoints of version 1, run files of versions 1 to 3, simulation
-//! files of version 1) stored them as positional vectors (`law`, `clock`,
-//! `counters`, `energy`, ...); [`from_version_1`] names their elements when such a
-//! file is read.
+//! and the protocol's by their field names (`dt`, `step`, `phase_steps`). The
+//! writers before run file format 4 (checkpoints of version 1, simulation files of
+//! version 1) stored them as positional vectors (`law`, `clock`, `counters`,
+//! `energy`, ...); [`from_version_1`] names their elements when such a state is
+//! read, whatever the file's label: a run of format 1 to 3 resumed by this version
+//! keeps its format number (which says how its scene reads) and ends with states in
+//! the named layout.
 
 use std::collections::BTreeMap;
 

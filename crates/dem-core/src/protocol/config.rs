@@ -136,9 +136,12 @@ impl Default for MaterialConfig {
     }
 }
 
-/// The biaxial test (SPEC section 2).
+/// The biaxial test (SPEC section 2). Read from a scene's `[test]` through
+/// [`BiaxialConfig`], which reads the preset-controlled `inertial_number` and
+/// `consolidation_inertial_number` beside it; read alone, it refuses unknown keys and
+/// those two.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(deny_unknown_fields, default)]
 pub struct TestConfig {
     /// Confining stress, Pa (compression positive). Default 300e3, the paper's.
     pub confining_stress: f64,
