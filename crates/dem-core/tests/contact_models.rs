@@ -136,9 +136,7 @@ fn linear_model_conserves_energy() {
                 ..Material::default()
             };
             scene.time_step = TimeStep::auto(factor);
-            let mut physics = scene.physics();
-            physics.track_energy = true;
-            scene.physics = Some(physics);
+            common::track_energy(&mut scene, true);
             let mut sim = Simulation::new(scene).unwrap();
             sim.step().unwrap();
             let e0 = sim.energy().unwrap().total();
@@ -247,6 +245,32 @@ fn tracked_initial(sim: &Simulation) -> f64 {
     sim.state().initial_energy.expect("energy is tracked")
 }
 
+/// The law of the rolling tests: frictional with rolling resistance and local
+/// damping, and under the linear model its two dashpots.
+fn rolling_law(model: ContactModel) -> (Material, Damping) {
+    let linear = model == ContactModel::Linear;
+    let material = Material {
+        model,
+        kn: if linear { 5e6 } else { 5e9 },
+        ks: if linear { 2e6 } else { 5e8 },
+        friction: 0.4,
+        wall_friction: 0.3,
+        rolling: Some(RollingResistance {
+            stiffness: 2e5,
+            damping: 1.0,
+            friction: 0.2,
+        }),
+        ..Material::default()
+    };
+    let damping = Damping {
+        local: 0.1,
+        normal_ratio: if linear { 0.2 } else { 0.0 },
+        shear_ratio: if linear { 0.1 } else { 0.0 },
+        ..Damping::default()
+    };
+    (material, damping)
+}
+
 /// A frictional packing with rolling resistance and linear contacts, between two
 /// walls, the top one moving in: the state taken halfway and restored continues bit
 /// for bit, and 1, 2 and 4 threads give the same bits; the scalar kernel (energy
@@ -262,44 +286,8 @@ fn rolling_and_linear_runs_are_deterministic_and_resume_bit_for_bit() {
         let mut top = Wall::new([0.0, hi + 0.005], [0.0, -1.0]);
         top.velocity = [0.0, -0.05];
         s.walls = vec![Wall::new([0.0, lo - 0.005], [0.0, 1.0]), top];
-        s.material = Material {
-            model,
-            kn: if model == ContactModel::Linear {
-                5e6
-            } else {
-                5e9
-            },
-            ks: if model == ContactModel::Linear {
-                2e6
-            } else {
-                5e8
-            },
-            friction: 0.4,
-            wall_friction: 0.3,
-            rolling: Some(RollingResistance {
-                stiffness: 2e5,
-                damping: 1.0,
-                friction: 0.2,
-            }),
-            ..Material::default()
-        };
-        s.damping = Damping {
-            local: 0.1,
-            normal_ratio: if model == ContactModel::Linear {
-                0.2
-            } else {
-                0.0
-            },
-            shear_ratio: if model == ContactModel::Linear {
-                0.1
-            } else {
-                0.0
-            },
-            ..Damping::default()
-        };
-        let mut physics = s.physics();
-        physics.track_energy = track;
-        s.physics = Some(physics);
+        (s.material, s.damping) = rolling_law(model);
+        common::track_energy(&mut s, track);
         s
     };
     for model in [ContactModel::Linear, ContactModel::Hertz] {
@@ -342,27 +330,8 @@ fn rolling_and_linear_runs_are_deterministic_and_resume_bit_for_bit() {
 #[test]
 fn linear_rolling_simulation_file_round_trips() {
     let mut s = dense_periodic(20, 20, 0.0099, 2e-4, 0.2, 13);
-    s.material = Material {
-        model: ContactModel::Linear,
-        kn: 5e6,
-        ks: 2e6,
-        friction: 0.4,
-        rolling: Some(RollingResistance {
-            stiffness: 2e5,
-            damping: 1.0,
-            friction: 0.2,
-        }),
-        ..Material::default()
-    };
-    s.damping = Damping {
-        local: 0.1,
-        normal_ratio: 0.2,
-        shear_ratio: 0.1,
-        ..Damping::default()
-    };
-    let mut physics = s.physics();
-    physics.track_energy = true;
-    s.physics = Some(physics);
+    (s.material, s.damping) = rolling_law(ContactModel::Linear);
+    common::track_energy(&mut s, true);
     let mut sim = Simulation::new(s).unwrap();
     sim.run(500).unwrap();
     let dir = std::env::temp_dir().join(format!("granhet-models-{}", std::process::id()));

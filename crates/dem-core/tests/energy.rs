@@ -48,9 +48,7 @@ fn frictional_damped_balance_closes() {
         viscous_normal: 0.0,
         ..Damping::default()
     };
-    let mut physics = scene.physics();
-    physics.track_energy = true;
-    scene.physics = Some(physics);
+    common::track_energy(&mut scene, true);
     let mut sim = Simulation::new(scene).unwrap();
     sim.step().unwrap();
     let e0 = sim.energy().unwrap().total();

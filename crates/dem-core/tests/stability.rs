@@ -245,9 +245,7 @@ fn energy_growth_without_input_is_detected() {
     let mut scene = scene;
     scene.time_step = TimeStep::Fixed(probe.dt() * 6.5);
     scene.neighbor.dt_check_interval = 1_000_000;
-    let mut physics = scene.physics();
-    physics.track_energy = true;
-    scene.physics = Some(physics);
+    common::track_energy(&mut scene, true);
     let mut sim = Simulation::new(scene).unwrap();
     let err = sim.run(20_000).unwrap_err();
     match err {

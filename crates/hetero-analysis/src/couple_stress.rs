@@ -632,13 +632,8 @@ mod tests {
 
     fn argument(p: &SizeStudyParams) -> &'static str {
         match p.validate() {
-            Err(
-                AnalysisError::InvalidParameter { argument, .. }
-                | AnalysisError::NonPositive { argument, .. }
-                | AnalysisError::NonFinite { argument, .. }
-                | AnalysisError::EmptyRegion { argument, .. },
-            ) => argument,
-            other => panic!("{p:?} gave {other:?}"),
+            Err(e) => e.argument(),
+            Ok(()) => panic!("{p:?} accepted"),
         }
     }
 

@@ -318,12 +318,8 @@ mod tests {
         let d = ForceChainParams::default();
         assert_eq!(d.validate(), Ok(()));
         let argument = |p: ForceChainParams| match p.validate() {
-            Err(
-                AnalysisError::InvalidParameter { argument, .. }
-                | AnalysisError::NonPositive { argument, .. }
-                | AnalysisError::NonFinite { argument, .. },
-            ) => argument,
-            other => panic!("{p:?} gave {other:?}"),
+            Err(e) => e.argument(),
+            Ok(()) => panic!("{p:?} accepted"),
         };
         for max_angle_deg in [0.0, 90.0, 120.0, -10.0, f64::NAN] {
             let p = ForceChainParams { max_angle_deg, ..d };

@@ -482,10 +482,11 @@ fn released_pair<S: Spec>(
 
 /// Disk–wall contact. The wall is the line through `p` with inward unit normal `nw`,
 /// moving at `vw`; `R* = r`. Walls are few: this kernel is scalar, with branches,
-/// and calls the same sub-models as [`kernel`].
+/// and calls the same sub-models as [`kernel`]. With `TRACK` it adds the energy
+/// terms (the forces are the same bits either way).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn wall<S: Spec, const V: bool>(
+pub(crate) fn wall<S: Spec, const V: bool, const TRACK: bool>(
     law: &LawParams,
     ctx: &StepCtx,
     a: &Body,
@@ -504,7 +505,7 @@ pub(crate) fn wall<S: Spec, const V: bool>(
         (a.r - dist_old).max(0.0)
     };
     if delta <= 0.0 {
-        if S::FRICTION && ctx.track {
+        if S::FRICTION && TRACK {
             let h = slot.h.get();
             if h != [0.0, 0.0] {
                 let kt_old = law.ks * S::N::scale(delta_old(), a.r);
@@ -536,7 +537,7 @@ pub(crate) fn wall<S: Spec, const V: bool>(
     let mut f = [-fn_mag * n[0], -fn_mag * n[1]];
     slot.t = 0.0;
     if S::FRICTION && law.mu_wall > 0.0 {
-        let kt_old = if ctx.track {
+        let kt_old = if TRACK {
             law.ks * S::N::scale(delta_old(), a.r)
         } else {
             0.0
@@ -550,37 +551,20 @@ pub(crate) fn wall<S: Spec, const V: bool>(
         }
         let cap = law.mu_wall * fn_mag.abs();
         let h = slot.h.get();
-        let (mut ft, hn, sliding) = if ctx.track {
-            tangential::spring::<true>(
-                h,
-                vt,
-                S::history_dt(ctx),
-                n,
-                law.ks * sq,
-                kt_old,
-                cap,
-                &mut out,
-            )
-        } else {
-            tangential::spring::<false>(
-                h,
-                vt,
-                S::history_dt(ctx),
-                n,
-                law.ks * sq,
-                kt_old,
-                cap,
-                &mut out,
-            )
-        };
+        let (mut ft, hn, sliding) = tangential::spring::<TRACK>(
+            h,
+            vt,
+            S::history_dt(ctx),
+            n,
+            law.ks * sq,
+            kt_old,
+            cap,
+            &mut out,
+        );
         out.sliding = sliding;
         if V && S::N::SHEAR_DASHPOT {
             let c = S::N::shear_damping(law, sq, 1.0 / a.inv_m);
-            let fd = if ctx.track {
-                tangential::dashpot::<true>(c, vt, ctx.dt, &mut out)
-            } else {
-                tangential::dashpot::<false>(c, vt, ctx.dt, &mut out)
-            };
+            let fd = tangential::dashpot::<TRACK>(c, vt, ctx.dt, &mut out);
             ft = [ft[0] + fd[0], ft[1] + fd[1]];
         }
         slot.h.set(hn);
@@ -596,11 +580,7 @@ pub(crate) fn wall<S: Spec, const V: bool>(
             let cap_r = law.mu_r * fn_mag.abs();
             let xi = slot.r.get();
             let hdt = S::history_dt(ctx);
-            let (fr, x, _) = if ctx.track {
-                rolling::sds::<true>(law, xi, vroll, hdt, ctx.dt, cap_r, &mut out)
-            } else {
-                rolling::sds::<false>(law, xi, vroll, hdt, ctx.dt, cap_r, &mut out)
-            };
+            let (fr, x, _) = rolling::sds::<TRACK>(law, xi, vroll, hdt, ctx.dt, cap_r, &mut out);
             slot.r.set(x);
             slot.t += a.r * fr;
         }

@@ -29,15 +29,12 @@ impl<S: Spec, const V: bool> Engine<S, V> {
                         let wall = &walls[w as usize];
                         let a = body(core_ref, p as usize, [0.0, 0.0]);
                         let slot = &mut slots[k];
-                        let out = contact::wall::<S, V>(
-                            &law,
-                            ctx,
-                            &a,
-                            wall.point,
-                            wall.normal,
-                            wall.velocity,
-                            slot,
-                        );
+                        let (x, nw, vw) = (wall.point, wall.normal, wall.velocity);
+                        let out = if ctx.track {
+                            contact::wall::<S, V, true>(&law, ctx, &a, x, nw, vw, slot)
+                        } else {
+                            contact::wall::<S, V, false>(&law, ctx, &a, x, nw, vw, slot)
+                        };
                         acc.absorb(&out, slot.fn_mag, slot.f, limit, c * CHUNK + k);
                     }
                     acc

@@ -31,12 +31,17 @@ pub fn dense_periodic(
     }
 }
 
+/// Declares the scene's physics (as it requires them) with energy tracking `on`.
+pub fn track_energy(scene: &mut Scene, on: bool) {
+    let mut physics = scene.physics();
+    physics.track_energy = on;
+    scene.physics = Some(physics);
+}
+
 /// Maximum of |E(t) - E0| / E0 over `steps` steps (energy tracking switched on).
 pub fn max_energy_error(scene: Scene, steps: u64) -> f64 {
     let mut scene = scene;
-    let mut physics = scene.physics();
-    physics.track_energy = true;
-    scene.physics = Some(physics);
+    track_energy(&mut scene, true);
     let mut sim = dem_core::Simulation::new(scene).unwrap();
     sim.step().unwrap();
     let e0 = sim.energy().unwrap().total();

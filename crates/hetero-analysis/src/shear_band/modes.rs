@@ -367,12 +367,8 @@ mod tests {
         let d = ModeParams::default();
         assert_eq!(d.validate(), Ok(()));
         let argument = |p: ModeParams| match p.validate() {
-            Err(
-                AnalysisError::InvalidParameter { argument, .. }
-                | AnalysisError::NonPositive { argument, .. }
-                | AnalysisError::NonFinite { argument, .. },
-            ) => argument,
-            other => panic!("{p:?} gave {other:?}"),
+            Err(e) => e.argument(),
+            Ok(()) => panic!("{p:?} accepted"),
         };
         for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
             let cases = [
