@@ -21,6 +21,10 @@
 # allocator keeps).
 #
 #   bash benches/lammps_compare.sh [STEPS]
+#   VS_LAMMPS_GRID=1000x1000 bash benches/lammps_compare.sh 100   # the 1e6-disk variant
+#
+# (VS_LAMMPS_GRID=COLUMNSxROWS, an even number of rows, sets the packing's size for
+# both codes: `vs_lammps` writes the data file and runs the scene at that size.)
 #
 # Installs Debian's `lammps` package when `lmp` is missing (needs root and the
 # Debian mirror).
@@ -64,7 +68,7 @@ thermo $STEPS
 run $STEPS
 EOF
 
-echo "scene: $N disks, $STEPS steps; best of $REPEATS runs each"
+echo "scene: $N disks (grid ${VS_LAMMPS_GRID:-232x200}), $STEPS steps; best of $REPEATS runs each"
 echo
 
 # best (smallest) loop time of REPEATS runs, and the peak RSS of that run

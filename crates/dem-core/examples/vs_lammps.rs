@@ -16,17 +16,32 @@
 //! `vs_lammps run THREADS [STEPS] [frictionless]` runs it here and prints the loop
 //! time, particle-steps per second, the peak resident memory of this process and the
 //! peak of the bytes it allocated from the scene's construction on.
+//!
+//! `VS_LAMMPS_GRID=COLUMNSxROWS` (an even number of rows) sets another size of the
+//! same packing for both commands, e.g. `1000x1000` for the bench's 1e6-disk variant.
 
 #[path = "common/counting_alloc.rs"]
 mod counting_alloc;
 
 use dem_core::{Scene, Simulation, dense_periodic_packing};
 
-const NX: usize = 232;
-const NY: usize = 200;
+/// The packing's columns and rows: 232 x 200, or `VS_LAMMPS_GRID`.
+fn grid() -> (usize, usize) {
+    let Ok(g) = std::env::var("VS_LAMMPS_GRID") else {
+        return (232, 200);
+    };
+    let parsed = g
+        .split_once('x')
+        .and_then(|(a, b)| Some((a.parse().ok()?, b.parse().ok()?)));
+    match parsed {
+        Some((nx, ny)) if nx > 0 && ny > 0 && ny % 2 == 0 => (nx, ny),
+        _ => panic!("VS_LAMMPS_GRID={g:?}: expected COLUMNSxROWS with an even number of rows"),
+    }
+}
 
 fn scene(frictional: bool) -> Scene {
-    dense_periodic_packing(NX, NY, 0.0, frictional)
+    let (nx, ny) = grid();
+    dense_periodic_packing(nx, ny, 0.0, frictional)
 }
 
 fn peak_rss_bytes() -> Option<u64> {
@@ -47,7 +62,8 @@ fn write_data(path: &str) -> Result<(), dem_core::io::lammps::LammpsError> {
         .iter()
         .map(|r| 0.75 * s.material.density * s.material.thickness / r)
         .collect();
-    let title = format!("granhet vs_lammps scene: {NX} x {NY} periodic hexagonal disks");
+    let (nx, ny) = grid();
+    let title = format!("granhet vs_lammps scene: {nx} x {ny} periodic hexagonal disks");
     DataFile {
         title: &title,
         positions: &s.positions,
@@ -96,9 +112,10 @@ fn run(threads: usize, steps: u64, frictional: bool) {
         "granhet threads={threads} n={n} steps={steps} loop_s={secs:.4} \
          particle_steps_per_s={:.4e} peak_rss_bytes={rss} baseline_rss_bytes={baseline} \
          peak_heap_bytes={heap} \
-         contacts_per_particle={:.3} rebuilds={} kinetic_energy_j={ke:.6e}",
+         contacts_per_particle={:.3} sliding_fraction={:.4} rebuilds={} kinetic_energy_j={ke:.6e}",
         n as f64 * steps as f64 / secs,
         2.0 * st.contacts as f64 / n as f64,
+        st.sliding as f64 / st.contacts.max(1) as f64,
         sim.rebuilds()
     );
 }

@@ -189,38 +189,53 @@ fn pair_chunk_generic<S: Spec, const V: bool>(c: PairChunk<'_, S>, hdt: f64) -> 
     let mut o = PairOut::default();
     // Rolling displacements in and out (untouched without rolling resistance).
     let mut rolled = [0.0f64; LANES];
-    for start in (0..slots.len()).step_by(LANES) {
+    // Every particle array cut to the particle count and every pair array to the
+    // chunk's length, in locals: one bounds check per index then covers all the
+    // arrays it reads, and the lengths stay in registers (read through `core`, the
+    // compiler reloaded them for every lane).
+    let len = slots.len();
+    let (ij, sh, hist, roll) = (&ij[..len], &sh[..len], &mut hist[..len], &mut roll[..len]);
+    let parts = &core.particles;
+    let n = parts.pos.len();
+    let (pos, vel, radius) = (&parts.pos[..n], &parts.vel[..n], &parts.radius[..n]);
+    let spin: &[f64] = if S::ROTATION { &parts.spin[..n] } else { &[] };
+    let inv_mass: &[f64] = if V { &parts.inv_mass[..n] } else { &[] };
+    // The nine periodic images' shift vectors, each computed as `shift_vector` does
+    // (the same bits), looked up instead of decoded per pair.
+    let shifts: [[f64; 2]; 9] =
+        std::array::from_fn(|c| geometry::shift_vector(c as u8, core.settings.len));
+    for start in (0..len).step_by(LANES) {
         // A short last block leaves the lanes past `m` with the previous block's
         // inputs: they are computed and ignored.
-        let m = LANES.min(slots.len() - start);
+        let m = LANES.min(len - start);
         for l in 0..m {
             let k = start + l;
             let [i, j] = ij[k];
             let (i, j) = (i as usize, j as usize);
-            let s = geometry::shift_vector(sh[k], core.settings.len);
+            let s = shifts[sh[k] as usize];
             // `+ 0.0` and `+ s` as in `body`, so the bits are the scalar kernel's.
-            let (xi, xj) = (core.particles.pos[i], core.particles.pos[j]);
+            let (xi, xj) = (pos[i], pos[j]);
             p.ax[l] = xi[0] + 0.0;
             p.ay[l] = xi[1] + 0.0;
             p.bx[l] = xj[0] + s[0];
             p.by[l] = xj[1] + s[1];
             if S::FRICTION || V {
                 // Only friction and viscous damping depend on the velocities.
-                let (vi, vj) = (core.particles.vel[i], core.particles.vel[j]);
+                let (vi, vj) = (vel[i], vel[j]);
                 p.avx[l] = vi[0];
                 p.avy[l] = vi[1];
                 p.bvx[l] = vj[0];
                 p.bvy[l] = vj[1];
             }
-            p.ar[l] = core.particles.radius[i];
-            p.br[l] = core.particles.radius[j];
+            p.ar[l] = radius[i];
+            p.br[l] = radius[j];
             if S::ROTATION {
-                p.aw[l] = core.particles.spin[i];
-                p.bw[l] = core.particles.spin[j];
+                p.aw[l] = spin[i];
+                p.bw[l] = spin[j];
             }
             if V {
-                p.aim[l] = core.particles.inv_mass[i];
-                p.bim[l] = core.particles.inv_mass[j];
+                p.aim[l] = inv_mass[i];
+                p.bim[l] = inv_mass[j];
             }
             if S::FRICTION {
                 let h = hist[k].get();
