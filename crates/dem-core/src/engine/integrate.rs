@@ -36,7 +36,8 @@ fn sign(v: f64) -> f64 {
 }
 
 /// Net force (contacts and gravity `m g`) and contact torque (0 without rotation) on
-/// internal particle `i`, summed from the slots of the last pair pass in the gather
+/// particle `i` of `offsets` and `inv_mass` (the whole arrays, or a chunk's share of
+/// both: `offsets` holds one entry more), summed from the slots of the last pair pass in the gather
 /// index's fixed order. The integration and [`ContactEngine::net_forces`] both call
 /// it, so the forces a user reads are the bits that moved the particle; they are not
 /// stored per particle (24 bytes per particle, and their writes each step).
@@ -146,11 +147,19 @@ impl<S: Spec, const V: bool> Engine<S, V> {
                 .enumerate()
                 .map(|(c, (pos, vel, spin, angle, impulse))| {
                     let mut acc = IntChunk::default();
-                    for k in 0..pos.len() {
-                        let i = c * CHUNK + k;
+                    // The chunk's share of the per-particle arrays, indexed by `k`,
+                    // so that the compiler knows each index in bounds from the loop.
+                    let (base, len) = (c * CHUNK, pos.len());
+                    let (vel, spin, angle) = (&mut vel[..len], &mut spin[..len], &mut angle[..len]);
+                    let offsets = &offsets[base..=base + len];
+                    let inv_mass = &inv_mass[base..base + len];
+                    let inv_inertia = &inv_inertia[base..base + len];
+                    let ref_pos = &ref_pos[base..base + len];
+                    for k in 0..len {
+                        let i = base + k;
                         let (f, t) =
-                            net_force::<S>(i, offsets, entries, slots, wslots, inv_mass, g);
-                        let im = inv_mass[i];
+                            net_force::<S>(k, offsets, entries, slots, wslots, inv_mass, g);
+                        let im = inv_mass[k];
                         let m = 1.0 / im;
                         acc.unbalanced += (f[0] * f[0] + f[1] * f[1]).sqrt();
                         let v = vel[k];
@@ -213,12 +222,12 @@ impl<S: Spec, const V: bool> Engine<S, V> {
                         }
                         vel[k] = vn;
                         pos[k] = xn;
-                        let r0 = ref_pos[i];
+                        let r0 = ref_pos[k];
                         let d2 = (xn[0] - r0[0]).powi(2) + (xn[1] - r0[1]).powi(2);
                         acc.max_disp2 = acc.max_disp2.max(d2);
                         if rotation {
                             let w = spin[k];
-                            let ii = inv_inertia[i];
+                            let ii = inv_inertia[k];
                             let (wn, w_in) = if S::ROTATION {
                                 let td = -alpha * t.abs() * sign(w);
                                 let wn = w + (t + td) * ii * dt_avg;
