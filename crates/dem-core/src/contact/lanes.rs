@@ -10,6 +10,7 @@
 //! fixed-size lanes, the kernel compiles to vector instructions; the engine calls it
 //! from functions compiled for AVX2 or AVX-512 where the processor has them.
 
+use super::geometry::PairGeometry;
 use super::rolling::RollingModel;
 use super::{Body, LawParams, Slot, SlotOf, Spec, StepCtx, Store1, Store2};
 
@@ -63,6 +64,51 @@ pub(crate) struct PairOut {
     pub bad: [bool; LANES],
 }
 
+/// [`PairGeometry`] of each lane, field by field (arrays of one field vectorize).
+#[derive(Clone, Copy, Default)]
+struct GeometryLanes {
+    dx0: [f64; LANES],
+    dx1: [f64; LANES],
+    d: [f64; LANES],
+    rsum: [f64; LANES],
+    apart: [bool; LANES],
+    delta: [f64; LANES],
+    ratio: [f64; LANES],
+    rstar: [f64; LANES],
+    n0: [f64; LANES],
+    n1: [f64; LANES],
+}
+
+impl GeometryLanes {
+    #[inline(always)]
+    fn set(&mut self, l: usize, g: PairGeometry) {
+        self.dx0[l] = g.dx[0];
+        self.dx1[l] = g.dx[1];
+        self.d[l] = g.d;
+        self.rsum[l] = g.rsum;
+        self.apart[l] = g.apart;
+        self.delta[l] = g.delta;
+        self.ratio[l] = g.ratio;
+        self.rstar[l] = g.rstar;
+        self.n0[l] = g.n[0];
+        self.n1[l] = g.n[1];
+    }
+
+    #[inline(always)]
+    fn get(&self, l: usize) -> PairGeometry {
+        PairGeometry {
+            dx: [self.dx0[l], self.dx1[l]],
+            d: self.d[l],
+            rsum: self.rsum[l],
+            apart: self.apart[l],
+            delta: self.delta[l],
+            ratio: self.ratio[l],
+            rstar: self.rstar[l],
+            n: [self.n0[l], self.n1[l]],
+        }
+    }
+}
+
 /// [`super::kernel`] without energy terms, over all lanes (see the module comment).
 /// `hdt` is the time the histories are integrated over, [`Spec::history_dt`] of the
 /// step; `xi` holds the lanes' rolling displacements, replaced by the new ones (read
@@ -84,7 +130,16 @@ pub(crate) fn pair_lanes<S: Spec, const V: bool>(
         dt_prev: hdt,
         track: false,
     };
+    // The geometry of every lane first, kept lane by lane in arrays.
+    let mut geo = GeometryLanes::default();
     for l in 0..LANES {
+        geo.set(
+            l,
+            PairGeometry::new([p.ax[l], p.ay[l]], p.ar[l], [p.bx[l], p.by[l]], p.br[l]),
+        );
+    }
+    for l in 0..LANES {
+        let g = geo.get(l);
         let a = Body {
             x: [p.ax[l], p.ay[l]],
             v: [p.avx[l], p.avy[l]],
@@ -104,7 +159,7 @@ pub(crate) fn pair_lanes<S: Spec, const V: bool>(
         if S::R::ON {
             slot.r.set(xi[l]);
         }
-        let out = super::kernel::<S, V, false>(law, &ctx, hdt, &a, &b, &mut slot);
+        let out = super::kernel_at::<S, V, false>(law, &ctx, hdt, &a, &b, &g, &mut slot);
         let Slot { f, q, h, r, fn_mag } = slot;
         let (q, h, r): ([f64; 2], [f64; 2], f64) = (q.get(), h.get(), r.get());
         o.fx[l] = f[0];

@@ -351,6 +351,23 @@ pub(crate) fn kernel<S: Spec, const V: bool, const TRACK: bool>(
     slot: &mut SlotOf<S>,
 ) -> KernelOut {
     let g = PairGeometry::new(a.x, a.r, b.x, b.r);
+    kernel_at::<S, V, TRACK>(law, ctx, hdt, a, b, &g, slot)
+}
+
+/// [`kernel`] past the geometry: `g` is `PairGeometry::new` of the two bodies, which
+/// [`lanes`] computes for all its lanes first (their square roots and divisions then
+/// overlap instead of waiting on each other down one lane's chain).
+#[inline(always)]
+pub(crate) fn kernel_at<S: Spec, const V: bool, const TRACK: bool>(
+    law: &LawParams,
+    ctx: &StepCtx,
+    hdt: f64,
+    a: &Body,
+    b: &Body,
+    g: &PairGeometry,
+    slot: &mut SlotOf<S>,
+) -> KernelOut {
+    let g = *g;
     let mut out = KernelOut::default();
     if TRACK && g.apart {
         released_pair::<S>(law, ctx, a, b, &g, slot, &mut out);
