@@ -217,11 +217,14 @@ fn div_chains<const N: usize>(iters: u64, c: f64) -> f64 {
     acc.iter().sum()
 }
 
-/// Accumulators per kernel: 16 registers of 8 lanes (AVX-512 has 32), 12 of 4 (AVX2
+/// Accumulators per kernel: 16 registers of 8 lanes (AVX-512 has 32), 8 of 4 (AVX2
 /// has 16), 12 of 2 otherwise; FMA latency is 4 cycles on two ports, so 8 suffice.
+/// With 12 registers of 4 the compiler spilled and reshuffled the accumulators every
+/// round (12 FMAs among some 150 instructions, 6.7 GFLOP/s on a Zen 3); with 8 the
+/// loop is the 8 FMAs alone.
 #[cfg(target_arch = "x86_64")]
 const N512: usize = 128;
-const N256: usize = 48;
+const N256: usize = 32;
 const N128: usize = 24;
 
 #[cfg(target_arch = "x86_64")]
