@@ -1467,3 +1467,68 @@ fn check_state_values(s: &SimState) -> Result<()> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{Material, Wall, dense_periodic_packing};
+
+    /// With a fixed step the scan sums each entry's current stiffness computed in
+    /// vector lanes; with an automatic one it reads them from the per-pair buffer of
+    /// the scalar code. Every entry's stiffness must be the scalar one, bit for bit
+    /// (a change of one rounding in R* fails it), and both scans the same critical
+    /// step and particle, on a polydisperse packing with periodic pairs (x) and wall
+    /// contacts (y), for Hertz and the linear model.
+    #[test]
+    fn fixed_step_scan_lanes_give_the_scalar_stiffnesses_and_critical_step() {
+        for model in [ContactModel::Hertz, ContactModel::Linear] {
+            let mut scene = dense_periodic_packing(24, 20, 0.3, true);
+            // Radii 0.0049-0.0051 m, so that R* differs from pair to pair.
+            for (k, r) in scene.radii.iter_mut().enumerate() {
+                *r = 0.0049 + 0.0002 * ((k * 7919 % 101) as f64 / 100.0);
+            }
+            scene.material = Material {
+                model,
+                ..scene.material
+            };
+            let [y0, y1] = scene.periodic.y.take().expect("periodic in y");
+            // Walls a little inside the packing's rows, so that the bottom and top
+            // rows touch them.
+            let [x0, x1] = scene.periodic.x.expect("periodic in x");
+            let w = Wall::rectangle(x0, y0 + 0.004, x1, y1 - 0.002);
+            scene.walls = vec![w[0], w[1]];
+            let mut sim = Simulation::new(scene).expect("valid scene");
+            sim.run(30).expect("stable run");
+            let (lanes, scalar) = sim.engine.entry_stiffness_both(&sim.core);
+            assert_eq!(lanes.len(), scalar.len());
+            for (e, (a, b)) in lanes.iter().zip(&scalar).enumerate() {
+                assert_eq!(
+                    a.to_bits(),
+                    b.to_bits(),
+                    "{model:?}, entry {e}: {a} against {b}"
+                );
+            }
+            // Entries of every kind: pairs touching, pairs apart (stiffness 0), walls.
+            assert!(scalar.iter().any(|&k| k > 0.0) && scalar.contains(&0.0));
+            let fixed = sim.engine.dt_scan(&sim.core);
+            sim.core.settings.time_step = TimeStep::Auto {
+                factor: 0.2,
+                reference_pressure: None,
+            };
+            let auto = sim.engine.dt_scan(&sim.core);
+            assert!(fixed.predicted.is_none() && auto.predicted.is_some());
+            assert_eq!(
+                fixed.critical.0.to_bits(),
+                auto.critical.0.to_bits(),
+                "{model:?}: {} against {}",
+                fixed.critical.0,
+                auto.critical.0
+            );
+            assert_eq!(fixed.critical.1, auto.critical.1, "{model:?}");
+            assert!(fixed.critical.0.is_finite() && fixed.critical.0 > 0.0);
+            assert!(sim.engine.pair_count() > 0);
+            let contacts = sim.engine.contacts(&sim.core);
+            assert!(contacts.iter().any(|c| matches!(c.j, Partner::Wall(_))));
+        }
+    }
+}

@@ -88,6 +88,10 @@ pub(crate) trait ContactEngine: Send + Sync {
     fn net_forces(&self, core: &Core) -> (Vec<[f64; 2]>, Vec<f64>);
     fn pair_count(&self) -> usize;
     fn heap_bytes(&self) -> usize;
+    /// Every gather entry's current stiffness from the fixed-step scan's lanes and
+    /// from the scalar code, for the tests.
+    #[cfg(test)]
+    fn entry_stiffness_both(&self, core: &Core) -> (Vec<f64>, Vec<f64>);
 }
 
 /// The Verlet lists of an engine and the per-pair state they carry, in the engine's
@@ -251,6 +255,11 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
 
     fn pair_count(&self) -> usize {
         self.ij.len()
+    }
+
+    #[cfg(test)]
+    fn entry_stiffness_both(&self, core: &Core) -> (Vec<f64>, Vec<f64>) {
+        Engine::entry_stiffness_both(self, core)
     }
 
     fn heap_bytes(&self) -> usize {

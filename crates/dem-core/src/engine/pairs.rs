@@ -140,8 +140,9 @@ fn pair_chunk_scalar<S: Spec, const V: bool>(c: PairChunk<'_, S>, ctx: &StepCtx)
 /// is the step the histories integrate over, [`Spec::history_dt`].
 ///
 /// `unsafe` here only calls a function compiled for instructions the processor may
-/// lack, right after asking the processor whether it has them (the library's one other
-/// `unsafe`, outside the tests, is the allocator call of [`crate::memory`]).
+/// lack, right after asking the processor whether it has them (the library's other
+/// `unsafe`, outside the tests, are the same dispatch in the time-step scan's
+/// `entry_stiffness` and the allocator call of [`crate::memory`]).
 #[allow(unsafe_code)]
 fn pair_chunk_lanes<S: Spec, const V: bool>(c: PairChunk<'_, S>, hdt: f64) -> PassChunk {
     #[cfg(target_arch = "x86_64")]

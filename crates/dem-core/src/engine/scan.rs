@@ -15,7 +15,6 @@ use crate::state::Core;
 
 impl<S: Spec, const V: bool> Engine<S, V> {
     pub(super) fn scan(&self, core: &Core) -> DtScan {
-        let kn = core.settings.law.kn;
         let n = core.n();
         // Normal stiffness of a contact, from the normal model: `k_pred` at the
         // overlap its closing speed would reach (all of the pair's relative kinetic
@@ -25,35 +24,12 @@ impl<S: Spec, const V: bool> Engine<S, V> {
         let predict = matches!(core.settings.time_step, TimeStep::Auto { .. });
         // `closing` is 0 when nothing is predicted: the first number is then the
         // current stiffness too, and unused.
-        let stiffness = S::N::scan_stiffness;
-        let len = core.settings.len;
-        let (ij, shift) = (&self.ij, &self.shift);
-        let stiffness_of = |k: usize| -> [f64; 2] {
-            let [i, j] = ij[k];
-            let s = geometry::shift_vector(shift[k], len);
-            let a = body(core, i as usize, [0.0, 0.0]);
-            let b = body(core, j as usize, s);
-            let dx = [b.x[0] - a.x[0], b.x[1] - a.x[1]];
-            let d = (dx[0] * dx[0] + dx[1] * dx[1]).sqrt();
-            let rstar = a.r * b.r / (a.r + b.r);
-            if !predict {
-                // The current stiffness needs no normal, closing speed or mass.
-                return stiffness(kn, a.r + b.r - d, 0.0, rstar, 0.0);
-            }
-            let nrm = if d > 0.0 {
-                [dx[0] / d, dx[1] / d]
-            } else {
-                [1.0, 0.0]
-            };
-            let closing = (a.v[0] - b.v[0]) * nrm[0] + (a.v[1] - b.v[1]) * nrm[1];
-            let meff = 1.0 / (a.inv_m + b.inv_m);
-            stiffness(kn, a.r + b.r - d, closing, rstar, meff)
-        };
+        let stiffness_of = |k: usize| self.pair_stiffness(core, k, predict);
         // With an automatic step each pair's predicted stiffness takes a fifth root,
         // so it is computed once per pair into a buffer (16 bytes per pair, only in
         // such runs); with a fixed step the square roots are cheaper than the buffer.
         let kbuf: Vec<[f64; 2]> = if predict {
-            (0..ij.len())
+            (0..self.ij.len())
                 .into_par_iter()
                 .with_min_len(CHUNK)
                 .map(stiffness_of)
@@ -62,40 +38,42 @@ impl<S: Spec, const V: bool> Engine<S, V> {
             Vec::new()
         };
         let kpair = |k: usize| -> [f64; 2] { if predict { kbuf[k] } else { stiffness_of(k) } };
-        let kwall: Vec<[f64; 2]> = self
-            .wp
-            .iter()
-            .map(|&(p, w)| {
-                let a = body(core, p as usize, [0.0, 0.0]);
-                let wall = &core.walls[w as usize];
-                let dist = (a.x[0] - wall.point[0]) * wall.normal[0]
-                    + (a.x[1] - wall.point[1]) * wall.normal[1];
-                let closing = if predict {
-                    -((a.v[0] - wall.velocity[0]) * wall.normal[0]
-                        + (a.v[1] - wall.velocity[1]) * wall.normal[1])
-                } else {
-                    0.0
-                };
-                stiffness(kn, a.r - dist, closing, a.r, 1.0 / a.inv_m)
-            })
-            .collect();
+        let kwall = self.wall_stiffness(core, predict);
         let (kpair, kwall) = (&kpair, &kwall);
         let chunks: Vec<(f64, usize, f64, usize, f64)> = (0..n.div_ceil(CHUNK))
             .into_par_iter()
             .map(|c| {
                 let mut best = (f64::INFINITY, 0usize, f64::INFINITY, 0usize, 0.0f64);
-                for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
+                let (lo, hi) = (c * CHUNK, ((c + 1) * CHUNK).min(n));
+                let first = self.offsets[lo] as usize;
+                // With a fixed step, the current stiffness of each of the chunk's
+                // entries first, 16 at a time in vector registers (the same
+                // expressions as `stiffness_of`, so the same bits), then summed per
+                // particle in the entries' order as before.
+                let kact = if predict {
+                    Vec::new()
+                } else {
+                    let ents = &self.entries[first..self.offsets[hi] as usize];
+                    entry_stiffness::<S>(core, &self.ij, &self.shift, ents, kwall)
+                };
+                for i in lo..hi {
                     let m = 1.0 / core.particles.inv_mass[i];
                     let (mut k_pred, mut k_act) = (0.0f64, 0.0f64);
-                    for &e in &self.entries[self.offsets[i] as usize..self.offsets[i + 1] as usize]
-                    {
-                        let k = if e & WALL_BIT != 0 {
-                            kwall[(e & !WALL_BIT) as usize]
-                        } else {
-                            kpair((e >> 1) as usize)
-                        };
-                        k_pred += k[0];
-                        k_act += k[1];
+                    let (e0, e1) = (self.offsets[i] as usize, self.offsets[i + 1] as usize);
+                    if predict {
+                        for &e in &self.entries[e0..e1] {
+                            let k = if e & WALL_BIT != 0 {
+                                kwall[(e & !WALL_BIT) as usize]
+                            } else {
+                                kpair((e >> 1) as usize)
+                            };
+                            k_pred += k[0];
+                            k_act += k[1];
+                        }
+                    } else {
+                        for &k in &kact[e0 - first..e1 - first] {
+                            k_act += k;
+                        }
                     }
                     if predict {
                         let tp = (m / k_pred).sqrt();
@@ -137,6 +115,75 @@ impl<S: Spec, const V: bool> Engine<S, V> {
             scan.predicted = Some(predicted);
         }
         scan
+    }
+
+    /// `[k_pred, k_act]` of disk pair `k` (see [`Engine::scan`]): the normal stiffness
+    /// at the overlap its closing speed would reach (`predict`; otherwise the current
+    /// one, the same number) and at the current overlap, in the pair's own orientation.
+    #[inline(always)]
+    fn pair_stiffness(&self, core: &Core, k: usize, predict: bool) -> [f64; 2] {
+        let kn = core.settings.law.kn;
+        let stiffness = S::N::scan_stiffness;
+        let [i, j] = self.ij[k];
+        let s = geometry::shift_vector(self.shift[k], core.settings.len);
+        let a = body(core, i as usize, [0.0, 0.0]);
+        let b = body(core, j as usize, s);
+        let dx = [b.x[0] - a.x[0], b.x[1] - a.x[1]];
+        let d = (dx[0] * dx[0] + dx[1] * dx[1]).sqrt();
+        let rstar = a.r * b.r / (a.r + b.r);
+        if !predict {
+            // The current stiffness needs no normal, closing speed or mass.
+            return stiffness(kn, a.r + b.r - d, 0.0, rstar, 0.0);
+        }
+        let nrm = if d > 0.0 {
+            [dx[0] / d, dx[1] / d]
+        } else {
+            [1.0, 0.0]
+        };
+        let closing = (a.v[0] - b.v[0]) * nrm[0] + (a.v[1] - b.v[1]) * nrm[1];
+        let meff = 1.0 / (a.inv_m + b.inv_m);
+        stiffness(kn, a.r + b.r - d, closing, rstar, meff)
+    }
+
+    /// `[k_pred, k_act]` of every disk–wall pair, as [`Engine::pair_stiffness`].
+    fn wall_stiffness(&self, core: &Core, predict: bool) -> Vec<[f64; 2]> {
+        let kn = core.settings.law.kn;
+        self.wp
+            .iter()
+            .map(|&(p, w)| {
+                let a = body(core, p as usize, [0.0, 0.0]);
+                let wall = &core.walls[w as usize];
+                let dist = (a.x[0] - wall.point[0]) * wall.normal[0]
+                    + (a.x[1] - wall.point[1]) * wall.normal[1];
+                let closing = if predict {
+                    -((a.v[0] - wall.velocity[0]) * wall.normal[0]
+                        + (a.v[1] - wall.velocity[1]) * wall.normal[1])
+                } else {
+                    0.0
+                };
+                S::N::scan_stiffness(kn, a.r - dist, closing, a.r, 1.0 / a.inv_m)
+            })
+            .collect()
+    }
+
+    /// Every gather entry's current stiffness from the lanes of the fixed-step scan and
+    /// from the scalar [`Engine::pair_stiffness`], for the tests.
+    #[cfg(test)]
+    pub(super) fn entry_stiffness_both(&self, core: &Core) -> (Vec<f64>, Vec<f64>) {
+        let kwall = self.wall_stiffness(core, false);
+        let lanes = entry_stiffness::<S>(core, &self.ij, &self.shift, &self.entries, &kwall);
+        let scalar = self
+            .entries
+            .iter()
+            .map(|&e| {
+                if e & WALL_BIT != 0 {
+                    kwall[(e & !WALL_BIT) as usize][1]
+                } else {
+                    self.pair_stiffness(core, (e >> 1) as usize, false)[1]
+                }
+            })
+            .collect();
+        (lanes, scalar)
     }
 
     pub(super) fn period_before_contact(
@@ -196,4 +243,122 @@ impl<S: Spec, const V: bool> Engine<S, V> {
             (i, partner, ratio)
         })
     }
+}
+
+/// The current normal stiffness of each gather entry of `ents` (a pair's in its own
+/// orientation, as `stiffness_of` in [`Engine::scan`] computes it with no closing
+/// speed; a wall's from `kwall`), in the entries' order.
+///
+/// `unsafe` here only calls a function compiled for instructions the processor may
+/// lack, right after asking the processor whether it has them, as the pair pass does.
+#[allow(unsafe_code)]
+fn entry_stiffness<S: Spec>(
+    core: &Core,
+    ij: &[[u32; 2]],
+    shift: &[u8],
+    ents: &[u32],
+    kwall: &[[f64; 2]],
+) -> Vec<f64> {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the processor has AVX-512F, checked on the line above.
+            return unsafe { entry_stiffness_avx512::<S>(core, ij, shift, ents, kwall) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor has AVX2, checked on the line above.
+            return unsafe { entry_stiffness_avx2::<S>(core, ij, shift, ents, kwall) };
+        }
+    }
+    entry_stiffness_generic::<S>(core, ij, shift, ents, kwall)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn entry_stiffness_avx512<S: Spec>(
+    core: &Core,
+    ij: &[[u32; 2]],
+    shift: &[u8],
+    ents: &[u32],
+    kwall: &[[f64; 2]],
+) -> Vec<f64> {
+    entry_stiffness_generic::<S>(core, ij, shift, ents, kwall)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn entry_stiffness_avx2<S: Spec>(
+    core: &Core,
+    ij: &[[u32; 2]],
+    shift: &[u8],
+    ents: &[u32],
+    kwall: &[[f64; 2]],
+) -> Vec<f64> {
+    entry_stiffness_generic::<S>(core, ij, shift, ents, kwall)
+}
+
+/// Lanes per block of [`entry_stiffness`].
+const SCAN_LANES: usize = 16;
+
+// Each lane index reads and writes several lane arrays at once.
+#[allow(clippy::needless_range_loop)]
+#[inline(always)]
+fn entry_stiffness_generic<S: Spec>(
+    core: &Core,
+    ij: &[[u32; 2]],
+    shift: &[u8],
+    ents: &[u32],
+    kwall: &[[f64; 2]],
+) -> Vec<f64> {
+    let kn = core.settings.law.kn;
+    let parts = &core.particles;
+    let n = parts.pos.len();
+    let (pos, radius) = (&parts.pos[..n], &parts.radius[..n]);
+    let shift = &shift[..ij.len()];
+    let shifts: [[f64; 2]; 9] =
+        std::array::from_fn(|c| geometry::shift_vector(c as u8, core.settings.len));
+    let mut out = Vec::with_capacity(ents.len());
+    let (mut ax, mut ay, mut bx, mut by) = (
+        [0.0f64; SCAN_LANES],
+        [0.0; SCAN_LANES],
+        [0.0; SCAN_LANES],
+        [0.0; SCAN_LANES],
+    );
+    let (mut ar, mut br) = ([1.0f64; SCAN_LANES], [1.0f64; SCAN_LANES]);
+    let mut k = [0.0f64; SCAN_LANES];
+    for block in ents.chunks(SCAN_LANES) {
+        for (l, &e) in block.iter().enumerate() {
+            if e & WALL_BIT != 0 {
+                // A wall's lane computes a pair of unit disks at the origin, unused.
+                (ax[l], ay[l], bx[l], by[l], ar[l], br[l]) = (0.0, 0.0, 0.0, 0.0, 1.0, 1.0);
+                continue;
+            }
+            let p = (e >> 1) as usize;
+            let [i, j] = ij[p];
+            let (i, j) = (i as usize, j as usize);
+            let s = shifts[shift[p] as usize];
+            // `body`'s `+ 0.0` and `+ s`, as `stiffness_of` reads them.
+            let (xi, xj) = (pos[i], pos[j]);
+            ax[l] = xi[0] + 0.0;
+            ay[l] = xi[1] + 0.0;
+            bx[l] = xj[0] + s[0];
+            by[l] = xj[1] + s[1];
+            ar[l] = radius[i];
+            br[l] = radius[j];
+        }
+        for l in 0..SCAN_LANES {
+            let dx = [bx[l] - ax[l], by[l] - ay[l]];
+            let d = (dx[0] * dx[0] + dx[1] * dx[1]).sqrt();
+            let rstar = ar[l] * br[l] / (ar[l] + br[l]);
+            k[l] = S::N::scan_stiffness(kn, ar[l] + br[l] - d, 0.0, rstar, 0.0)[1];
+        }
+        for (l, &e) in block.iter().enumerate() {
+            out.push(if e & WALL_BIT != 0 {
+                kwall[(e & !WALL_BIT) as usize][1]
+            } else {
+                k[l]
+            });
+        }
+    }
+    out
 }
