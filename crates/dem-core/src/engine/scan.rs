@@ -45,17 +45,13 @@ impl<S: Spec, const V: bool> Engine<S, V> {
             .map(|c| {
                 let mut best = (f64::INFINITY, 0usize, f64::INFINITY, 0usize, 0.0f64);
                 let (lo, hi) = (c * CHUNK, ((c + 1) * CHUNK).min(n));
-                let first = self.offsets[lo] as usize;
-                // With a fixed step, the current stiffness of each of the chunk's
-                // entries first, 16 at a time in vector registers (the same
-                // expressions as `stiffness_of`, so the same bits), then summed per
-                // particle in the entries' order as before.
-                let kact = if predict {
-                    Vec::new()
-                } else {
-                    let ents = &self.entries[first..self.offsets[hi] as usize];
-                    entry_stiffness::<S>(core, &self.ij, &self.shift, ents, kwall)
-                };
+                let (first, end) = (self.offsets[lo] as usize, self.offsets[hi] as usize);
+                // With a fixed step, the current stiffness of the chunk's gather entries
+                // is computed a window at a time, 16 entries at once in vector
+                // registers (the expressions of `pair_stiffness`, so the same bits),
+                // then summed per particle in the entries' order as before.
+                let mut window = [0.0f64; SCAN_WINDOW];
+                let (mut w0, mut w1) = (first, first);
                 for i in lo..hi {
                     let m = 1.0 / core.particles.inv_mass[i];
                     let (mut k_pred, mut k_act) = (0.0f64, 0.0f64);
@@ -71,8 +67,19 @@ impl<S: Spec, const V: bool> Engine<S, V> {
                             k_act += k[1];
                         }
                     } else {
-                        for &k in &kact[e0 - first..e1 - first] {
-                            k_act += k;
+                        for idx in e0..e1 {
+                            if idx >= w1 {
+                                (w0, w1) = (idx, (idx + SCAN_WINDOW).min(end));
+                                entry_stiffness::<S>(
+                                    core,
+                                    &self.ij,
+                                    &self.shift,
+                                    &self.entries[w0..w1],
+                                    kwall,
+                                    &mut window[..w1 - w0],
+                                );
+                            }
+                            k_act += window[idx - w0];
                         }
                     }
                     if predict {
@@ -171,7 +178,15 @@ impl<S: Spec, const V: bool> Engine<S, V> {
     #[cfg(test)]
     pub(super) fn entry_stiffness_both(&self, core: &Core) -> (Vec<f64>, Vec<f64>) {
         let kwall = self.wall_stiffness(core, false);
-        let lanes = entry_stiffness::<S>(core, &self.ij, &self.shift, &self.entries, &kwall);
+        let mut lanes = vec![0.0; self.entries.len()];
+        entry_stiffness::<S>(
+            core,
+            &self.ij,
+            &self.shift,
+            &self.entries,
+            &kwall,
+            &mut lanes,
+        );
         let scalar = self
             .entries
             .iter()
@@ -245,9 +260,9 @@ impl<S: Spec, const V: bool> Engine<S, V> {
     }
 }
 
-/// The current normal stiffness of each gather entry of `ents` (a pair's in its own
-/// orientation, as `stiffness_of` in [`Engine::scan`] computes it with no closing
-/// speed; a wall's from `kwall`), in the entries' order.
+/// The current normal stiffness of each gather entry of `ents` into `out` (of the same
+/// length): a pair's in its own orientation, as [`Engine::pair_stiffness`] computes
+/// it without prediction; a wall's from `kwall`.
 ///
 /// `unsafe` here only calls a function compiled for instructions the processor may
 /// lack, right after asking the processor whether it has them, as the pair pass does.
@@ -258,19 +273,22 @@ fn entry_stiffness<S: Spec>(
     shift: &[u8],
     ents: &[u32],
     kwall: &[[f64; 2]],
-) -> Vec<f64> {
+    out: &mut [f64],
+) {
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx512f") {
             // SAFETY: the processor has AVX-512F, checked on the line above.
-            return unsafe { entry_stiffness_avx512::<S>(core, ij, shift, ents, kwall) };
+            unsafe { entry_stiffness_avx512::<S>(core, ij, shift, ents, kwall, out) };
+            return;
         }
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the processor has AVX2, checked on the line above.
-            return unsafe { entry_stiffness_avx2::<S>(core, ij, shift, ents, kwall) };
+            unsafe { entry_stiffness_avx2::<S>(core, ij, shift, ents, kwall, out) };
+            return;
         }
     }
-    entry_stiffness_generic::<S>(core, ij, shift, ents, kwall)
+    entry_stiffness_generic::<S>(core, ij, shift, ents, kwall, out)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -281,8 +299,9 @@ fn entry_stiffness_avx512<S: Spec>(
     shift: &[u8],
     ents: &[u32],
     kwall: &[[f64; 2]],
-) -> Vec<f64> {
-    entry_stiffness_generic::<S>(core, ij, shift, ents, kwall)
+    out: &mut [f64],
+) {
+    entry_stiffness_generic::<S>(core, ij, shift, ents, kwall, out)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -293,12 +312,16 @@ fn entry_stiffness_avx2<S: Spec>(
     shift: &[u8],
     ents: &[u32],
     kwall: &[[f64; 2]],
-) -> Vec<f64> {
-    entry_stiffness_generic::<S>(core, ij, shift, ents, kwall)
+    out: &mut [f64],
+) {
+    entry_stiffness_generic::<S>(core, ij, shift, ents, kwall, out)
 }
 
 /// Lanes per block of [`entry_stiffness`].
 const SCAN_LANES: usize = 16;
+
+/// Entries per call of [`entry_stiffness`] in the scan (2 KiB on the stack, no heap).
+const SCAN_WINDOW: usize = 256;
 
 // Each lane index reads and writes several lane arrays at once.
 #[allow(clippy::needless_range_loop)]
@@ -309,7 +332,9 @@ fn entry_stiffness_generic<S: Spec>(
     shift: &[u8],
     ents: &[u32],
     kwall: &[[f64; 2]],
-) -> Vec<f64> {
+    out: &mut [f64],
+) {
+    assert_eq!(ents.len(), out.len(), "one stiffness per entry");
     let kn = core.settings.law.kn;
     let parts = &core.particles;
     let n = parts.pos.len();
@@ -317,7 +342,6 @@ fn entry_stiffness_generic<S: Spec>(
     let shift = &shift[..ij.len()];
     let shifts: [[f64; 2]; 9] =
         std::array::from_fn(|c| geometry::shift_vector(c as u8, core.settings.len));
-    let mut out = Vec::with_capacity(ents.len());
     let (mut ax, mut ay, mut bx, mut by) = (
         [0.0f64; SCAN_LANES],
         [0.0; SCAN_LANES],
@@ -326,7 +350,7 @@ fn entry_stiffness_generic<S: Spec>(
     );
     let (mut ar, mut br) = ([1.0f64; SCAN_LANES], [1.0f64; SCAN_LANES]);
     let mut k = [0.0f64; SCAN_LANES];
-    for block in ents.chunks(SCAN_LANES) {
+    for (block, out) in ents.chunks(SCAN_LANES).zip(out.chunks_mut(SCAN_LANES)) {
         for (l, &e) in block.iter().enumerate() {
             if e & WALL_BIT != 0 {
                 // A wall's lane computes a pair of unit disks at the origin, unused.
@@ -352,13 +376,12 @@ fn entry_stiffness_generic<S: Spec>(
             let rstar = ar[l] * br[l] / (ar[l] + br[l]);
             k[l] = S::N::scan_stiffness(kn, ar[l] + br[l] - d, 0.0, rstar, 0.0)[1];
         }
-        for (l, &e) in block.iter().enumerate() {
-            out.push(if e & WALL_BIT != 0 {
+        for (l, (&e, o)) in block.iter().zip(out.iter_mut()).enumerate() {
+            *o = if e & WALL_BIT != 0 {
                 kwall[(e & !WALL_BIT) as usize][1]
             } else {
                 k[l]
-            });
+            };
         }
     }
-    out
 }
