@@ -1476,11 +1476,12 @@ mod tests {
     /// With a fixed step the scan sums each entry's current stiffness computed in
     /// vector lanes; with an automatic one it reads them from the per-pair buffer of
     /// the scalar code. Every entry's stiffness must be the scalar one, bit for bit
-    /// (a change of one rounding in R* fails it), and both scans the same critical
-    /// step and particle, on a polydisperse packing with periodic pairs (x) and wall
+    /// (a change of one rounding in R* fails it), every pair's predicted and current
+    /// stiffness from the automatic scan's lanes the scalar ones, and both scans the
+    /// same critical step and particle, on a polydisperse packing with periodic pairs (x) and wall
     /// contacts (y), for Hertz and the linear model.
     #[test]
-    fn fixed_step_scan_lanes_give_the_scalar_stiffnesses_and_critical_step() {
+    fn scan_lanes_give_the_scalar_stiffnesses_and_critical_step() {
         for model in [ContactModel::Hertz, ContactModel::Linear] {
             let mut scene = dense_periodic_packing(24, 20, 0.3, true);
             // Radii 0.0049-0.0051 m, so that R* differs from pair to pair.
@@ -1510,6 +1511,17 @@ mod tests {
             }
             // Entries of every kind: pairs touching, pairs apart (stiffness 0), walls.
             assert!(scalar.iter().any(|&k| k > 0.0) && scalar.contains(&0.0));
+            let (lanes, scalar) = sim.engine.predicted_stiffness_both(&sim.core);
+            assert_eq!(lanes.len(), scalar.len());
+            for (k, (a, b)) in lanes.iter().zip(&scalar).enumerate() {
+                assert_eq!(
+                    a.map(f64::to_bits),
+                    b.map(f64::to_bits),
+                    "{model:?}, pair {k}"
+                );
+            }
+            // Pairs whose prediction differs from the current stiffness (closing).
+            assert!(scalar.iter().any(|k| k[0] > k[1]));
             let fixed = sim.engine.dt_scan(&sim.core);
             sim.core.settings.time_step = TimeStep::Auto {
                 factor: 0.2,

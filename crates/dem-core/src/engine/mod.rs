@@ -92,6 +92,10 @@ pub(crate) trait ContactEngine: Send + Sync {
     /// from the scalar code, for the tests.
     #[cfg(test)]
     fn entry_stiffness_both(&self, core: &Core) -> (Vec<f64>, Vec<f64>);
+    /// Every pair's predicted and current stiffness from the automatic-step scan's
+    /// lanes and from the scalar code, for the tests.
+    #[cfg(test)]
+    fn predicted_stiffness_both(&self, core: &Core) -> (Vec<[f64; 2]>, Vec<[f64; 2]>);
 }
 
 /// The Verlet lists of an engine and the per-pair state they carry, in the engine's
@@ -260,6 +264,11 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
     #[cfg(test)]
     fn entry_stiffness_both(&self, core: &Core) -> (Vec<f64>, Vec<f64>) {
         Engine::entry_stiffness_both(self, core)
+    }
+
+    #[cfg(test)]
+    fn predicted_stiffness_both(&self, core: &Core) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
+        Engine::predicted_stiffness_both(self, core)
     }
 
     fn heap_bytes(&self) -> usize {

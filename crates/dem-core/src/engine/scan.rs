@@ -28,12 +28,15 @@ impl<S: Spec, const V: bool> Engine<S, V> {
         // With an automatic step each pair's predicted stiffness takes a fifth root,
         // so it is computed once per pair into a buffer (16 bytes per pair, only in
         // such runs); with a fixed step the square roots are cheaper than the buffer.
+        // The buffer's inputs (distance, normal, closing speed, masses) are computed
+        // 16 pairs at a time in vector registers, the fifth roots one by one.
         let kbuf: Vec<[f64; 2]> = if predict {
-            (0..self.ij.len())
-                .into_par_iter()
-                .with_min_len(CHUNK)
-                .map(stiffness_of)
-                .collect()
+            let mut kbuf = vec![[0.0; 2]; self.ij.len()];
+            kbuf.par_chunks_mut(CHUNK).enumerate().for_each(|(c, out)| {
+                let pairs = c * CHUNK..c * CHUNK + out.len();
+                predicted_stiffness::<S>(core, &self.ij[pairs.clone()], &self.shift[pairs], out);
+            });
+            kbuf
         } else {
             Vec::new()
         };
@@ -171,6 +174,18 @@ impl<S: Spec, const V: bool> Engine<S, V> {
                 S::N::scan_stiffness(kn, a.r - dist, closing, a.r, 1.0 / a.inv_m)
             })
             .collect()
+    }
+
+    /// Every pair's `[k_pred, k_act]` from the lanes of the automatic-step scan and from
+    /// the scalar [`Engine::pair_stiffness`], for the tests.
+    #[cfg(test)]
+    pub(super) fn predicted_stiffness_both(&self, core: &Core) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
+        let mut lanes = vec![[0.0; 2]; self.ij.len()];
+        predicted_stiffness::<S>(core, &self.ij, &self.shift, &mut lanes);
+        let scalar = (0..self.ij.len())
+            .map(|k| self.pair_stiffness(core, k, true))
+            .collect();
+        (lanes, scalar)
     }
 
     /// Every gather entry's current stiffness from the lanes of the fixed-step scan and
@@ -382,6 +397,117 @@ fn entry_stiffness_generic<S: Spec>(
             } else {
                 k[l]
             };
+        }
+    }
+}
+
+/// `[k_pred, k_act]` of each pair of `ij` (with its `shift`) into `out`, as
+/// [`Engine::pair_stiffness`] computes them with prediction: the inputs of
+/// `scan_stiffness` in vector registers, 16 pairs at a time, then `scan_stiffness`
+/// itself pair by pair (Hertz's prediction takes a fifth root).
+///
+/// `unsafe` here only calls a function compiled for instructions the processor may
+/// lack, right after asking the processor whether it has them.
+#[allow(unsafe_code)]
+fn predicted_stiffness<S: Spec>(core: &Core, ij: &[[u32; 2]], shift: &[u8], out: &mut [[f64; 2]]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the processor has AVX-512F, checked on the line above.
+            unsafe { predicted_stiffness_avx512::<S>(core, ij, shift, out) };
+            return;
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor has AVX2, checked on the line above.
+            unsafe { predicted_stiffness_avx2::<S>(core, ij, shift, out) };
+            return;
+        }
+    }
+    predicted_stiffness_generic::<S>(core, ij, shift, out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn predicted_stiffness_avx512<S: Spec>(
+    core: &Core,
+    ij: &[[u32; 2]],
+    shift: &[u8],
+    out: &mut [[f64; 2]],
+) {
+    predicted_stiffness_generic::<S>(core, ij, shift, out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn predicted_stiffness_avx2<S: Spec>(
+    core: &Core,
+    ij: &[[u32; 2]],
+    shift: &[u8],
+    out: &mut [[f64; 2]],
+) {
+    predicted_stiffness_generic::<S>(core, ij, shift, out)
+}
+
+// Each lane index reads and writes several lane arrays at once.
+#[allow(clippy::needless_range_loop)]
+#[inline(always)]
+fn predicted_stiffness_generic<S: Spec>(
+    core: &Core,
+    ij: &[[u32; 2]],
+    shift: &[u8],
+    out: &mut [[f64; 2]],
+) {
+    assert!(
+        ij.len() == shift.len() && ij.len() == out.len(),
+        "one stiffness per pair"
+    );
+    let kn = core.settings.law.kn;
+    let parts = &core.particles;
+    let n = parts.pos.len();
+    let (pos, vel, radius, inv_mass) = (
+        &parts.pos[..n],
+        &parts.vel[..n],
+        &parts.radius[..n],
+        &parts.inv_mass[..n],
+    );
+    let shifts: [[f64; 2]; 9] =
+        std::array::from_fn(|c| geometry::shift_vector(c as u8, core.settings.len));
+    const L: usize = SCAN_LANES;
+    let (mut ax, mut ay, mut bx, mut by) = ([0.0f64; L], [0.0; L], [0.0; L], [0.0; L]);
+    let (mut avx, mut avy, mut bvx, mut bvy) = ([0.0f64; L], [0.0; L], [0.0; L], [0.0; L]);
+    let (mut ar, mut br, mut aim, mut bim) = ([1.0f64; L], [1.0; L], [1.0; L], [1.0; L]);
+    let (mut delta, mut closing, mut rstar, mut meff) = ([0.0f64; L], [0.0; L], [0.0; L], [0.0; L]);
+    for ((ij, sh), out) in ij.chunks(L).zip(shift.chunks(L)).zip(out.chunks_mut(L)) {
+        for l in 0..ij.len() {
+            let [i, j] = ij[l];
+            let (i, j) = (i as usize, j as usize);
+            let s = shifts[sh[l] as usize];
+            // `body`'s `+ 0.0` and `+ s`, as `pair_stiffness` reads them.
+            let (xi, xj) = (pos[i], pos[j]);
+            ax[l] = xi[0] + 0.0;
+            ay[l] = xi[1] + 0.0;
+            bx[l] = xj[0] + s[0];
+            by[l] = xj[1] + s[1];
+            (avx[l], avy[l]) = (vel[i][0], vel[i][1]);
+            (bvx[l], bvy[l]) = (vel[j][0], vel[j][1]);
+            (ar[l], br[l]) = (radius[i], radius[j]);
+            (aim[l], bim[l]) = (inv_mass[i], inv_mass[j]);
+        }
+        for l in 0..L {
+            let dx = [bx[l] - ax[l], by[l] - ay[l]];
+            let d = (dx[0] * dx[0] + dx[1] * dx[1]).sqrt();
+            rstar[l] = ar[l] * br[l] / (ar[l] + br[l]);
+            let nrm = if d > 0.0 {
+                [dx[0] / d, dx[1] / d]
+            } else {
+                [1.0, 0.0]
+            };
+            closing[l] = (avx[l] - bvx[l]) * nrm[0] + (avy[l] - bvy[l]) * nrm[1];
+            meff[l] = 1.0 / (aim[l] + bim[l]);
+            delta[l] = ar[l] + br[l] - d;
+        }
+        for (l, o) in out.iter_mut().enumerate() {
+            *o = S::N::scan_stiffness(kn, delta[l], closing[l], rstar[l], meff[l]);
         }
     }
 }
