@@ -142,7 +142,7 @@ fn pair_chunk_scalar<S: Spec, const V: bool>(c: PairChunk<'_, S>, ctx: &StepCtx)
 /// `unsafe` here only calls a function compiled for instructions the processor may
 /// lack, right after asking the processor whether it has them (the library's other
 /// `unsafe`, outside the tests, are the same dispatch in the time-step scan's
-/// `entry_stiffness` and the allocator call of [`crate::memory`]).
+/// `with_vector_isa` and the allocator call of [`crate::memory`]).
 #[allow(unsafe_code)]
 fn pair_chunk_lanes<S: Spec, const V: bool>(c: PairChunk<'_, S>, hdt: f64) -> PassChunk {
     #[cfg(target_arch = "x86_64")]

@@ -22,9 +22,6 @@ impl<S: Spec, const V: bool> Engine<S, V> {
         // is computed in the pair's own orientation (the same bits seen from either
         // disk) and summed per particle over the CSR entries in their fixed order.
         let predict = matches!(core.settings.time_step, TimeStep::Auto { .. });
-        // `closing` is 0 when nothing is predicted: the first number is then the
-        // current stiffness too, and unused.
-        let stiffness_of = |k: usize| self.pair_stiffness(core, k, predict);
         // With an automatic step each pair's predicted stiffness takes a fifth root,
         // so it is computed once per pair into a buffer (16 bytes per pair, only in
         // such runs); with a fixed step the square roots are cheaper than the buffer.
@@ -34,15 +31,16 @@ impl<S: Spec, const V: bool> Engine<S, V> {
             let mut kbuf = vec![[0.0; 2]; self.ij.len()];
             kbuf.par_chunks_mut(CHUNK).enumerate().for_each(|(c, out)| {
                 let pairs = c * CHUNK..c * CHUNK + out.len();
-                predicted_stiffness::<S>(core, &self.ij[pairs.clone()], &self.shift[pairs], out);
+                let input = ScanInput::new(core, &self.ij[pairs.clone()], &self.shift[pairs]);
+                predicted_stiffness::<S>(&input, out);
             });
             kbuf
         } else {
             Vec::new()
         };
-        let kpair = |k: usize| -> [f64; 2] { if predict { kbuf[k] } else { stiffness_of(k) } };
+        let input = ScanInput::new(core, &self.ij, &self.shift);
         let kwall = self.wall_stiffness(core, predict);
-        let (kpair, kwall) = (&kpair, &kwall);
+        let (kbuf, kwall, input) = (&kbuf, &kwall, &input);
         let chunks: Vec<(f64, usize, f64, usize, f64)> = (0..n.div_ceil(CHUNK))
             .into_par_iter()
             .map(|c| {
@@ -51,7 +49,7 @@ impl<S: Spec, const V: bool> Engine<S, V> {
                 let (first, end) = (self.offsets[lo] as usize, self.offsets[hi] as usize);
                 // With a fixed step, the current stiffness of the chunk's gather entries
                 // is computed a window at a time, 16 entries at once in vector
-                // registers (the expressions of `pair_stiffness`, so the same bits),
+                // registers (the expressions of `pair_stiffness`, the same bits),
                 // then summed per particle in the entries' order as before.
                 let mut window = [0.0f64; SCAN_WINDOW];
                 let (mut w0, mut w1) = (first, first);
@@ -64,7 +62,7 @@ impl<S: Spec, const V: bool> Engine<S, V> {
                             let k = if e & WALL_BIT != 0 {
                                 kwall[(e & !WALL_BIT) as usize]
                             } else {
-                                kpair((e >> 1) as usize)
+                                kbuf[(e >> 1) as usize]
                             };
                             k_pred += k[0];
                             k_act += k[1];
@@ -74,9 +72,7 @@ impl<S: Spec, const V: bool> Engine<S, V> {
                             if idx >= w1 {
                                 (w0, w1) = (idx, (idx + SCAN_WINDOW).min(end));
                                 entry_stiffness::<S>(
-                                    core,
-                                    &self.ij,
-                                    &self.shift,
+                                    input,
                                     &self.entries[w0..w1],
                                     kwall,
                                     &mut window[..w1 - w0],
@@ -127,10 +123,12 @@ impl<S: Spec, const V: bool> Engine<S, V> {
         scan
     }
 
-    /// `[k_pred, k_act]` of disk pair `k` (see [`Engine::scan`]): the normal stiffness
-    /// at the overlap its closing speed would reach (`predict`; otherwise the current
-    /// one, the same number) and at the current overlap, in the pair's own orientation.
-    #[inline(always)]
+    /// `[k_pred, k_act]` of disk pair `k` (see [`Engine::scan`]), one pair at a time:
+    /// the normal stiffness at the overlap its closing speed would reach (`predict`;
+    /// otherwise the current one, the same number) and at the current overlap, in the
+    /// pair's own orientation. The scan's lanes compute the same expressions; this is
+    /// the reference the tests hold them to, bit for bit.
+    #[cfg(test)]
     fn pair_stiffness(&self, core: &Core, k: usize, predict: bool) -> [f64; 2] {
         let kn = core.settings.law.kn;
         let stiffness = S::N::scan_stiffness;
@@ -181,7 +179,7 @@ impl<S: Spec, const V: bool> Engine<S, V> {
     #[cfg(test)]
     pub(super) fn predicted_stiffness_both(&self, core: &Core) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
         let mut lanes = vec![[0.0; 2]; self.ij.len()];
-        predicted_stiffness::<S>(core, &self.ij, &self.shift, &mut lanes);
+        predicted_stiffness::<S>(&ScanInput::new(core, &self.ij, &self.shift), &mut lanes);
         let scalar = (0..self.ij.len())
             .map(|k| self.pair_stiffness(core, k, true))
             .collect();
@@ -194,14 +192,8 @@ impl<S: Spec, const V: bool> Engine<S, V> {
     pub(super) fn entry_stiffness_both(&self, core: &Core) -> (Vec<f64>, Vec<f64>) {
         let kwall = self.wall_stiffness(core, false);
         let mut lanes = vec![0.0; self.entries.len()];
-        entry_stiffness::<S>(
-            core,
-            &self.ij,
-            &self.shift,
-            &self.entries,
-            &kwall,
-            &mut lanes,
-        );
+        let input = ScanInput::new(core, &self.ij, &self.shift);
+        entry_stiffness::<S>(&input, &self.entries, &kwall, &mut lanes);
         let scalar = self
             .entries
             .iter()
@@ -275,121 +267,138 @@ impl<S: Spec, const V: bool> Engine<S, V> {
     }
 }
 
-/// The current normal stiffness of each gather entry of `ents` into `out` (of the same
-/// length): a pair's in its own orientation, as [`Engine::pair_stiffness`] computes
-/// it without prediction; a wall's from `kwall`.
-///
-/// `unsafe` here only calls a function compiled for instructions the processor may
-/// lack, right after asking the processor whether it has them, as the pair pass does.
-#[allow(unsafe_code)]
-fn entry_stiffness<S: Spec>(
-    core: &Core,
-    ij: &[[u32; 2]],
-    shift: &[u8],
-    ents: &[u32],
-    kwall: &[[f64; 2]],
-    out: &mut [f64],
-) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the processor has AVX-512F, checked on the line above.
-            unsafe { entry_stiffness_avx512::<S>(core, ij, shift, ents, kwall, out) };
-            return;
-        }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the processor has AVX2, checked on the line above.
-            unsafe { entry_stiffness_avx2::<S>(core, ij, shift, ents, kwall, out) };
-            return;
+/// What the scan's lanes read, cut once per scan: the particle arrays to the particle
+/// count, the pair arrays, and the nine periodic shifts as `shift_vector` gives them.
+#[derive(Clone, Copy)]
+struct ScanInput<'a> {
+    kn: f64,
+    pos: &'a [[f64; 2]],
+    vel: &'a [[f64; 2]],
+    radius: &'a [f64],
+    inv_mass: &'a [f64],
+    ij: &'a [[u32; 2]],
+    shift: &'a [u8],
+    shifts: [[f64; 2]; 9],
+}
+
+impl<'a> ScanInput<'a> {
+    fn new(core: &'a Core, ij: &'a [[u32; 2]], shift: &'a [u8]) -> Self {
+        let p = &core.particles;
+        let n = p.pos.len();
+        ScanInput {
+            kn: core.settings.law.kn,
+            pos: &p.pos[..n],
+            vel: &p.vel[..n],
+            radius: &p.radius[..n],
+            inv_mass: &p.inv_mass[..n],
+            ij,
+            shift: &shift[..ij.len()],
+            shifts: std::array::from_fn(|c| geometry::shift_vector(c as u8, core.settings.len)),
         }
     }
-    entry_stiffness_generic::<S>(core, ij, shift, ents, kwall, out)
+
+    /// Pair `k`'s particles, the first one's position (`+ 0.0`) and the second's
+    /// shifted to the image the first meets, as `body` gives them to
+    /// [`Engine::pair_stiffness`].
+    #[inline(always)]
+    fn pair(&self, k: usize) -> (usize, usize, [f64; 2], [f64; 2]) {
+        let [i, j] = self.ij[k];
+        let (i, j) = (i as usize, j as usize);
+        let s = self.shifts[self.shift[k] as usize];
+        let (xi, xj) = (self.pos[i], self.pos[j]);
+        (
+            i,
+            j,
+            [xi[0] + 0.0, xi[1] + 0.0],
+            [xj[0] + s[0], xj[1] + s[1]],
+        )
+    }
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-fn entry_stiffness_avx512<S: Spec>(
-    core: &Core,
-    ij: &[[u32; 2]],
-    shift: &[u8],
-    ents: &[u32],
-    kwall: &[[f64; 2]],
-    out: &mut [f64],
-) {
-    entry_stiffness_generic::<S>(core, ij, shift, ents, kwall, out)
+/// Runs `$generic::<S>(args)` compiled for AVX-512 or AVX2 where the processor has
+/// them, for the scan's lanes (as the pair pass does for its own).
+///
+/// `unsafe` here only calls a function compiled for instructions the processor may
+/// lack, right after asking the processor whether it has them.
+macro_rules! with_vector_isa {
+    ($name:ident => $generic:ident ($($arg:ident: $ty:ty),*)) => {
+        #[allow(unsafe_code)]
+        fn $name<S: Spec>($($arg: $ty),*) {
+            #[cfg(target_arch = "x86_64")]
+            {
+                #[target_feature(enable = "avx512f")]
+                fn avx512<S: Spec>($($arg: $ty),*) {
+                    $generic::<S>($($arg),*)
+                }
+                #[target_feature(enable = "avx2")]
+                fn avx2<S: Spec>($($arg: $ty),*) {
+                    $generic::<S>($($arg),*)
+                }
+                if std::arch::is_x86_feature_detected!("avx512f") {
+                    // SAFETY: the processor has AVX-512F, checked on the line above.
+                    return unsafe { avx512::<S>($($arg),*) };
+                }
+                if std::arch::is_x86_feature_detected!("avx2") {
+                    // SAFETY: the processor has AVX2, checked on the line above.
+                    return unsafe { avx2::<S>($($arg),*) };
+                }
+            }
+            $generic::<S>($($arg),*)
+        }
+    };
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn entry_stiffness_avx2<S: Spec>(
-    core: &Core,
-    ij: &[[u32; 2]],
-    shift: &[u8],
-    ents: &[u32],
-    kwall: &[[f64; 2]],
-    out: &mut [f64],
-) {
-    entry_stiffness_generic::<S>(core, ij, shift, ents, kwall, out)
-}
+// The current normal stiffness of each gather entry of `ents` into `out` (of the same
+// length): a pair's in its own orientation, as `Engine::pair_stiffness` computes it
+// without prediction; a wall's from `kwall`.
+with_vector_isa!(entry_stiffness => entry_stiffness_generic(
+    input: &ScanInput<'_>, ents: &[u32], kwall: &[[f64; 2]], out: &mut [f64]
+));
 
-/// Lanes per block of [`entry_stiffness`].
+// `[k_pred, k_act]` of each pair of `input` into `out`, as `Engine::pair_stiffness`
+// computes them with prediction: the inputs of `scan_stiffness` in vector registers,
+// 16 pairs at a time, then `scan_stiffness` itself pair by pair (Hertz's prediction
+// takes a fifth root).
+with_vector_isa!(predicted_stiffness => predicted_stiffness_generic(
+    input: &ScanInput<'_>, out: &mut [[f64; 2]]
+));
+
+/// Lanes per block of the scan's vector passes.
 const SCAN_LANES: usize = 16;
 
-/// Entries per call of [`entry_stiffness`] in the scan (2 KiB on the stack, no heap).
+/// Entries per call of `entry_stiffness` in the scan (2 KiB on the stack, no heap).
 const SCAN_WINDOW: usize = 256;
 
 // Each lane index reads and writes several lane arrays at once.
 #[allow(clippy::needless_range_loop)]
 #[inline(always)]
 fn entry_stiffness_generic<S: Spec>(
-    core: &Core,
-    ij: &[[u32; 2]],
-    shift: &[u8],
+    input: &ScanInput<'_>,
     ents: &[u32],
     kwall: &[[f64; 2]],
     out: &mut [f64],
 ) {
     assert_eq!(ents.len(), out.len(), "one stiffness per entry");
-    let kn = core.settings.law.kn;
-    let parts = &core.particles;
-    let n = parts.pos.len();
-    let (pos, radius) = (&parts.pos[..n], &parts.radius[..n]);
-    let shift = &shift[..ij.len()];
-    let shifts: [[f64; 2]; 9] =
-        std::array::from_fn(|c| geometry::shift_vector(c as u8, core.settings.len));
-    let (mut ax, mut ay, mut bx, mut by) = (
-        [0.0f64; SCAN_LANES],
-        [0.0; SCAN_LANES],
-        [0.0; SCAN_LANES],
-        [0.0; SCAN_LANES],
-    );
-    let (mut ar, mut br) = ([1.0f64; SCAN_LANES], [1.0f64; SCAN_LANES]);
-    let mut k = [0.0f64; SCAN_LANES];
-    for (block, out) in ents.chunks(SCAN_LANES).zip(out.chunks_mut(SCAN_LANES)) {
+    const L: usize = SCAN_LANES;
+    let (mut ax, mut ay, mut bx, mut by) = ([0.0f64; L], [0.0; L], [0.0; L], [0.0; L]);
+    let (mut ar, mut br) = ([1.0f64; L], [1.0f64; L]);
+    let mut k = [0.0f64; L];
+    for (block, out) in ents.chunks(L).zip(out.chunks_mut(L)) {
         for (l, &e) in block.iter().enumerate() {
             if e & WALL_BIT != 0 {
                 // A wall's lane computes a pair of unit disks at the origin, unused.
                 (ax[l], ay[l], bx[l], by[l], ar[l], br[l]) = (0.0, 0.0, 0.0, 0.0, 1.0, 1.0);
                 continue;
             }
-            let p = (e >> 1) as usize;
-            let [i, j] = ij[p];
-            let (i, j) = (i as usize, j as usize);
-            let s = shifts[shift[p] as usize];
-            // `body`'s `+ 0.0` and `+ s`, as `stiffness_of` reads them.
-            let (xi, xj) = (pos[i], pos[j]);
-            ax[l] = xi[0] + 0.0;
-            ay[l] = xi[1] + 0.0;
-            bx[l] = xj[0] + s[0];
-            by[l] = xj[1] + s[1];
-            ar[l] = radius[i];
-            br[l] = radius[j];
+            let (i, j, xa, xb) = input.pair((e >> 1) as usize);
+            (ax[l], ay[l], bx[l], by[l]) = (xa[0], xa[1], xb[0], xb[1]);
+            (ar[l], br[l]) = (input.radius[i], input.radius[j]);
         }
-        for l in 0..SCAN_LANES {
+        for l in 0..L {
             let dx = [bx[l] - ax[l], by[l] - ay[l]];
             let d = (dx[0] * dx[0] + dx[1] * dx[1]).sqrt();
             let rstar = ar[l] * br[l] / (ar[l] + br[l]);
-            k[l] = S::N::scan_stiffness(kn, ar[l] + br[l] - d, 0.0, rstar, 0.0)[1];
+            k[l] = S::N::scan_stiffness(input.kn, ar[l] + br[l] - d, 0.0, rstar, 0.0)[1];
         }
         for (l, (&e, o)) in block.iter().zip(out.iter_mut()).enumerate() {
             *o = if e & WALL_BIT != 0 {
@@ -401,97 +410,24 @@ fn entry_stiffness_generic<S: Spec>(
     }
 }
 
-/// `[k_pred, k_act]` of each pair of `ij` (with its `shift`) into `out`, as
-/// [`Engine::pair_stiffness`] computes them with prediction: the inputs of
-/// `scan_stiffness` in vector registers, 16 pairs at a time, then `scan_stiffness`
-/// itself pair by pair (Hertz's prediction takes a fifth root).
-///
-/// `unsafe` here only calls a function compiled for instructions the processor may
-/// lack, right after asking the processor whether it has them.
-#[allow(unsafe_code)]
-fn predicted_stiffness<S: Spec>(core: &Core, ij: &[[u32; 2]], shift: &[u8], out: &mut [[f64; 2]]) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the processor has AVX-512F, checked on the line above.
-            unsafe { predicted_stiffness_avx512::<S>(core, ij, shift, out) };
-            return;
-        }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the processor has AVX2, checked on the line above.
-            unsafe { predicted_stiffness_avx2::<S>(core, ij, shift, out) };
-            return;
-        }
-    }
-    predicted_stiffness_generic::<S>(core, ij, shift, out)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-fn predicted_stiffness_avx512<S: Spec>(
-    core: &Core,
-    ij: &[[u32; 2]],
-    shift: &[u8],
-    out: &mut [[f64; 2]],
-) {
-    predicted_stiffness_generic::<S>(core, ij, shift, out)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn predicted_stiffness_avx2<S: Spec>(
-    core: &Core,
-    ij: &[[u32; 2]],
-    shift: &[u8],
-    out: &mut [[f64; 2]],
-) {
-    predicted_stiffness_generic::<S>(core, ij, shift, out)
-}
-
 // Each lane index reads and writes several lane arrays at once.
 #[allow(clippy::needless_range_loop)]
 #[inline(always)]
-fn predicted_stiffness_generic<S: Spec>(
-    core: &Core,
-    ij: &[[u32; 2]],
-    shift: &[u8],
-    out: &mut [[f64; 2]],
-) {
-    assert!(
-        ij.len() == shift.len() && ij.len() == out.len(),
-        "one stiffness per pair"
-    );
-    let kn = core.settings.law.kn;
-    let parts = &core.particles;
-    let n = parts.pos.len();
-    let (pos, vel, radius, inv_mass) = (
-        &parts.pos[..n],
-        &parts.vel[..n],
-        &parts.radius[..n],
-        &parts.inv_mass[..n],
-    );
-    let shifts: [[f64; 2]; 9] =
-        std::array::from_fn(|c| geometry::shift_vector(c as u8, core.settings.len));
+fn predicted_stiffness_generic<S: Spec>(input: &ScanInput<'_>, out: &mut [[f64; 2]]) {
+    assert_eq!(input.ij.len(), out.len(), "one stiffness per pair");
     const L: usize = SCAN_LANES;
     let (mut ax, mut ay, mut bx, mut by) = ([0.0f64; L], [0.0; L], [0.0; L], [0.0; L]);
     let (mut avx, mut avy, mut bvx, mut bvy) = ([0.0f64; L], [0.0; L], [0.0; L], [0.0; L]);
     let (mut ar, mut br, mut aim, mut bim) = ([1.0f64; L], [1.0; L], [1.0; L], [1.0; L]);
     let (mut delta, mut closing, mut rstar, mut meff) = ([0.0f64; L], [0.0; L], [0.0; L], [0.0; L]);
-    for ((ij, sh), out) in ij.chunks(L).zip(shift.chunks(L)).zip(out.chunks_mut(L)) {
-        for l in 0..ij.len() {
-            let [i, j] = ij[l];
-            let (i, j) = (i as usize, j as usize);
-            let s = shifts[sh[l] as usize];
-            // `body`'s `+ 0.0` and `+ s`, as `pair_stiffness` reads them.
-            let (xi, xj) = (pos[i], pos[j]);
-            ax[l] = xi[0] + 0.0;
-            ay[l] = xi[1] + 0.0;
-            bx[l] = xj[0] + s[0];
-            by[l] = xj[1] + s[1];
-            (avx[l], avy[l]) = (vel[i][0], vel[i][1]);
-            (bvx[l], bvy[l]) = (vel[j][0], vel[j][1]);
-            (ar[l], br[l]) = (radius[i], radius[j]);
-            (aim[l], bim[l]) = (inv_mass[i], inv_mass[j]);
+    for (c, out) in out.chunks_mut(L).enumerate() {
+        for l in 0..out.len() {
+            let (i, j, xa, xb) = input.pair(c * L + l);
+            (ax[l], ay[l], bx[l], by[l]) = (xa[0], xa[1], xb[0], xb[1]);
+            let (vi, vj) = (input.vel[i], input.vel[j]);
+            (avx[l], avy[l], bvx[l], bvy[l]) = (vi[0], vi[1], vj[0], vj[1]);
+            (ar[l], br[l]) = (input.radius[i], input.radius[j]);
+            (aim[l], bim[l]) = (input.inv_mass[i], input.inv_mass[j]);
         }
         for l in 0..L {
             let dx = [bx[l] - ax[l], by[l] - ay[l]];
@@ -507,7 +443,7 @@ fn predicted_stiffness_generic<S: Spec>(
             delta[l] = ar[l] + br[l] - d;
         }
         for (l, o) in out.iter_mut().enumerate() {
-            *o = S::N::scan_stiffness(kn, delta[l], closing[l], rstar[l], meff[l]);
+            *o = S::N::scan_stiffness(input.kn, delta[l], closing[l], rstar[l], meff[l]);
         }
     }
 }
