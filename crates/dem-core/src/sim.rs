@@ -866,6 +866,14 @@ impl Simulation {
                 reason: "a pair refers to a particle or wall that does not exist",
             });
         }
+        // The gather index finds a particle's pairs as i by this order.
+        if l.pairs.iter().any(|&[i, j]| i >= j) || l.pairs.windows(2).any(|w| w[0][0] > w[1][0]) {
+            return Err(DemError::InvalidParameter {
+                field: "state.lists",
+                value: format!("{np} pairs"),
+                reason: "pairs must be listed by their first particle, with i < j, as the engine builds them",
+            });
+        }
         let mut walls = s.walls.clone();
         for (w, r) in walls.iter_mut().zip(&s.wall_ref_points) {
             w.ref_point = *r;

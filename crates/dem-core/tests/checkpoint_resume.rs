@@ -240,6 +240,44 @@ fn a_rotation_free_state_with_torques_is_rejected() {
     }
 }
 
+/// A particle's pairs as `i` are found by the pair list's order (sorted by the first
+/// particle, `i < j`, as a rebuild leaves it), so a checkpoint whose list breaks it is
+/// refused by name instead of gathering the wrong slots.
+#[test]
+fn a_checkpoint_with_its_pairs_out_of_order_is_rejected() {
+    let positions: Vec<[f64; 2]> = (0..10).map(|i| [0.0099 * i as f64, 0.0]).collect();
+    let n = positions.len();
+    let mut sim = Simulation::new(dem_core::Scene::new(positions, vec![0.005; n])).unwrap();
+    sim.run(10).unwrap();
+    let state = sim.state();
+    assert!(state.lists.pairs.len() >= 3, "{:?}", state.lists.pairs);
+    Simulation::from_state(state.clone()).expect("the engine's own state is accepted");
+    let swapped = |s: &mut dem_core::SimState| {
+        let l = &mut s.lists;
+        l.pairs.swap(0, 2);
+        l.pair_shift.swap(0, 2);
+        l.pair_force.swap(0, 2);
+        l.pair_torque.swap(0, 2);
+        l.pair_history.swap(0, 2);
+        l.pair_normal_force.swap(0, 2);
+    };
+    let flipped = |s: &mut dem_core::SimState| {
+        let p = &mut s.lists.pairs[1];
+        *p = [p[1], p[0]];
+    };
+    for edit in [swapped as fn(&mut dem_core::SimState), flipped] {
+        let mut edited = state.clone();
+        edit(&mut edited);
+        match Simulation::from_state(edited) {
+            Err(dem_core::DemError::InvalidParameter { field, reason, .. }) => {
+                assert_eq!(field, "state.lists");
+                assert!(reason.contains("first particle"), "{reason}");
+            }
+            other => panic!("expected the list to be rejected, got {other:?}"),
+        }
+    }
+}
+
 /// Forces are summed from the contact list on demand, not stored: they are zero before
 /// the first step, are the ones the step integrated, and a checkpoint whose forces
 /// disagree with its own lists is refused by name.

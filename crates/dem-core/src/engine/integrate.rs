@@ -8,7 +8,7 @@ use rayon::prelude::*;
 use super::{CHUNK, Engine};
 use crate::contact::{PairForce, Spec, Store2, WallSlotOf};
 use crate::error::{DemError, Result};
-use crate::geometry::WALL_BIT;
+use crate::geometry::{Entry, GatherRef};
 use crate::state::{Core, Particles};
 
 /// Sums of one chunk of the integration pass.
@@ -36,16 +36,15 @@ fn sign(v: f64) -> f64 {
 }
 
 /// Net force (contacts and gravity `m g`) and contact torque (0 without rotation) on
-/// particle `i` of `offsets` and `inv_mass` (the whole arrays, or a chunk's share of
-/// both: `offsets` holds one entry more), summed from the slots of the last pair pass in the gather
-/// index's fixed order. The integration and [`ContactEngine::net_forces`] both call
+/// particle `i` of `gather` and `inv_mass` (the whole index and array, or a chunk's
+/// share of both), summed from the slots of the last pair pass in the gather index's
+/// fixed order. The integration and [`ContactEngine::net_forces`] both call
 /// it, so the forces a user reads are the bits that moved the particle; they are not
 /// stored per particle (24 bytes per particle, and their writes each step).
 #[inline(always)]
 pub(super) fn net_force<S: Spec>(
     i: usize,
-    offsets: &[u32],
-    entries: &[u32],
+    gather: GatherRef<'_>,
     slots: &[PairForce<S::Q>],
     wslots: &[WallSlotOf<S>],
     inv_mass: &[f64],
@@ -53,20 +52,20 @@ pub(super) fn net_force<S: Spec>(
 ) -> ([f64; 2], f64) {
     let mut f = [0.0f64; 2];
     let mut t = 0.0f64;
-    for &e in &entries[offsets[i] as usize..offsets[i + 1] as usize] {
-        if e & WALL_BIT != 0 {
-            let s = &wslots[(e & !WALL_BIT) as usize];
+    gather.visit(i, |e| match e {
+        Entry::Wall(q) => {
+            let s = &wslots[q];
             f[0] += s.f[0];
             f[1] += s.f[1];
             if S::ROTATION {
                 t += s.t;
             }
-        } else {
-            let s = &slots[(e >> 1) as usize];
+        }
+        Entry::Pair { k, side } => {
+            let s = &slots[k];
             // The j side gets the opposite force: flipping the sign bit is exact, and
-            // `a + (-b)` is `a - b` bit for bit, so this branch-free sum is the
-            // branching one's (the side bit is data, and mispredicted).
-            let side = (e & 1) as usize;
+            // `a + (-b)` is `a - b` bit for bit (`visit` calls this with a constant
+            // side in each of its loops, so the flip is compiled away).
             let flip = (side as u64) << 63;
             f[0] += f64::from_bits(s.f[0].to_bits() ^ flip);
             f[1] += f64::from_bits(s.f[1].to_bits() ^ flip);
@@ -76,7 +75,7 @@ pub(super) fn net_force<S: Spec>(
                 t += s.q.get()[side];
             }
         }
-    }
+    });
     let m = 1.0 / inv_mass[i];
     f[0] += m * g[0];
     f[1] += m * g[1];
@@ -134,7 +133,7 @@ impl<S: Spec, const V: bool> Engine<S, V> {
                 (0..n_chunks).map(|_| &mut [][..]).collect()
             };
             let (inv_mass, inv_inertia, ref_pos) = (&*inv_mass, &*inv_inertia, &*ref_pos);
-            let (offsets, entries) = (&self.offsets, &self.entries);
+            let gather = self.gather.view();
             let (slots, wslots) = (&self.slots, &self.wslots);
             let chunks: Vec<IntChunk> = (
                 pos.par_chunks_mut(CHUNK),
@@ -151,14 +150,13 @@ impl<S: Spec, const V: bool> Engine<S, V> {
                     // so that the compiler knows each index in bounds from the loop.
                     let (base, len) = (c * CHUNK, pos.len());
                     let (vel, spin, angle) = (&mut vel[..len], &mut spin[..len], &mut angle[..len]);
-                    let offsets = &offsets[base..=base + len];
+                    let gather = gather.chunk(base, len);
                     let inv_mass = &inv_mass[base..base + len];
                     let inv_inertia = &inv_inertia[base..base + len];
                     let ref_pos = &ref_pos[base..base + len];
                     for k in 0..len {
                         let i = base + k;
-                        let (f, t) =
-                            net_force::<S>(k, offsets, entries, slots, wslots, inv_mass, g);
+                        let (f, t) = net_force::<S>(k, gather, slots, wslots, inv_mass, g);
                         let im = inv_mass[k];
                         let m = 1.0 / im;
                         acc.unbalanced += (f[0] * f[0] + f[1] * f[1]).sqrt();

@@ -24,6 +24,7 @@ mod walls;
 
 use crate::contact::{Body, PairForce, RollOf, Spec, StepCtx, WallSlotOf};
 use crate::error::{Partner, Result};
+use crate::geometry::Gather;
 use crate::state::{Core, StepStats};
 
 /// Fixed chunk length of every parallel loop (independent of the thread count).
@@ -147,8 +148,8 @@ pub(crate) struct Engine<S: Spec, const V: bool> {
     roll: Vec<RollOf<S>>,
     wp: Vec<(u32, u32)>,
     wslots: Vec<WallSlotOf<S>>,
-    offsets: Vec<u32>,
-    entries: Vec<u32>,
+    /// Which pair slots each particle's net force sums, in their fixed order.
+    gather: Gather,
 }
 
 impl<S: Spec, const V: bool> Engine<S, V> {
@@ -161,8 +162,7 @@ impl<S: Spec, const V: bool> Engine<S, V> {
             roll: Vec::new(),
             wp: Vec::new(),
             wslots: Vec::new(),
-            offsets: vec![0],
-            entries: Vec::new(),
+            gather: Gather::default(),
         }
     }
 }
@@ -280,6 +280,6 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
             + self.roll.capacity() * size_of::<RollOf<S>>()
             + self.wp.capacity() * size_of::<(u32, u32)>()
             + self.wslots.capacity() * size_of::<WallSlotOf<S>>()
-            + (self.offsets.capacity() + self.entries.capacity()) * 4
+            + self.gather.heap_bytes()
     }
 }

@@ -5,7 +5,7 @@
 use super::{Engine, ListState};
 use crate::contact::rolling::RollingModel;
 use crate::contact::{PairForce, RollOf, Spec, Store1, Store2, WallSlotOf};
-use crate::geometry;
+use crate::geometry::{self, Gather};
 use crate::state::Core;
 
 /// A pair's histories kept across a list rebuild: `(i, j, image, tangential,
@@ -51,8 +51,11 @@ impl<S: Spec, const V: bool> Engine<S, V> {
         // gather index and the pair forces go first, and the keys take exactly the
         // room they need: held beside the old lists, or grown by doubling, they
         // would set a run's peak memory.
-        self.offsets = Vec::new();
-        self.entries = Vec::new();
+        self.gather = Gather {
+            first: Vec::new(),
+            offsets: Vec::new(),
+            entries: Vec::new(),
+        };
         self.slots = Vec::new();
         // A pair's histories: tangential, and rolling (zero-sized without it).
         let mut old: Vec<OldPair<S>> = Vec::new();
@@ -180,9 +183,7 @@ impl<S: Spec, const V: bool> Engine<S, V> {
         drop(old);
         drop(old_w);
         self.slots = vec![PairForce::default(); self.ij.len()];
-        let (offsets, entries) = geometry::gather_index(n, &self.ij, &self.wp);
-        self.offsets = offsets;
-        self.entries = entries;
+        self.gather = Gather::new(n, &self.ij, &self.wp);
         core.particles.ref_pos.clone_from(&core.particles.pos);
         for w in core.walls.iter_mut() {
             w.ref_point = w.point;
@@ -264,8 +265,6 @@ impl<S: Spec, const V: bool> Engine<S, V> {
                 s
             })
             .collect();
-        let (offsets, entries) = geometry::gather_index(n, &self.ij, &self.wp);
-        self.offsets = offsets;
-        self.entries = entries;
+        self.gather = Gather::new(n, &self.ij, &self.wp);
     }
 }

@@ -118,8 +118,7 @@ impl<S: Spec, const V: bool> Engine<S, V> {
             .map(|i| {
                 net_force::<S>(
                     i,
-                    &self.offsets,
-                    &self.entries,
+                    self.gather.view(),
                     &self.slots,
                     &self.wslots,
                     &core.particles.inv_mass,

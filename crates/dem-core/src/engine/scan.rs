@@ -9,7 +9,7 @@ use crate::contact::Spec;
 use crate::contact::geometry as cgeom;
 use crate::contact::normal::NormalModel;
 use crate::error::Partner;
-use crate::geometry::{self, WALL_BIT};
+use crate::geometry::{self, Entry, WALL_BIT};
 use crate::scene::TimeStep;
 use crate::state::Core;
 
@@ -20,7 +20,7 @@ impl<S: Spec, const V: bool> Engine<S, V> {
         // overlap its closing speed would reach (all of the pair's relative kinetic
         // energy stored in the spring), `k_act` at the current one. A pair's stiffness
         // is computed in the pair's own orientation (the same bits seen from either
-        // disk) and summed per particle over the CSR entries in their fixed order.
+        // disk) and summed per particle in the gather index's fixed order.
         let predict = matches!(core.settings.time_step, TimeStep::Auto { .. });
         // With an automatic step each pair's predicted stiffness takes a fifth root,
         // so it is computed once per pair into a buffer (16 bytes per pair, only in
@@ -41,42 +41,39 @@ impl<S: Spec, const V: bool> Engine<S, V> {
         let input = ScanInput::new(core, &self.ij, &self.shift);
         let kwall = self.wall_stiffness(core, predict);
         let (kbuf, kwall, input) = (&kbuf, &kwall, &input);
+        let g = self.gather.view();
         let chunks: Vec<(f64, usize, f64, usize, f64)> = (0..n.div_ceil(CHUNK))
             .into_par_iter()
             .map(|c| {
                 let mut best = (f64::INFINITY, 0usize, f64::INFINITY, 0usize, 0.0f64);
                 let (lo, hi) = (c * CHUNK, ((c + 1) * CHUNK).min(n));
-                let (first, end) = (self.offsets[lo] as usize, self.offsets[hi] as usize);
                 // With a fixed step, the current stiffness of the chunk's gather entries
                 // is computed a window at a time, 16 entries at once in vector
                 // registers (the expressions of `pair_stiffness`, the same bits),
-                // then summed per particle in the entries' order as before.
+                // then summed per particle in the gather's order. `idx` counts the
+                // chunk's entries in that order (`GatherRef::start`).
                 let mut window = [0.0f64; SCAN_WINDOW];
-                let (mut w0, mut w1) = (first, first);
+                let mut ents = [0u32; SCAN_WINDOW];
+                let (mut w0, mut w1) = (g.start(lo), g.start(lo));
                 for i in lo..hi {
                     let m = 1.0 / core.particles.inv_mass[i];
                     let (mut k_pred, mut k_act) = (0.0f64, 0.0f64);
-                    let (e0, e1) = (self.offsets[i] as usize, self.offsets[i + 1] as usize);
+                    let (e0, e1) = (g.start(i), g.start(i + 1));
                     if predict {
-                        for &e in &self.entries[e0..e1] {
-                            let k = if e & WALL_BIT != 0 {
-                                kwall[(e & !WALL_BIT) as usize]
-                            } else {
-                                kbuf[(e >> 1) as usize]
+                        g.visit(i, |e| {
+                            let k = match e {
+                                Entry::Pair { k, .. } => kbuf[k],
+                                Entry::Wall(q) => kwall[q],
                             };
                             k_pred += k[0];
                             k_act += k[1];
-                        }
+                        });
                     } else {
                         for idx in e0..e1 {
                             if idx >= w1 {
-                                (w0, w1) = (idx, (idx + SCAN_WINDOW).min(end));
-                                entry_stiffness::<S>(
-                                    input,
-                                    &self.entries[w0..w1],
-                                    kwall,
-                                    &mut window[..w1 - w0],
-                                );
+                                let c = g.fill(i, idx - e0, hi, &mut ents);
+                                (w0, w1) = (idx, idx + c);
+                                entry_stiffness::<S>(input, &ents[..c], kwall, &mut window[..c]);
                             }
                             k_act += window[idx - w0];
                         }
@@ -191,17 +188,20 @@ impl<S: Spec, const V: bool> Engine<S, V> {
     #[cfg(test)]
     pub(super) fn entry_stiffness_both(&self, core: &Core) -> (Vec<f64>, Vec<f64>) {
         let kwall = self.wall_stiffness(core, false);
-        let mut lanes = vec![0.0; self.entries.len()];
+        let g = self.gather.view();
+        let n = core.n();
+        let mut ents = vec![0u32; g.start(n)];
+        assert_eq!(g.fill(0, 0, n, &mut ents), ents.len());
+        let mut lanes = vec![0.0; ents.len()];
         let input = ScanInput::new(core, &self.ij, &self.shift);
-        entry_stiffness::<S>(&input, &self.entries, &kwall, &mut lanes);
-        let scalar = self
-            .entries
+        entry_stiffness::<S>(&input, &ents, &kwall, &mut lanes);
+        let scalar = ents
             .iter()
             .map(|&e| {
                 if e & WALL_BIT != 0 {
                     kwall[(e & !WALL_BIT) as usize][1]
                 } else {
-                    self.pair_stiffness(core, (e >> 1) as usize, false)[1]
+                    self.pair_stiffness(core, e as usize, false)[1]
                 }
             })
             .collect();
@@ -348,9 +348,10 @@ macro_rules! with_vector_isa {
     };
 }
 
-// The current normal stiffness of each gather entry of `ents` into `out` (of the same
-// length): a pair's in its own orientation, as `Engine::pair_stiffness` computes it
-// without prediction; a wall's from `kwall`.
+// The current normal stiffness of each entry of `ents` (a pair's index, or
+// `WALL_BIT | q`, as `GatherRef::fill` writes them) into `out` (of the same length): a
+// pair's in its own orientation, as `Engine::pair_stiffness` computes it without
+// prediction; a wall's from `kwall`.
 with_vector_isa!(entry_stiffness => entry_stiffness_generic(
     input: &ScanInput<'_>, ents: &[u32], kwall: &[[f64; 2]], out: &mut [f64]
 ));
@@ -390,7 +391,7 @@ fn entry_stiffness_generic<S: Spec>(
                 (ax[l], ay[l], bx[l], by[l], ar[l], br[l]) = (0.0, 0.0, 0.0, 0.0, 1.0, 1.0);
                 continue;
             }
-            let (i, j, xa, xb) = input.pair((e >> 1) as usize);
+            let (i, j, xa, xb) = input.pair(e as usize);
             (ax[l], ay[l], bx[l], by[l]) = (xa[0], xa[1], xb[0], xb[1]);
             (ar[l], br[l]) = (input.radius[i], input.radius[j]);
         }

@@ -310,43 +310,171 @@ pub(crate) fn wall_pairs(
         .collect()
 }
 
-/// The gather index: for each particle the entries of its pairs, in pair order.
-/// A disk-pair entry is `p << 1 | side` (side 1 when the particle is the pair's j),
-/// a wall-pair entry is `WALL_BIT | q`.
-pub(crate) fn gather_index(
-    n: usize,
-    pairs: &[[u32; 2]],
-    wall_pairs: &[(u32, u32)],
-) -> (Vec<u32>, Vec<u32>) {
-    let mut offsets = vec![0u32; n + 1];
-    for &[i, j] in pairs {
-        offsets[i as usize + 1] += 1;
-        offsets[j as usize + 1] += 1;
+/// The gather index: where each particle's net force comes from, in a fixed order.
+///
+/// The pair list is sorted by its first particle, so the pairs in which a particle is
+/// `i` are one range of it (`first[k]..first[k + 1]`), not listed again. Its pairs as
+/// `j`, then its wall pairs, are `entries[offsets[k]..offsets[k + 1]]`: a disk-pair
+/// entry is the pair's index, a wall entry `WALL_BIT | q`. [`GatherRef::visit`] goes
+/// through a particle's j sides, its i sides and its walls, each in list order: the
+/// pair list's own order (every pair in which a particle is `j` comes before those in
+/// which it is `i`, as `i < j`), then the walls. Listing the i sides as entries too
+/// took 4 bytes more per pair.
+#[derive(Debug, Clone)]
+pub(crate) struct Gather {
+    pub first: Vec<u32>,
+    pub offsets: Vec<u32>,
+    pub entries: Vec<u32>,
+}
+
+impl Default for Gather {
+    fn default() -> Self {
+        Gather {
+            first: vec![0],
+            offsets: vec![0],
+            entries: Vec::new(),
+        }
     }
-    for &(i, _) in wall_pairs {
-        offsets[i as usize + 1] += 1;
+}
+
+/// One contribution to a particle's net force.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Entry {
+    /// Disk pair `k`, the particle on its `side` (0 as `i`, 1 as `j`).
+    Pair { k: usize, side: usize },
+    /// Wall pair `q`.
+    Wall(usize),
+}
+
+/// A view of a [`Gather`], or of one chunk of particles' share of it (its `first`
+/// and `offsets` cut to the chunk, indexed from 0; `entries` whole).
+#[derive(Clone, Copy)]
+pub(crate) struct GatherRef<'a> {
+    first: &'a [u32],
+    offsets: &'a [u32],
+    entries: &'a [u32],
+}
+
+impl Gather {
+    /// Builds the index of `n` particles' `pairs` (sorted by their first particle,
+    /// `i < j`) and `wall_pairs`.
+    pub fn new(n: usize, pairs: &[[u32; 2]], wall_pairs: &[(u32, u32)]) -> Self {
+        debug_assert!(
+            pairs.windows(2).all(|w| w[0][0] <= w[1][0]) && pairs.iter().all(|p| p[0] < p[1]),
+            "the pair list is sorted by its first particle, i < j"
+        );
+        let mut first = vec![0u32; n + 1];
+        let mut offsets = vec![0u32; n + 1];
+        for &[i, j] in pairs {
+            first[i as usize + 1] += 1;
+            offsets[j as usize + 1] += 1;
+        }
+        for &(i, _) in wall_pairs {
+            offsets[i as usize + 1] += 1;
+        }
+        for k in 0..n {
+            first[k + 1] += first[k];
+            offsets[k + 1] += offsets[k];
+        }
+        // `offsets[k]` (k's start) serves as k's fill cursor, so no second array is
+        // needed (a copy set the peak memory of a rebuild). Filled, it holds k's end,
+        // k + 1's start: shifting up by one puts every start back.
+        let mut entries = vec![0u32; offsets[n] as usize];
+        for (p, &[_, j]) in pairs.iter().enumerate() {
+            entries[offsets[j as usize] as usize] = p as u32;
+            offsets[j as usize] += 1;
+        }
+        for (q, &(i, _)) in wall_pairs.iter().enumerate() {
+            entries[offsets[i as usize] as usize] = WALL_BIT | q as u32;
+            offsets[i as usize] += 1;
+        }
+        offsets.copy_within(0..n, 1);
+        offsets[0] = 0;
+        Gather {
+            first,
+            offsets,
+            entries,
+        }
     }
-    for k in 0..n {
-        offsets[k + 1] += offsets[k];
+
+    pub fn view(&self) -> GatherRef<'_> {
+        GatherRef {
+            first: &self.first,
+            offsets: &self.offsets,
+            entries: &self.entries,
+        }
     }
-    // `offsets[k]` (k's start) serves as k's fill cursor, so no second array is
-    // needed (a copy set the peak memory of a rebuild). Filled, it holds k's end,
-    // k + 1's start: shifting up by one puts every start back.
-    let mut entries = vec![0u32; offsets[n] as usize];
-    for (p, &[i, j]) in pairs.iter().enumerate() {
-        let p = p as u32;
-        entries[offsets[i as usize] as usize] = p << 1;
-        offsets[i as usize] += 1;
-        entries[offsets[j as usize] as usize] = (p << 1) | 1;
-        offsets[j as usize] += 1;
+
+    /// Bytes held.
+    pub fn heap_bytes(&self) -> usize {
+        (self.first.capacity() + self.offsets.capacity() + self.entries.capacity()) * 4
     }
-    for (q, &(i, _)) in wall_pairs.iter().enumerate() {
-        entries[offsets[i as usize] as usize] = WALL_BIT | q as u32;
-        offsets[i as usize] += 1;
+}
+
+impl<'a> GatherRef<'a> {
+    /// The share of particles `base..base + len`, indexed from 0.
+    pub fn chunk(self, base: usize, len: usize) -> Self {
+        GatherRef {
+            first: &self.first[base..=base + len],
+            offsets: &self.offsets[base..=base + len],
+            entries: self.entries,
+        }
     }
-    offsets.copy_within(0..n, 1);
-    offsets[0] = 0;
-    (offsets, entries)
+
+    /// Where particle `k`'s contributions start in the sequence of all of them, in
+    /// [`GatherRef::visit`]'s order.
+    #[inline(always)]
+    pub fn start(&self, k: usize) -> usize {
+        (self.offsets[k] + self.first[k]) as usize
+    }
+
+    /// Calls `f` on each of particle `k`'s contributions: its j sides, its i sides,
+    /// then its walls, each in list order.
+    #[inline(always)]
+    pub fn visit(&self, k: usize, mut f: impl FnMut(Entry)) {
+        let es = &self.entries[self.offsets[k] as usize..self.offsets[k + 1] as usize];
+        let nj = es
+            .iter()
+            .position(|&e| e & WALL_BIT != 0)
+            .unwrap_or(es.len());
+        for &e in &es[..nj] {
+            f(Entry::Pair {
+                k: e as usize,
+                side: 1,
+            });
+        }
+        for p in self.first[k] as usize..self.first[k + 1] as usize {
+            f(Entry::Pair { k: p, side: 0 });
+        }
+        for &e in &es[nj..] {
+            f(Entry::Wall((e & !WALL_BIT) as usize));
+        }
+    }
+
+    /// Writes the contributions of particles `p..hi`, from particle `p`'s `skip`-th on,
+    /// into `out` (a pair as its index, a wall as `WALL_BIT | q`) until it is full;
+    /// returns how many it wrote.
+    pub fn fill(&self, p: usize, skip: usize, hi: usize, out: &mut [u32]) -> usize {
+        let mut n = 0;
+        for q in p..hi {
+            if n == out.len() {
+                break;
+            }
+            let mut seen = 0;
+            let from = if q == p { skip } else { 0 };
+            self.visit(q, |e| {
+                if seen >= from && n < out.len() {
+                    out[n] = match e {
+                        Entry::Pair { k, .. } => k as u32,
+                        Entry::Wall(w) => WALL_BIT | w as u32,
+                    };
+                    n += 1;
+                }
+                seen += 1;
+            });
+        }
+        n
+    }
 }
 
 fn spread_bits(mut v: u64) -> u64 {
@@ -467,12 +595,31 @@ mod tests {
     }
 
     #[test]
-    fn gather_index_lists_each_pair_on_both_sides() {
+    fn gather_lists_each_pair_on_both_sides_in_list_order() {
         let pairs = [[0, 1], [0, 2], [1, 2]];
-        let walls = [(2, 0)];
-        let (off, ent) = gather_index(3, &pairs, &walls);
-        assert_eq!(off, vec![0, 2, 4, 7]);
-        assert_eq!(ent, vec![0, 2, 1, 4, 3, 5, WALL_BIT]);
+        let walls = [(2, 0), (0, 1)];
+        let g = Gather::new(3, &pairs, &walls);
+        assert_eq!(g.first, vec![0, 2, 3, 3]);
+        assert_eq!(g.offsets, vec![0, 1, 2, 5]);
+        assert_eq!(g.entries, vec![WALL_BIT | 1, 0, 1, 2, WALL_BIT]);
+        let seen = |k: usize| {
+            let mut v = Vec::new();
+            g.view().visit(k, |e| v.push(e));
+            v
+        };
+        let pair = |k, side| Entry::Pair { k, side };
+        assert_eq!(seen(0), vec![pair(0, 0), pair(1, 0), Entry::Wall(1)]);
+        assert_eq!(seen(1), vec![pair(0, 1), pair(2, 0)]);
+        assert_eq!(seen(2), vec![pair(1, 1), pair(2, 1), Entry::Wall(0)]);
+        // The contributions of every particle in sequence, cut anywhere.
+        let all = [0, 1, WALL_BIT | 1, 0, 2, 1, 2, WALL_BIT];
+        for (p, skip) in [(0, 0), (0, 2), (1, 1), (2, 0), (2, 3)] {
+            let mut out = [u32::MAX; 4];
+            let got = g.view().fill(p, skip, 3, &mut out);
+            let from = g.view().start(p) + skip;
+            let want = &all[from..(from + 4).min(all.len())];
+            assert_eq!(&out[..got], want, "{p} {skip}");
+        }
     }
 
     #[test]
