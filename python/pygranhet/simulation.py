@@ -500,6 +500,12 @@ class Simulation:
         contact-based analyses of :mod:`pygranhet.analysis` directly (with
         ``periodic=self.periodic`` when the contacts cross periodic sides).
 
+        ``forces`` are those the last step computed, before it moved the particles;
+        a disk pair's ``normal_force`` is their component along the unit normal from
+        the first particle to the second at the current positions, compression
+        positive (it differs from the contact law's value at the earlier positions by
+        the force's turn over one step, some 1e-7 relative).
+
         Across a periodic side, ``images[c]`` (M, 2 ints) is the shift in box lengths
         ``L`` of the image of ``pairs[c, 1]`` that ``pairs[c, 0]`` touches, and
         ``points[c]`` lies near the first particle (it may be just outside the box):

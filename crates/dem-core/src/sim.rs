@@ -761,7 +761,7 @@ impl Simulation {
             initial_energy: c.initial_energy,
             seed: self.seed,
             external_input_at_start: self.n_walls_moving_at_start,
-            lists: self.engine.export_lists(),
+            lists: self.engine.export_lists(&self.core),
         }
     }
 

@@ -400,7 +400,10 @@ fn a_crafted_checkpoint_is_refused_naming_what_is_wrong() {
 /// linear model with rolling resistance, whose datasets that version wrote only when
 /// set (`contact_model`, `damping_ratios`, `rolling`, `energy_rolling`, a fifth
 /// physics flag). Their final states read back bit for bit as the state a fresh run
-/// of the same scene ends in, and resume.
+/// of the same scene ends in, and resume. Only the pairs' normal forces differ: that
+/// build stored the kernel's, this one derives them from the force and the current
+/// normal (see `Contact::normal_force`), so they agree to the force's turn over the
+/// last step.
 #[test]
 fn format_version_3_files_read_into_the_same_state() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/positional-state");
@@ -420,13 +423,39 @@ fn format_version_3_files_read_into_the_same_state() {
                 assert!(state.iter().any(|n| n == vector), "{name}: {state:?}");
             }
         }
-        let old = RunFile::last_state(&path).unwrap();
+        let mut old = RunFile::last_state(&path).unwrap();
         let mut b = Biaxial::new(cfg.clone()).unwrap();
         while !b.is_done() {
             b.advance().unwrap();
         }
         let fresh = b.state();
         assert!(fresh.sim.step > 1000, "{name}: {}", fresh.sim.step);
+        // The last step moved pair k's two disks apart by (v_j - v_i) dt, which turns
+        // their unit normal by at most 2 |v_j - v_i| dt / d, with the distance d at
+        // least half the radii's sum (the overlap limit is far below): the stored
+        // normal force and the derived one differ by at most |f| times that, plus
+        // rounding (1e-12 |f|).
+        let (o, f) = (&old.sim, &fresh.sim);
+        let touching = f
+            .lists
+            .pair_force
+            .iter()
+            .filter(|p| **p != [0.0, 0.0])
+            .count();
+        assert!(touching > 50, "{name}: {touching} contacts");
+        for (k, &[i, j]) in f.lists.pairs.iter().enumerate() {
+            let (i, j) = (i as usize, j as usize);
+            let force = f.lists.pair_force[k];
+            let dv = [f.vel[j][0] - f.vel[i][0], f.vel[j][1] - f.vel[i][1]];
+            let turn = 2.0 * dv[0].hypot(dv[1]) * f.dt / (0.5 * (f.radius[i] + f.radius[j]));
+            let bound = force[0].hypot(force[1]) * (turn + 1e-12);
+            let (stored, derived) = (o.lists.pair_normal_force[k], f.lists.pair_normal_force[k]);
+            assert!(
+                (stored - derived).abs() <= bound,
+                "{name}: pair {k}: stored {stored} N, derived {derived} N, bound {bound} N"
+            );
+        }
+        old.sim.lists.pair_normal_force = f.lists.pair_normal_force.clone();
         assert_eq!(bits(&old), bits(&fresh), "{name}");
         assert_eq!(old.sim.law.rolling.is_some(), name == "linear_rolling");
         Biaxial::resume(cfg, old).unwrap();

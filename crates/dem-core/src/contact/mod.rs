@@ -201,15 +201,15 @@ pub(crate) struct Slot<H: Store2, Q: Store2, R: Store1 = Nothing> {
 
 /// What the engine keeps of a pair's [`Slot`] besides its histories (which it keeps
 /// in arrays of their own, so that a list rebuild can free these outputs first and a
-/// gather reads only them).
+/// gather reads only them): what the integration sums. The kernel's normal force is
+/// not kept (8 bytes per pair); users read the force's component along the current
+/// normal instead ([`crate::Contact::normal_force`]).
 #[derive(Clone, Copy, Default, Debug)]
 pub(crate) struct PairForce<Q: Store2> {
     /// Contact force on particle i (j gets the opposite), N.
     pub f: [f64; 2],
     /// Torques on i and j, N m.
     pub q: Q,
-    /// Normal force magnitude, N (0 when apart).
-    pub fn_mag: f64,
 }
 
 impl<Q: Store2> PairForce<Q> {
@@ -219,7 +219,6 @@ impl<Q: Store2> PairForce<Q> {
         PairForce {
             f: slot.f,
             q: slot.q,
-            fn_mag: slot.fn_mag,
         }
     }
 }

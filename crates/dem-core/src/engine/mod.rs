@@ -43,9 +43,14 @@ pub struct Contact {
     pub normal: [f64; 2],
     /// Overlap, m.
     pub overlap: f64,
-    /// Normal force magnitude, N (compression positive).
+    /// Normal force, N, compression positive: `-force . normal`, the component of the
+    /// force the last step computed along the normal at the current positions (the
+    /// step moved the particles after computing it; the kernel's own normal force at
+    /// the positions before, not stored, differs by the force's turn over one step).
+    /// For a wall contact, the kernel's normal force.
     pub normal_force: f64,
-    /// Tangential force on i, N.
+    /// Tangential force on i, N: `force + normal_force * normal`, perpendicular to
+    /// `normal` up to rounding.
     pub tangential_force: [f64; 2],
     /// Total contact force on i, N.
     pub force: [f64; 2],
@@ -72,7 +77,7 @@ pub(crate) struct DtScan {
 pub(crate) trait ContactEngine: Send + Sync {
     fn rebuild(&mut self, core: &mut Core);
     /// The Verlet lists and their slots, for a checkpoint.
-    fn export_lists(&self) -> ListState;
+    fn export_lists(&self, core: &Core) -> ListState;
     /// Restores lists taken with [`ContactEngine::export_lists`] for `n` particles
     /// (indices already checked against `n`).
     fn import_lists(&mut self, lists: &ListState, n: usize);
@@ -116,7 +121,9 @@ pub struct ListState {
     pub pair_torque: Vec<[f64; 2]>,
     /// Tangential history of `i` relative to `j`, m (zero without friction).
     pub pair_history: Vec<[f64; 2]>,
-    /// Normal force magnitude, N.
+    /// Normal force, N, as [`Contact::normal_force`] reports it: derived from
+    /// `pair_force` and the positions when the lists are taken, and not read back
+    /// (only its length is checked).
     pub pair_normal_force: Vec<f64>,
     /// Rolling displacement of `i` relative to `j`, m (empty without rolling
     /// resistance).
@@ -184,8 +191,8 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
         self.rebuild_lists(core);
     }
 
-    fn export_lists(&self) -> ListState {
-        self.lists()
+    fn export_lists(&self, core: &Core) -> ListState {
+        self.lists(core)
     }
 
     fn import_lists(&mut self, lists: &ListState, n: usize) {

@@ -192,14 +192,14 @@ impl<S: Spec, const V: bool> Engine<S, V> {
         core.clock.needs_rebuild = false;
     }
 
-    pub(super) fn lists(&self) -> ListState {
+    pub(super) fn lists(&self, core: &Core) -> ListState {
         ListState {
             pairs: self.ij.clone(),
             pair_shift: self.shift.clone(),
             pair_force: self.slots.iter().map(|s| s.f).collect(),
             pair_torque: self.slots.iter().map(|s| s.q.get()).collect(),
             pair_history: self.hist.iter().map(|h| h.get()).collect(),
-            pair_normal_force: self.slots.iter().map(|s| s.fn_mag).collect(),
+            pair_normal_force: self.pair_normal_forces(core),
             pair_rolling: if S::R::ON {
                 self.roll.iter().map(|r| r.get()).collect()
             } else {
@@ -223,9 +223,10 @@ impl<S: Spec, const V: bool> Engine<S, V> {
         self.shift.clone_from(&l.pair_shift);
         self.slots = (0..l.pairs.len())
             .map(|k| {
+                // The normal force is not state: it is the force's component
+                // along the current normal, derived when read.
                 let mut s = PairForce::<S::Q> {
                     f: l.pair_force[k],
-                    fn_mag: l.pair_normal_force[k],
                     ..Default::default()
                 };
                 s.q.set(l.pair_torque[k]);

@@ -265,7 +265,6 @@ fn pair_chunk_generic<S: Spec, const V: bool>(c: PairChunk<'_, S>, hdt: f64) -> 
             let slot = &mut slots[start + l];
             slot.f = [o.fx[l], o.fy[l]];
             slot.q.set([o.qi[l], o.qj[l]]);
-            slot.fn_mag = o.fnm[l];
             hist[start + l].set([o.hx[l], o.hy[l]]);
             if S::R::ON {
                 roll[start + l].set(rolled[l]);

@@ -3,7 +3,7 @@
 
 use super::integrate::net_force;
 use super::{Contact, Engine, body};
-use crate::contact::{Spec, Store2};
+use crate::contact::{Body, Spec, Store2};
 use crate::error::Partner;
 use crate::geometry;
 use crate::state::Core;
@@ -23,32 +23,64 @@ pub(super) fn key_lt(a: (u32, Partner), b: (u32, Partner)) -> bool {
     key_cmp(a, b) == std::cmp::Ordering::Less
 }
 
+/// The normal force of a contact force `f` on i along the unit normal `n` from i to
+/// its partner, compression positive: `-f . n`.
+fn normal_component(f: [f64; 2], n: [f64; 2]) -> f64 {
+    -(f[0] * n[0] + f[1] * n[1])
+}
+
 impl<S: Spec, const V: bool> Engine<S, V> {
+    /// Pair `k`'s bodies (j at the image i touches), the unit normal from i to j and
+    /// their distance at the current positions, as contacts are reported.
+    fn pair_frame(&self, core: &Core, k: usize) -> (Body, Body, [f64; 2], f64) {
+        let [i, j] = self.ij[k];
+        let s = geometry::shift_vector(self.shift[k], core.settings.len);
+        let (a, b) = (
+            body(core, i as usize, [0.0, 0.0]),
+            body(core, j as usize, s),
+        );
+        let dx = [b.x[0] - a.x[0], b.x[1] - a.x[1]];
+        let d = (dx[0] * dx[0] + dx[1] * dx[1]).sqrt();
+        let n = if d > 0.0 {
+            [dx[0] / d, dx[1] / d]
+        } else {
+            [1.0, 0.0]
+        };
+        (a, b, n, d)
+    }
+
+    /// Each pair's normal force as reported: its force's component along the normal
+    /// at the current positions (0 for a pair without force).
+    pub(super) fn pair_normal_forces(&self, core: &Core) -> Vec<f64> {
+        (0..self.ij.len())
+            .map(|k| {
+                let f = self.slots[k].f;
+                if f == [0.0, 0.0] {
+                    return 0.0;
+                }
+                normal_component(f, self.pair_frame(core, k).2)
+            })
+            .collect()
+    }
+
     pub(super) fn report_contacts(&self, core: &Core) -> Vec<Contact> {
         let mut out = Vec::new();
         for (k, &[i, j]) in self.ij.iter().enumerate() {
             let slot = &self.slots[k];
-            if slot.f == [0.0, 0.0] && slot.fn_mag == 0.0 {
+            // An apart pair's force is zero; a touching pair's is not (its normal
+            // part is its overlap's spring force, which is positive).
+            if slot.f == [0.0, 0.0] {
                 continue;
             }
             let s = geometry::shift_vector(self.shift[k], core.settings.len);
-            let (a, b) = (
-                body(core, i as usize, [0.0, 0.0]),
-                body(core, j as usize, s),
-            );
-            let dx = [b.x[0] - a.x[0], b.x[1] - a.x[1]];
-            let d = (dx[0] * dx[0] + dx[1] * dx[1]).sqrt();
-            let n = if d > 0.0 {
-                [dx[0] / d, dx[1] / d]
-            } else {
-                [1.0, 0.0]
-            };
+            let (a, b, n, d) = self.pair_frame(core, k);
             let overlap = a.r + b.r - d;
             let l = a.r - 0.5 * overlap;
-            let ft = [
-                slot.f[0] + slot.fn_mag * n[0],
-                slot.f[1] + slot.fn_mag * n[1],
-            ];
+            // The force the last pass computed, split along the normal and the
+            // tangent of the positions reported with it (the pass ran one step of
+            // motion earlier, and the kernel's own split is not stored).
+            let fn_mag = normal_component(slot.f, n);
+            let ft = [slot.f[0] + fn_mag * n[0], slot.f[1] + fn_mag * n[1]];
             let (sx, sy) = geometry::shift_offsets(self.shift[k]);
             let c = Contact {
                 i: core.particles.id[i as usize],
@@ -56,7 +88,7 @@ impl<S: Spec, const V: bool> Engine<S, V> {
                 point: [a.x[0] + l * n[0], a.x[1] + l * n[1]],
                 normal: n,
                 overlap,
-                normal_force: slot.fn_mag,
+                normal_force: fn_mag,
                 tangential_force: ft,
                 force: slot.f,
                 history: self.hist[k].get(),
