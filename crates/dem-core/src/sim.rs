@@ -1491,7 +1491,8 @@ mod tests {
     #[test]
     fn scan_lanes_give_the_scalar_stiffnesses_and_critical_step() {
         for model in [ContactModel::Hertz, ContactModel::Linear] {
-            let mut scene = dense_periodic_packing(24, 20, 0.3, true);
+            // 48 x 30 disks: three chunks of the scan, so that pairs cross chunks.
+            let mut scene = dense_periodic_packing(48, 30, 0.3, true);
             // Radii 0.0049-0.0051 m, so that R* differs from pair to pair.
             for (k, r) in scene.radii.iter_mut().enumerate() {
                 *r = 0.0049 + 0.0002 * ((k * 7919 % 101) as f64 / 100.0);
@@ -1530,6 +1531,17 @@ mod tests {
             }
             // Pairs whose prediction differs from the current stiffness (closing).
             assert!(scalar.iter().any(|k| k[0] > k[1]));
+            // Each particle's sum of the fixed-step scan, in its chunk with each pair
+            // computed once, against the scalar stiffnesses entry by entry.
+            let (lanes, scalar) = sim.engine.current_stiffness_both(&sim.core);
+            assert!(lanes.len() > 1024, "{} disks", lanes.len());
+            for (i, (a, b)) in lanes.iter().zip(&scalar).enumerate() {
+                assert_eq!(
+                    a.to_bits(),
+                    b.to_bits(),
+                    "{model:?}, particle {i}: {a} against {b}"
+                );
+            }
             let fixed = sim.engine.dt_scan(&sim.core);
             sim.core.settings.time_step = TimeStep::Auto {
                 factor: 0.2,

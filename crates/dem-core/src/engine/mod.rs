@@ -102,6 +102,10 @@ pub(crate) trait ContactEngine: Send + Sync {
     /// lanes and from the scalar code, for the tests.
     #[cfg(test)]
     fn predicted_stiffness_both(&self, core: &Core) -> (Vec<[f64; 2]>, Vec<[f64; 2]>);
+    /// Every particle's current stiffness sum from the fixed-step scan's chunks and
+    /// from the scalar code entry by entry, for the tests.
+    #[cfg(test)]
+    fn current_stiffness_both(&self, core: &Core) -> (Vec<f64>, Vec<f64>);
 }
 
 /// The Verlet lists of an engine and the per-pair state they carry, in the engine's
@@ -276,6 +280,11 @@ impl<S: Spec, const V: bool> ContactEngine for Engine<S, V> {
     #[cfg(test)]
     fn predicted_stiffness_both(&self, core: &Core) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
         Engine::predicted_stiffness_both(self, core)
+    }
+
+    #[cfg(test)]
+    fn current_stiffness_both(&self, core: &Core) -> (Vec<f64>, Vec<f64>) {
+        Engine::current_stiffness_both(self, core)
     }
 
     fn heap_bytes(&self) -> usize {

@@ -9,7 +9,7 @@ use crate::contact::Spec;
 use crate::contact::geometry as cgeom;
 use crate::contact::normal::NormalModel;
 use crate::error::Partner;
-use crate::geometry::{self, Entry, WALL_BIT};
+use crate::geometry::{self, Entry, GatherRef, WALL_BIT};
 use crate::scene::TimeStep;
 use crate::state::Core;
 
@@ -47,18 +47,15 @@ impl<S: Spec, const V: bool> Engine<S, V> {
             .map(|c| {
                 let mut best = (f64::INFINITY, 0usize, f64::INFINITY, 0usize, 0.0f64);
                 let (lo, hi) = (c * CHUNK, ((c + 1) * CHUNK).min(n));
-                // With a fixed step, the current stiffness of the chunk's gather entries
-                // is computed a window at a time, 16 entries at once in vector
-                // registers (the expressions of `pair_stiffness`, the same bits),
-                // then summed per particle in the gather's order. `idx` counts the
-                // chunk's entries in that order (`GatherRef::start`).
-                let mut window = [0.0f64; SCAN_WINDOW];
-                let mut ents = [0u32; SCAN_WINDOW];
-                let (mut w0, mut w1) = (g.start(lo), g.start(lo));
+                // With a fixed step, the current stiffness sums of the chunk's
+                // particles, each pair with both disks in the chunk computed once.
+                let mut k_sums = [0.0f64; CHUNK];
+                if !predict {
+                    current_stiffness_sums::<S>(input, g, kwall, lo, hi, &mut k_sums[..hi - lo]);
+                }
                 for i in lo..hi {
                     let m = 1.0 / core.particles.inv_mass[i];
-                    let (mut k_pred, mut k_act) = (0.0f64, 0.0f64);
-                    let (e0, e1) = (g.start(i), g.start(i + 1));
+                    let (mut k_pred, mut k_act) = (0.0f64, k_sums[i - lo]);
                     if predict {
                         g.visit(i, |e| {
                             let k = match e {
@@ -68,15 +65,6 @@ impl<S: Spec, const V: bool> Engine<S, V> {
                             k_pred += k[0];
                             k_act += k[1];
                         });
-                    } else {
-                        for idx in e0..e1 {
-                            if idx >= w1 {
-                                let c = g.fill(i, idx - e0, hi, &mut ents);
-                                (w0, w1) = (idx, idx + c);
-                                entry_stiffness::<S>(input, &ents[..c], kwall, &mut window[..c]);
-                            }
-                            k_act += window[idx - w0];
-                        }
                     }
                     if predict {
                         let tp = (m / k_pred).sqrt();
@@ -203,6 +191,34 @@ impl<S: Spec, const V: bool> Engine<S, V> {
                 } else {
                     self.pair_stiffness(core, e as usize, false)[1]
                 }
+            })
+            .collect();
+        (lanes, scalar)
+    }
+
+    /// Every particle's current stiffness sum from the fixed-step scan's chunks and
+    /// from the scalar [`Engine::pair_stiffness`] summed over its gather entries one by
+    /// one, for the tests.
+    #[cfg(test)]
+    pub(super) fn current_stiffness_both(&self, core: &Core) -> (Vec<f64>, Vec<f64>) {
+        let (n, g) = (core.n(), self.gather.view());
+        let kwall = self.wall_stiffness(core, false);
+        let input = ScanInput::new(core, &self.ij, &self.shift);
+        let mut lanes = vec![0.0; n];
+        for (c, out) in lanes.chunks_mut(CHUNK).enumerate() {
+            let lo = c * CHUNK;
+            current_stiffness_sums::<S>(&input, g, &kwall, lo, lo + out.len(), out);
+        }
+        let scalar = (0..n)
+            .map(|i| {
+                let mut k = 0.0;
+                g.visit(i, |e| {
+                    k += match e {
+                        Entry::Pair { k, .. } => self.pair_stiffness(core, k, false)[1],
+                        Entry::Wall(q) => kwall[q][1],
+                    }
+                });
+                k
             })
             .collect();
         (lanes, scalar)
@@ -363,6 +379,71 @@ with_vector_isa!(entry_stiffness => entry_stiffness_generic(
 with_vector_isa!(predicted_stiffness => predicted_stiffness_generic(
     input: &ScanInput<'_>, out: &mut [[f64; 2]]
 ));
+
+/// With a fixed step, the current normal stiffness summed over each contact of the
+/// particles `lo..hi` into `out` (one per particle), in the gather's order: a
+/// particle's pairs by their index, then its walls (the same bits as summing its
+/// entries one by one). The stiffnesses come from [`entry_stiffness`], 16 at a time:
+/// first the pairs a particle is `j` of whose `i` lies before the chunk (they lead its
+/// entries), then the chunk's own pairs in list order, each computed once and added to
+/// both of its disks when both are in the chunk (with every pair computed from each
+/// disk's side, the scan took 6.5 % of a step on the LAMMPS scene, every tenth step);
+/// a pair whose `j` lies past the chunk is added to `i` here and to `j` in its own chunk.
+fn current_stiffness_sums<S: Spec>(
+    input: &ScanInput<'_>,
+    g: GatherRef<'_>,
+    kwall: &[[f64; 2]],
+    lo: usize,
+    hi: usize,
+    out: &mut [f64],
+) {
+    let mut ents = [0u32; SCAN_WINDOW];
+    let mut owner = [0u32; SCAN_WINDOW];
+    let mut window = [0.0f64; SCAN_WINDOW];
+    out.fill(0.0);
+    let (p0, p1) = (g.pairs_as_i(lo).start, g.pairs_as_i(hi - 1).end);
+    let mut flush = |ents: &[u32], owner: &[u32], out: &mut [f64]| {
+        let m = ents.len();
+        entry_stiffness::<S>(input, ents, kwall, &mut window[..m]);
+        for (&o, &k) in owner.iter().zip(&window[..m]) {
+            out[o as usize] += k;
+        }
+    };
+    let mut m = 0;
+    for p in lo..hi {
+        for &e in g.listed(p) {
+            if e & WALL_BIT != 0 || e as usize >= p0 {
+                break;
+            }
+            (ents[m], owner[m]) = (e, (p - lo) as u32);
+            m += 1;
+            if m == SCAN_WINDOW {
+                flush(&ents, &owner, out);
+                m = 0;
+            }
+        }
+    }
+    flush(&ents[..m], &owner[..m], out);
+    for start in (p0..p1).step_by(SCAN_WINDOW) {
+        let m = SCAN_WINDOW.min(p1 - start);
+        for (t, e) in ents[..m].iter_mut().enumerate() {
+            *e = (start + t) as u32;
+        }
+        entry_stiffness::<S>(input, &ents[..m], kwall, &mut window[..m]);
+        for (t, &k) in window[..m].iter().enumerate() {
+            let [i, j] = input.ij[start + t];
+            out[i as usize - lo] += k;
+            if (j as usize) < hi {
+                out[j as usize - lo] += k;
+            }
+        }
+    }
+    for p in lo..hi {
+        for &e in g.listed(p).iter().filter(|&&e| e & WALL_BIT != 0) {
+            out[p - lo] += kwall[(e & !WALL_BIT) as usize][1];
+        }
+    }
+}
 
 /// Lanes per block of the scan's vector passes.
 const SCAN_LANES: usize = 16;

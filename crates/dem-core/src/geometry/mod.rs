@@ -421,9 +421,21 @@ impl<'a> GatherRef<'a> {
         }
     }
 
+    /// The pairs in which particle `k` is `i`: a range of the pair list.
+    #[inline(always)]
+    pub fn pairs_as_i(&self, k: usize) -> std::ops::Range<usize> {
+        self.first[k] as usize..self.first[k + 1] as usize
+    }
+
+    /// Particle `k`'s listed entries: its pairs as `j` by index, then its walls.
+    #[inline(always)]
+    pub fn listed(&self, k: usize) -> &'a [u32] {
+        &self.entries[self.offsets[k] as usize..self.offsets[k + 1] as usize]
+    }
+
     /// Where particle `k`'s contributions start in the sequence of all of them, in
     /// [`GatherRef::visit`]'s order.
-    #[inline(always)]
+    #[cfg(test)]
     pub fn start(&self, k: usize) -> usize {
         (self.offsets[k] + self.first[k]) as usize
     }
@@ -454,6 +466,7 @@ impl<'a> GatherRef<'a> {
     /// Writes the contributions of particles `p..hi`, from particle `p`'s `skip`-th on,
     /// into `out` (a pair as its index, a wall as `WALL_BIT | q`) until it is full;
     /// returns how many it wrote.
+    #[cfg(test)]
     pub fn fill(&self, p: usize, skip: usize, hi: usize, out: &mut [u32]) -> usize {
         let mut n = 0;
         for q in p..hi {
