@@ -355,22 +355,22 @@ struct Count {
 impl Count {
     /// Pair pass (`pair_chunk_generic`): per particle, the gathered pos 16, vel 16,
     /// radius 8, spin 8 read; per pair, ij 8, shift 1, history 16 read, the pair's
-    /// force, torques and normal force 40 and its history 16 written.
+    /// force and torques 32 and its history 16 written.
     fn pair_bytes(&self) -> (f64, f64) {
-        (48.0 + 25.0 * self.p, 56.0 * self.p)
+        (48.0 + 25.0 * self.p, 48.0 * self.p)
     }
-    /// Gather and integration: per particle offsets 4, inv_mass 8, inv_inertia 8,
-    /// ref_pos 16 read, pos 16, vel 16, spin 8, angle 8 read and written; per pair
-    /// two gather entries 8 and the 40 bytes of its force slot read (the gather uses
-    /// 32 of them, the array streams through whole lines).
+    /// Gather and integration: per particle the gather's offsets 4 and ranges 4,
+    /// inv_mass 8, inv_inertia 8, ref_pos 16 read, pos 16, vel 16, spin 8, angle 8
+    /// read and written; per pair its one gather entry 4 (its j side; its i side is a
+    /// range) and its force slot 32 read.
     fn integration_bytes(&self) -> (f64, f64) {
-        (84.0 + 48.0 * self.p, 48.0)
+        (88.0 + 36.0 * self.p, 48.0)
     }
     /// The time-step check of `dt_scan`, every 10th step: per particle inv_mass 8,
-    /// offsets 4, vel 16, the gathered pos 16 and radius 8; per pair entries 8, ij 8,
-    /// shift 1; all read, divided by 10.
+    /// the gather's offsets 4 and ranges 4, vel 16, the gathered pos 16 and radius 8;
+    /// per pair its gather entry 4, ij 8, shift 1; all read, divided by 10.
     fn scan_bytes(&self) -> (f64, f64) {
-        ((52.0 + 17.0 * self.p) / 10.0, 0.0)
+        ((56.0 + 13.0 * self.p) / 10.0, 0.0)
     }
     /// `pair_lanes`: 74 per pair (3 sqrt, 4 divisions, 42 multiplications, 25 +/-),
     /// the four scaled products of the Coulomb cap computed in every lane; the lane
@@ -383,10 +383,10 @@ impl Count {
     fn integration_flops(&self) -> f64 {
         64.0 + 6.0 * self.p
     }
-    /// `dt_scan`: 24 per gather entry (each pair's stiffness is computed from both
-    /// sides), 8 per particle, divided by 10.
+    /// `dt_scan`: 24 per pair (each pair's stiffness computed once in its chunk; the
+    /// few pairs across two chunks twice, not counted), 8 per particle, divided by 10.
     fn scan_flops(&self) -> f64 {
-        (8.0 + 48.0 * self.p) / 10.0
+        (8.0 + 24.0 * self.p) / 10.0
     }
     fn bytes(&self) -> f64 {
         let t = [
