@@ -866,12 +866,15 @@ impl Simulation {
                 reason: "a pair refers to a particle or wall that does not exist",
             });
         }
-        // The gather index finds a particle's pairs as i by this order.
-        if l.pairs.iter().any(|&[i, j]| i >= j) || l.pairs.windows(2).any(|w| w[0][0] > w[1][0]) {
+        // The gather index finds a particle's pairs as i by this order, and a rebuild
+        // carries the histories over by merging on the whole key.
+        let key = |k: usize| (l.pairs[k][0], l.pairs[k][1], l.pair_shift[k]);
+        if l.pairs.iter().any(|&[i, j]| i >= j) || (1..np).any(|k| key(k - 1) >= key(k)) {
             return Err(DemError::InvalidParameter {
                 field: "state.lists",
                 value: format!("{np} pairs"),
-                reason: "pairs must be listed by their first particle, with i < j, as the engine builds them",
+                reason: "pairs must be listed by their first particle, then the second, then \
+                         the image, each once, with i < j, as the engine builds them",
             });
         }
         let mut walls = s.walls.clone();

@@ -241,8 +241,9 @@ fn a_rotation_free_state_with_torques_is_rejected() {
 }
 
 /// A particle's pairs as `i` are found by the pair list's order (sorted by the first
-/// particle, `i < j`, as a rebuild leaves it), so a checkpoint whose list breaks it is
-/// refused by name instead of gathering the wrong slots.
+/// particle, then the second and the image, each once, `i < j`, as a rebuild leaves
+/// it), so a checkpoint whose list breaks it is refused by name instead of gathering
+/// the wrong slots or merging the wrong histories.
 #[test]
 fn a_checkpoint_with_its_pairs_out_of_order_is_rejected() {
     let positions: Vec<[f64; 2]> = (0..10).map(|i| [0.0099 * i as f64, 0.0]).collect();
@@ -265,7 +266,13 @@ fn a_checkpoint_with_its_pairs_out_of_order_is_rejected() {
         let p = &mut s.lists.pairs[1];
         *p = [p[1], p[0]];
     };
-    for edit in [swapped as fn(&mut dem_core::SimState), flipped] {
+    // Still in order by the first particle, but listed twice: a rebuild's merge of
+    // the histories would pair the wrong entries.
+    let twice = |s: &mut dem_core::SimState| {
+        let l = &mut s.lists;
+        (l.pairs[2], l.pair_shift[2]) = (l.pairs[1], l.pair_shift[1]);
+    };
+    for edit in [swapped as fn(&mut dem_core::SimState), flipped, twice] {
         let mut edited = state.clone();
         edit(&mut edited);
         match Simulation::from_state(edited) {

@@ -94,8 +94,9 @@ pub(crate) trait ContactEngine: Send + Sync {
     fn net_forces(&self, core: &Core) -> (Vec<[f64; 2]>, Vec<f64>);
     fn pair_count(&self) -> usize;
     fn heap_bytes(&self) -> usize;
-    /// Every gather entry's current stiffness from the fixed-step scan's lanes and
-    /// from the scalar code, for the tests.
+    /// The current stiffness of every contribution to a net force, in the gather's
+    /// order, from the fixed-step scan's lanes and from the scalar code, for the
+    /// tests.
     #[cfg(test)]
     fn entry_stiffness_both(&self, core: &Core) -> (Vec<f64>, Vec<f64>);
     /// Every pair's predicted and current stiffness from the automatic-step scan's

@@ -67,8 +67,9 @@ impl<S: Spec, const V: bool> Engine<S, V> {
         let mut out = Vec::new();
         for (k, &[i, j]) in self.ij.iter().enumerate() {
             let slot = &self.slots[k];
-            // An apart pair's force is zero; a touching pair's is not (its normal
-            // part is its overlap's spring force, which is positive).
+            // An apart pair's force is zero; a touching pair's is zero only when its
+            // spring and dashpot cancel exactly, which the stored normal force did
+            // not tell apart either (it was zero too).
             if slot.f == [0.0, 0.0] {
                 continue;
             }

@@ -171,8 +171,9 @@ impl<S: Spec, const V: bool> Engine<S, V> {
         (lanes, scalar)
     }
 
-    /// Every gather entry's current stiffness from the lanes of the fixed-step scan and
-    /// from the scalar [`Engine::pair_stiffness`], for the tests.
+    /// The current stiffness of every contribution to a net force, in the gather's
+    /// order (`GatherRef::fill`), from the lanes of the fixed-step scan and from the
+    /// scalar [`Engine::pair_stiffness`], for the tests.
     #[cfg(test)]
     pub(super) fn entry_stiffness_both(&self, core: &Core) -> (Vec<f64>, Vec<f64>) {
         let kwall = self.wall_stiffness(core, false);

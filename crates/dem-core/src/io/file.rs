@@ -1267,7 +1267,8 @@ pub struct SnapshotDetail {
     pub points: Vec<[f64; 2]>,
     /// Disk–disk contact forces on `i`, N.
     pub forces: Vec<[f64; 2]>,
-    /// Disk–disk normal force magnitudes, N.
+    /// Disk–disk normal forces, N, compression positive, as
+    /// [`crate::Contact::normal_force`] defines them (`-force . normal`).
     pub normal_force: Vec<f64>,
     /// Disk–disk overlaps, m.
     pub overlap: Vec<f64>,
