@@ -444,7 +444,7 @@ impl<'a> GatherRef<'a> {
     /// then its walls, each in list order.
     #[inline(always)]
     pub fn visit(&self, k: usize, mut f: impl FnMut(Entry)) {
-        let es = &self.entries[self.offsets[k] as usize..self.offsets[k + 1] as usize];
+        let es = self.listed(k);
         let nj = es
             .iter()
             .position(|&e| e & WALL_BIT != 0)
@@ -455,7 +455,7 @@ impl<'a> GatherRef<'a> {
                 side: 1,
             });
         }
-        for p in self.first[k] as usize..self.first[k + 1] as usize {
+        for p in self.pairs_as_i(k) {
             f(Entry::Pair { k: p, side: 0 });
         }
         for &e in &es[nj..] {
